@@ -56,38 +56,65 @@ def _pair(r2, A, s, r_cut, f_shift, u_shift):
 
 
 @njit(inline="always", fastmath=FASTMATH, cache=True)
-def _boom(xi, yi, s, B, boom_radius):
-    """(dU_conf/dr / r, U_conf) of one berry at (xi, yi); the radial factor is 0 at the centre."""
+def _boom_radial(xi, yi, s, B, boom_radius):
+    """dU_conf/dr / r of one berry at (xi, yi); 0 at the centre.
+
+    dU_conf/dr = B s sech^2(u) = 4 B s e / (1 + e)^2 with e = exp(-2|u|),
+    u = s (r + 1 - R_conf). Call-free (:func:`fast_exp`), so a loop over
+    berries vectorises; e is taken as 0 below exp(-EXP_RANGE), a force error
+    under 4 B s e^-48 ~ 1e-20 B s.
+    """
     r = math.sqrt(xi * xi + yi * yi)
-    u = s * (r + 1.0 - boom_radius)
-    e = math.exp(-2.0 * abs(u))
-    g = B * s * 4.0 * e / ((1.0 + e) * (1.0 + e)) / r if r > 0.0 else 0.0
-    return g, B * math.tanh(u)
+    z = -2.0 * abs(s * (r + 1.0 - boom_radius))
+    e = fast_exp(z) if z > -EXP_RANGE else 0.0
+    return B * s * 4.0 * e / ((1.0 + e) * (1.0 + e) * r) if r > 0.0 else 0.0
 
 
 @njit(inline="always", fastmath=FASTMATH, cache=True)
-def force_on(i, x, start, count, index, A, s, r_cut, f_shift, u_shift, B, boom_radius, want_energy):
-    """(F_x, F_y, energy share) of berry ``i`` from its neighbour list and the boom."""
+def _boom_energy(xi, yi, s, B, boom_radius):
+    """U_conf = B tanh(s (r + 1 - R_conf)) of one berry at (xi, yi)."""
+    return B * math.tanh(s * (math.sqrt(xi * xi + yi * yi) + 1.0 - boom_radius))
+
+
+#: berries per block of the force passes: the boom forces of a block are computed first in one
+#: vectorised loop (one scalar libm exp per berry cost ~15 % of the force pass), then its pairs
+BLOCK = 128
+
+
+@njit(inline="always", fastmath=FASTMATH, cache=True)
+def boom_forces(x, lo, hi, s, B, boom_radius, f):
+    """f[lo:hi] = the boom force -grad U_conf on berries lo..hi-1."""
+    for i in range(lo, hi):
+        g = _boom_radial(x[i, 0], x[i, 1], s, B, boom_radius)
+        f[i, 0] = -g * x[i, 0]
+        f[i, 1] = -g * x[i, 1]
+
+
+@njit(inline="always", fastmath=FASTMATH, cache=True)
+def pair_force_on(i, x, start, count, index, A, s, r_cut, f_shift, u_shift, want_energy):
+    """(F_x, F_y, half pair energy) on berry ``i`` from the berries of its neighbour list."""
     rc2 = r_cut * r_cut
     xi = x[i, 0]
     yi = x[i, 1]
     fx = 0.0
     fy = 0.0
     ei = 0.0
-    end = start[i] + count[i]
-    for k in range(start[i], start[i] + padded(count[i])):  # whole vectors: the padding is masked
-        j = index[k]
+    n = count[i]
+    # a run of its own from 0: indices LLVM knows non-negative, so index loads are contiguous
+    # vector loads, not gathers (~1.5x faster force pass)
+    run = index[start[i]:start[i] + padded(n)]
+    for k in range(run.size):  # whole vectors: the padding is masked
+        j = run[k]
         dx = xi - x[j, 0]
         dy = yi - x[j, 1]
         r2 = dx * dx + dy * dy
         g, u = _pair(r2, A, s, r_cut, f_shift, u_shift)
-        inside = (r2 < rc2) & (k < end)  # selects, not branches: the loop vectorises
+        inside = (r2 < rc2) & (k < n)  # selects, not branches: the loop vectorises
         fx -= g * dx if inside else 0.0
         fy -= g * dy if inside else 0.0
         if want_energy:
             ei += 0.5 * u if inside else 0.0
-    g, u = _boom(xi, yi, s, B, boom_radius)
-    return fx - g * xi, fy - g * yi, ei + u
+    return fx, fy, ei
 
 
 @njit(parallel=True, fastmath=FASTMATH, cache=True)
@@ -97,16 +124,21 @@ def cut_forces(x, start, count, index, A, s, r_cut, f_shift, u_shift, B, boom_ra
     If ``kick`` is non-zero, also v += kick * f (the integrators' half-kick,
     fused to save a pass over the berries and a thread barrier).
     """
-    for i in prange(x.shape[0]):
-        fx, fy, ei = force_on(i, x, start, count, index, A, s, r_cut, f_shift, u_shift, B, boom_radius,
-                              want_energy)
-        f[i, 0] = fx
-        f[i, 1] = fy
-        if want_energy:
-            e[i] = ei
-        if kick != 0.0:
-            v[i, 0] += kick * fx
-            v[i, 1] += kick * fy
+    n = x.shape[0]
+    for b in prange((n + BLOCK - 1) // BLOCK):
+        lo, hi = b * BLOCK, min((b + 1) * BLOCK, n)
+        boom_forces(x, lo, hi, s, B, boom_radius, f)
+        for i in range(lo, hi):
+            fx, fy, ei = pair_force_on(i, x, start, count, index, A, s, r_cut, f_shift, u_shift, want_energy)
+            fx += f[i, 0]
+            fy += f[i, 1]
+            f[i, 0] = fx
+            f[i, 1] = fy
+            if want_energy:
+                e[i] = ei + _boom_energy(x[i, 0], x[i, 1], s, B, boom_radius)
+            if kick != 0.0:
+                v[i, 0] += kick * fx
+                v[i, 1] += kick * fy
 
 
 @njit(parallel=True, fastmath=FASTMATH, cache=True)
@@ -126,10 +158,10 @@ def _all_pairs(x, A, s, r_cut, f_shift, u_shift, B, boom_radius, f, e):
                 fx -= g * dx
                 fy -= g * dy
                 ei += 0.5 * u
-        g, u = _boom(x[i, 0], x[i, 1], s, B, boom_radius)
+        g = _boom_radial(x[i, 0], x[i, 1], s, B, boom_radius)
         f[i, 0] = fx - g * x[i, 0]
         f[i, 1] = fy - g * x[i, 1]
-        e[i] = ei + u
+        e[i] = ei + _boom_energy(x[i, 0], x[i, 1], s, B, boom_radius)
 
 
 def all_pairs_forces(x, model: Model, boom_radius: float, cut: bool = True):

@@ -26,7 +26,7 @@ import numba
 import numpy as np
 from numba import njit, prange
 
-from .forces import FASTMATH, ForceField, cut_forces, force_on
+from .forces import BLOCK, FASTMATH, ForceField, boom_forces, cut_forces, pair_force_on
 from .neighbors import cell_order
 from .potentials import Boom
 
@@ -106,13 +106,19 @@ def _finish_and_start(x, x_next, v, f, x_ref, start, count, index, A, s, r_cut, 
     out = np.zeros(_CHUNKS)
     for ch in prange(_CHUNKS):
         m = 0.0
-        for i in range(ch * n // _CHUNKS, (ch + 1) * n // _CHUNKS):
-            fx, fy, _ = force_on(i, x, start, count, index, A, s, r_cut, f_shift, u_shift, B, radius, False)
-            f[i, 0], f[i, 1] = fx, fy
-            px, py, vx, vy = _drift(x[i, 0], x[i, 1], v[i, 0] + dt * fx, v[i, 1] + dt * fy, dt, c, one_minus_c,
-                                    scheme)
-            x_next[i, 0], x_next[i, 1], v[i, 0], v[i, 1] = px, py, vx, vy
-            m = max(m, _displacement2(px, py, x_ref, i))
+        end = (ch + 1) * n // _CHUNKS
+        for lo in range(ch * n // _CHUNKS, end, BLOCK):
+            hi = min(lo + BLOCK, end)
+            boom_forces(x, lo, hi, s, B, radius, f)
+            for i in range(lo, hi):
+                fx, fy, _ = pair_force_on(i, x, start, count, index, A, s, r_cut, f_shift, u_shift, False)
+                fx += f[i, 0]
+                fy += f[i, 1]
+                f[i, 0], f[i, 1] = fx, fy
+                px, py, vx, vy = _drift(x[i, 0], x[i, 1], v[i, 0] + dt * fx, v[i, 1] + dt * fy, dt, c,
+                                        one_minus_c, scheme)
+                x_next[i, 0], x_next[i, 1], v[i, 0], v[i, 1] = px, py, vx, vy
+                m = max(m, _displacement2(px, py, x_ref, i))
         out[ch] = m
     return out.max()
 
