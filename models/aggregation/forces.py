@@ -118,25 +118,27 @@ def pair_force_on(i, x, start, count, index, A, s, r_cut, f_shift, u_shift, want
 
 
 @njit(parallel=True, fastmath=FASTMATH, cache=True)
-def cut_forces(x, start, count, index, A, s, r_cut, f_shift, u_shift, B, boom_radius, f, e, want_energy, v, kick):
+def cut_forces(x, start, count, index, A, s, r_cut, f_shift, u_shift, B, boom_radius, f, e, v, kick):
     """Forces into ``f`` (and per-berry energies into ``e``) from a full neighbour list.
 
-    If ``kick`` is non-zero, also v += kick * f (the integrators' half-kick,
-    fused to save a pass over the berries and a thread barrier).
+    ``e`` None skips the energies; if ``v`` is not None, also v += kick * f
+    (the integrators' half-kick, fused to save a pass over the berries and a
+    thread barrier). None arguments are pruned at compile time: a run-time
+    energy flag alone cost ~15 % of the force pass.
     """
     n = x.shape[0]
     for b in prange((n + BLOCK - 1) // BLOCK):
         lo, hi = b * BLOCK, min((b + 1) * BLOCK, n)
         boom_forces(x, lo, hi, s, B, boom_radius, f)
         for i in range(lo, hi):
-            fx, fy, ei = pair_force_on(i, x, start, count, index, A, s, r_cut, f_shift, u_shift, want_energy)
+            fx, fy, ei = pair_force_on(i, x, start, count, index, A, s, r_cut, f_shift, u_shift, e is not None)
             fx += f[i, 0]
             fy += f[i, 1]
             f[i, 0] = fx
             f[i, 1] = fy
-            if want_energy:
+            if e is not None:
                 e[i] = ei + _boom_energy(x[i, 0], x[i, 1], s, B, boom_radius)
-            if kick != 0.0:
+            if v is not None:
                 v[i, 0] += kick * fx
                 v[i, 1] += kick * fy
 
@@ -225,10 +227,10 @@ class ForceField:
         if not self.nlist.valid_for(x):
             self.nlist.build(x)
         f = np.empty_like(x) if f is None else f
-        e = np.empty(len(x)) if energy else np.empty(0)
+        e = np.empty(len(x)) if energy else None
         nl = self.nlist
-        cut_forces(x, nl.start, nl.count, nl.index, *self.args, float(boom_radius), f, e, energy, f, 0.0)
-        return f, (e if energy else None)
+        cut_forces(x, nl.start, nl.count, nl.index, *self.args, float(boom_radius), f, e, None, 0.0)
+        return f, e
 
     def energy(self, x, boom_radius) -> float:
         """Total potential energy sum_i<j U_s + sum_i U_conf at ``x``."""

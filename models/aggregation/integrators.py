@@ -76,20 +76,31 @@ def _displacement2(x, y, x_ref, i):
     return np.inf if d2 != d2 else d2
 
 
+@njit(inline="always", fastmath=FASTMATH, cache=True)
+def _kick_drift_block(x, x_out, v, f, x_ref, lo, hi, kick, dt, scheme):
+    """Berries lo..hi-1: v += kick f, damped drift from ``x`` into ``x_out`` (may be ``x``).
+
+    Returns their max squared displacement from ``x_ref``. A loop of its own
+    (not fused into the pair loop), so it vectorises.
+    """
+    c, one_minus_c = math.exp(-dt), -math.expm1(-dt)
+    m = 0.0
+    for i in range(lo, hi):
+        px, py, vx, vy = _drift(x[i, 0], x[i, 1], v[i, 0] + kick * f[i, 0], v[i, 1] + kick * f[i, 1], dt, c,
+                                one_minus_c, scheme)
+        x_out[i, 0], x_out[i, 1], v[i, 0], v[i, 1] = px, py, vx, vy
+        m = max(m, _displacement2(px, py, x_ref, i))
+    return m
+
+
 @njit(parallel=True, fastmath=FASTMATH, cache=True)
 def _kick_drift(x, v, f, x_ref, dt, scheme):
     """Start a step: half-kick, damped drift (in place); returns the max squared displacement from x_ref."""
     n = x.shape[0]
-    c, one_minus_c = math.exp(-dt), -math.expm1(-dt)
     out = np.zeros(_CHUNKS)
     for ch in prange(_CHUNKS):
-        m = 0.0
-        for i in range(ch * n // _CHUNKS, (ch + 1) * n // _CHUNKS):
-            px, py, vx, vy = _drift(x[i, 0], x[i, 1], v[i, 0] + 0.5 * dt * f[i, 0], v[i, 1] + 0.5 * dt * f[i, 1],
-                                    dt, c, one_minus_c, scheme)
-            x[i, 0], x[i, 1], v[i, 0], v[i, 1] = px, py, vx, vy
-            m = max(m, _displacement2(px, py, x_ref, i))
-        out[ch] = m
+        out[ch] = _kick_drift_block(x, x, v, f, x_ref, ch * n // _CHUNKS, (ch + 1) * n // _CHUNKS, 0.5 * dt, dt,
+                                    scheme)
     return out.max()
 
 
@@ -99,10 +110,11 @@ def _finish_and_start(x, x_next, v, f, x_ref, start, count, index, A, s, r_cut, 
     """Finish a step at ``x`` (forces, half-kick) and start the next (half-kick, drift into ``x_next``).
 
     One pass and one thread barrier per step: forces read only ``x``, drifts
-    write only ``x_next``. Returns the max squared displacement of x_next from x_ref.
+    write only ``x_next``; each block of berries is drifted right after its
+    forces, while it is in cache. Returns the max squared displacement of
+    x_next from x_ref.
     """
     n = x.shape[0]
-    c, one_minus_c = math.exp(-dt), -math.expm1(-dt)
     out = np.zeros(_CHUNKS)
     for ch in prange(_CHUNKS):
         m = 0.0
@@ -112,19 +124,15 @@ def _finish_and_start(x, x_next, v, f, x_ref, start, count, index, A, s, r_cut, 
             boom_forces(x, lo, hi, s, B, radius, f)
             for i in range(lo, hi):
                 fx, fy, _ = pair_force_on(i, x, start, count, index, A, s, r_cut, f_shift, u_shift, False)
-                fx += f[i, 0]
-                fy += f[i, 1]
-                f[i, 0], f[i, 1] = fx, fy
-                px, py, vx, vy = _drift(x[i, 0], x[i, 1], v[i, 0] + dt * fx, v[i, 1] + dt * fy, dt, c,
-                                        one_minus_c, scheme)
-                x_next[i, 0], x_next[i, 1], v[i, 0], v[i, 1] = px, py, vx, vy
-                m = max(m, _displacement2(px, py, x_ref, i))
+                f[i, 0] += fx
+                f[i, 1] += fy
+            m = max(m, _kick_drift_block(x, x_next, v, f, x_ref, lo, hi, dt, dt, scheme))
         out[ch] = m
     return out.max()
 
 
 @njit(cache=True)
-def _advance(x, x_next, v, f, e, x_ref, start, count, index, A, s, r_cut, f_shift, u_shift, B,
+def _advance(x, x_next, v, f, x_ref, start, count, index, A, s, r_cut, f_shift, u_shift, B,
              r0, r1, t_shrink, t, dt, nsteps, lim2, scheme):
     """Up to ``nsteps`` steps (``x_next`` is scratch); the state ends in ``x``, ``v``, ``f``.
 
@@ -143,7 +151,7 @@ def _advance(x, x_next, v, f, e, x_ref, start, count, index, A, s, r_cut, f_shif
             break
         radius = r0 + (r1 - r0) * min((t + (k + 1) * dt) / t_shrink, 1.0)
         if k == nsteps - 1:
-            cut_forces(cur, start, count, index, A, s, r_cut, f_shift, u_shift, B, radius, f, e, False, v, 0.5 * dt)
+            cut_forces(cur, start, count, index, A, s, r_cut, f_shift, u_shift, B, radius, f, None, v, 0.5 * dt)
         else:
             m = _finish_and_start(cur, nxt, v, f, x_ref, start, count, index, A, s, r_cut, f_shift, u_shift, B,
                                   radius, dt, scheme)
@@ -217,9 +225,8 @@ class Dynamics:
         """Advance ``nsteps`` steps of size ``dt`` (compiled; rebuilding the list as needed)."""
         nl, ff, b = self.ff.nlist, self.ff, self.boom
         lim2 = (nl.skin / 2) ** 2
-        e = np.empty(0)
         while nsteps > 0:
-            done, stale = _advance(self.x, self.scratch, self.v, self.f, e, nl.x_ref, nl.start, nl.count, nl.index, *ff.args,
+            done, stale = _advance(self.x, self.scratch, self.v, self.f, nl.x_ref, nl.start, nl.count, nl.index, *ff.args,
                                    b.radius, b.r1, b.t_shrink, self.t, dt, nsteps, lim2, self.scheme)
             self.t += done * dt
             self.steps += done
@@ -274,7 +281,7 @@ class Dynamics:
 
     def _trial(self, dt, nsteps) -> bool:
         nl, ff, b = self.ff.nlist, self.ff, self.boom
-        done, stale = _advance(self.x, self.scratch, self.v, self.f, np.empty(0), nl.x_ref, nl.start, nl.count, nl.index, *ff.args,
+        done, stale = _advance(self.x, self.scratch, self.v, self.f, nl.x_ref, nl.start, nl.count, nl.index, *ff.args,
                                b.radius, b.r1, b.t_shrink, self.t, dt, nsteps, (nl.skin / 2) ** 2, self.scheme)
         self.t += done * dt
         return not stale
