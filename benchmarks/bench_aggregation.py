@@ -6,12 +6,16 @@
    finishes in reasonable time), and LAMMPS through ``pipeline.lammps`` (same system, initial positions, dt and
    cut-off; when installed), all in one run, with the native/LAMMPS ratio and
    the largest difference of final positions.
-2. Work-precision (aggregation_work_precision.csv/.md/.png): error of the
+2. Agreement with LAMMPS against dt (aggregation_lammps_agreement.csv/.md):
+   final-position error of both engines against a fine native reference at
+   N = 1e4, dt = 0.005 ... 0.000625, with the observed order (LAMMPS's drag
+   is first order in dt, the native schemes second order).
+3. Work-precision (aggregation_work_precision.csv/.md/.png): error of the
    final positions and of g(r) against a tight DOP853 reference (rtol =
    atol = 1e-12 on the same cut model) versus wall time, for each
    integrator and dt / tolerance, at N = 150 and 1e4.
 
-    python benchmarks/bench_aggregation.py [--quick] [--only throughput|precision]
+    python benchmarks/bench_aggregation.py [--quick] [--only throughput|agreement|precision]
 
 Timings are the best of ``--repeat`` runs (the machine may be shared).
 """
@@ -126,11 +130,11 @@ def throughput(sizes, repeat, np_, numpy_max):
             row.update(lammps_particle_steps_per_s=n * steps / lmp["loop_s"], lammps_loop_s=lmp["loop_s"],
                        native_over_lammps=(n * steps / nat.wall_s) / (n * steps / lmp["loop_s"]),
                        max_dx_native_vs_lammps=float(np.abs(lmp["positions"] - nat.positions).max()))
-            if n <= 10_000:  # agreement at a step where LAMMPS's first-order drag error is small
-                t_ag = 0.5
-                a = simulate(x0, t_ag, Boom(radius), model, dt=1e-3, observe_every=0).positions
-                b = run_lammps(x0, radius, model, 1e-3, int(t_ag / 1e-3), np_)["positions"]
-                row["max_dx_native_vs_lammps_at_dt_0.001"] = float(np.abs(a - b).max())
+            # agreement at a step where LAMMPS's first-order drag error is small (see `agreement`)
+            t_ag = AGREEMENT_T if n <= 100_000 else 0.1
+            a = simulate(x0, t_ag, Boom(radius), model, dt=1e-3, observe_every=0).positions
+            b = run_lammps(x0, radius, model, 1e-3, round(t_ag / 1e-3), np_)["positions"]
+            row.update(agreement_t=t_ag, **{"max_dx_native_vs_lammps_at_dt_0.001": float(np.abs(a - b).max())})
         rows.append(row)
         print(pd.Series(row).to_string(), "\n", flush=True)
     table = pd.DataFrame(rows)
@@ -143,6 +147,40 @@ def throughput(sizes, repeat, np_, numpy_max):
         notes.append("LAMMPS not installed: no LAMMPS column")
     notes.append(notes_load)
     (OUT / "aggregation_throughput.md").write_text(_markdown(table) + "\n\n" + "\n".join(x for x in notes if x) + "\n")
+    return table
+
+
+# -- agreement with LAMMPS against dt -----------------------------------------------------------
+#: simulated time of the agreement runs at dt = 1e-3 (shorter at N = 1e6)
+AGREEMENT_T = 0.5
+
+
+def agreement(n, t_end, dts, np_):
+    """Final-position error of native and LAMMPS runs against a fine native reference, per dt.
+
+    LAMMPS's velocity Verlet with ``fix viscous`` evaluates the drag with the
+    half-step velocity, a first-order error in dt; the native schemes
+    integrate the drag exactly and are second order. The native/LAMMPS
+    difference at a given dt is therefore mostly LAMMPS's own step error.
+    """
+    model = Model()
+    x0, radius = system(n, seed=3)
+    ref = simulate(x0, t_end, Boom(radius), model, dt=min(dts) / 16, observe_every=0).positions
+    rows = []
+    for dt in dts:
+        nat = simulate(x0, t_end, Boom(radius), model, dt=dt, observe_every=0).positions
+        lmp = run_lammps(x0, radius, model, dt, round(t_end / dt), np_)["positions"]
+        rows.append({"n": n, "t_end": t_end, "dt": dt, "native_max_error": float(np.abs(nat - ref).max()),
+                     "lammps_max_error": float(np.abs(lmp - ref).max()),
+                     "max_dx_native_vs_lammps": float(np.abs(nat - lmp).max())})
+        print(rows[-1], flush=True)
+    table = pd.DataFrame(rows)
+    for col in ("native_max_error", "lammps_max_error"):  # observed order between successive dt
+        table[col.replace("max_error", "order")] = np.log2(table[col].shift(1) / table[col]) / np.log2(
+            table.dt.shift(1) / table.dt)
+    table.to_csv(OUT / "aggregation_lammps_agreement.csv", index=False)
+    (OUT / "aggregation_lammps_agreement.md").write_text(
+        _markdown(table) + f"\n\nreference: native exp-verlet at dt = {min(dts) / 16:g}\n")
     return table
 
 
@@ -230,7 +268,7 @@ def _markdown(table: pd.DataFrame) -> str:
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--quick", action="store_true", help="N = 150 and 1e4 only, fewer repeats and cases")
-    p.add_argument("--only", choices=("throughput", "precision"))
+    p.add_argument("--only", choices=("throughput", "agreement", "precision"))
     p.add_argument("--repeat", type=int, help="timing repeats (default 3, quick 1)")
     p.add_argument("--mpirun", type=int, default=2, help="LAMMPS MPI ranks (default 2)")
     args = p.parse_args(argv)
@@ -239,6 +277,9 @@ def main(argv=None):
     if args.only in (None, "throughput"):
         sizes = [150, 10_000] if args.quick else [150, 10_000, 100_000, 1_000_000]
         print(throughput(sizes, repeat, args.mpirun, numpy_max=1000).to_string())
+    if args.only in (None, "agreement") and lammps.find_lammps() is not None:
+        print(agreement(2000 if args.quick else 10_000, 1.0, (0.005, 0.0025, 0.00125, 0.000625), args.mpirun)
+              .to_string())
     if args.only in (None, "precision"):
         print(work_precision([150, 10_000], args.quick).to_string())
 
