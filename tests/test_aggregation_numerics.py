@@ -98,6 +98,26 @@ def test_placement_is_dense_and_overlap_free(n, radius):
         assert cKDTree(x).query(x, 2)[0][:, 1].min() >= 2.0
 
 
+def test_large_placement_is_overlap_free_and_independent_of_threads():
+    from scipy.spatial import cKDTree
+
+    from models.aggregation.placement import SORT_MIN
+
+    radius = np.sqrt(SORT_MIN / 0.8) + 1.0
+    runs = []
+    for threads in (1, 2):
+        numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+        try:
+            runs.append(place_berries(SORT_MIN, radius, seed=4))
+        finally:
+            numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    x = runs[0]
+    assert np.array_equal(runs[1], x)
+    assert np.linalg.norm(x, axis=1).max() <= radius - 1.0
+    assert cKDTree(x).query(x, 2)[0][:, 1].min() >= 2.0
+    assert np.median(np.linalg.norm(np.diff(x, axis=0), axis=1)) < 10.0  # numbered along a Z-order curve
+
+
 def test_placement_is_reproducible_and_seeded():
     assert np.array_equal(place_berries(30, 8.0, seed=1), place_berries(30, 8.0, seed=1))
     assert not np.array_equal(place_berries(30, 8.0, seed=1), place_berries(30, 8.0, seed=2))

@@ -22,7 +22,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .neighbors import NeighborList
+from .neighbors import NeighborList, cell_order
 from .potentials import HEX_PACKING
 
 
@@ -51,6 +51,11 @@ def _soft_forces(x, start, count, index, diameter, wall, f, overlap):
         f[i, 0] = fx
         f[i, 1] = fy
         overlap[i] = worst
+
+
+#: from this many berries on, the random centres are numbered along a Z-order curve before the
+#: relaxation (smaller placements keep the order they had, so seeded scenes do not change)
+SORT_MIN = 20_000
 
 
 def max_packable(boom_radius: float) -> float:
@@ -100,6 +105,8 @@ def place_berries(n: int, boom_radius: float, seed=None, margin: float = 1e-3, m
     x = np.column_stack([rho * np.cos(phi), rho * np.sin(phi)])
     if n == 1:
         return x
+    if n >= SORT_MIN:  # neighbours close in memory: ~2x faster relaxation at N = 1e5
+        x = x[cell_order(x, 2.0)]
     x = _fire(x, a, wall, margin, max_iter)
     if x is None:
         raise ValueError(f"could not place {n} berries without overlap in a boom of radius {boom_radius:g} "
@@ -107,8 +114,47 @@ def place_berries(n: int, boom_radius: float, seed=None, margin: float = 1e-3, m
     return x
 
 
+#: fixed chunks of the FIRE reductions (sums do not depend on the thread count)
+_CHUNKS = 64
+
+
+@njit(parallel=True, cache=True)
+def _fire_sums(f, v):
+    """Partial sums (F . V, |F|^2, |V|^2) of fixed chunks, shape (_CHUNKS, 3).
+
+    Summed by the caller: inside a parallel function numba would split the
+    final sum across threads, making it depend on their number.
+    """
+    n = f.shape[0]
+    out = np.zeros((_CHUNKS, 3))
+    for c in prange(_CHUNKS):
+        p = ff = vv = 0.0
+        for i in range(c * n // _CHUNKS, (c + 1) * n // _CHUNKS):
+            for d in range(2):
+                p += f[i, d] * v[i, d]
+                ff += f[i, d] * f[i, d]
+                vv += v[i, d] * v[i, d]
+        out[c, 0], out[c, 1], out[c, 2] = p, ff, vv
+    return out
+
+
+@njit(parallel=True, cache=True)
+def _fire_move(x, v, f, keep, mix, dt):
+    """v <- keep v + mix F, then the Euler step v += dt F, x += dt v (in place)."""
+    for i in prange(x.shape[0]):
+        for d in range(2):
+            vd = keep * v[i, d] + mix * f[i, d] + dt * f[i, d]
+            v[i, d] = vd
+            x[i, d] += dt * vd
+
+
 def _fire(x, a, wall, margin, max_iter, dt_max=0.3):
-    """FIRE minimisation of the soft-disc energy; None if overlaps remain after ``max_iter`` steps."""
+    """FIRE minimisation of the soft-disc energy; None if overlaps remain after ``max_iter`` steps.
+
+    Every pass over the berries is compiled: NumPy's multithreaded BLAS
+    (vdot, norm) between numba's parallel kernels made both thread pools
+    fight over the cores (~30x slower at N = 1e5 on two cores).
+    """
     nl = NeighborList(2 * a, skin=0.6)
     v = np.zeros_like(x)
     f = np.empty_like(x)
@@ -125,17 +171,15 @@ def _fire(x, a, wall, margin, max_iter, dt_max=0.3):
     for _ in range(max_iter):
         if worst <= margin:
             return x
-        power = np.vdot(f, v)
+        power, f2, v2 = _fire_sums(f, v).sum(axis=0)
         if power > 0:
-            fn, vn = np.linalg.norm(f), np.linalg.norm(v)
-            v = (1 - alpha) * v + alpha * vn * f / max(fn, 1e-300)
+            keep, mix = 1 - alpha, alpha * math.sqrt(v2) / max(math.sqrt(f2), 1e-300)
             since_reset += 1
             if since_reset > 5:
                 dt, alpha = min(1.1 * dt, dt_max), 0.99 * alpha
         else:
-            v[:] = 0.0
+            keep, mix = 0.0, 0.0
             dt, alpha, since_reset = 0.5 * dt, 0.1, 0
-        v += dt * f
-        x += dt * v
+        _fire_move(x, v, f, keep, mix, dt)
         worst = force()
     return x if worst <= margin else None
