@@ -69,6 +69,29 @@ def test_skin_changes_only_round_off(packed):
     assert np.max(np.abs(a.positions - b.positions)) < 1e-11
 
 
+def test_contact_pairs_from_the_list_equal_the_kd_tree_and_observables_agree(packed):
+    from models.aggregation.observables import close_pairs
+    from models.aggregation.simulation import measure
+
+    model, boom = Model(), Boom(15.0)
+    dyn = Dynamics(packed, np.zeros_like(packed), ForceField(model), boom)
+    dyn.run(0.005, 300)  # moved, list built on the cell-sorted rows
+    nl = dyn.ff.nlist
+    got = nl.pairs_within(dyn.x, 2.1)
+    want = close_pairs(dyn.x, 2.1)
+    assert len(got) > 100
+    assert sorted(map(tuple, got)) == sorted(map(tuple, want))
+    with pytest.raises(ValueError, match="beyond"):
+        nl.pairs_within(dyn.x, model.r_cut + 1.0)
+    with pytest.raises(ValueError, match="stale"):
+        nl.pairs_within(dyn.x + 1.0, 2.1)
+    # the same state in the berries' original order, with a fresh list: same observables
+    a = measure(dyn.x, dyn.v, dyn.t, boom, model, 0.1, dyn.ff)
+    b = measure(dyn.positions(), dyn.velocities(), dyn.t, boom, model, 0.1)
+    for key in a:
+        assert a[key] == pytest.approx(b[key], rel=1e-12, abs=1e-12), key
+
+
 def test_fast_exp_accuracy():
     z = np.linspace(-EXP_RANGE, EXP_RANGE, 200001)
     got = njit(lambda z: np.array([fast_exp(v) for v in z]))(z)

@@ -123,6 +123,33 @@ def max_displacement2(x, x_ref, n_chunks):
     return out.max()
 
 
+@njit(parallel=True, cache=True)
+def _pairs_within(x, start, count, index, r2max, n_chunks):
+    """Pairs (i, j), i < j, of the list closer than sqrt(r2max); two passes over fixed chunks (deterministic)."""
+    n = x.shape[0]
+    offset = np.zeros(n_chunks + 1, np.int64)
+    for c in prange(n_chunks):
+        k = 0
+        for i in range(c * n // n_chunks, (c + 1) * n // n_chunks):
+            for m in range(start[i], start[i] + count[i]):
+                j = index[m]
+                k += j > i and (x[i, 0] - x[j, 0]) ** 2 + (x[i, 1] - x[j, 1]) ** 2 < r2max
+        offset[c + 1] = k
+    for c in range(n_chunks):
+        offset[c + 1] += offset[c]
+    out = np.empty((offset[n_chunks], 2), np.int64)
+    for c in prange(n_chunks):
+        k = offset[c]
+        for i in range(c * n // n_chunks, (c + 1) * n // n_chunks):
+            for m in range(start[i], start[i] + count[i]):
+                j = index[m]
+                if j > i and (x[i, 0] - x[j, 0]) ** 2 + (x[i, 1] - x[j, 1]) ** 2 < r2max:
+                    out[k, 0] = i
+                    out[k, 1] = j
+                    k += 1
+    return out
+
+
 def _grid(x, cell_size, max_cells):
     """Origin, cell size and cell counts of a grid covering ``x`` with at most ~max_cells cells."""
     # column by column: numpy's strided x.min(axis=0) of an (N, 2) array is ~30x slower (50 ms at N = 1e6)
@@ -226,6 +253,20 @@ class NeighborList:
     def displacement2(self, x: np.ndarray) -> float:
         """Largest squared displacement since the last build (inf for non-finite positions)."""
         return max_displacement2(x, self.x_ref, 64)
+
+    def pairs_within(self, x: np.ndarray, r: float) -> np.ndarray:
+        """All pairs (i, j), i < j, closer than ``r`` <= r_cut at positions ``x``, shape (P, 2).
+
+        Raises
+        ------
+        ValueError
+            If ``r`` exceeds the cut or the list is not valid at ``x``.
+        """
+        if r > self.r_cut:
+            raise ValueError(f"r={r} beyond the list's cut-off {self.r_cut}")
+        if not self.valid_for(x):
+            raise ValueError("neighbour list is stale for these positions: rebuild it first")
+        return _pairs_within(x, self.start, self.count, self.index, float(r) ** 2, 64)
 
     def valid_for(self, x: np.ndarray) -> bool:
         """Whether the list is still exact at positions ``x``."""

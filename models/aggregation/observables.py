@@ -109,8 +109,16 @@ def _union_find(n, pairs):
     return labels
 
 
-def clusters(x, delta: float = 0.1):
+def close_pairs(x, r: float) -> np.ndarray:
+    """Pairs (i, j), i < j, of points closer than ``r`` (KD-tree), shape (P, 2)."""
+    return cKDTree(x).query_pairs(r, output_type="ndarray").astype(np.int64).reshape(-1, 2)
+
+
+def clusters(x, delta: float = 0.1, pairs=None):
     """Clusters of the contact network r_ij < 2 + delta (union-find).
+
+    ``pairs``: the contact pairs if already known (as :func:`close_pairs`
+    at 2 + delta gives them), else found here.
 
     Returns
     -------
@@ -120,8 +128,8 @@ def clusters(x, delta: float = 0.1):
         Number of berries in each cluster.
     """
     x = np.asarray(x, dtype=float)
-    pairs = cKDTree(x).query_pairs(2.0 + delta, output_type="ndarray").astype(np.int64)
-    roots = _union_find(len(x), pairs.reshape(-1, 2))
+    pairs = close_pairs(x, 2.0 + delta) if pairs is None else pairs
+    roots = _union_find(len(x), pairs)
     labels = np.unique(roots, return_inverse=True)[1]  # roots are each cluster's smallest index
     return labels, np.bincount(labels)
 
@@ -132,13 +140,14 @@ def cluster_size_distribution(sizes):
     return s, count
 
 
-def psi6(x, r_bond: float = 2.2):
+def psi6(x, r_bond: float = 2.2, pairs=None):
     """Bond-orientational order psi_6.
 
     psi_6,i = (1 / n_i) sum_j exp(6 i theta_ij) over the n_i neighbours closer
     than ``r_bond`` (NaN for a berry without neighbours); the global order is
     |mean_i psi_6,i| over berries with neighbours (1 for a perfect triangular
-    lattice, ~0 for a liquid).
+    lattice, ~0 for a liquid). ``pairs``: the bonds if already known (as
+    :func:`close_pairs` at ``r_bond`` gives them).
 
     Returns
     -------
@@ -146,7 +155,7 @@ def psi6(x, r_bond: float = 2.2):
     global_order : float
     """
     x = np.asarray(x, dtype=float)
-    pairs = cKDTree(x).query_pairs(r_bond, output_type="ndarray")
+    pairs = close_pairs(x, r_bond) if pairs is None else pairs
     d = x[pairs[:, 1]] - x[pairs[:, 0]]
     z = np.exp(6j * np.arctan2(d[:, 1], d[:, 0]))  # theta_ji = theta_ij + pi gives the same e^{6i theta}
     acc = np.zeros(len(x), complex)

@@ -17,7 +17,7 @@ import numpy as np
 
 from .forces import ForceField
 from .integrators import SCHEMES, Dynamics, SimulationError, threads_for
-from .observables import area_fraction, closest_distance, clusters, kinetic_energy, psi6
+from .observables import area_fraction, close_pairs, closest_distance, clusters, kinetic_energy, psi6
 from .potentials import Boom, Model
 
 #: integrator names accepted by :func:`simulate`
@@ -155,10 +155,8 @@ def _simulate(x0, t_end, boom, model, dt, integrator, tol, skin, cell_size, velo
     wall = 0.0
     energy_slack = energy_rtol * n * (model.A + model.B)
 
-    obs_ff = ForceField(model, skin)  # its own list: the dynamics' list follows the sorted rows
-
-    def observe():
-        row = measure(dyn.positions(), dyn.velocities(), dyn.t, boom, model, cluster_delta, obs_ff)
+    def observe():  # on the dynamics' own (cell-sorted) rows and list: the observables do not depend on order
+        row = measure(dyn.x, dyn.v, dyn.t, boom, model, cluster_delta, ff)
         if series["t"] and boom.fixed_after(series["t"][-1]) and row["energy"] > series["energy"][-1] + energy_slack:
             raise SimulationError(f"energy rose from {series['energy'][-1]:.10g} to {row['energy']:.10g} "
                                   f"between t={series['t'][-1]:.6g} and t={dyn.t:.6g} with a fixed boom "
@@ -228,13 +226,16 @@ def measure(x, v, t, boom: Boom, model: Model, cluster_delta: float = 0.1,
     energy; clusters and psi_6 use the contact distance 2 + ``cluster_delta``.
     """
     ff = ForceField(model) if forcefield is None else forcefield
+    x = np.ascontiguousarray(x, dtype=float)
     radius = float(boom.at(t))
     kin = kinetic_energy(v)
-    pot = ff.energy(np.ascontiguousarray(x, dtype=float), radius)
-    sizes = clusters(x, cluster_delta)[1]
+    pot = ff.energy(x, radius)  # leaves ff's list valid at x
+    contact = 2.0 + cluster_delta
+    pairs = ff.nlist.pairs_within(x, contact) if contact <= ff.nlist.r_cut else close_pairs(x, contact)
+    sizes = clusters(x, cluster_delta, pairs)[1]
     return {"t": float(t), "boom_radius": radius, "area_fraction": float(area_fraction(len(x), radius)),
             "kinetic": kin, "potential": pot, "energy": kin + pot, "n_clusters": len(sizes),
-            "largest_cluster": int(sizes.max()), "psi6": psi6(x, 2.0 + cluster_delta)[1]}
+            "largest_cluster": int(sizes.max()), "psi6": psi6(x, contact, pairs)[1]}
 
 
 def _grid(end, every, unit=None):
