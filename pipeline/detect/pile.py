@@ -8,9 +8,11 @@ Per frame (photo: one frame):
    side, and the contrast must stand out of the background's robust noise,
    so no colour is assumed beyond "the berries are redder than their
    surroundings"; a reddish background (the redder class reaching the
-   border) is split off once more. Holes (highlights, gaps) are filled; the heap is the
-   largest connected region; regions smaller than a fifth of it (loose
-   berries, a berry in flight) are left out.
+   border) or two background levels (the first split not standing out) are
+   split off once more. Holes (highlights, gaps) are filled; the heap is the
+   largest connected region with the regions closer to it than their own
+   inscribed radius (berries touching it at a point); other regions smaller
+   than a fifth of it (loose berries, a berry in flight) are left out.
 2. Checks, each a one-line error: no heap; two heaps (a second region of
    comparable size, or a second summit behind a deep valley in the profile);
    a heap touching the image (or ``roi``) border.
@@ -49,6 +51,10 @@ from pipeline.scene import Scene
 #: berry/background contrast needed, in robust noise units and in redness levels
 MIN_SNR = 8.0
 MIN_CONTRAST = 8.0
+#: a heap reaching the border is looked for again in the redder class when that class splits by this many
+#: robust noise units (an Otsu split of pure Gaussian noise gives about 2.7; a textured reddish table, more
+#: spread than noise, needs less than MIN_SNR); a heap that still reaches the border is reported cut
+DESCEND_SNR = 4.0
 #: smallest heap, as a fraction of the analysed area
 MIN_AREA_FRACTION = 0.002
 #: a second region at least this fraction of the heap's area is a second heap
@@ -94,64 +100,92 @@ def _levels(q: np.ndarray) -> tuple[float, float, float, float] | None:
     return thr, bg, float(np.median(high)), 1.4826 * float(np.median(np.abs(low - bg))) + 0.5
 
 
-def _touches(st_row, shape) -> str | None:
-    x0, y0, w, h = st_row[:4]
-    if x0 <= 0:
+def _touches(mask: np.ndarray) -> str | None:
+    """The image side a region reaches, or None."""
+    if mask[:, 0].any():
         return "left"
-    if y0 <= 0:
+    if mask[0].any():
         return "top"
-    if x0 + w >= shape[1]:
+    if mask[:, -1].any():
         return "right"
-    if y0 + h >= shape[0]:
+    if mask[-1].any():
         return "bottom"
     return None
 
 
-def _components(weight: np.ndarray):
+def _separated(levels, snr: float = MIN_SNR) -> bool:
+    """Whether an Otsu split's upper level stands ``snr`` robust sigma (and MIN_CONTRAST) above its lower one."""
+    return levels is not None and levels[2] - levels[1] >= max(snr * levels[3], MIN_CONTRAST)
+
+
+def _heap_region(weight: np.ndarray) -> tuple[np.ndarray, list[int]]:
+    """(heap mask, areas of the other regions, largest first) of the soft weight's half level.
+
+    The heap is the largest connected region together with every region
+    that lies closer to it than its own inscribed radius (the maximum of its
+    distance transform): a berry or two at the toe that touch the heap only
+    at points where the weight dips below 1/2 (highlights, dark contacts),
+    whereas a second heap or a loose berry stands off by more than its own
+    size.
+    """
     mask = cv2.morphologyEx((weight > 0.5).astype(np.uint8), cv2.MORPH_CLOSE, np.ones((3, 3), np.uint8))
-    mask = ndimage.binary_fill_holes(mask)
-    n, labels, st, _ = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)
-    areas = st[1:, cv2.CC_STAT_AREA]
-    return n, labels, st, areas, np.argsort(areas)[::-1]
+    mask = ndimage.binary_fill_holes(mask).astype(np.uint8)
+    n, labels, st, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    if n < 2:
+        return np.zeros(mask.shape, bool), []
+    order = np.argsort(st[1:, cv2.CC_STAT_AREA])[::-1] + 1
+    heap = labels == order[0]
+    gap = cv2.distanceTransform((~heap).astype(np.uint8), cv2.DIST_L2, 5)
+    inscribed = ndimage.maximum(cv2.distanceTransform(mask, cv2.DIST_L2, 5), labels, order[1:])
+    near = ndimage.minimum(gap, labels, order[1:])
+    joined = order[1:][np.asarray(near) <= np.asarray(inscribed)]
+    heap |= np.isin(labels, joined)
+    rest = [int(st[k, cv2.CC_STAT_AREA]) for k in order[1:] if k not in set(joined)]
+    return heap, rest
 
 
 def segment(rgb: np.ndarray, where) -> tuple[np.ndarray, np.ndarray]:
     """(heap mask, soft berry weight) of one picture; CranberryError when no single whole heap is seen.
 
-    When the redder Otsu class is a background region (it reaches the border)
-    and splits again into two well separated levels, the redder of those is
-    taken (a reddish table or wall behind redder berries).
+    The redder Otsu class is split once more, and its redder part taken as
+    the berries, when the first split does not stand out of the noise (two
+    background levels, a wall and a table, with the small heap inside the
+    redder one) or when its heap reaches the border (a reddish table or
+    wall behind redder berries), provided that second split is itself well
+    separated (MIN_SNR, or DESCEND_SNR after a heap reaching the border).
     """
     q = cv2.blur(redness(rgb), (3, 3))
     levels = _levels(q)
     if levels is None:
         raise CranberryError("no pile found: the picture is uniform", where)
+    snr = MIN_SNR
     for _ in range(3):
         thr, bg, berry, sigma = levels
-        if berry - bg < max(MIN_SNR * sigma, MIN_CONTRAST):
+        inner = _levels(q[q > thr])
+        if not _separated(levels, snr):
+            if _separated(inner):
+                levels = inner
+                continue
             raise CranberryError(f"no pile found: nothing redder than the background stands out "
                                  f"(contrast {berry - bg:.1f}, noise {sigma:.1f})", where)
         weight = np.clip((q - bg) / (berry - bg), 0.0, 1.0)
-        n, labels, st, areas, order = _components(weight)
-        if n < 2:
+        heap, rest = _heap_region(weight)
+        if not heap.any():
             raise CranberryError("no pile found", where)
-        heap = order[0] + 1
-        side = _touches(st[heap], q.shape)
-        if side is None:
+        side = _touches(heap)
+        if side is None or not _separated(inner, DESCEND_SNR):
             break
-        inner = _levels(q[q > thr])
-        if inner is None or inner[2] - inner[1] < max(MIN_SNR * inner[3], MIN_CONTRAST):
-            break
-        levels = inner  # background: the reddish background's level; berries: the redder class's
-    if areas[order[0]] < MIN_AREA_FRACTION * q.size:
-        raise CranberryError(f"no pile found: the largest red region has only {areas[order[0]]} px", where)
+        levels, snr = inner, DESCEND_SNR  # background: the reddish background's level; berries: the redder class's
+    area = int(heap.sum())
+    if area < MIN_AREA_FRACTION * q.size:
+        raise CranberryError(f"no pile found: the largest red region has only {area} px", where)
     if side is not None:
         raise CranberryError(f"the pile is cut by the {side} edge of the image (or 'roi'): frame the whole heap",
                              where)
-    if n > 2 and areas[order[1]] >= SECOND_PILE_FRACTION * areas[order[0]]:
-        raise CranberryError(f"two piles found (red regions of {areas[order[0]]} and {areas[order[1]]} px): "
+    if rest and rest[0] >= SECOND_PILE_FRACTION * area:
+        raise CranberryError(f"two piles found (red regions of {area} and {rest[0]} px): "
                              "frame one heap per scene, or set 'roi'", where)
-    return labels == heap, weight
+    return heap, weight
 
 
 def _edge_rows(feature: np.ndarray, columns: np.ndarray, predict, half: float) -> tuple[np.ndarray, np.ndarray]:
