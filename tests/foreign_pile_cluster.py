@@ -453,16 +453,19 @@ def compare(measurement: dict, truth: dict, kind: str) -> dict:
 
 def run_batch(kind: str, seeds, out: Path) -> list[dict]:
     """Render ``seeds`` scenes of ``kind``, run ``cranberry analyze`` on each, and compare with the truth."""
+    import os
     import subprocess
     import sys
 
+    root = Path(__file__).resolve().parents[1]
+    env = dict(os.environ, PYTHONPATH=str(root) + os.pathsep + os.environ.get("PYTHONPATH", ""))
     rows = []
     for seed in seeds:
         folder = out / f"{kind}-{seed:03d}"
         spec = random_pile(seed) if kind == "pile" else random_cluster(seed)
         (render_pile if kind == "pile" else render_cluster)(folder, spec)
         res = subprocess.run([sys.executable, "-m", "pipeline.cli", "analyze", str(folder), "--out",
-                              str(folder / "result")], capture_output=True, text=True)
+                              str(folder / "result")], capture_output=True, text=True, cwd=root, env=env)
         row = {"seed": seed, "look": f"{spec.width}x{spec.height} {spec.media}"}
         if res.returncode:
             row["error"] = (res.stderr.strip().splitlines() or ["?"])[-1][:110]
@@ -500,7 +503,9 @@ def summarise(rows: list[dict], kind: str) -> str:
 
 if __name__ == "__main__":
     import argparse
+    import sys
 
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # models/ and pipeline/ of this checkout
     ap = argparse.ArgumentParser(description="render foreign pile/cluster scenes, analyze them, tabulate errors")
     ap.add_argument("kind", choices=("pile", "cluster"))
     ap.add_argument("--seeds", type=int, nargs=2, default=(0, 24), metavar=("FIRST", "STOP"))

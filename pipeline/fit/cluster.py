@@ -41,6 +41,12 @@ steps:
    berries are close to independent. Half the
    difference between the two stages' values is added in quadrature as a
    systematic error (how much the answer depends on the horizon).
+
+The boom radius is the ramp fit's r0 (:func:`~pipeline.measure.cluster.boom_schedule`);
+its uncertainty is sqrt(s^2 / K + s_edge^2), s the per-frame scatter about the
+fit over K frames and s_edge = :data:`BOOM_EDGE_SYST_PX` the systematic
+uncertainty of where the ring's edge lies, which no number of frames averages
+away; the area fraction N / r0^2 carries 2 r0_err / r0 of it.
 """
 
 from __future__ import annotations
@@ -70,6 +76,10 @@ SNAPSHOTS_PER_FRAME = 2         # sweep snapshots per frame interval at the larg
 SIM_DIR, SWEEP_DIR = "sim", "sweep"
 SHORT_FRACTION = 1 / 3          # of the frames, for the first stage of the least squares
 ROBUST_SCALE = 0.1              # R: distances beyond this (a lost or misplaced berry) count linearly
+#: px: systematic uncertainty of the boom's inner edge, the same in every frame and on every ray (where an
+#: anti-aliased, shaded or outlined tube edge lies between its two colours; 0.1-0.4 px on the project's
+#: renderings, up to 0.7 px on outlined rings), added in quadrature to the frames' statistical error
+BOOM_EDGE_SYST_PX = 0.5
 
 
 @dataclass
@@ -326,6 +336,8 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> dict:
     n_frames = len(boom)
     r0, r1, ts, scatter = boom_schedule(boom["t_s"].to_numpy(), boom["r_px"].to_numpy())
     centre_sd = boom[["cx_px", "cy_px"]].std(ddof=1).fillna(0.0).to_numpy()
+    r_stat = scatter / math.sqrt(n_frames)
+    r_err = math.hypot(r_stat, BOOM_EDGE_SYST_PX)
     if len(counts) and counts.min() != counts.max():
         detections.warnings.append(f"the number of berries varies between frames ({counts.min()}-{counts.max()})")
     out = {
@@ -334,9 +346,11 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> dict:
         "boom_center_px": [float(boom["cx_px"].mean()), float(boom["cy_px"].mean())],
         "boom_center_px_err": [float(v / math.sqrt(n_frames)) for v in centre_sd],
         "boom_radius_px": float(r0),
-        "boom_radius_px_err": float(scatter / math.sqrt(n_frames)),
+        "boom_radius_px_err": float(r_err),
+        "boom_radius_px_stat_err": float(r_stat),
+        "boom_radius_px_syst_err": BOOM_EDGE_SYST_PX,
         "boom_radius_m": float(r0 / scene.px_per_m),
-        "boom_radius_m_err": float(scatter / math.sqrt(n_frames) / scene.px_per_m),
+        "boom_radius_m_err": float(r_err / scene.px_per_m),
         "radius_px": float(m.radius_px),
         "tracks_csv": "tracks.csv",
         "g_r_csv": "g_r.csv",
@@ -345,7 +359,7 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> dict:
         "g_r_peak_r_over_R": m.peak,
         "g_r_peak_r_over_R_err": m.peak_err,
         "area_fraction": float(m.series["area_fraction"].iloc[0]),
-        "area_fraction_err": float(m.series["area_fraction"].iloc[0] * 2 * scatter / max(r0, 1e-9) / math.sqrt(n_frames)),
+        "area_fraction_err": float(m.series["area_fraction"].iloc[0] * 2 * r_err / max(r0, 1e-9)),
         "psi6_final": float(m.series["psi6"].iloc[-1]),
         "n_clusters_final": int(m.series["n_clusters"].iloc[-1]),
         "largest_cluster_final": int(m.series["largest_cluster"].iloc[-1]),
