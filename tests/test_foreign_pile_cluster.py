@@ -1,0 +1,44 @@
+"""Pile and cluster scenes of another renderer (tests/foreign_pile_cluster.py), analysed end to end.
+
+Seeds chosen for what once broke the analysis: a reddish wood table behind
+the heap, toe berries touching the heap at a point only, a portrait
+H.264 video whose wall and slate table form two background levels, and a
+small HEVC cluster scene with a white boom on dark blue water.
+"""
+
+import json
+
+import pytest
+
+from pipeline.analysis import analyze
+from tests.foreign_pile_cluster import random_cluster, random_pile, render_cluster, render_pile
+
+
+@pytest.mark.parametrize("seed", [12, 16, 19, 2])
+def test_foreign_pile_angle(seed, tmp_path):
+    spec = random_pile(seed)
+    if seed == 19:
+        spec.n_frames = 3  # a still heap: three frames are enough, and fast
+    folder = render_pile(tmp_path / "scene", spec)
+    truth = json.loads((folder / "truth.json").read_text())
+    m = analyze(folder, tmp_path / "out")
+    assert abs(m["angle_deg"] - truth["angle_deg"]) < 3.0
+    assert abs(m["angle_deg"] - truth["angle_deg"]) < 3 * m["angle_deg_err"]
+    for side in ("left_deg", "right_deg"):
+        assert abs(m[side] - truth[side]) < 4.5
+    assert abs(m["roll_deg"] - truth["roll_deg"]) < 0.5
+
+
+def test_foreign_cluster(tmp_path):
+    spec = random_cluster(0)
+    folder = render_cluster(tmp_path / "scene", spec)
+    truth = json.loads((folder / "truth.json").read_text())
+    m = analyze(folder, tmp_path / "out")
+    assert m["n_berries"] == truth["n_berries"]
+    dr = m["boom_radius_px"] - truth["boom_radius_px"]
+    assert abs(dr) < 1.0 and abs(dr) < 3 * m["boom_radius_px_err"]
+    assert m["boom_center_px"] == pytest.approx(truth["boom_center_px"], abs=0.5)
+    dp = m["g_r_peak_r_over_R"] - truth["g_r_peak_r_over_R"]
+    assert abs(dp) < 0.05
+    assert m["A"] == pytest.approx(truth["A"], rel=0.15)
+    assert m["bond"] == pytest.approx(truth["bond"], rel=0.15)
