@@ -101,9 +101,11 @@ def _backdrop(h: int, w: int, look: Look, water: bool, rng: np.random.Generator)
     else:
         base = np.array([60.0, 120.0, 145.0] if water else [200.0, 205.0, 210.0])
     img = np.broadcast_to(base.astype(np.float32), (h, w, 3)).copy()
-    if look.background == "texture":  # blotchy low-frequency pattern plus a tile grid
-        coarse = rng.normal(0, 1, (max(h // 24, 2), max(w // 24, 2), 3)).astype(np.float32)
-        img += 18.0 * cv2.resize(coarse, (w, h), interpolation=cv2.INTER_CUBIC)
+    if look.background == "texture":  # blotchy brightness (mildly coloured) plus a tile grid
+        coarse = rng.normal(0, 1, (max(h // 24, 2), max(w // 24, 2), 4)).astype(np.float32)
+        blot = cv2.resize(coarse, (w, h), interpolation=cv2.INTER_CUBIC)
+        img *= 1.0 + 0.18 * blot[..., 3:]
+        img += 5.0 * blot[..., :3]
         yy, xx = np.mgrid[0:h, 0:w]
         img[(yy % 47 < 2) | (xx % 53 < 2)] *= 0.7
     return img
@@ -252,7 +254,8 @@ class RiseScene:
     width: int = 360
     height: int = 640
     fps: float = 30.0
-    duration_s: float | None = None   # default: 0.4 s after the berry comes to rest
+    duration_s: float | None = None   # default: ``after_rest_s`` after the berry comes to rest
+    after_rest_s: float = 0.4
     px_per_m: float = 2500.0
     radius_m: float = 0.007
     density_ratio: float = 0.8
@@ -301,7 +304,7 @@ def render_rise(folder: str | Path, spec: RiseScene) -> Path:
     start_y = spec.start_y_px if spec.start_y_px is not None else h - 3 * r_px
     z_rest = (start_y - spec.rest_y_px) / s
     t_rest = spec.release_s + spec.tau * math.acosh(math.exp(min(z_rest / (spec.v_T * spec.tau), 700.0)))
-    duration = spec.duration_s or t_rest + 0.4
+    duration = spec.duration_s or t_rest + spec.after_rest_s
     n = int(duration * spec.fps)
     times = np.arange(n) / spec.fps
     light = _illumination(h, w, spec.look)[..., None]

@@ -4,7 +4,10 @@ Heights are measured along the scene's ``up`` direction from the first
 detection, in metres (``px_per_m``); ``x_m`` is the lateral position. The
 fit window starts at the first usable detection and ends before the berry
 reaches the surface: the surface level is where the berry comes to rest (the
-median height of the slow frames at the end), and points within
+median height over the last ``REST_TAIL_S`` when the berry is slow there;
+detections cut by the picture's edge count where they continue the track: a
+berry floating partly above the top edge is cut by it but still, one that
+leaves the frame keeps moving), and points within
 ``SURFACE_MARGIN_R`` radii below the highest point or the rest level are left
 out, which removes the deceleration and the bobbing.
 """
@@ -21,6 +24,9 @@ from pipeline.errors import CranberryError
 from pipeline.scene import Scene
 
 SURFACE_MARGIN_R = 1.5
+#: the berry is at rest when its median speed over the last this many seconds (at least 3 frames)
+#: is below a quarter of its peak speed
+REST_TAIL_S = 0.2
 MIN_FIT_POINTS = 8
 
 
@@ -64,9 +70,17 @@ def measure(scene: Scene, detections: Detections) -> RiseTrack:
     # a berry that leaves the frame: its last detection touches the border or it vanishes for good
     last_found = int(np.flatnonzero(found.to_numpy())[-1])
     left_early = bool(d["edge"].iloc[last_found]) or last_found < len(d) - max(3, len(d) // 20)
-    speed = np.abs(np.gradient(zu, tu)) if tu.size > 2 else np.zeros_like(zu)
+    # at rest: judged on the usable detections and those cut by the border that continue the track
+    # (within 2 R sideways of its last usable point, at most R below its top): a berry floating partly
+    # above the picture's top edge has a biased but still centroid; one leaving the frame keeps moving,
+    # and a still red patch elsewhere at the border is no berry
+    last_ok = int(np.flatnonzero(ok)[-1])
+    lat = lat_px / s
+    on = ok | (found.to_numpy() & (np.abs(lat - lat[last_ok]) < 2 * r_m) & (z >= zu.max() - r_m))
+    tf, zf = t[on], z[on]
+    speed = np.abs(np.gradient(zf, tf)) if tf.size > 2 else np.zeros_like(zf)
     v_peak = float(np.percentile(speed, 95))
-    tail = slice(int(0.85 * tu.size), None)
+    tail = slice(min(int(np.searchsorted(tf, tf[-1] - REST_TAIL_S)), tf.size - 3), None)
     at_rest = v_peak > 0 and float(np.median(speed[tail])) < 0.25 * v_peak
     if left_early and not at_rest:
         raise CranberryError(f"the berry leaves the frame at t = {t[last_found]:.3f} s (frame {last_found}) "
@@ -75,9 +89,9 @@ def measure(scene: Scene, detections: Detections) -> RiseTrack:
     limit = top - SURFACE_MARGIN_R * r_m
     t_arrival = None
     if at_rest:
-        rest = float(np.median(zu[tail]))
+        rest = float(np.median(zf[tail]))
         limit = min(limit, rest - SURFACE_MARGIN_R * r_m)
-        t_arrival = float(tu[np.argmax(zu >= rest - 0.5 * r_m)])
+        t_arrival = float(tf[np.argmax(zf >= rest - 0.5 * r_m)])
     in_fit = ok & (z < limit)
     # only the approach: nothing after the berry first crosses the limit
     cross = np.flatnonzero(ok & (z >= limit))

@@ -1,0 +1,70 @@
+"""Scenes from an independent renderer (tests/foreign_scenes.py): other light, noise, codecs and phone quirks.
+
+Each case names what it stresses; the measurement must land near the truth
+and within a few of its own quoted standard uncertainties.
+"""
+
+import json
+
+import pytest
+
+from foreign_scenes import Encoding, Look, RiseScene, render_rise
+from pipeline.analysis import analyze
+from pipeline.errors import CranberryError
+
+RISE_CASES = {
+    # the berry comes to rest partly above the top edge of the picture (cut by it)
+    "rest-cut-by-top": RiseScene(seed=1, width=320, height=576, fps=30.0, px_per_m=3000.0, radius_m=0.007,
+                                 density_ratio=0.8, rest_y_px=10.0,
+                                 look=Look(background="white", berry_rgb=(190.0, 25.0, 45.0), light_gradient=0.5,
+                                           vignette=0.4, white_balance=0.1),
+                                 enc=Encoding(codec="h264", pix_fmt="yuvj420p", crf=28, time_base=600)),
+    # a long video whose rest at the surface is a small fraction of it (0.15 s of 2.3 s)
+    "short-rest-hevc-10bit-portrait": RiseScene(seed=2, width=288, height=512, fps=60000 / 1001, px_per_m=1300.0,
+                                                radius_m=0.006, density_ratio=0.88, rest_y_px=40.0,
+                                                after_rest_s=0.15,
+                                                look=Look(background="dark", berry_rgb=(85.0, 12.0, 25.0),
+                                                          photons_per_level=1.5, white_balance=-0.1),
+                                                enc=Encoding(codec="hevc", pix_fmt="yuv420p10le", crf=28,
+                                                             time_base=1000, rotation_deg=90)),
+    # a small berry (R = 6 px) on a white backdrop, VP9, salt-and-pepper pixels, exposure flicker
+    "small-vp9": RiseScene(seed=3, width=320, height=576, fps=50.0, px_per_m=1000.0, radius_m=0.006,
+                           density_ratio=0.7, rest_y_px=60.0,
+                           look=Look(background="white", berry_rgb=(215.0, 95.0, 115.0), salt_pepper=0.002,
+                                     flicker=0.05),
+                           enc=Encoding(codec="vp9", crf=30)),
+}
+
+
+@pytest.fixture(scope="module")
+def rise_results(tmp_path_factory):
+    root = tmp_path_factory.mktemp("foreign-rise")
+    out = {}
+    for name, spec in RISE_CASES.items():
+        folder = render_rise(root / name, spec)
+        try:  # a failing scene fails its own tests, not the others'
+            out[name] = (analyze(folder, root / f"{name}-out"), json.loads((folder / "truth.json").read_text()))
+        except CranberryError as exc:
+            out[name] = exc
+    return out
+
+
+def _result(results, case):
+    if isinstance(results[case], Exception):
+        raise results[case]
+    return results[case]
+
+
+@pytest.mark.parametrize("case", list(RISE_CASES))
+def test_rise_terminal_velocity(rise_results, case):
+    m, truth = _result(rise_results, case)
+    assert m["v_T_m_s"] == pytest.approx(truth["v_T_m_s"], rel=0.02)
+    assert abs(m["v_T_m_s"] - truth["v_T_m_s"]) < max(4 * m["v_T_m_s_err"], 0.003 * truth["v_T_m_s"])
+
+
+@pytest.mark.parametrize("case", list(RISE_CASES))
+def test_rise_transient_time(rise_results, case):
+    m, truth = _result(rise_results, case)
+    assert m["tau_s_source"] == "fit"
+    assert m["tau_s_s"] == pytest.approx(truth["tau_s_s"], rel=0.25)
+    assert abs(m["tau_s_s"] - truth["tau_s_s"]) < 4 * m["tau_s_s_err"]
