@@ -123,6 +123,12 @@ def max_displacement2(x, x_ref, n_chunks):
     return out.max()
 
 
+@njit(inline="always", cache=True)
+def _close_later(x, i, j, r2max):
+    """Whether j > i and berries i, j are closer than sqrt(r2max) (no short-circuit: no branch)."""
+    return (j > i) & ((x[i, 0] - x[j, 0]) ** 2 + (x[i, 1] - x[j, 1]) ** 2 < r2max)
+
+
 @njit(parallel=True, cache=True)
 def _pairs_within(x, start, count, index, r2max, n_chunks):
     """Pairs (i, j), i < j, of the list closer than sqrt(r2max); two passes over fixed chunks (deterministic)."""
@@ -131,9 +137,9 @@ def _pairs_within(x, start, count, index, r2max, n_chunks):
     for c in prange(n_chunks):
         k = 0
         for i in range(c * n // n_chunks, (c + 1) * n // n_chunks):
-            for m in range(start[i], start[i] + count[i]):
-                j = index[m]
-                k += j > i and (x[i, 0] - x[j, 0]) ** 2 + (x[i, 1] - x[j, 1]) ** 2 < r2max
+            run = index[start[i]:start[i] + count[i]]
+            for m in range(run.size):
+                k += _close_later(x, i, run[m], r2max)
         offset[c + 1] = k
     for c in range(n_chunks):
         offset[c + 1] += offset[c]
@@ -141,11 +147,11 @@ def _pairs_within(x, start, count, index, r2max, n_chunks):
     for c in prange(n_chunks):
         k = offset[c]
         for i in range(c * n // n_chunks, (c + 1) * n // n_chunks):
-            for m in range(start[i], start[i] + count[i]):
-                j = index[m]
-                if j > i and (x[i, 0] - x[j, 0]) ** 2 + (x[i, 1] - x[j, 1]) ** 2 < r2max:
+            run = index[start[i]:start[i] + count[i]]
+            for m in range(run.size):
+                if _close_later(x, i, run[m], r2max):
                     out[k, 0] = i
-                    out[k, 1] = j
+                    out[k, 1] = run[m]
                     k += 1
     return out
 

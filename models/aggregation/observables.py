@@ -89,6 +89,7 @@ def pair_correlation(x, domain_radius: float, r_max: float, n_bins: int = 100):
 
 @njit(cache=True)
 def _union_find(n, pairs):
+    """Cluster label of each point, 0..K-1 in order of first appearance, from the contact pairs."""
     parent = np.arange(n)
     for k in range(pairs.shape[0]):
         a, b = pairs[k, 0], pairs[k, 1]
@@ -101,11 +102,16 @@ def _union_find(n, pairs):
         if a != b:
             parent[max(a, b)] = min(a, b)
     labels = np.empty(n, np.int64)
-    for i in range(n):
+    k = 0
+    for i in range(n):  # a root is its cluster's smallest index: met before the rest of its cluster
         a = i
         while parent[a] != a:
             a = parent[a]
-        labels[i] = a
+        if a == i:
+            labels[i] = k
+            k += 1
+        else:
+            labels[i] = labels[a]
     return labels
 
 
@@ -129,8 +135,7 @@ def clusters(x, delta: float = 0.1, pairs=None):
     """
     x = np.asarray(x, dtype=float)
     pairs = close_pairs(x, 2.0 + delta) if pairs is None else pairs
-    roots = _union_find(len(x), pairs)
-    labels = np.unique(roots, return_inverse=True)[1]  # roots are each cluster's smallest index
+    labels = _union_find(len(x), pairs)
     return labels, np.bincount(labels)
 
 
@@ -138,6 +143,24 @@ def cluster_size_distribution(sizes):
     """(size s, number of clusters of size s) for the sizes present."""
     s, count = np.unique(np.asarray(sizes), return_counts=True)
     return s, count
+
+
+@njit(cache=True)
+def _bond_sums(x, pairs):
+    """(sum_j exp(6 i theta_ij), n_i) per point over the bonds; exp(i theta) = (dx + i dy) / r, to the 6th power."""
+    acc = np.zeros(x.shape[0], np.complex128)
+    deg = np.zeros(x.shape[0], np.int64)
+    for k in range(pairs.shape[0]):
+        i, j = pairs[k, 0], pairs[k, 1]
+        w = complex(x[j, 0] - x[i, 0], x[j, 1] - x[i, 1])
+        w /= abs(w)
+        w2 = w * w
+        z = w2 * w2 * w2  # theta_ji = theta_ij + pi gives the same e^{6i theta}
+        acc[i] += z
+        acc[j] += z
+        deg[i] += 1
+        deg[j] += 1
+    return acc, deg
 
 
 def psi6(x, r_bond: float = 2.2, pairs=None):
@@ -156,12 +179,7 @@ def psi6(x, r_bond: float = 2.2, pairs=None):
     """
     x = np.asarray(x, dtype=float)
     pairs = close_pairs(x, r_bond) if pairs is None else pairs
-    d = x[pairs[:, 1]] - x[pairs[:, 0]]
-    z = np.exp(6j * np.arctan2(d[:, 1], d[:, 0]))  # theta_ji = theta_ij + pi gives the same e^{6i theta}
-    acc = np.zeros(len(x), complex)
-    np.add.at(acc, pairs[:, 0], z)
-    np.add.at(acc, pairs[:, 1], z)
-    deg = np.bincount(pairs.ravel(), minlength=len(x))
+    acc, deg = _bond_sums(x, pairs)
     with np.errstate(invalid="ignore", divide="ignore"):
         local = np.where(deg > 0, acc / deg, np.nan)
     has = deg > 0
