@@ -60,9 +60,18 @@ def run(args: argparse.Namespace) -> int:
     for name in ("boom_radius", "t_end", "out"):
         if getattr(args, name) is None:
             raise CranberryError(f"--{name.replace('_', '-')} is required")
+    # sleeping (not spinning) OpenMP workers: on a shared machine spinning threads wait on
+    # descheduled ones at every barrier; runs under 4096 berries use one thread anyway. Set before
+    # the first parallel kernel (the placement's) starts the OpenMP runtime, which reads it once.
+    os.environ.setdefault("OMP_WAIT_POLICY", "passive")
     import numpy as np
 
     from models.aggregation import Boom, Model, place_berries
+
+    if args.threads:
+        import numba
+
+        numba.set_num_threads(max(1, min(args.threads, numba.config.NUMBA_NUM_THREADS)))
 
     try:
         model = Model(A=args.A, bond=args.bond, B=args.B, force_tol=args.force_tol)
@@ -73,25 +82,20 @@ def run(args: argparse.Namespace) -> int:
         raise CranberryError(f"--t-end {args.t_end} must be finite and non-negative")
     if args.dt is not None and not args.dt > 0:
         raise CranberryError(f"--dt {args.dt} must be positive")
+    out = Path(args.out)
+    for name in OUTPUTS:  # never leave a previous run's results beside a failed one
+        (out / name).unlink(missing_ok=True)
     if args.init is not None:
         x0 = _read_init(args.init, args.n)
     else:
         if args.n is None:
             raise CranberryError("--n is required without --init")
+        if not args.no_progress:
+            print(f"cranberry simulate: placing {args.n} berries", file=sys.stderr, flush=True)
         try:
             x0 = place_berries(args.n, args.boom_radius, seed=args.seed)
         except ValueError as exc:
             raise CranberryError(str(exc), path="--n") from None
-    # sleeping (not spinning) OpenMP workers: on a shared machine spinning threads wait on
-    # descheduled ones at every barrier; runs under 4096 berries use one thread anyway
-    os.environ.setdefault("OMP_WAIT_POLICY", "passive")
-    if args.threads:
-        import numba
-
-        numba.set_num_threads(max(1, min(args.threads, numba.config.NUMBA_NUM_THREADS)))
-    out = Path(args.out)
-    for name in OUTPUTS:  # never leave a previous run's results beside a failed one
-        (out / name).unlink(missing_ok=True)
     if args.engine == "lammps":
         return _run_lammps(args, x0, model, boom, out)
     return _run_native(args, x0, model, boom, out)

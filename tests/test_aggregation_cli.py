@@ -95,3 +95,14 @@ def test_sweep_points_cover_the_grid():
     args = points["n150_A1_Bo10_halve30"]
     assert "--n 150" in args and "--boom-final 15.0" in args and "--shrink-time 100.0" in args
     assert "--boom-final" not in points["n150_A1_Bo10_fixed15"]
+
+
+def test_a_failed_placement_leaves_no_earlier_results(tmp_path):
+    ok = cranberry("--n", 20, "--boom-radius", 8, "--t-end", 0.1, "--out", "run", cwd=tmp_path)
+    assert ok.returncode == 0, ok.stderr
+    assert (tmp_path / "run" / "final.csv").exists()
+    bad = cranberry("--n", 500, "--boom-radius", 8, "--t-end", 0.1, "--out", "run", cwd=tmp_path)
+    assert bad.returncode != 0
+    assert "cannot fit" in bad.stderr and len(bad.stderr.strip().splitlines()) == 1
+    assert not any((tmp_path / "run" / name).exists()
+                   for name in ("final.csv", "run.json", "observables.csv", "trajectory.npz"))
