@@ -45,9 +45,9 @@ def pile_video(tmp_path_factory):
 def test_angles_within_one_degree(pile_photos, name):
     m, truth, out = pile_photos[name]
     for key in ("angle_deg", "left_deg", "right_deg"):
-        assert abs(m[key] - truth[key]) < 1.0, (key, m[key], truth[key])
-        # the reported uncertainty is honest: the truth lies within 3 sigma (or 0.3 deg)
-        assert abs(m[key] - truth[key]) < max(3 * m[f"{key}_err"], 0.3)
+        assert abs(m[key] - truth[key]) < 0.5, (key, m[key], truth[key])
+        # the reported uncertainty is honest: the truth lies within 3 sigma
+        assert abs(m[key] - truth[key]) < 3 * m[f"{key}_err"]
     assert (out / "measurement.json").is_file() and (out / "annotated.png").is_file()
 
 
@@ -60,9 +60,11 @@ def test_camera_roll_is_measured(pile_photos, name):
 
 def test_measurement_reports_estimators_and_models(pile_photos):
     m, truth, _ = pile_photos["a30"]
-    assert set(m["estimators"]) == {"whole", "lower", "window", "height"}
+    assert set(m["estimators"]) == {"tangent", "envelope", "whole", "lower", "window", "height"}
     assert m["angle_deg_err"] == pytest.approx(np.hypot(m["angle_deg_stat_err"], m["angle_deg_syst_err"]))
-    assert m["estimators"]["whole"]["mean_deg"] == m["angle_deg"]
+    assert m["estimators"]["tangent"]["mean_deg"] == m["angle_deg"]
+    # the berry radius measured from the tops of the surface berries
+    assert m["radius_px"] == pytest.approx(truth["radius_m"] * truth["spec"]["px_per_m"], rel=0.15)
     assert m["geometric_angle_deg"] == pytest.approx(23.8, abs=0.1)
     assert m["friction_coefficient"] == pytest.approx(pile.friction_coefficient(m["angle_deg"]))
     # arctan(2H/D) from the reported height and base diameter

@@ -1,11 +1,20 @@
 """Pile scenes: the angle of repose against the friction and geometric models of :mod:`models.pile`.
 
 Photo: the flank angles of the one profile (:mod:`pipeline.measure.pile`).
-The reported left/right angles are the whole-flank robust fits; their
-uncertainty combines the statistical one (fit) with the systematic one
-(standard deviation of the four estimators: whole flank, lower half, best
-window, arctan(H/L)) in quadrature; the mean angle likewise, with
-arctan(2H/D) among its estimators. The base line (plate edge) has already
+The reported left/right angles are the lines tangent to the berry tops
+(``tangent``); their uncertainty combines the statistical one (that fit's)
+with a systematic one in quadrature: the disagreement with it of the other
+estimators of the same line (``SAME_LINE``: the upper envelope of all
+columns) beyond what their own statistical errors explain,
+
+    syst^2 = sum_i w_i max(0, (x_i - x_t)^2 - s_i^2 - s_t^2) / sum_i w_i,  w_i = 1 / (s_i^2 + s_t^2),
+
+so an estimator that is unstable on a short flank (large s_i) neither
+inflates nor dominates it; the mean angle likewise. The estimators of
+other lines (whole flank, lower half and best window of the mean profile,
+arctan(H/L) and arctan(2H/D) through the outermost berry) are reported
+for comparison only: with a few berries per flank they differ from the
+tangent by the summit and toe berries' shapes, not by chance. The base line (plate edge) has already
 taken out the camera roll, reported as ``roll_deg``: the base line's
 inclination atan(dy/dx) in the picture (y down: positive when the plate
 runs down to the right on screen), with ``plate_edge_found``.
@@ -37,16 +46,23 @@ from models import pile
 from pipeline.atomic import write_csv
 from pipeline.detections import Detections
 from pipeline.errors import CranberryError
-from pipeline.measure.pile import ESTIMATORS, measure_profile
+from pipeline.measure.pile import ESTIMATORS, SAME_LINE, measure_profile
 from pipeline.scene import Scene
 
 AVALANCHE_MIN_DEG = 1.0
 SETTLED_TOL_DEG, SETTLED_TOL_PX = 0.5, 1.5
 
 
-def _combine(values: list[float], stat: float) -> tuple[float, float]:
-    """(systematic, total): the estimators' standard deviation, and its quadrature sum with ``stat``."""
-    syst = float(np.std(values, ddof=1)) if len(values) > 1 else 0.0
+def _combine(value: float, stat: float, others: list[tuple[float, float]]) -> tuple[float, float]:
+    """(systematic, total) of ``value`` +- ``stat`` against the other estimators' (value, stat error) (deg).
+
+    The systematic error is the precision-weighted excess disagreement of
+    the module docstring (non-finite estimators left out); the total its
+    quadrature sum with ``stat``.
+    """
+    x = np.array([v for v, e in others if math.isfinite(v) and math.isfinite(e)])
+    var = np.array([e * e for v, e in others if math.isfinite(v) and math.isfinite(e)]) + stat * stat
+    syst = math.sqrt(float(np.sum(np.maximum(0.0, (x - value) ** 2 - var) / var) / np.sum(1 / var))) if x.size else 0.0
     return syst, math.hypot(stat, syst)
 
 
@@ -54,17 +70,20 @@ def frame_angles(u: np.ndarray, h: np.ndarray) -> dict:
     """One profile's angles (deg) with statistical, systematic and total errors, and the estimators."""
     m = measure_profile(u, h)
     out = {"H_px": m["H_px"], "D_px": m["D_px"]}
+    reported, others = ESTIMATORS[0], SAME_LINE
     for side in ("left", "right"):
         f = m[side]
-        syst, total = _combine([f[e] for e in ESTIMATORS], f["whole_err"])
-        out.update({f"{side}_deg": f["whole"], f"{side}_deg_err": total, f"{side}_deg_stat_err": f["whole_err"],
+        stat = f[f"{reported}_err"]
+        syst, total = _combine(f[reported], stat, [(f[e], f[f"{e}_err"]) for e in others])
+        out.update({f"{side}_deg": f[reported], f"{side}_deg_err": total, f"{side}_deg_stat_err": stat,
                     f"{side}_deg_syst_err": syst})
-    stat = 0.5 * math.hypot(m["left"]["whole_err"], m["right"]["whole_err"])
-    syst, total = _combine([m[f"mean_{e}"] for e in ESTIMATORS], stat)
-    out.update({"angle_deg": m["mean_whole"], "angle_deg_err": total, "angle_deg_stat_err": stat,
-                "angle_deg_syst_err": syst})
-    out["estimators"] = {e: {"left_deg": m["left"][e], "right_deg": m["right"][e], "mean_deg": m[f"mean_{e}"]}
-                         for e in ESTIMATORS}
+    stat = m[f"mean_{reported}_err"]
+    syst, total = _combine(m[f"mean_{reported}"], stat, [(m[f"mean_{e}"], m[f"mean_{e}_err"]) for e in others])
+    out.update({"angle_deg": m[f"mean_{reported}"], "angle_deg_err": total, "angle_deg_stat_err": stat,
+                "angle_deg_syst_err": syst, "radius_px": m["radius_px"]})
+    out["estimators"] = {e: {"left_deg": m["left"][e], "right_deg": m["right"][e], "mean_deg": m[f"mean_{e}"],
+                             "left_err": m["left"][f"{e}_err"], "right_err": m["right"][f"{e}_err"],
+                             "mean_err": m[f"mean_{e}_err"]} for e in ESTIMATORS}
     out["estimators"]["height"]["mean_deg"] = m["mean_height"]  # arctan(2H/D)
     out["profile"] = m
     return out
@@ -155,7 +174,7 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> dict:
         **result,
         "estimators": chosen["estimators"],
         "height_m": chosen["H_px"] / px, "base_diameter_m": chosen["D_px"] / px,
-        "height_px": chosen["H_px"], "base_diameter_px": chosen["D_px"],
+        "height_px": chosen["H_px"], "base_diameter_px": chosen["D_px"], "radius_px": chosen["radius_px"],
         "roll_deg": chosen["roll_deg"], "plate_edge_found": chosen["plate_edge"],
         "measured_frame": chosen["frame"],
         "friction_coefficient": mu,
