@@ -86,3 +86,47 @@ def test_other_looks_than_the_samples(tmp_path, variant):
     truth = json.loads((folder / "truth.json").read_text())
     assert m["v_T_m_s"] == pytest.approx(truth["v_T_m_s"], rel=0.01)
     assert m["tau_s_s"] == pytest.approx(truth["tau_s_s"], rel=0.15)
+
+
+def _paint_backdrop(src, dst, seed=0):
+    """Re-encode video ``src`` into ``dst`` with a fixed, busy colour pattern added to every frame
+    (blotches of +-40 levels per channel, ~12 px across: posters or tiles behind the tank)."""
+    import av
+    import cv2
+    import numpy as np
+
+    rng = np.random.default_rng(seed)
+    with av.open(str(src)) as inp, av.open(str(dst), "w") as out:
+        vin = inp.streams.video[0]
+        vout = out.add_stream("libx264", rate=vin.average_rate)
+        vout.width, vout.height, vout.pix_fmt = vin.width, vin.height, "yuv420p"
+        vout.options = {"crf": "18"}
+        pattern = None
+        for frame in inp.decode(vin):
+            img = frame.to_ndarray(format="rgb24").astype(np.float32)
+            if pattern is None:
+                h, w = img.shape[:2]
+                coarse = rng.normal(0.0, 40.0, (h // 12 + 2, w // 12 + 2, 3)).astype(np.float32)
+                pattern = cv2.resize(coarse, (w, h), interpolation=cv2.INTER_CUBIC)
+            # the pattern lies behind the berry: where the berry is (redness well above the water's), keep it
+            red = img[..., 0] - 0.5 * (img[..., 1] + img[..., 2])
+            behind = np.clip(1.0 - (red - 20.0) / 20.0, 0.0, 1.0)[..., None]
+            new = av.VideoFrame.from_ndarray(np.clip(img + behind * pattern, 0, 255).astype(np.uint8), format="rgb24")
+            new.pts, new.time_base = frame.pts, frame.time_base
+            for packet in vout.encode(new):
+                out.mux(packet)
+        for packet in vout.encode():
+            out.mux(packet)
+
+
+def test_busy_static_backdrop_is_subtracted(rise_scenes, tmp_path):
+    import shutil
+
+    folder = tmp_path / "busy"
+    shutil.copytree(rise_scenes["default"], folder)
+    _paint_backdrop(rise_scenes["default"] / "rise.mp4", folder / "rise.mp4")
+    truth = json.loads((folder / "truth.json").read_text())
+    m = analyze(folder, tmp_path / "out")
+    assert any("static backdrop subtracted" in w for w in m["warnings"])
+    assert m["v_T_m_s"] == pytest.approx(truth["v_T_m_s"], rel=0.02)
+    assert abs(m["v_T_m_s"] - truth["v_T_m_s"]) < max(5 * m["v_T_m_s_err"], 0.003 * truth["v_T_m_s"])
