@@ -2,8 +2,9 @@
 
 Seeds chosen for what once broke the analysis: a reddish wood table behind
 the heap, toe berries touching the heap at a point only, a portrait
-H.264 video whose wall and slate table form two background levels, and a
-small HEVC cluster scene with a white boom on dark blue water.
+H.264 video whose wall and slate table form two background levels, a
+15 deg heap only 1.4 berry diameters high (no flank fit before the tangent
+line through the berry tops), and a small HEVC cluster scene with a white boom on dark blue water.
 """
 
 import json
@@ -22,11 +23,28 @@ def test_foreign_pile_angle(seed, tmp_path):
     folder = render_pile(tmp_path / "scene", spec)
     truth = json.loads((folder / "truth.json").read_text())
     m = analyze(folder, tmp_path / "out")
-    assert abs(m["angle_deg"] - truth["angle_deg"]) < 3.0
+    # the tangent to the berry tops: within 0.5 deg (the mean-line fit read ~1 deg low) and 3 sd
+    assert abs(m["angle_deg"] - truth["angle_deg"]) < 0.5
     assert abs(m["angle_deg"] - truth["angle_deg"]) < 3 * m["angle_deg_err"]
     for side in ("left_deg", "right_deg"):
-        assert abs(m[side] - truth[side]) < 4.5
+        assert abs(m[side] - truth[side]) < 1.0
     assert abs(m["roll_deg"] - truth["roll_deg"]) < 0.5
+    assert m["radius_px"] == pytest.approx(spec.radius_px, rel=0.25)
+
+
+def test_foreign_pile_low_heap(tmp_path):
+    """Seed 22: R = 22 px, H = 62 px; one to three tops per flank still give a line, with an honest error.
+
+    Frame to frame the left flank swings by several degrees here (one top
+    left between the exclusions: the envelope fallback), so only the
+    3 sd honesty is asserted, not closeness.
+    """
+    spec = random_pile(22)
+    spec.n_frames = 3
+    folder = render_pile(tmp_path / "scene", spec)
+    truth = json.loads((folder / "truth.json").read_text())
+    m = analyze(folder, tmp_path / "out")
+    assert abs(m["angle_deg"] - truth["angle_deg"]) < 3 * m["angle_deg_err"]
 
 
 def test_foreign_cluster(tmp_path):
