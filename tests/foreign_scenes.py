@@ -23,9 +23,14 @@ Physics of the truth (SI units):
   z = z_a + (v_a / k)(1 - exp(-k s)) (s: time since reaching z_a, k = 2 v_a / R:
   it comes to rest half a radius higher), which keeps the velocity continuous.
   The truth is evaluated at the stored (rounded) presentation times.
-* float: each berry's centre lies (h/R - 1) R above a flat waterline
-  (contact angle such that the meniscus is flat, so the pure-buoyancy cubic
+* float: each berry's centre lies (h/R - 1) R above a flat waterline,
+  measured perpendicular to it (the camera may be tilted), as the project
+  defines h: the cap height above the flat far-field level (contact angle
+  such that the meniscus is flat, so the pure-buoyancy cubic
   rho_c/rho_f = (2 - h/R)^2 (1 + h/R) / 4 is exact, ``models.floating``).
+  The level y = y_c + tan(tilt) (x - W/2) (pixel centres at integers) is in
+  ``truth.json`` as ``waterline_y_px_at_center`` and ``waterline_slope``; the
+  batch table's ``wl_err_px`` is the measured level at each berry minus it.
 
 Run as a script to render a batch, analyse every scene with ``cranberry analyze`` and
 tabulate the errors::
@@ -419,7 +424,8 @@ def render_float(folder: str | Path, spec: FloatScene) -> Path:
     berries.sort(key=lambda b: b["x_px"])
     scene = {"kind": "float", "media": spec.media, "px_per_m": float(spec.px_per_m)}
     truth = {"kind": "float", "berries": berries, "h_over_R_mean": float(np.mean(spec.h_over_R)),
-             "n_berries": n, "spec": asdict(spec)}
+             "n_berries": n, "waterline_y_px_at_center": spec.waterline_y_px, "waterline_slope": slope,
+             "spec": asdict(spec)}
     return _write_folder(folder, scene, truth)
 
 
@@ -554,6 +560,9 @@ def run_batch(kind: str, seeds, root: Path) -> list[dict]:
                 b = min(found, key=lambda b: abs(b["x_px"] - tb["x_px"])) if found else None
                 if b is not None and abs(b["x_px"] - tb["x_px"]) < tb["radius_px"]:
                     row["R_px"] = tb["radius_px"]
+                    # the flat level y = y_c + slope (x - W/2), at the berry's fitted centre
+                    row["wl_err_px"] = b["waterline_y_px"] - (truth["waterline_y_px_at_center"] + truth["waterline_slope"]
+                                                              * (b["x_px"] - truth["spec"]["width"] / 2))
                     row["hR_err"] = b["h_over_R"] - tb["h_over_R"]
                     row["hR_z"] = row["hR_err"] / b["h_over_R_err"]
                     if b["density_ratio"] is not None:

@@ -8,7 +8,7 @@ import json
 
 import pytest
 
-from foreign_scenes import Encoding, Look, RiseScene, render_rise
+from foreign_scenes import Encoding, Look, RiseScene, random_float, render_float, render_rise
 from pipeline.analysis import analyze
 from pipeline.errors import CranberryError
 
@@ -68,3 +68,38 @@ def test_rise_transient_time(rise_results, case):
     assert m["tau_s_source"] == "fit"
     assert m["tau_s_s"] == pytest.approx(truth["tau_s_s"], rel=0.25)
     assert abs(m["tau_s_s"] - truth["tau_s_s"]) < 4 * m["tau_s_s_err"]
+
+
+#: foreign float scenes (``random_float(seed)``) that failed before the waterline steps were measured above
+#: each column's noise floor and the air/water colours of the berries' columns interpolated from clean ones
+FLOAT_CASES = {
+    3: "white backdrop, maroon R 9 px, JPEG: waterline 27 px low (h/R off by 2.9)",
+    8: "dark backdrop, MJPEG portrait, R 7/9 px: waterline 137-144 px low (h/R off by 19-26)",
+    10: "white backdrop, pink berries, portrait JPEG: waterline 33-82 px low (h/R off by 0.9-3.3), one berry unmeasured",
+    16: "dark backdrop and water (about 10 levels apart), three large berries: 'no waterline found'",
+}
+FLOAT_TOLERANCE = 0.05
+
+
+@pytest.fixture(scope="module")
+def float_results(tmp_path_factory):
+    root = tmp_path_factory.mktemp("foreign-float")
+    out = {}
+    for seed in FLOAT_CASES:
+        folder = render_float(root / f"float-{seed}", random_float(seed))
+        try:
+            out[seed] = (analyze(folder, root / f"float-{seed}-out"), json.loads((folder / "truth.json").read_text()))
+        except CranberryError as exc:
+            out[seed] = exc
+    return out
+
+
+@pytest.mark.parametrize("seed", list(FLOAT_CASES), ids=[f"seed{s}" for s in FLOAT_CASES])
+def test_float_cap_height(float_results, seed):
+    m, truth = _result(float_results, seed)
+    assert len(m["berries"]) == len(truth["berries"]), m["warnings"]
+    for b, t in zip(m["berries"], truth["berries"]):   # both left to right
+        assert b["x_px"] == pytest.approx(t["x_px"], abs=2.0)
+        err = b["h_over_R"] - t["h_over_R"]
+        assert abs(err) < FLOAT_TOLERANCE, (b, t)
+        assert abs(err) < 3 * b["h_over_R_err"], (b, t)

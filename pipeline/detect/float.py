@@ -9,7 +9,11 @@ Per frame (image pixels, y down):
    (in units of |air - water|, linear across a blurred edge, so exact for any
    symmetric blur); a thin line between them is the surface seen edge-on
    (the level is its centre), a wide band the meniscus climbing the tank
-   wall (the level is its lower edge, see :func:`_column_edges`). A straight
+   wall (the level is its lower edge, see :func:`_column_edges`). Each
+   step is taken above its column's own noise floor (the distance maps are
+   norms of colour noise, never zero) by ``STEP_SIGMAS`` robust sigmas, and
+   the air and water colours of the berries' columns are interpolated from
+   the clean columns beside them (:func:`_column_colours`). A straight
    line (the camera may be tilted) is fitted to the columns away from the
    berries' meniscus bands (``MENISCUS_REACH`` capillary lengths beyond each
    berry) and the walls, with iterative 3-sigma clipping.
@@ -22,7 +26,8 @@ Per frame (image pixels, y down):
    onto the berry-minus-outside colour of that ray and the half-way crossing
    is the edge (sub-pixel, again exact for a symmetric blur). Edge points
    whose outside is not air (the meniscus climbing the berry, a band at the
-   tank wall), and all points up to the highest of them (within 2 capillary
+   tank wall; judged against the air and water colours of the point's own
+   column), and all points up to the highest of them (within 2 capillary
    lengths of the waterline) or at least ``MIN_BAND_PX`` above it, are left
    out: the meniscus band. A geometric circle fit (orthogonal distances,
    ``scipy.optimize.least_squares``, started from the algebraic fit, stray
@@ -72,6 +77,8 @@ MIN_WATER_CONTRAST = 10.0
 #: half-width of the per-column step window (px) and of the level windows beside it
 STEP_HALF = 6
 LEVEL_WIDTH = 6
+#: a step of a colour distance map must exceed its noise floor by this many robust sigmas
+STEP_SIGMAS = 5.0
 #: a line between air and water at most this thick (px) is the surface seen edge-on (level at its centre)
 THIN_LINE_PX = 4.0
 #: smallest band above the waterline left out of the circle fit: max(px, fraction of R)
@@ -100,7 +107,7 @@ class Waterline:
     c1: float
     cov: np.ndarray
     n_columns: int
-    air_rgb: np.ndarray
+    air_rgb: np.ndarray      # per image column (W x 3): light is uneven along the surface
     water_rgb: np.ndarray
 
     def y(self, x):
@@ -123,8 +130,8 @@ def _noise_sigma(gray: np.ndarray) -> float:
     return float(1.4826 * np.median(np.abs(d - np.median(d))) / math.sqrt(2.0)) + 1e-3
 
 
-def _coarse_level(img: np.ndarray, where) -> tuple[int, np.ndarray, np.ndarray]:
-    """Row of the strongest colour step of the row medians, and the air and water colours beside it."""
+def _coarse_level(img: np.ndarray, where) -> int:
+    """Row of the strongest colour step of the row medians."""
     h = img.shape[0]
     med = np.median(img, axis=1)  # H x 3
     k = max(3, h // 50)
@@ -140,13 +147,10 @@ def _coarse_level(img: np.ndarray, where) -> tuple[int, np.ndarray, np.ndarray]:
     if step[i] < MIN_WATER_CONTRAST:
         raise CranberryError(f"no waterline found (strongest horizontal colour step {step[i]:.1f} levels; "
                              "is the water surface in view, seen from the side?)", where)
-    lo, hi = max(y0 - 3 * k, 0), min(y0 + 3 * k, h)
-    air = np.median(img[lo:max(y0 - k, lo + 1)].reshape(-1, 3), axis=0)
-    wat = np.median(img[min(y0 + k, hi - 1):hi].reshape(-1, 3), axis=0)
-    return y0, air, wat
+    return y0
 
 
-def _step_edges(m: np.ndarray, from_top: bool, threshold: float) -> np.ndarray:
+def _step_edges(m: np.ndarray, from_top: bool, threshold) -> np.ndarray:
     """Sub-pixel row (per column) where the distance map ``m`` first steps up, seen from the top or bottom.
 
     The step is the first place, coming from that side, where m >= ``threshold``
@@ -160,7 +164,7 @@ def _step_edges(m: np.ndarray, from_top: bool, threshold: float) -> np.ndarray:
     """
     m = m if from_top else m[::-1]
     n_rows, n_cols = m.shape
-    high = m >= threshold
+    high = m >= threshold   # threshold: a number or one per column
     run = high[:-1] & high[1:]
     has = run.any(axis=0)
     first = np.argmax(run, axis=0)
@@ -176,7 +180,7 @@ def _step_edges(m: np.ndarray, from_top: bool, threshold: float) -> np.ndarray:
         half = 0.5 * (l0 + l1)
         above = win >= half[None, :]
         j = np.argmax(above, axis=0)            # first sample at or above half way
-        good = (l1 - l0 > 0.5 * threshold) & (j > 0)
+        good = (l1 - l0 > 0.5 * np.broadcast_to(threshold, (n_cols,))[cols]) & (j > 0)
         j = np.maximum(j, 1)
         lo_v = win[j - 1, np.arange(cols.size)]
         hi_v = win[j, np.arange(cols.size)]
@@ -185,12 +189,28 @@ def _step_edges(m: np.ndarray, from_top: bool, threshold: float) -> np.ndarray:
     return out if from_top else (n_rows - 1) - out
 
 
-def _column_edges(img_band: np.ndarray, air: np.ndarray, wat: np.ndarray) -> np.ndarray:
+def _above_floor(m: np.ndarray, ref_rows: slice) -> tuple[np.ndarray, np.ndarray]:
+    """``m`` minus its per-column noise floor, and the floor's spread (robust sigma), from ``ref_rows``.
+
+    A colour distance |c - c_ref| is the norm of the noise vector where the
+    colour is c_ref: positive, about sqrt(3) sigma / |air - water| on average,
+    so a fixed step threshold would sit in the noise of a dim or low-contrast
+    waterline; measured from the floor, with ``STEP_SIGMAS`` spreads, it does not.
+    """
+    ref = m[ref_rows]
+    floor = np.median(ref, axis=0)
+    return m - floor[None, :], 1.4826 * np.median(np.abs(ref - floor[None, :]), axis=0)
+
+
+def _column_edges(img_band: np.ndarray, air: np.ndarray, wat: np.ndarray, air_rows: slice,
+                  water_rows: slice) -> np.ndarray:
     """Sub-pixel undisturbed water level per column of an RGB band of rows around it; NaN where none.
 
-    ``air`` and ``wat`` are per-column colours (W x 3; light is uneven). With
+    ``air`` and ``wat`` are per-column colours (W x 3; light is uneven), taken
+    from the band's rows ``air_rows`` and ``water_rows``. With
     D_a, D_w the colour distances to the air and to the water in units
     of |air - water| (linear in the mixing fraction across a blurred edge),
+    above their noise floors (:func:`_above_floor`),
     the air ends at e_air (first step of D_a from the top) and the water
     begins at e_water (first step of D_w from the bottom). Without a band
     between them both are the step. A thin line between them (at most
@@ -202,9 +222,11 @@ def _column_edges(img_band: np.ndarray, air: np.ndarray, wat: np.ndarray) -> np.
     d_air = np.linalg.norm(img_band - air[None], axis=-1) / scale
     d_water = np.linalg.norm(img_band - wat[None], axis=-1) / scale
     smooth = (lambda m: cv2.blur(m.astype(np.float32), (5, 1)))  # along the (nearly level) surface only
-    e_air = _step_edges(smooth(d_air), from_top=True, threshold=0.5)
+    m_air, s_air = _above_floor(smooth(d_air), air_rows)
+    m_water, s_water = _above_floor(smooth(d_water), water_rows)
+    e_air = _step_edges(m_air, from_top=True, threshold=np.maximum(0.5, STEP_SIGMAS * s_air))
     # a band at the wall may look much like water: any clear change of colour ends the water
-    e_water = _step_edges(smooth(d_water), from_top=False, threshold=0.25)
+    e_water = _step_edges(m_water, from_top=False, threshold=np.maximum(0.25, STEP_SIGMAS * s_water))
     both = np.isfinite(e_air) & np.isfinite(e_water)
     if not both.any():
         return np.full(img_band.shape[1], np.nan)
@@ -241,29 +263,50 @@ def _robust_line(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, 
     return coef, cov, keep
 
 
+def _column_colours(rows: np.ndarray, clean: np.ndarray) -> np.ndarray:
+    """Per-column colour (W x 3) of an RGB strip of rows, from the ``clean`` columns only.
+
+    Elsewhere (the berries and their meniscus reach, the walls) the strip shows
+    the berry, in the air and through the water, or the wall, not the air or
+    the water. The clean columns' medians are smoothed along the surface by a
+    15-column running median taken in their own order (it reaches across a
+    gap, so a few odd columns beside one cannot set its colour), and the gaps
+    are interpolated linearly per channel, as light varies smoothly along the
+    surface.
+    """
+    x = np.arange(rows.shape[1])
+    col = ndimage.median_filter(np.median(rows[:, clean], axis=0), size=(15, 1), mode="nearest")
+    return np.stack([np.interp(x, x[clean], col[:, c]) for c in range(3)], axis=1)
+
+
 def find_waterline(img: np.ndarray, exclude: np.ndarray | None, where) -> tuple[Waterline, np.ndarray]:
     """The undisturbed waterline (columns with ``exclude`` True left out) and the per-column edges."""
     h, w = img.shape[:2]
-    y0, air, wat = _coarse_level(img, where)
+    y0 = _coarse_level(img, where)
     band = max(40, h // 8)
     y_lo, y_hi = max(y0 - band, 0), min(y0 + band, h)
-    # per-column air and water colours from the ends of the band, smoothed along the surface
-    gap = band // 2
-    col_air = ndimage.median_filter(np.median(img[y_lo:max(y0 - gap, y_lo + 1)], axis=0), size=(15, 1))
-    col_wat = ndimage.median_filter(np.median(img[min(y0 + gap, y_hi - 1):y_hi], axis=0), size=(15, 1))
-    edges = _column_edges(img[y_lo:y_hi], col_air, col_wat) + y_lo
-    x = np.arange(w, dtype=float)
-    use = np.isfinite(edges)
+    clean = np.ones(w, bool)
     wall = max(1, int(WALL_FRACTION * w))
-    use[:wall] = use[-wall:] = False
+    clean[:wall] = clean[-wall:] = False
     if exclude is not None:
-        use &= ~exclude
+        clean &= ~exclude
+    if clean.sum() < 10:
+        raise CranberryError(f"no waterline found: only {int(clean.sum())} image columns show water "
+                             "away from the berries and walls", where)
+    # per-column air and water colours from the ends of the band
+    gap = band // 2
+    air_rows, water_rows = slice(0, max(y0 - gap - y_lo, 1)), slice(min(y0 + gap, y_hi - 1) - y_lo, None)
+    col_air = _column_colours(img[y_lo:y_hi][air_rows], clean)
+    col_wat = _column_colours(img[y_lo:y_hi][water_rows], clean)
+    edges = _column_edges(img[y_lo:y_hi], col_air, col_wat, air_rows, water_rows) + y_lo
+    x = np.arange(w, dtype=float)
+    use = clean & np.isfinite(edges)
     if use.sum() < 10:
         raise CranberryError(f"no waterline found: only {int(use.sum())} image columns show level water "
                              "away from the berries and walls", where)
     coef, cov, keep = _robust_line(x[use], edges[use])
     # neighbouring columns share the 5-column smoothing: inflate for it
-    line = Waterline(float(coef[0]), float(coef[1]), cov * 5.0, int(keep.sum()), air, wat)
+    line = Waterline(float(coef[0]), float(coef[1]), cov * 5.0, int(keep.sum()), col_air, col_wat)
     return line, edges
 
 
@@ -374,9 +417,12 @@ def _edge_points(img, circle, line: Waterline, band_px: float, noise: float):
     ex, ey = px + sp * ux, py + sp * uy
     # outside must be air: where it is water (the meniscus climbing the berry), a band at the tank wall
     # or the berry itself, the crossing is no outline
-    to_air = np.linalg.norm(col_out - line.air_rgb, axis=1)
-    to_water = np.linalg.norm(col_out - line.water_rgb, axis=1)
-    scale = float(np.linalg.norm(line.air_rgb - line.water_rgb))
+    # (compared with the air and water colours of the point's own column)
+    col = np.clip(np.round(px).astype(int), 0, w - 1)
+    air_c, water_c = line.air_rgb[col], line.water_rgb[col]
+    to_air = np.linalg.norm(col_out - air_c, axis=1)
+    to_water = np.linalg.norm(col_out - water_c, axis=1)
+    scale = np.linalg.norm(air_c - water_c, axis=1)
     wet = (to_air > to_water) | (to_air > 0.5 * scale) | (to_air > 0.5 * contrast)
     return ex[good], ey[good], wet[good], int((~inside & up_ok).sum())
 
