@@ -77,6 +77,8 @@ MIN_WATER_CONTRAST = 10.0
 #: half-width of the per-column step window (px) and of the level windows beside it
 STEP_HALF = 6
 LEVEL_WIDTH = 6
+#: a step must hold for most of this many rows (px) past it; a thin line across the backdrop does not
+PERSIST_ROWS = 2 * STEP_HALF + 1
 #: a step of a colour distance map must exceed its noise floor by this many robust sigmas
 STEP_SIGMAS = 5.0
 #: a line between air and water at most this thick (px) is the surface seen edge-on (level at its centre)
@@ -154,7 +156,10 @@ def _step_edges(m: np.ndarray, from_top: bool, threshold) -> np.ndarray:
     """Sub-pixel row (per column) where the distance map ``m`` first steps up, seen from the top or bottom.
 
     The step is the first place, coming from that side, where m >= ``threshold``
-    for two rows running; its position is the half-way crossing, interpolated
+    for two rows running and for most (over half) of the ``PERSIST_ROWS`` rows
+    from there: a step to the far side persists, a thin line across the
+    backdrop (a tile joint, a grid line) returns to the near level. Its
+    position is the half-way crossing, interpolated
     linearly, between the near level ``l0`` (median of ``LEVEL_WIDTH`` rows
     before the window) and the far level ``l1`` (median of the three rows
     past the first one over the threshold: the far side, or a thin line on
@@ -165,7 +170,12 @@ def _step_edges(m: np.ndarray, from_top: bool, threshold) -> np.ndarray:
     m = m if from_top else m[::-1]
     n_rows, n_cols = m.shape
     high = m >= threshold   # threshold: a number or one per column
-    run = high[:-1] & high[1:]
+    c = np.vstack([np.zeros((1, n_cols)), np.cumsum(high, axis=0)])
+    ahead = np.zeros(high.shape, bool)
+    n_ahead = n_rows - PERSIST_ROWS + 1
+    if n_ahead > 0:
+        ahead[:n_ahead] = (c[PERSIST_ROWS:] - c[:n_ahead]) > 0.5 * PERSIST_ROWS
+    run = high[:-1] & high[1:] & ahead[:-1]
     has = run.any(axis=0)
     first = np.argmax(run, axis=0)
     ok = has & (first - STEP_HALF - LEVEL_WIDTH >= 0) & (first + STEP_HALF < n_rows) & (first + 4 <= n_rows)
