@@ -60,3 +60,24 @@ def test_foreign_cluster(tmp_path):
     assert abs(dp) < 0.05
     assert m["A"] == pytest.approx(truth["A"], rel=0.15)
     assert m["bond"] == pytest.approx(truth["bond"], rel=0.15)
+
+
+def test_foreign_cluster_errors_honest(tmp_path):
+    """Seed 6 (MJPEG, 30 berries at area fraction 0.44): A and tau were 10.7 and 17.1 sd off.
+
+    The boom's inner edge is read ~0.5 px outside the truth here (within its
+    0.5 px systematic error), and the raft pressed against the boom moves A
+    and tau by far more than the berries' scatter does; the first frame's
+    0.005 R localisation error, carried through the collisions, adds as much
+    again. Both are now in the quoted errors (refits with the boom moved by
+    its error and from perturbed first-frame centres).
+    """
+    spec = random_cluster(6)
+    folder = render_cluster(tmp_path / "scene", spec)
+    truth = json.loads((folder / "truth.json").read_text())
+    m = analyze(folder, tmp_path / "out")
+    for key in ("A", "bond", "tau_s"):
+        assert abs(m[key] - truth[key]) < 3 * m[f"{key}_err"], key
+        assert m[f"{key}_err"] < 0.25 * truth[key], key   # honest, not vacuous
+        for part in ("stat", "horizon", "boom", "x0"):
+            assert m[f"{key}_{part}_err"] >= 0.0

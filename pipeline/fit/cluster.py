@@ -38,9 +38,22 @@ steps:
    The statistical errors come from the cluster-robust (sandwich)
    covariance with the berries as clusters (:func:`_clustered_errors`):
    a berry's residuals in successive frames are strongly correlated,
-   berries are close to independent. Half the
-   difference between the two stages' values is added in quadrature as a
-   systematic error (how much the answer depends on the horizon).
+   berries are close to independent. Three systematic errors are added in
+   quadrature (each kept in ``fit.json`` and ``measurement.json`` as
+   ``<key>_stat_err``, ``_horizon_err``, ``_boom_err``, ``_x0_err``):
+   half the difference between the two stages' values (how much the answer
+   depends on the horizon); half the difference of whole-video refits with
+   the boom's radius moved by +- its uncertainty (below; a raft pressed
+   against the boom makes A and tau very sensitive to it); and the spread
+   of :data:`X0_REFITS` repeats of the two stages from first-frame centres
+   perturbed by their localisation error, read off the residuals one frame
+   later (those errors are common to all berries' residuals once berries
+   collide, so the berry-clustered covariance misses them). On the foreign
+   renderer's scenes (``tests/foreign_pile_cluster.py``, seeds 0-9) the
+   boom term is the largest: its edge is read 0.4-0.7 px outside the truth
+   (within its error), and on seed 3 the fit with the true radius gives
+   A = 1.89 against 1.41 with the measured one (truth 1.78): the old
+   errors missed it by 4.6-17 sd.
 
 The boom radius is the ramp fit's r0 (:func:`~pipeline.measure.cluster.boom_schedule`);
 its uncertainty is sqrt(s^2 / K + s_edge^2), s the per-frame scatter about the
@@ -75,6 +88,7 @@ BOOM_B = 10.0                   # boom strength (model default; not fitted)
 SNAPSHOTS_PER_FRAME = 2         # sweep snapshots per frame interval at the largest tau
 SIM_DIR, SWEEP_DIR = "sim", "sweep"
 SHORT_FRACTION = 1 / 3          # of the frames, for the first stage of the least squares
+X0_REFITS = 6                   # refits from perturbed first-frame centres (the first frame's error)
 ROBUST_SCALE = 0.1              # R: distances beyond this (a lost or misplaced berry) count linearly
 #: px: systematic uncertainty of the boom's inner edge, the same in every frame and on every ray (where an
 #: anti-aliased, shaded or outlined tube edge lies between its two colours; 0.1-0.4 px on the project's
@@ -217,26 +231,99 @@ def sweep_name(A: float, bond: float) -> str:
     return f"A{A:g}_Bo{bond:g}"
 
 
-def fit_parameters(setup: SimSetup, video: np.ndarray, start: dict) -> dict:
+def fit_parameters(setup: SimSetup, video: np.ndarray, start: dict, boom_err: float = 0.0) -> dict:
     """Robust least-squares A, Bo, tau from ``start`` (step 2 of the module docstring), in two stages.
 
     First on the first third of the frames (at least 5), where the
     simulated and the filmed trajectories have not yet drifted apart and the
     cost has a single basin around the grid point, then on all frames from
     that result.
+
+    ``boom_err`` (R) is the uncertainty of the boom's radius (mostly the
+    systematic one of where its inner edge lies): the whole-video fit is
+    repeated with the boom (both radii of a shrinking one) larger and smaller
+    by it, and half the difference of those two answers is the boom's
+    systematic error of each parameter (``<key>_boom_err``), added in
+    quadrature. The model's berries are pressed against the boom in a dense
+    raft, so A and tau move by a lot per R of boom radius (e.g. dA / dr0 ~ -10
+    per R on a 53-berry raft at area fraction 0.52): a 0.5 px edge error moves
+    A by more than the berries' scatter does.
     """
     m = max(5, int(round(SHORT_FRACTION * len(setup.t_s))))
     if m >= len(setup.t_s):
-        return _least_squares(setup, video, start)
-    short = _least_squares(SimSetup(setup.x0, setup.t_s[:m], setup.r0, setup.r1, setup.shrink_s), video[:m], start)
-    fit = _least_squares(setup, video, short)
+        fit = _least_squares(setup, video, start)
+        short = None
+    else:
+        short = _least_squares(SimSetup(setup.x0, setup.t_s[:m], setup.r0, setup.r1, setup.shrink_s), video[:m],
+                               start)
+        fit = _least_squares(setup, video, short)
+    x0_sd, x0_refits = _x0_spread(setup, video, start if short is None else short, fit, m)
+    boom = {}
+    if boom_err > 0:
+        for sign in (1.0, -1.0):
+            shifted = SimSetup(setup.x0, setup.t_s, setup.r0 + sign * boom_err,
+                               None if setup.r1 is None else setup.r1 + sign * boom_err, setup.shrink_s)
+            boom[sign] = _least_squares(shifted, video, fit, errors=False)
     for key in ("A", "bond", "tau_s"):
-        fit[f"{key}_stat_err"] = fit[f"{key}_err"]
-        fit[f"{key}_err"] = math.hypot(fit[f"{key}_err"], 0.5 * (fit[key] - short[key]))
+        stat = fit[f"{key}_err"]
+        horizon = 0.0 if short is None else 0.5 * abs(fit[key] - short[key])
+        boom_syst = 0.5 * abs(boom[1.0][key] - boom[-1.0][key]) if boom else 0.0
+        fit[f"{key}_stat_err"] = stat
+        fit[f"{key}_horizon_err"] = horizon
+        fit[f"{key}_boom_err"] = boom_syst
+        fit[f"{key}_x0_err"] = x0_refits.get(key, 0.0)
+        fit[f"{key}_err"] = math.sqrt(stat**2 + horizon**2 + boom_syst**2 + fit[f"{key}_x0_err"] ** 2)
+    fit["boom_radius_err_R"] = float(boom_err)
+    fit["x0_localisation_R"] = float(x0_sd)
     return fit
 
 
-def _least_squares(setup: SimSetup, video: np.ndarray, start: dict) -> dict:
+def _x0_spread(setup: SimSetup, video: np.ndarray, start: dict, fit: dict, m: int) -> tuple[float, dict]:
+    """The first frame's localisation error (R) and the spread of A, Bo, tau it causes.
+
+    The simulation starts from the measured first-frame centres, whose
+    errors grow as berries collide (the dynamics of a raft is chaotic) and
+    are common to every berry's residuals, which the berry-clustered
+    covariance cannot see. The localisation error per coordinate is read off
+    the fit's residuals one frame later, where the model has barely moved
+    the berries: r = (first-frame error carried one frame) - (that frame's
+    error), so sigma = 1.4826 MAD(r) / sqrt(2) (robust; a common shift of
+    all centres does not count). The whole two-stage estimator is repeated
+    :data:`X0_REFITS` times (from the first stage's answer, which is
+    close: few evaluations) from first-frame centres displaced by
+    N(0, sigma^2) per coordinate (fixed seed), and the standard deviation
+    of the answers is the error of each parameter from the first frame.
+    """
+    if X0_REFITS < 2 or len(setup.t_s) < 2:
+        return 0.0, {}
+    try:
+        res = run_model(setup, fit["A"], fit["bond"], fit["tau_s"])
+    except SimulationError:
+        return 0.0, {}
+    sim = interpolate(res.snapshot_t, res.snapshots, setup.t_s[1:2] / fit["tau_s"])[0]
+    r = (sim - video[1]).ravel()
+    r = r[np.isfinite(r)]
+    if r.size < 4:
+        return 0.0, {}
+    sigma = float(1.4826 * np.median(np.abs(r - np.median(r))) / math.sqrt(2.0))
+    if not sigma > 0:
+        return 0.0, {}
+    rng = np.random.default_rng(0)
+    values = {k: [] for k in ("A", "bond", "tau_s")}
+    for _ in range(X0_REFITS):
+        x0 = setup.x0 + rng.normal(0.0, sigma, setup.x0.shape)
+        full = SimSetup(x0, setup.t_s, setup.r0, setup.r1, setup.shrink_s)
+        one = start
+        if m < len(setup.t_s):
+            one = _least_squares(SimSetup(x0, setup.t_s[:m], setup.r0, setup.r1, setup.shrink_s), video[:m], start,
+                                 errors=False)
+        one = _least_squares(full, video, one, errors=False)
+        for k in values:
+            values[k].append(one[k])
+    return sigma, {k: float(np.std(v, ddof=1)) for k, v in values.items()}
+
+
+def _least_squares(setup: SimSetup, video: np.ndarray, start: dict, errors: bool = True) -> dict:
     ok = np.isfinite(video[..., 0])
 
     def residual(params):
@@ -257,6 +344,8 @@ def _least_squares(setup: SimSetup, video: np.ndarray, start: dict) -> dict:
     best = np.array([out.params[k].value for k in ("A", "bond", "tau")])
     fit = {"cost": float(np.mean(robust_square(np.sum(out.residual.reshape(-1, 2) ** 2, axis=1)))),
            "nfev": int(out.nfev), "A": float(best[0]), "bond": float(best[1]), "tau_s": float(best[2])}
+    if not errors:
+        return fit
     berry = np.repeat(np.nonzero(ok)[1], 2)  # the berry of each residual, in residual order
     err = _clustered_errors(lambda v: residual(_params(params, v)), best, berry)
     for key, e in zip(("A", "bond", "tau_s"), err):
@@ -323,7 +412,12 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> dict:
     landscape = sweep_landscape(setup, video, out_dir)
     write_csv(out_dir / "cost_landscape.csv", landscape)
     best = landscape.loc[landscape["cost"].idxmin()].to_dict()
-    fit = fit_parameters(setup, video, best)
+    boom = m.boom
+    n_frames = len(boom)
+    r0, r1, ts, scatter = boom_schedule(boom["t_s"].to_numpy(), boom["r_px"].to_numpy())
+    r_stat = scatter / math.sqrt(n_frames)
+    r_err = math.hypot(r_stat, BOOM_EDGE_SYST_PX)
+    fit = fit_parameters(setup, video, best, boom_err=r_err / m.radius_px)
     window = np.arange(len(setup.t_s))
     sim_series, sim_g, sim_x = simulated_observables(setup, fit, window)
     write_csv(out_dir / "sim_series.csv", sim_series)
@@ -332,12 +426,7 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> dict:
     figures = scene_figures(out_dir, scene, m, setup, video, sim_x, sim_series, sim_g, landscape, fit)
 
     counts = m.series["n_berries"].to_numpy()
-    boom = m.boom
-    n_frames = len(boom)
-    r0, r1, ts, scatter = boom_schedule(boom["t_s"].to_numpy(), boom["r_px"].to_numpy())
     centre_sd = boom[["cx_px", "cy_px"]].std(ddof=1).fillna(0.0).to_numpy()
-    r_stat = scatter / math.sqrt(n_frames)
-    r_err = math.hypot(r_stat, BOOM_EDGE_SYST_PX)
     if len(counts) and counts.min() != counts.max():
         detections.warnings.append(f"the number of berries varies between frames ({counts.min()}-{counts.max()})")
     out = {
@@ -366,6 +455,9 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> dict:
         "A": fit["A"], "A_err": fit["A_err"],
         "bond": fit["bond"], "bond_err": fit["bond_err"],
         "tau_s": fit["tau_s"], "tau_s_err": fit["tau_s_err"],
+        **{f"{k}_{part}_err": fit[f"{k}_{part}_err"] for k in ("A", "bond", "tau_s")
+           for part in ("stat", "horizon", "boom", "x0")},
+        "x0_localisation_R": fit["x0_localisation_R"],
         "fit_cost_R2": fit["cost"],
         "figures": [p.name for p in figures],
     }
