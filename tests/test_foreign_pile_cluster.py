@@ -4,7 +4,12 @@ Seeds chosen for what once broke the analysis: a reddish wood table behind
 the heap, toe berries touching the heap at a point only, a portrait
 H.264 video whose wall and slate table form two background levels, a
 15 deg heap only 1.4 berry diameters high (no flank fit before the tangent
-line through the berry tops), and a small HEVC cluster scene with a white boom on dark blue water.
+line through the berry tops), a plate edge hard to find (an MJPEG video on
+a slate table whose edge shows in chroma only, and in two of six frames a
+narrow-window search took a block row for it: roll 0.0 deg against 2.2; a
+low-quality JPEG on slate whose chroma edge snaps to the block rows and
+whose luma edge is weak per column: no edge found, roll 0.4 deg off), and
+a small HEVC cluster scene with a white boom on dark blue water.
 """
 
 import json
@@ -30,6 +35,23 @@ def test_foreign_pile_angle(seed, tmp_path):
         assert abs(m[side] - truth[side]) < 1.0
     assert abs(m["roll_deg"] - truth["roll_deg"]) < 0.5
     assert m["radius_px"] == pytest.approx(spec.radius_px, rel=0.25)
+
+
+@pytest.mark.parametrize("seed", [1, 4])
+def test_foreign_pile_roll(seed, tmp_path):
+    """The camera roll from the plate edge on both sides of the heap, within 0.1 deg, and flanks within 3 sd."""
+    spec = random_pile(seed)
+    folder = render_pile(tmp_path / "scene", spec)
+    truth = json.loads((folder / "truth.json").read_text())
+    m = analyze(folder, tmp_path / "out")
+    assert m["plate_edge_found"]
+    assert abs(m["roll_deg"] - truth["roll_deg"]) < 0.1
+    assert abs(m["roll_deg"] - truth["roll_deg"]) < 3 * m["roll_deg_err"] + 0.01
+    for side in ("left_deg", "right_deg"):
+        assert abs(m[side] - truth[side]) < 1.0
+        assert abs(m[side] - truth[side]) < 3 * m[f"{side}_err"]
+        assert m[f"{side}_err"] >= m[f"{side}_roll_err"]  # the roll's error is in the flank's
+    assert abs(m["angle_deg"] - truth["angle_deg"]) < 3 * m["angle_deg_err"]
 
 
 def test_foreign_pile_low_heap(tmp_path):

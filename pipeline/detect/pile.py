@@ -16,19 +16,26 @@ Per frame (photo: one frame):
 2. Checks, each a one-line error: no heap; two heaps (a second region of
    comparable size, or a second summit behind a deep valley in the profile);
    a heap touching the image (or ``roi``) border.
-3. The base line: the plate's top edge beside the heap, where the luma and
-   chroma change most sharply near the heap's bottom, located to sub-pixel
-   by a parabola through the gradient peak in each column and fitted with a
-   Theil-Sen line (searched near the line the heap's lowest pixels rest on);
-   its slope is the camera roll. Without a visible edge that supporting line
-   is used, with a warning.
+3. The base line: the plate's top edge beside the heap. The background
+   columns on both sides of the heap are cut into strips; each strip is
+   sampled along the line the heap's lowest pixels rest on and averaged
+   (a textured table's grain averages out, the edge does not), and its
+   sharpest step, located to sub-pixel by a parabola, counts where it
+   stands out of that strip's own noise (no fixed contrast). Luma first
+   (chroma is subsampled and snaps to JPEG block rows), luma + chroma
+   where luma shows no edge. A line through the strips' edges (Theil-Sen,
+   outliers cut, least squares) is refined within a few pixels; it is the
+   plate edge when strips on both sides of the heap hold it, on the
+   refined search too; its slope is the camera roll, with the fit's slope
+   error. Without such an edge the supporting line is used, with a
+   warning and its own (larger) slope error.
 4. The profile: in each column of the heap the first crossing (from the top)
    of the half level of the soft berry weight clip((q - bg) / (berry - bg), 0, 1),
    interpolated to sub-pixel, converted to (u, h): distance along and height
    above the base line.
 
 Output rows (one per profile column): ``frame, t_s, x_px, y_px, u_px, h_px,
-roll_deg, base_x_px, base_y_px, plate_edge``; x, y in image pixels of the
+roll_deg, roll_deg_err, base_x_px, base_y_px, plate_edge``; x, y in image pixels of the
 upright picture (the media's when ``up`` is the default).
 """
 
@@ -61,6 +68,13 @@ MIN_AREA_FRACTION = 0.002
 SECOND_PILE_FRACTION = 0.2
 #: a second summit this high (fraction of H) behind a valley this deep (fraction of the lower summit)
 SECOND_SUMMIT, VALLEY_DEPTH = 0.35, 0.6
+#: a plate-edge step counts when it stands this many robust noise units above its strip's other differences;
+#: strips with an edge needed on each side of the heap; the refined search (px about the first line);
+#: one strip edge's location (px, at least, in the roll's error)
+EDGE_SNR, MIN_STRIPS, REFINE_PX, EDGE_FLOOR_PX = 6.0, 2, 3.0, 0.2
+#: on the refined line a sharp step is found again in at least this fraction of the strips that saw it
+#: on each side (a broad shading change is not)
+REFOUND = 0.5
 
 
 class Profile:
@@ -188,38 +202,98 @@ def segment(rgb: np.ndarray, where) -> tuple[np.ndarray, np.ndarray]:
     return heap, weight
 
 
-def _edge_rows(feature: np.ndarray, columns: np.ndarray, predict, half: float) -> tuple[np.ndarray, np.ndarray]:
-    """Sub-pixel rows of the strongest vertical edge of ``feature`` near ``predict(x)`` in each column.
-
-    A column counts when its peak stands 6 robust noise units (+2 levels)
-    above the median gradient of its window, away from the window's ends.
-    """
-    grad = np.abs(np.diff(feature, axis=0))  # grad[r] lies between rows r and r + 1
-    n = int(2 * half) + 1
-    lo = np.round(predict(columns.astype(float)) - half).astype(int)
-    ok = (lo >= 1) & (lo + n < grad.shape[0] - 1)
-    columns, lo = columns[ok], lo[ok]
+def _strips(columns: np.ndarray, width: int) -> list[np.ndarray]:
+    """``columns`` (sorted) cut into runs of consecutive columns, each cut into strips of ``width`` (at least half)."""
     if columns.size == 0:
-        return np.zeros(0), np.zeros(0)
-    g = grad[lo[:, None] + np.arange(n)[None, :], columns[:, None]]
-    k = np.argmax(g, axis=1)
-    med = np.median(g, axis=1)
-    noise = 1.4826 * np.median(np.abs(g - med[:, None]), axis=1) + 1e-3
-    idx = np.arange(columns.size)
-    peak = g[idx, k]
-    good = (peak >= med + 6 * noise + 2.0) & (k > 0) & (k < n - 1)
-    idx, k = idx[good], k[good]
-    a, b, c = g[idx, k - 1], g[idx, k], g[idx, k + 1]
-    curv = a - 2 * b + c
-    off = np.where(curv != 0, 0.5 * (a - c) / np.where(curv != 0, curv, 1.0), 0.0)
-    return columns[idx].astype(float), lo[idx] + k + off + 0.5
+        return []
+    runs = np.split(columns, np.flatnonzero(np.diff(columns) > 1) + 1)
+    out = []
+    for run in runs:
+        for k in range(0, run.size, width):
+            strip = run[k:k + width]
+            if strip.size >= max(width // 2, 3):
+                out.append(strip)
+    return out
 
 
-def _support_line(cols: np.ndarray, rows: np.ndarray) -> tuple[float, float]:
-    """(slope, intercept) of the line the lowest heap pixels rest on (the plate under the heap).
+def _strip_edges(feature: np.ndarray, strips: list[np.ndarray], predict, wide: float,
+                 search: float) -> tuple[np.ndarray, np.ndarray]:
+    """Sub-pixel rows of the strongest step of ``feature`` within ``search`` px of ``predict(x)``, one per strip.
+
+    Each strip's columns are sampled along the predicted line (offsets
+    -wide..wide, bilinear) and averaged, so a textured surface's grain
+    averages out while the edge, which follows the line, does not. The step
+    is the largest |difference| of that mean profile, located by a parabola
+    through its neighbours; it counts when it stands EDGE_SNR robust noise
+    units above the other differences of the same (wide) window (and above
+    the 8-bit rounding noise of the mean): a threshold relative to the
+    strip's own noise, independent of the window the peak is searched in. Returns (x, y) of the strips that count.
+    """
+    n = int(math.ceil(wide))
+    d = np.arange(-n, n + 1, dtype=float)
+    mid = 0.5 * (d[1:] + d[:-1])
+    xs, ys = [], []
+    for cols in strips:
+        x = cols.astype(float)
+        rows = predict(x)[None, :] + d[:, None]
+        if rows.min() < 0 or rows.max() > feature.shape[0] - 1:
+            continue
+        prof = ndimage.map_coordinates(feature, [rows.ravel(), np.repeat(x[None, :], d.size, 0).ravel()],
+                                       order=1, mode="nearest").reshape(rows.shape).mean(axis=1)
+        g = np.abs(np.diff(prof))
+        inside = np.flatnonzero(np.abs(mid) <= search)
+        if inside.size < 3:
+            continue
+        k = int(inside[np.argmax(g[inside])])
+        if k == 0 or k == g.size - 1:
+            continue
+        off = np.abs(np.arange(g.size) - k) > 3
+        if off.sum() < 4:
+            continue
+        med = float(np.median(g[off]))
+        # at least the 8-bit rounding's noise of a difference of two strip means
+        noise = max(1.4826 * float(np.median(np.abs(g[off] - med))), math.sqrt(2.0 / (12.0 * x.size)))
+        if g[k] < med + EDGE_SNR * noise or g[k] < max(g[k - 1], g[k + 1]):
+            continue
+        a, b, c = g[k - 1], g[k], g[k + 1]
+        curv = a - 2 * b + c
+        shift = 0.5 * (a - c) / curv if curv != 0 else 0.0
+        xs.append(float(x.mean()))
+        ys.append(float(predict(np.array([x.mean()]))[0]) + mid[k] + float(np.clip(shift, -0.5, 0.5)))
+    return np.asarray(xs), np.asarray(ys)
+
+
+def _robust_line(xs: np.ndarray, ys: np.ndarray) -> tuple[float, float, float, np.ndarray]:
+    """(slope, intercept, slope error, inliers) of y = i + s x: Theil-Sen, outliers (3 robust sigma) cut, least squares.
+
+    (The Theil-Sen intercept is the median of y - s x: with the points in
+    two groups, left and right of the heap, median(y) - s median(x) can
+    fall between them.)
+
+    The slope error is sigma / sqrt(S_xx) with sigma the inliers' residual
+    scale (at least EDGE_FLOOR_PX: one edge's location).
+    """
+    s, i, *_ = stats.theilslopes(ys, xs, method="joint")  # intercept median(y - s x): points on two sides
+    resid = ys - (i + s * xs)
+    good = np.abs(resid) < 3 * 1.4826 * np.median(np.abs(resid)) + 0.5
+    xg, yg = xs[good], ys[good]
+    xm = xg.mean()
+    sxx = float(((xg - xm) ** 2).sum())
+    s = float(((xg - xm) * (yg - yg.mean())).sum()) / sxx
+    i = float(yg.mean() - s * xm)
+    res = yg - (i + s * xg)
+    sigma = max(math.sqrt(float(res @ res) / max(xg.size - 2, 1)), EDGE_FLOOR_PX)
+    return s, i, sigma / math.sqrt(sxx), good
+
+
+def _support_line(cols: np.ndarray, rows: np.ndarray) -> tuple[float, float, float]:
+    """(slope, intercept, slope error) of the line the lowest heap pixels rest on (the plate under the heap).
 
     Theil-Sen through the lowest pixel of each column, then again through
-    the points on or below the line until it supports them.
+    the points on or below the line until it supports them. The slope
+    error: the Theil-Sen 68 % interval, but at least that of one pixel's
+    doubt (a contact's bottom pixel, anti-aliased and compressed) at each
+    end of the supported span, sqrt(2) / span.
     """
     xs, inv = np.unique(cols, return_inverse=True)
     ys = np.full(xs.size, -np.inf)
@@ -228,40 +302,68 @@ def _support_line(cols: np.ndarray, rows: np.ndarray) -> tuple[float, float]:
     xs, ys = xs[::thin], ys[::thin]
     keep = np.ones(xs.size, bool)
     for _ in range(4):
-        s, i, *_ = stats.theilslopes(ys[keep], xs[keep])
+        s, i, lo, hi = stats.theilslopes(ys[keep], xs[keep], alpha=0.68)
         resid = ys - (i + s * xs)
         new = resid > -1.0
         if new.sum() < 10 or np.array_equal(new, keep):
             break
         keep = new
-    return float(s), float(i)
+    span = max(float(np.ptp(xs[keep])), 1.0)
+    return float(s), float(i), max(0.5 * float(hi - lo), math.sqrt(2.0) / span)
 
 
-def base_line(rgb: np.ndarray, mask: np.ndarray, weight: np.ndarray) -> tuple[float, float, float, bool]:
-    """(x, y, roll in rad, found): a point of the plate's top edge and its inclination atan(dy/dx)."""
+def base_line(rgb: np.ndarray, mask: np.ndarray, weight: np.ndarray) -> tuple[float, float, float, bool, float]:
+    """(x, y, roll in rad, found, roll error in rad): a point of the plate's top edge and its inclination atan(dy/dx).
+
+    The plate edge is searched near the line the heap rests on, in strips
+    of background columns on both sides of the heap (:func:`_strip_edges`),
+    first within a tenth of the heap's height of that line, then within
+    REFINE_PX of the line fitted to the first edges; a line through the
+    strips' edges (:func:`_robust_line`) counts as the plate edge when it
+    holds at least MIN_STRIPS strips on each side of the heap and, at the
+    heap, lies within the first search window of the supporting line.
+    Otherwise the supporting line is the base line. The roll error is the
+    fitted line's slope error.
+    """
     rows, cols = np.nonzero(mask)
     x_lo, x_hi = int(cols.min()), int(cols.max())
     x_c = 0.5 * (x_lo + x_hi)
-    slope, icpt = _support_line(cols, rows)
+    slope, icpt, slope_err = _support_line(cols, rows)
     icpt += slope * x_c
+    support = (slope, icpt)
     height = float(rows.max() - rows.min())
-    feature = cv2.GaussianBlur(cv2.cvtColor(rgb, cv2.COLOR_RGB2YCrCb).astype(np.float32), (0, 0), 1.0)
-    feature = feature[..., 0] + 2.0 * (np.abs(feature[..., 1] - 128) + np.abs(feature[..., 2] - 128))
+    ycc = cv2.GaussianBlur(cv2.cvtColor(rgb, cv2.COLOR_RGB2YCrCb).astype(np.float32), (0, 0), 1.0)
     red = cv2.dilate((weight > 0.3).astype(np.uint8), np.ones((7, 7), np.uint8)).any(axis=0)
     columns = np.flatnonzero(~red)
     columns = columns[(columns > 1) & (columns < mask.shape[1] - 2)]
+    strips = _strips(columns, max(8, mask.shape[1] // 100))
     found = False
-    half = max(0.1 * height, 5.0)
-    for _ in range(2):
-        xs, ys = _edge_rows(feature, columns, lambda x: icpt + slope * (x - x_c), half)
-        if (xs < x_lo).sum() < 5 or (xs > x_hi).sum() < 5:
+    wide = max(0.1 * height, 6.0)
+    # luma first: full resolution in every codec, whereas chroma is subsampled and coarsely quantised
+    # (its edges snap to the block rows of a low-quality JPEG); luma and chroma where luma shows no edge
+    features = (np.ascontiguousarray(ycc[..., 0]),
+                ycc[..., 0] + 2.0 * (np.abs(ycc[..., 1] - 128) + np.abs(ycc[..., 2] - 128)))
+    for feature in features:
+        slope, icpt = support
+        search, passes = wide, 0
+        for _ in range(2):
+            xs, ys = _strip_edges(feature, strips, lambda x: icpt + slope * (x - x_c), wide, search)
+            if (xs < x_lo).sum() < MIN_STRIPS or (xs > x_hi).sum() < MIN_STRIPS:
+                break
+            s, i, err, good = _robust_line(xs - x_c, ys)
+            n_sides = np.array([(xs[good] < x_lo).sum(), (xs[good] > x_hi).sum()])
+            if (n_sides < MIN_STRIPS).any() or (passes and (n_sides < REFOUND * first).any()):
+                break
+            first = n_sides
+            if abs(i - support[1]) > wide:
+                break
+            slope, icpt, edge_err, search, passes = s, i, err, REFINE_PX, passes + 1
+        if passes == 2:  # a step that stays sharp on the refined line, not a broad shading change
+            slope_err, found = edge_err, True
             break
-        s, i, *_ = stats.theilslopes(ys, xs - x_c)
-        resid = ys - (i + s * (xs - x_c))
-        good = np.abs(resid) < 3 * 1.4826 * np.median(np.abs(resid)) + 0.5
-        s, i, *_ = stats.theilslopes(ys[good], xs[good] - x_c)
-        slope, icpt, half, found = float(s), float(i), 3.0, True
-    return x_c, icpt, math.atan(slope), found
+    if not found:
+        slope, icpt = support
+    return x_c, icpt, math.atan(slope), found, slope_err / (1 + slope * slope)
 
 
 def top_profile(mask: np.ndarray, weight: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -305,12 +407,13 @@ def profile_of(rgb: np.ndarray, where) -> tuple[Profile, list[str]]:
     """The heap profile of one upright picture (see the module docstring)."""
     mask, weight = segment(rgb, where)
     warnings = []
-    bx, by, roll, found = base_line(rgb, mask, weight)
+    bx, by, roll, found, roll_err = base_line(rgb, mask, weight)
     if not found:
         warnings.append("no plate edge found beside the pile: the base line is the line the lowest pile pixels rest on")
     xs, ys = top_profile(mask, weight)
     rows, cols = np.nonzero(mask)
     p = Profile(xs, ys, bx, by, roll, found, (int(cols.min()), int(rows.min()), int(cols.max()), int(rows.max())))
+    p.roll_err = roll_err
     _check_single_summit(p, where)
     return p, warnings
 
@@ -340,6 +443,7 @@ def detect(scene: Scene, out_dir=None, progress: bool = False) -> Detections:
         rows.append(pd.DataFrame({
             "frame": frame.index, "t_s": frame.t_s, "x_px": p.x + ox, "y_px": p.y + oy,
             "u_px": p.u, "h_px": p.h, "roll_deg": math.degrees(p.roll),
+            "roll_deg_err": math.degrees(p.roll_err),
             "base_x_px": p.base_x + ox, "base_y_px": p.base_y + oy, "plate_edge": p.plate_edge,
         }, index=range(n)))
     if not rows:
@@ -349,7 +453,7 @@ def detect(scene: Scene, out_dir=None, progress: bool = False) -> Detections:
         warnings.append(f"{len(failures)} frames without a usable pile (first: frame {failures[0][0]}: "
                         f"{failures[0][1].split(': ', 1)[-1]})")
     table = pd.concat(rows, ignore_index=True).round({c: 3 for c in ("x_px", "y_px", "u_px", "h_px", "base_x_px",
-                                                                     "base_y_px")} | {"roll_deg": 5})
+                                                                     "base_y_px")} | {"roll_deg": 5, "roll_deg_err": 5})
     return Detections(table=table, warnings=list(media.warnings) + list(dict.fromkeys(warnings)),
                       meta={"media": scene.media.name, "width": media.info.width, "height": media.info.height,
                             "codec": media.info.codec, "nominal_fps": media.info.nominal_fps,

@@ -17,7 +17,12 @@ for comparison only: with a few berries per flank they differ from the
 tangent by the summit and toe berries' shapes, not by chance. The base line (plate edge) has already
 taken out the camera roll, reported as ``roll_deg``: the base line's
 inclination atan(dy/dx) in the picture (y down: positive when the plate
-runs down to the right on screen), with ``plate_edge_found``.
+runs down to the right on screen), with ``plate_edge_found`` and
+``roll_deg_err`` (the base line's slope error: the plate-edge line's, or
+the supporting line's where no edge is seen). A base line turned by d
+turns the left flank by +d and the right by -d, so that error is added in
+quadrature to the left and right errors (``left_deg_roll_err``,
+``right_deg_roll_err``) and not to the mean angle's.
 
 Video of a growing heap: the same per frame gives the angle against time
 (``angle_vs_time.csv``); an avalanche is a fall of the (3-frame median)
@@ -134,8 +139,12 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> dict:
         except ValueError as exc:
             warnings.append(f"frame {frame}: no flank fit ({exc})")
             continue
+        roll_err = float(g["roll_deg_err"].iloc[0]) if "roll_deg_err" in g else 0.0
         a.update(frame=int(frame), t_s=float(g["t_s"].iloc[0]), roll_deg=float(g["roll_deg"].iloc[0]),
-                 plate_edge=bool(g["plate_edge"].iloc[0]))
+                 roll_deg_err=roll_err, plate_edge=bool(g["plate_edge"].iloc[0]))
+        for side in ("left", "right"):  # a base line turned by d turns the flanks by +d and -d: not the mean
+            a[f"{side}_deg_roll_err"] = roll_err
+            a[f"{side}_deg_err"] = math.hypot(a[f"{side}_deg_err"], roll_err)
         frames.append(a)
     if not frames:
         raise CranberryError("no frame gave a flank fit (too few profile points on the flanks)", scene.media)
@@ -165,8 +174,9 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> dict:
     angle_keys = ("left_deg", "right_deg", "angle_deg")
     result = {k: final.get(k, chosen[k]) for k in angle_keys}
     for k in angle_keys:
-        for suffix in ("_err", "_stat_err", "_syst_err"):
-            result[k + suffix] = chosen[k + suffix]
+        for suffix in ("_err", "_stat_err", "_syst_err", "_roll_err"):
+            if k + suffix in chosen:
+                result[k + suffix] = chosen[k + suffix]
     px = scene.px_per_m
     mu, theta = pile.friction_coefficient(result["angle_deg"]), math.radians(result["angle_deg"])
     geometric = pile.geometric_angle_deg()
@@ -175,7 +185,8 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> dict:
         "estimators": chosen["estimators"],
         "height_m": chosen["H_px"] / px, "base_diameter_m": chosen["D_px"] / px,
         "height_px": chosen["H_px"], "base_diameter_px": chosen["D_px"], "radius_px": chosen["radius_px"],
-        "roll_deg": chosen["roll_deg"], "plate_edge_found": chosen["plate_edge"],
+        "roll_deg": chosen["roll_deg"], "roll_deg_err": chosen["roll_deg_err"],
+        "plate_edge_found": chosen["plate_edge"],
         "measured_frame": chosen["frame"],
         "friction_coefficient": mu,
         "friction_coefficient_err": math.radians(result["angle_deg_err"]) / math.cos(theta) ** 2,
