@@ -79,13 +79,18 @@ FLOAT_CASES = {
     16: "dark backdrop and water (about 10 levels apart), three large berries: 'no waterline found'",
 }
 FLOAT_TOLERANCE = 0.05
+#: foreign float scenes where not every berry is measured yet, but each one measured must be right
+FLOAT_PARTIAL_CASES = {
+    21: "white backdrop, pink berries, low-bitrate H.264 (1.4 Mb/s): waterline 14-15 px low (h/R off by 0.4-0.8) "
+        "before a waterline step had to persist past a thin line (one berry of four still unmeasured)",
+}
 
 
 @pytest.fixture(scope="module")
 def float_results(tmp_path_factory):
     root = tmp_path_factory.mktemp("foreign-float")
     out = {}
-    for seed in FLOAT_CASES:
+    for seed in list(FLOAT_CASES) + list(FLOAT_PARTIAL_CASES):
         folder = render_float(root / f"float-{seed}", random_float(seed))
         try:
             out[seed] = (analyze(folder, root / f"float-{seed}-out"), json.loads((folder / "truth.json").read_text()))
@@ -99,6 +104,18 @@ def test_float_cap_height(float_results, seed):
     m, truth = _result(float_results, seed)
     assert len(m["berries"]) == len(truth["berries"]), m["warnings"]
     for b, t in zip(m["berries"], truth["berries"]):   # both left to right
+        assert b["x_px"] == pytest.approx(t["x_px"], abs=2.0)
+        err = b["h_over_R"] - t["h_over_R"]
+        assert abs(err) < FLOAT_TOLERANCE, (b, t)
+        assert abs(err) < 3 * b["h_over_R_err"], (b, t)
+
+
+@pytest.mark.parametrize("seed", list(FLOAT_PARTIAL_CASES), ids=[f"seed{s}" for s in FLOAT_PARTIAL_CASES])
+def test_float_cap_height_of_measured_berries(float_results, seed):
+    m, truth = _result(float_results, seed)
+    assert len(m["berries"]) >= len(truth["berries"]) - 1, m["warnings"]
+    for b in m["berries"]:
+        t = min(truth["berries"], key=lambda t: abs(t["x_px"] - b["x_px"]))
         assert b["x_px"] == pytest.approx(t["x_px"], abs=2.0)
         err = b["h_over_R"] - t["h_over_R"]
         assert abs(err) < FLOAT_TOLERANCE, (b, t)
