@@ -75,6 +75,8 @@ EDGE_SNR, MIN_STRIPS, REFINE_PX, EDGE_FLOOR_PX = 6.0, 2, 3.0, 0.2
 #: on the refined line a sharp step is found again in at least this fraction of the strips that saw it
 #: on each side (a broad shading change is not)
 REFOUND = 0.5
+#: the first search window widens away from the heap by this many of the supporting line's slope errors
+SEARCH_SD = 2.0
 
 
 class Profile:
@@ -217,7 +219,7 @@ def _strips(columns: np.ndarray, width: int) -> list[np.ndarray]:
 
 
 def _strip_edges(feature: np.ndarray, strips: list[np.ndarray], predict, wide: float,
-                 search: float) -> tuple[np.ndarray, np.ndarray]:
+                 search, x_c: float = 0.0, spread: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """Sub-pixel rows of the strongest step of ``feature`` within ``search`` px of ``predict(x)``, one per strip.
 
     Each strip's columns are sampled along the predicted line (offsets
@@ -227,21 +229,25 @@ def _strip_edges(feature: np.ndarray, strips: list[np.ndarray], predict, wide: f
     through its neighbours; it counts when it stands EDGE_SNR robust noise
     units above the other differences of the same (wide) window (and above
     the 8-bit rounding noise of the mean): a threshold relative to the
-    strip's own noise, independent of the window the peak is searched in. Returns (x, y) of the strips that count.
+    strip's own noise, independent of the window the peak is searched in.
+    Both windows widen by ``spread`` |x - x_c| away from the heap (the
+    predicted line's slope uncertainty). Returns (x, y) of the strips that
+    count.
     """
-    n = int(math.ceil(wide))
-    d = np.arange(-n, n + 1, dtype=float)
-    mid = 0.5 * (d[1:] + d[:-1])
     xs, ys = [], []
     for cols in strips:
         x = cols.astype(float)
+        extra = spread * abs(float(x.mean()) - x_c)
+        n = int(math.ceil(wide + extra))
+        d = np.arange(-n, n + 1, dtype=float)
+        mid = 0.5 * (d[1:] + d[:-1])
         rows = predict(x)[None, :] + d[:, None]
         if rows.min() < 0 or rows.max() > feature.shape[0] - 1:
             continue
         prof = ndimage.map_coordinates(feature, [rows.ravel(), np.repeat(x[None, :], d.size, 0).ravel()],
                                        order=1, mode="nearest").reshape(rows.shape).mean(axis=1)
         g = np.abs(np.diff(prof))
-        inside = np.flatnonzero(np.abs(mid) <= search)
+        inside = np.flatnonzero(np.abs(mid) <= search + extra)
         if inside.size < 3:
             continue
         k = int(inside[np.argmax(g[inside])])
@@ -317,7 +323,8 @@ def base_line(rgb: np.ndarray, mask: np.ndarray, weight: np.ndarray) -> tuple[fl
 
     The plate edge is searched near the line the heap rests on, in strips
     of background columns on both sides of the heap (:func:`_strip_edges`),
-    first within a tenth of the heap's height of that line, then within
+    first within a tenth of the heap's height of that line (widened away
+    from the heap by SEARCH_SD slope errors of that line), then within
     REFINE_PX of the line fitted to the first edges; a line through the
     strips' edges (:func:`_robust_line`) counts as the plate edge when it
     holds at least MIN_STRIPS strips on each side of the heap and, at the
@@ -345,9 +352,9 @@ def base_line(rgb: np.ndarray, mask: np.ndarray, weight: np.ndarray) -> tuple[fl
                 ycc[..., 0] + 2.0 * (np.abs(ycc[..., 1] - 128) + np.abs(ycc[..., 2] - 128)))
     for feature in features:
         slope, icpt = support
-        search, passes = wide, 0
+        search, spread, passes = wide, SEARCH_SD * slope_err, 0
         for _ in range(2):
-            xs, ys = _strip_edges(feature, strips, lambda x: icpt + slope * (x - x_c), wide, search)
+            xs, ys = _strip_edges(feature, strips, lambda x: icpt + slope * (x - x_c), wide, search, x_c, spread)
             if (xs < x_lo).sum() < MIN_STRIPS or (xs > x_hi).sum() < MIN_STRIPS:
                 break
             s, i, err, good = _robust_line(xs - x_c, ys)
@@ -357,7 +364,7 @@ def base_line(rgb: np.ndarray, mask: np.ndarray, weight: np.ndarray) -> tuple[fl
             first = n_sides
             if abs(i - support[1]) > wide:
                 break
-            slope, icpt, edge_err, search, passes = s, i, err, REFINE_PX, passes + 1
+            slope, icpt, edge_err, search, spread, passes = s, i, err, REFINE_PX, 0.0, passes + 1
         if passes == 2:  # a step that stays sharp on the refined line, not a broad shading change
             slope_err, found = edge_err, True
             break
