@@ -67,6 +67,10 @@ def test_foreign_pile_low_heap(tmp_path):
     truth = json.loads((folder / "truth.json").read_text())
     m = analyze(folder, tmp_path / "out")
     assert abs(m["angle_deg"] - truth["angle_deg"]) < 3 * m["angle_deg_err"]
+    # the supporting line of so few berries is degrees off: the plate edge is searched in a window
+    # widened by its slope error, and found
+    assert m["plate_edge_found"]
+    assert abs(m["roll_deg"] - truth["roll_deg"]) < 0.1
 
 
 def test_foreign_cluster(tmp_path):
