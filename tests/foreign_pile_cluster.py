@@ -41,7 +41,9 @@ from pathlib import Path
 
 import cv2
 import numpy as np
-import yaml
+from foreign_scenes import (
+    write_folder,  # the scene-folder contract, shared with the rise/float generator
+)
 
 MAROON, PINK_RED = np.array([95.0, 15.0, 30.0]), np.array([215.0, 55.0, 75.0])
 
@@ -117,13 +119,6 @@ def write_video(path: Path, frames: list[np.ndarray], fps: float, codec: str, bi
                 box.mux(packet)
         for packet in st.encode():
             box.mux(packet)
-
-
-def write_scene(folder: Path, scene: dict, truth: dict) -> Path:
-    folder.mkdir(parents=True, exist_ok=True)
-    (folder / "scene.yaml").write_text(yaml.safe_dump(scene, sort_keys=False))
-    (folder / "truth.json").write_text(json.dumps(truth, indent=1))
-    return folder
 
 
 def save_photo(path: Path, rgb: np.ndarray, quality: int) -> None:
@@ -259,7 +254,7 @@ def render_pile(folder: str | Path, p: ForeignPile) -> Path:
                     p.bit_rate)
     truth = {"kind": "pile", "left_deg": p.left_deg, "right_deg": p.right_deg,
              "angle_deg": 0.5 * (p.left_deg + p.right_deg), "roll_deg": -p.roll_deg, "spec": asdict(p)}
-    return write_scene(folder, {"kind": "pile", "media": p.media, "px_per_m": p.px_per_m}, truth)
+    return write_folder(folder, {"kind": "pile", "media": p.media, "px_per_m": p.px_per_m}, truth)
 
 
 PILE_SIZES = ((854, 480), (1280, 720), (960, 540), (1080, 1920))
@@ -398,7 +393,7 @@ def render_cluster(folder: str | Path, c: ForeignCluster) -> Path:
              "A": c.A, "bond": c.bond, "tau_s": c.tau_s, "t_s": [float(t) for t in t_s], "spec": asdict(c)}
     scene = {"kind": "cluster", "media": c.media, "px_per_m": R / c.radius_m,
              "cranberry": {"radius_m": c.radius_m}}
-    return write_scene(folder, scene, truth)
+    return write_folder(folder, scene, truth)
 
 
 CLUSTER_SIZES = ((854, 480), (1280, 720), (960, 540), (720, 720))

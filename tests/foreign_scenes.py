@@ -233,7 +233,8 @@ def stream_time_base(enc: Encoding, fps: float) -> Fraction:
     return Fraction(1, enc.time_base)
 
 
-def _write_folder(folder: Path, scene: dict, truth: dict) -> Path:
+def write_folder(folder: Path, scene: dict, truth: dict) -> Path:
+    """Write ``scene.yaml`` (per SCENES.md) and ``truth.json`` into ``folder``; returns the folder."""
     folder.mkdir(parents=True, exist_ok=True)
     (folder / "scene.yaml").write_text(yaml.safe_dump(scene, sort_keys=False))
     (folder / "truth.json").write_text(json.dumps(truth, indent=1))
@@ -345,7 +346,7 @@ def render_rise(folder: str | Path, spec: RiseScene) -> Path:
     scene = {"kind": "rise", "media": f"rise{suffix}", "px_per_m": float(s)}
     truth = {"kind": "rise", "v_T_m_s": spec.v_T, "tau_s_s": spec.tau, "radius_m": spec.radius_m,
              "density_ratio": spec.density_ratio, "n_frames": int(stored.size), "spec": asdict(spec)}
-    return _write_folder(folder, scene, truth)
+    return write_folder(folder, scene, truth)
 
 
 # --------------------------------------------------------------------------- float
@@ -426,7 +427,7 @@ def render_float(folder: str | Path, spec: FloatScene) -> Path:
     truth = {"kind": "float", "berries": berries, "h_over_R_mean": float(np.mean(spec.h_over_R)),
              "n_berries": n, "waterline_y_px_at_center": spec.waterline_y_px, "waterline_slope": slope,
              "spec": asdict(spec)}
-    return _write_folder(folder, scene, truth)
+    return write_folder(folder, scene, truth)
 
 
 # --------------------------------------------------------------------------- random batches
