@@ -2,7 +2,7 @@
 
 Each rule is a thin `shell:` call of the `cranberry` CLI, with a log and a
 benchmark. Scenes are discovered from videos/*/scene.yaml; the kind registry
-(pipeline/kinds.py) says which rules a kind needs, so a scene's DAG holds
+(pipeline/kinds/) says which rules a kind needs, so a scene's DAG holds
 only those (`snakemake -n` shows it).
 """
 

@@ -3,7 +3,7 @@
 1. Throughput (aggregation_throughput.csv/.md), particle-steps per second
    at N = 150, 1e4, 1e5, 1e6 of the native engine, a plain NumPy O(N^2)
    right-hand side integrated by scipy's solve_ivp (RK45, only where it
-   finishes in reasonable time), and LAMMPS through ``pipeline.lammps`` (same system, initial positions, dt and
+   finishes in reasonable time), and LAMMPS through ``pipeline.simulation.lammps`` (same system, initial positions, dt and
    cut-off; when installed), all in one run, with the native/LAMMPS ratio and
    the largest difference of final positions.
 2. Agreement with LAMMPS against dt (aggregation_lammps_agreement.csv/.md):
@@ -39,7 +39,7 @@ sys.path.insert(0, str(ROOT))
 
 from models.aggregation import (Boom, ForceField, Model, SimulationError, pair_correlation,  # noqa: E402
                                 place_berries, simulate)
-from pipeline import lammps  # noqa: E402
+from pipeline.simulation import lammps  # noqa: E402
 
 OUT = ROOT / "results" / "bench"
 

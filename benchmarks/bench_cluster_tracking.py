@@ -2,7 +2,7 @@
 
 Renders (once, cached under results/bench/) the ``hd`` preset of the cluster
 renderer (1920x1080, 300 berries of R = 20 px, 20 frames) and times the full
-detector (pipeline.detect.cluster.detect: decode, RGB, boom fit, berries),
+detector (pipeline.kinds.cluster.detect.detect: decode, RGB, boom fit, berries),
 and for comparison decoding with RGB conversion alone; also the accuracy
 against the truth (misses, false detections, centre RMS).
 
@@ -20,10 +20,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from pipeline.detect.cluster import detect
-from pipeline.media import Media
-from pipeline.scene import load_scene
-from pipeline.synth.cluster import match_to_truth, render_preset
+from pipeline.kinds.cluster.detect import detect
+from pipeline.core.media import Media
+from pipeline.core.scene import load_scene
+from pipeline.kinds.cluster.synth import match_to_truth, render_preset
 
 OUT = Path(__file__).resolve().parents[1] / "results" / "bench"
 

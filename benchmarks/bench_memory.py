@@ -2,7 +2,7 @@
 
 The pipeline streams frames, so its memory should not grow with the length of
 the video. The video: its first ``--clip`` seconds are rendered by
-:func:`pipeline.synth.rise.render_rise` (a berry released near the bottom of a
+:func:`pipeline.kinds.rise.synth.render_rise` (a berry released near the bottom of a
 1920x1080 frame rising to the surface and settling there), and the rest, up to
 ``--minutes``, holds the settled last frame, all re-encoded into one H.264
 stream at the same frame rate with true timestamps. (Rendering all 18 000
@@ -39,8 +39,8 @@ def make_video(folder: Path, minutes: float, fps: float, clip_s: float) -> Path:
     """The long scene folder (cached): rendered clip, then the settled last frame held, one H.264 stream."""
     import av
 
-    from pipeline.atomic import atomic_path
-    from pipeline.synth.rise import RiseSpec, render_rise
+    from pipeline.core.atomic import atomic_path
+    from pipeline.kinds.rise.synth import RiseSpec, render_rise
 
     spec = {"minutes": minutes, "fps": fps, "clip_s": clip_s}
     stamp = folder / "bench_spec.json"
@@ -112,7 +112,7 @@ def main() -> None:
     args = ap.parse_args()
     folder = make_video(OUT / "rise-10min-1080p", args.minutes, args.fps, args.clip)
 
-    from pipeline.media import Media
+    from pipeline.core.media import Media
 
     info = Media(folder / "rise.mp4").info
     result = OUT / "rise-10min-1080p-result"

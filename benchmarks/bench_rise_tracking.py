@@ -2,7 +2,7 @@
 
 Renders (once, cached under results/bench/) a 1920x1080 H.264 rise video and
 times, in one run and alternating, (a) decoding every frame with PyAV and
-nothing else, and (b) the full rise detector (pipeline.detect.rise.detect),
+nothing else, and (b) the full rise detector (pipeline.kinds.rise.detect.detect),
 which decodes too. The ratio tracking/decode is the figure of merit (goal >= 0.7).
 
     python benchmarks/bench_rise_tracking.py [--repeats N]
@@ -18,9 +18,9 @@ from pathlib import Path
 
 import pandas as pd
 
-from pipeline.detect.rise import detect
-from pipeline.scene import load_scene
-from pipeline.synth.rise import RiseSpec, render_rise
+from pipeline.kinds.rise.detect import detect
+from pipeline.core.scene import load_scene
+from pipeline.kinds.rise.synth import RiseSpec, render_rise
 
 OUT = Path(__file__).resolve().parents[1] / "results" / "bench"
 

@@ -2,7 +2,7 @@
 
 Each subcommand lives in its own module exposing ``add_arguments(parser)``
 and ``run(args) -> int``; this file only dispatches. A
-:class:`~pipeline.errors.CranberryError` becomes one line on stderr and exit
+:class:`~pipeline.core.errors.CranberryError` becomes one line on stderr and exit
 status 2.
 """
 
@@ -19,7 +19,7 @@ COMMANDS = {
     "summary": ("pipeline.commands.summary", "collect measurement.json files into summary.csv"),
     "figures": ("pipeline.commands.figures", "regenerate the paper's figures for a scene kind"),
     "render": ("pipeline.commands.render", "render a synthetic scene folder with known truth"),
-    "simulate": ("pipeline.simulate", "run the N-body aggregation model of the paper"),
+    "simulate": ("pipeline.simulation.simulate", "run the N-body aggregation model of the paper"),
     "report": ("pipeline.commands.report", "write results/report.html: every scene, figures, benchmarks"),
     "grade": ("pipeline.commands.grade", "grade students' submitted values (CSV) against measurements or truth"),
     "practice": ("pipeline.commands.practice", "render a practice set: one synthetic scene per student"),
@@ -43,7 +43,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     import warnings
 
-    from pipeline.errors import CranberryError
+    from pipeline.core.errors import CranberryError
 
     warnings.formatwarning = lambda message, *_args, **_kw: f"cranberry: warning: {message}\n"
 

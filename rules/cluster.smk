@@ -5,7 +5,7 @@ Included from the main Snakefile (which defines RESULTS, KNOWN and the
 beside detections.csv, the simulation's start: {RESULTS}/<scene>/sim/init.csv
 (the first frame's centres in R) and sim/args.txt (the `cranberry simulate`
 options: boom, duration, snapshots). `cluster_simulate` runs one sweep point
-(grid pipeline.fit.cluster.SWEEP_A x SWEEP_BOND) into
+(grid pipeline.kinds.cluster.fit.SWEEP_A x SWEEP_BOND) into
 {RESULTS}/<scene>/sweep/A<A>_Bo<Bo>/; `cluster_sweep` collects the points'
 run.json into sweep/sweep.csv, which `analyze` needs: it reads the points'
 trajectories for the cost landscape and refines the best point itself.
@@ -14,7 +14,7 @@ trajectories for the cost landscape and refines the best point itself.
 import os
 import re
 
-from pipeline.fit.cluster import SIM_DIR, SWEEP_A, SWEEP_BOND, SWEEP_DIR, sweep_name
+from pipeline.kinds.cluster.fit import SIM_DIR, SWEEP_A, SWEEP_BOND, SWEEP_DIR, sweep_name
 
 
 CLUSTER_POINTS = {sweep_name(a, b): (a, b) for a in SWEEP_A for b in SWEEP_BOND}

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import yaml
 
-from pipeline.aggregation_figures import FIGURE_FILES
+from pipeline.simulation.figures import FIGURE_FILES
 from pipeline.kinds import KINDS
 
 

@@ -8,7 +8,7 @@ every combination of config/sweep.yaml's `sweep:` lists, named like
 
 import os
 
-from pipeline.simulate import sweep_points
+from pipeline.simulation.simulate import sweep_points
 
 
 configfile: "config/sweep.yaml"

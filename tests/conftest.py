@@ -22,7 +22,7 @@ def run_cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
 @pytest.fixture(scope="session")
 def rise_scenes(tmp_path_factory):
     """Every rise preset rendered once (seeded), keyed by preset name."""
-    from pipeline.synth.rise import PRESETS, render_preset
+    from pipeline.kinds.rise.synth import PRESETS, render_preset
 
     root = tmp_path_factory.mktemp("rise")
     return {name: render_preset(root / name, seed=100 + i, preset=name) for i, name in enumerate(PRESETS)}

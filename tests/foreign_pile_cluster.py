@@ -385,7 +385,7 @@ def render_cluster(folder: str | Path, c: ForeignCluster) -> Path:
         frames.append(expose(img * field, rng, wb, c.well, c.read_noise))
     codec = {".mp4": "libx264", ".mov": "libx265", ".avi": "mjpeg"}[Path(c.media).suffix]
     write_video(folder / c.media, frames, c.fps, codec, c.bit_rate)
-    from pipeline.measure.cluster import g_of_r
+    from pipeline.kinds.cluster.measure import g_of_r
 
     _, _, _, peak, peak_err = g_of_r(list(snaps), np.full(len(snaps), c.boom_radius - 1.0))
     truth = {"kind": "cluster", "n_berries": c.n, "boom_center_px": [cx, cy], "boom_radius_px": r_in,

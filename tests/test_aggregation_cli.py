@@ -87,7 +87,7 @@ def test_lammps_deck_only_needs_no_lammps(tmp_path):
 def test_sweep_points_cover_the_grid():
     import yaml
 
-    from pipeline.simulate import sweep_points
+    from pipeline.simulation.simulate import sweep_points
 
     cfg = yaml.safe_load((ROOT / "config" / "sweep.yaml").read_text())["sweep"]
     points = sweep_points(cfg)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from models.aggregation import Boom, Model, place_berries, simulate
-from pipeline import lammps
+from pipeline.simulation import lammps
 
 
 def _spec(x, **kw):

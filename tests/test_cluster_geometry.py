@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from models.aggregation import place_berries
-from pipeline.detect.cluster import circle_fit, robust_circle_fit
-from pipeline.fit.cluster import interpolate, robust_square
-from pipeline.measure.cluster import boom_schedule, first_peak, g_of_r
+from pipeline.kinds.cluster.detect import circle_fit, robust_circle_fit
+from pipeline.kinds.cluster.fit import interpolate, robust_square
+from pipeline.kinds.cluster.measure import boom_schedule, first_peak, g_of_r
 
 
 def test_geometric_circle_fit_is_exact_on_an_arc():

@@ -8,11 +8,11 @@ import pandas as pd
 import pytest
 from scipy.spatial import cKDTree
 
-from pipeline.detect.cluster import detect
-from pipeline.errors import CranberryError
-from pipeline.measure.cluster import g_of_r, link_tracks, measure
-from pipeline.scene import load_scene
-from pipeline.synth.cluster import PRESETS, ClusterSpec, match_to_truth, render_cluster
+from pipeline.kinds.cluster.detect import detect
+from pipeline.core.errors import CranberryError
+from pipeline.kinds.cluster.measure import g_of_r, link_tracks, measure
+from pipeline.core.scene import load_scene
+from pipeline.kinds.cluster.synth import PRESETS, ClusterSpec, match_to_truth, render_cluster
 from tests.conftest import run_cli
 
 #: small scenes: (spec overrides); N = 50-300, sparse to dense rafts, few frames
@@ -53,7 +53,7 @@ def test_overlapping_berries_are_separated_in_every_frame(tmp_path, preset):
     # seed 3: where three or four berries overlap (up to ~0.3 R) the distance-transform peak lies between
     # them (default: 1 miss and 1 false detection in frame 4; raft: 44 misses in 11 of 24 frames before
     # the explain-away step and the template-correlation check)
-    from pipeline.synth.cluster import render_preset
+    from pipeline.kinds.cluster.synth import render_preset
 
     folder = render_preset(tmp_path / preset, seed=3, preset=preset)
     det = detect(load_scene(folder)).table
@@ -129,7 +129,7 @@ def test_linking_keeps_identities_and_bridges_a_missed_frame(scenes):
 
 
 def test_analyze_fits_A_and_bond_within_10_percent(tmp_path):
-    from pipeline.synth.cluster import render_preset
+    from pipeline.kinds.cluster.synth import render_preset
 
     folder = render_preset(tmp_path / "fit", seed=3, preset="default")   # 60 berries, 24 frames, R = 14 px
     truth = json.loads((folder / "truth.json").read_text())

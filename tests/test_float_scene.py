@@ -8,13 +8,13 @@ import cv2
 import numpy as np
 import pytest
 
-from pipeline.analysis import analyze
+from pipeline.core.analysis import analyze
 from pipeline.cli import main
-from pipeline.detect.float import detect
-from pipeline.errors import CranberryError
-from pipeline.measure.float import measure
-from pipeline.scene import load_scene
-from pipeline.synth.float import FloatSpec, render_float, render_preset
+from pipeline.kinds.float.detect import detect
+from pipeline.core.errors import CranberryError
+from pipeline.kinds.float.measure import measure
+from pipeline.core.scene import load_scene
+from pipeline.kinds.float.synth import FloatSpec, render_float, render_preset
 
 TOLERANCE = 0.02
 
@@ -156,7 +156,7 @@ def test_crosscheck_rise_against_float(tmp_path, monkeypatch, capsys):
     import yaml
 
     from models.floating import cap_height_ratio_surface_tension
-    from pipeline.synth.rise import RiseSpec, render_rise
+    from pipeline.kinds.rise.synth import RiseSpec, render_rise
 
     videos, results = tmp_path / "videos", tmp_path / "results"
     render_rise(videos / "up", RiseSpec(seed=1, radius_m=0.007, density_ratio=0.75, fps=60.0))
@@ -190,7 +190,7 @@ def test_scene_drawn_in_another_style(tmp_path):
     # level, dark walls), berries drawn whole with no meniscus and no tint under water, JPEG
     import yaml
 
-    from pipeline.synth.camera import draw_sphere, lighting_field, to_uint8
+    from pipeline._shared.camera import draw_sphere, lighting_field, to_uint8
 
     rng = np.random.default_rng(3)
     h, w, level = 480, 640, 260.0

@@ -16,7 +16,7 @@ import json
 
 import pytest
 
-from pipeline.analysis import analyze
+from pipeline.core.analysis import analyze
 from tests.foreign_pile_cluster import random_cluster, random_pile, render_cluster, render_pile
 
 

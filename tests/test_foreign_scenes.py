@@ -9,8 +9,8 @@ import json
 import pytest
 
 from foreign_scenes import Encoding, Look, RiseScene, random_float, render_float, render_rise
-from pipeline.analysis import analyze
-from pipeline.errors import CranberryError
+from pipeline.core.analysis import analyze
+from pipeline.core.errors import CranberryError
 
 RISE_CASES = {
     # the berry comes to rest partly above the top edge of the picture (cut by it)

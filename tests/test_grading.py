@@ -7,7 +7,7 @@ import json
 import pandas as pd
 import pytest
 
-from pipeline.grading import grade_rows, grade_value, measurement_reference, merged_tolerances, read_submissions, \
+from pipeline.classroom.grading import grade_rows, grade_value, measurement_reference, merged_tolerances, read_submissions, \
     unit_of
 from pipeline.kinds import KINDS
 from tests.conftest import run_cli
@@ -76,14 +76,14 @@ def test_every_malformed_row_gets_its_message_and_good_rows_are_graded(tmp_path,
 
 
 def test_read_submissions_names_missing_columns(tmp_path):
-    from pipeline.errors import CranberryError
+    from pipeline.core.errors import CranberryError
 
     with pytest.raises(CranberryError, match="lacks column.*quantity"):
         read_submissions(write(tmp_path / "bad.csv", "student,scene,value\na,b,1\n"))
 
 
 def test_tolerance_override_file(tmp_path):
-    from pipeline.errors import CranberryError
+    from pipeline.core.errors import CranberryError
 
     merged = merged_tolerances(write(tmp_path / "tol.yaml", "v_T_m_s: 0.2\n"))
     assert merged["v_T_m_s"] == 0.2 and merged["tau_s_s"] == merged_tolerances(None)["tau_s_s"]
@@ -110,7 +110,7 @@ def test_cli_grades_csv_and_scene_yaml_student(tmp_path, results):
 
 
 def test_practice_set_hidden_truth_and_grading(tmp_path):
-    from pipeline.practice import grade_practice, make_practice_set, student_seed
+    from pipeline.classroom.practice import grade_practice, make_practice_set, student_seed
 
     assert student_seed("ann", "rise", "s") == student_seed("ann", "rise", "s") != student_seed("ann", "rise", "t")
     roster = make_practice_set("rise", ["ann", "Bo Li"], tmp_path / "set", secret="s3cret")
@@ -136,16 +136,16 @@ def test_practice_set_hidden_truth_and_grading(tmp_path):
 
 
 def test_every_registered_quantity_has_a_tolerance_and_unit():
-    from pipeline.grading import tolerances
+    from pipeline.classroom.grading import tolerances
 
     table = tolerances()
     missing = [q for k in KINDS.values() for q in k.quantities if q not in table]
-    assert not missing, f"add these to pipeline/tolerances.yaml: {missing}"
+    assert not missing, f"add these to pipeline/classroom/tolerances.yaml: {missing}"
 
 
 def test_practice_set_for_another_kind(tmp_path):
     """The practice set goes through the registry: a pile set needs no pile-specific code here."""
-    from pipeline.practice import grade_practice, make_practice_set
+    from pipeline.classroom.practice import grade_practice, make_practice_set
 
     roster = make_practice_set("pile", ["ann"], tmp_path / "set", secret="k")
     scene = roster["scene"][0]

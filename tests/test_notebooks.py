@@ -37,7 +37,7 @@ def test_one_notebook_per_registered_problem():
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
 def test_notebook_and_student_version_run(path, tmp_path):
-    from pipeline.exercise import is_solution
+    from pipeline.classroom.exercise import is_solution
     from pipeline.kinds import KINDS
 
     source = nbformat.read(path, as_version=4)

@@ -8,8 +8,8 @@ import pandas as pd
 import pytest
 
 from models import pile
-from pipeline.analysis import analyze
-from pipeline.synth.pile import PileSpec, render_pile, render_preset
+from pipeline.core.analysis import analyze
+from pipeline.kinds.pile.synth import PileSpec, render_pile, render_preset
 from tests.conftest import ROOT, run_cli
 
 #: freshly rendered photos: angle 20-40 deg, size spread up to 25 %, camera roll up to 2.5 deg
@@ -124,7 +124,7 @@ def test_bad_scenes_fail_cleanly(preset, needle, tmp_path):
 
 
 def test_fig6c(pile_photos, tmp_path):
-    from pipeline.figures.pile import make_figures
+    from pipeline.kinds.pile.figures import make_figures
 
     paths = make_figures(tmp_path, [m for m, _, _ in pile_photos.values()])
     assert [p.name for p in paths] == ["fig6c_angle_of_repose.png"] and paths[0].stat().st_size > 10_000

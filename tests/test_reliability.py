@@ -18,8 +18,8 @@ import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pipeline.errors import CranberryError
-from pipeline.scene import load_scene
+from pipeline.core.errors import CranberryError
+from pipeline.core.scene import load_scene
 from tests.conftest import ROOT, run_cli
 
 SAMPLE = ROOT / "videos" / "rise-120fps"

@@ -9,15 +9,15 @@ import subprocess
 
 import pytest
 
-from pipeline.html import markdown
+from pipeline.classroom.html import markdown
 from tests.conftest import run_cli
 
 
 @pytest.fixture(scope="module")
 def section(tmp_path_factory):
     """A synthetic rise scene analysed, a failed scene, paper figures and a benchmark note."""
-    from pipeline.analysis import analyze
-    from pipeline.synth.rise import render_preset
+    from pipeline.core.analysis import analyze
+    from pipeline.kinds.rise.synth import render_preset
 
     root = tmp_path_factory.mktemp("report")
     scenes, results = root / "videos", root / "results"
@@ -80,7 +80,7 @@ def test_report_renders_in_headless_chromium(section, tmp_path):
 
 def test_report_tables_per_item_results(tmp_path):
     """List-of-records fields (a float scene's berries) become a table with value ± error per item."""
-    from pipeline.report import build_report
+    from pipeline.classroom.report import build_report
 
     m = {"kind": "float", "scene": "two berries", "runtime_s": 1.5, "warnings": ["waterline tilted"],
          "h_over_R_mean": 1.1, "h_over_R_mean_err": 0.01,

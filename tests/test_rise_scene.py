@@ -5,8 +5,8 @@ import json
 import pandas as pd
 import pytest
 
-from pipeline.analysis import analyze
-from pipeline.synth.rise import PRESETS
+from pipeline.core.analysis import analyze
+from pipeline.kinds.rise.synth import PRESETS
 
 
 @pytest.fixture(scope="session")
@@ -79,7 +79,7 @@ def test_known_density_ratio_gives_drag_coefficient(rise_scenes, tmp_path):
 ], ids=["white-tank", "green-30fps", "grey-crf34-orange-dim"])
 def test_other_looks_than_the_samples(tmp_path, variant):
     """Colours, frame rate and compression unlike the shipped samples: v_T still within 1 %."""
-    from pipeline.synth.rise import RiseSpec, render_rise
+    from pipeline.kinds.rise.synth import RiseSpec, render_rise
 
     folder = render_rise(tmp_path / "scene", RiseSpec(seed=5, **variant))
     m = analyze(folder, tmp_path / "out")

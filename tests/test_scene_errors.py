@@ -6,8 +6,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pipeline.errors import CranberryError
-from pipeline.scene import load_scene
+from pipeline.core.errors import CranberryError
+from pipeline.core.scene import load_scene
 from tests.conftest import run_cli
 
 
@@ -80,7 +80,7 @@ def test_truncated_video(scene, tmp_path):
 def test_no_berry_in_view(scene, tmp_path):
     import numpy as np
 
-    from pipeline.synth.camera import VideoWriter
+    from pipeline._shared.camera import VideoWriter
 
     with VideoWriter(scene / "rise.mp4", 30) as w:
         for i in range(20):
@@ -89,7 +89,7 @@ def test_no_berry_in_view(scene, tmp_path):
 
 
 def test_berry_leaving_the_frame(tmp_path):
-    from pipeline.synth.rise import RiseSpec, render_rise
+    from pipeline.kinds.rise.synth import RiseSpec, render_rise
 
     # the waterline lies above the picture: the berry leaves through the top edge
     folder = render_rise(tmp_path / "leaves", RiseSpec(seed=3, fps=60, height=400, surface_y_px=-200.0))
@@ -158,7 +158,7 @@ def test_roi_outside_the_picture(scene, tmp_path):
 def test_roi_restricts_the_search(scene, tmp_path):
     import json
 
-    from pipeline.analysis import analyze
+    from pipeline.core.analysis import analyze
 
     # the berry rises along the middle of a 320 px wide tank: a band around it suffices
     write_yaml(scene, "kind: rise\nmedia: rise.mp4\npx_per_m: 2000\nroi: [100, 0, 220, 640]\n")

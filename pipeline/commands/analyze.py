@@ -14,7 +14,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from pipeline.analysis import analyze
+    from pipeline.core.analysis import analyze
 
     out = args.out or Path("results") / args.scene.resolve().name
     m = analyze(args.scene, out, args.detections, progress=not args.quiet)

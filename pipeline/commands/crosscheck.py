@@ -21,9 +21,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from pipeline.atomic import write_csv
-    from pipeline.crosscheck import Pair, crosscheck
-    from pipeline.errors import CranberryError
+    from pipeline.core.atomic import write_csv
+    from pipeline.classroom.crosscheck import Pair, crosscheck
+    from pipeline.core.errors import CranberryError
 
     extra = []
     for rise, floating in args.pair:

@@ -12,7 +12,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from pipeline.exercise import write_student_version
+    from pipeline.classroom.exercise import write_student_version
 
     out, gaps = write_student_version(args.notebook, args.out)
     print(f"{out}: {gaps} solution cells emptied")

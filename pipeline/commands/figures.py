@@ -17,11 +17,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from pipeline.errors import CranberryError
+    from pipeline.core.errors import CranberryError
 
     args.out.mkdir(parents=True, exist_ok=True)
     if args.kind == "aggregation":
-        from pipeline.aggregation_figures import make_aggregation_figures
+        from pipeline.simulation.figures import make_aggregation_figures
 
         paths = make_aggregation_figures(args.out)
     else:
@@ -33,7 +33,7 @@ def run(args: argparse.Namespace) -> int:
                 raise CranberryError(f"unreadable measurement ({exc})", path) from exc
             if m.get("kind") == args.kind:
                 measurements.append(m)
-        paths = KINDS[args.kind].stage("figures")(args.out, measurements)
+        paths = KINDS[args.kind].stages().figures(args.out, measurements)
     for path in paths:
         print(path)
     return 0

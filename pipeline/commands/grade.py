@@ -26,17 +26,17 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     import pandas as pd
 
-    from pipeline.atomic import write_csv
-    from pipeline.errors import CranberryError
-    from pipeline.feedback import write_feedback
-    from pipeline.grading import grade_rows, measurement_reference, merged_tolerances, read_submissions, \
+    from pipeline.core.atomic import write_csv
+    from pipeline.core.errors import CranberryError
+    from pipeline.classroom.feedback import write_feedback
+    from pipeline.classroom.grading import grade_rows, measurement_reference, merged_tolerances, read_submissions, \
         scene_student_rows
     from pipeline.kinds import KINDS
 
     tolerance = merged_tolerances(args.tolerances)
     frames = [read_submissions(path) for path in args.submissions]
     if args.practice is not None:
-        from pipeline.practice import truth_reference
+        from pipeline.classroom.practice import truth_reference
 
         reference, out, results = truth_reference(args.practice), args.out or args.practice / "grades", None
     else:

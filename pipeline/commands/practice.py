@@ -25,7 +25,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def read_students(spec: str) -> list[str]:
     """Student ids from a roster file (lines, or CSV with a ``student`` column) or a comma list."""
-    from pipeline.errors import CranberryError
+    from pipeline.core.errors import CranberryError
 
     path = Path(spec)
     if not path.is_file():
@@ -44,7 +44,7 @@ def read_students(spec: str) -> list[str]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from pipeline.practice import make_practice_set
+    from pipeline.classroom.practice import make_practice_set
 
     roster = make_practice_set(args.kind, read_students(args.students), args.out, args.preset, args.secret)
     print(f"{args.out}: {len(roster)} {args.kind} scenes in {args.out / 'scenes'}, "

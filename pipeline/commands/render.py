@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import importlib
 from pathlib import Path
 
 from pipeline.kinds import KINDS
@@ -18,15 +17,15 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from pipeline.errors import CranberryError
+    from pipeline.core.errors import CranberryError
 
-    kind = KINDS[args.kind]
-    presets = importlib.import_module(kind.render.split(":")[0]).PRESETS
+    stages = KINDS[args.kind].stages()
+    presets = stages.presets
     if args.list:
         print("\n".join(presets))
         return 0
     if args.preset not in presets:
         raise CranberryError(f"unknown preset {args.preset!r} for {args.kind} (known: {', '.join(presets)})")
-    folder = kind.stage("render")(args.out, args.seed, args.preset)
+    folder = stages.render(args.out, args.seed, args.preset)
     print(f"{folder}: synthetic {args.kind} scene ({args.preset}, seed {args.seed})")
     return 0

@@ -13,7 +13,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from pipeline.report import write_report
+    from pipeline.classroom.report import write_report
 
     out = write_report(args.results, args.scenes, args.out or args.results / "report.html")
     print(f"{out}: {out.stat().st_size / 1e6:.1f} MB")

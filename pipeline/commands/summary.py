@@ -14,8 +14,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from pipeline.atomic import write_csv
-    from pipeline.summary import build_summary
+    from pipeline.core.atomic import write_csv
+    from pipeline.core.summary import build_summary
 
     table = build_summary(args.measurements, args.scenes)
     write_csv(args.out, table)

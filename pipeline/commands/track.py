@@ -13,8 +13,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from pipeline.analysis import track
-    from pipeline.scene import load_scene
+    from pipeline.core.analysis import track
+    from pipeline.core.scene import load_scene
 
     args.out.mkdir(parents=True, exist_ok=True)
     det = track(load_scene(args.scene), args.out, progress=not args.quiet)

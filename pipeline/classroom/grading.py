@@ -1,0 +1,281 @@
+"""Grade students' submitted values against a scene's measurement (or hidden truth).
+
+Tolerances come from ``pipeline/classroom/tolerances.yaml`` (a relative tolerance per
+quantity, with a ``default``), optionally overridden by an instructor's YAML
+file of the same shape. A submitted value passes when it lies within that
+relative tolerance of the reference value, or within ``Z_PASS`` combined
+standard uncertainties. ``z`` is the difference in units of the combined
+uncertainty, sqrt(sigma_measured^2 + sigma_submitted^2).
+
+A submissions table (``cranberry grade SUBMISSIONS.csv``) has one row per
+student, scene and quantity (columns ``student, scene, quantity, value``,
+optional ``uncertainty`` and ``unit``); every row is graded on its own, and a
+malformed row (unknown scene or quantity, non-numeric value, duplicate, wrong
+unit) gets a one-line message in its ``message`` column instead of stopping
+the rest.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from functools import lru_cache
+from pathlib import Path
+from typing import Callable
+
+import pandas as pd
+import yaml
+
+from pipeline.core.errors import CranberryError
+
+TOLERANCE_FILE = Path(__file__).with_name("tolerances.yaml")
+#: a value within this many combined standard uncertainties passes
+Z_PASS = 2.0
+
+#: unit of a measurement key, from its suffix (SCENES.md: SI units, the unit in the key's name)
+_SUFFIX_UNITS = (("_m_s", "m/s"), ("_deg", "deg"), ("_px", "px"), ("_s", "s"), ("_m", "m"))
+#: other spellings of a unit -> (canonical unit, factor to it)
+_UNIT_ALIASES = {
+    "m/s": ("m/s", 1.0), "m s^-1": ("m/s", 1.0), "m s-1": ("m/s", 1.0), "m/sec": ("m/s", 1.0),
+    "cm/s": ("m/s", 1e-2), "mm/s": ("m/s", 1e-3), "km/h": ("m/s", 1 / 3.6),
+    "s": ("s", 1.0), "sec": ("s", 1.0), "ms": ("s", 1e-3),
+    "m": ("m", 1.0), "cm": ("m", 1e-2), "mm": ("m", 1e-3), "um": ("m", 1e-6),
+    "deg": ("deg", 1.0), "degree": ("deg", 1.0), "degrees": ("deg", 1.0), "°": ("deg", 1.0),
+    "rad": ("deg", 180 / math.pi),
+    "px": ("px", 1.0), "pixel": ("px", 1.0), "pixels": ("px", 1.0),
+    "1": ("1", 1.0), "": ("1", 1.0), "-": ("1", 1.0), "none": ("1", 1.0),
+    "dimensionless": ("1", 1.0),
+}
+GRADE_COLUMNS = ["student", "scene", "quantity", "value", "uncertainty", "unit", "reference", "reference_err",
+                 "difference", "z", "tolerance_rel", "pass", "status", "message"]
+
+
+def load_tolerances(path: str | Path = TOLERANCE_FILE) -> dict[str, float]:
+    """Relative tolerance per quantity from a YAML mapping (must hold ``default`` unless merged)."""
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+        raise CranberryError(f"unreadable tolerance file ({exc})", path) from exc
+    if not isinstance(data, dict):
+        raise CranberryError("tolerance file must map quantity names to relative tolerances", path)
+    out = {}
+    for key, value in data.items():
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value < 10:
+            raise CranberryError(f"tolerance of {key!r} must be a number in [0, 10), got {value!r}", path)
+        out[str(key)] = float(value)
+    return out
+
+
+@lru_cache(maxsize=None)
+def tolerances(path: Path = TOLERANCE_FILE) -> dict[str, float]:
+    """The default tolerances (``pipeline/classroom/tolerances.yaml``), cached."""
+    return load_tolerances(path)
+
+
+def merged_tolerances(override: str | Path | None) -> dict[str, float]:
+    """The defaults updated with an instructor's tolerance file (None: the defaults)."""
+    merged = dict(tolerances())
+    if override is not None:
+        merged.update(load_tolerances(override))
+    return merged
+
+
+def unit_of(key: str) -> str:
+    """The SI unit of a measurement key from its suffix (``v_T_m_s`` -> ``m/s``; ``1`` when none)."""
+    for suffix, unit in _SUFFIX_UNITS:
+        if key.endswith(suffix):
+            return unit
+    return "1"
+
+
+def grade_value(key: str, submitted: float, measured: float | None, measured_err: float | None,
+                submitted_err: float | None = None, tolerance: dict[str, float] | None = None) -> dict:
+    """Grade one submitted value; returns value, measured, difference, z, tolerance, pass."""
+    table = tolerance or tolerances()
+    tol = table.get(key, table["default"])
+    if measured is None or not math.isfinite(measured):
+        return {"value": submitted, "measured": None, "difference": None, "z": None,
+                "tolerance_rel": tol, "pass": False, "message": f"the scene has no measured '{key}'"}
+    diff = submitted - measured
+    combined = math.hypot(measured_err or 0.0, submitted_err or 0.0)
+    z = diff / combined if combined > 0 else None
+    ok = abs(diff) <= tol * abs(measured) or (z is not None and abs(z) <= Z_PASS)
+    return {"value": submitted, "measured": measured, "difference": diff, "z": z,
+            "tolerance_rel": tol, "pass": bool(ok)}
+
+
+def grade_scene(student: dict[str, float], measurement: dict) -> dict:
+    """Grade a scene.yaml ``student`` mapping (keys like ``v_T_m_s``) against ``measurement``."""
+    return {key: grade_value(key, value, measurement.get(key), measurement.get(f"{key}_err"))
+            for key, value in student.items()}
+
+
+def _number(text) -> float | None:
+    """A finite float from a CSV cell, or None (empty, non-numeric, inf, nan)."""
+    if text is None:
+        return None
+    s = str(text).strip()
+    if not s or s.lower() == "nan":
+        return None
+    try:
+        x = float(s)
+    except ValueError:
+        return None
+    return x if math.isfinite(x) else None
+
+
+def _unit_problem(key: str, unit: str, value: float) -> str | None:
+    """Why ``unit`` is wrong for ``key`` (None when it is the key's unit)."""
+    expected = unit_of(key)
+    spelled = unit.strip()
+    canon = _UNIT_ALIASES.get(spelled, _UNIT_ALIASES.get(spelled.lower()))
+    if canon is None:
+        return f"unknown unit {spelled!r} for {key} (submit in {expected})"
+    name, factor = canon
+    if name != expected:
+        return f"unit {spelled!r} is not a unit of {key} (submit in {expected})"
+    if factor != 1.0:
+        return f"{key} must be submitted in {expected}, not {spelled!r} ({value:g} {spelled} = {value * factor:.6g} {expected})"
+    return None
+
+
+def _scale_hint(key: str, value: float, reference: float) -> str:
+    """A hint when the submission looks like the reference in another unit (100x, 1000x)."""
+    if not reference or not value:
+        return ""
+    ratio = value / reference
+    hints = {"m/s": {100: "cm/s", 1000: "mm/s"}, "m": {100: "cm", 1000: "mm"}, "s": {1000: "ms"}}
+    for factor, unit in hints.get(unit_of(key), {}).items():
+        if abs(ratio / factor - 1) < 0.25:
+            return f"; the value looks like {unit}: submit {key} in {unit_of(key)}"
+    return ""
+
+
+def read_submissions(path: str | Path) -> pd.DataFrame:
+    """The submissions CSV as strings (all columns kept); a one-line error when unreadable."""
+    path = Path(path)
+    try:
+        table = pd.read_csv(path, dtype=str, keep_default_na=False, skipinitialspace=True)
+    except (OSError, UnicodeDecodeError, pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
+        raise CranberryError(f"unreadable submissions table ({' '.join(str(exc).split())})", path) from exc
+    table.columns = [str(c).strip().lower() for c in table.columns]
+    missing = [c for c in ("student", "scene", "quantity", "value") if c not in table.columns]
+    if missing:
+        raise CranberryError(f"submissions table lacks column(s) {', '.join(missing)} "
+                             f"(need student, scene, quantity, value; optional uncertainty, unit)", path)
+    return table
+
+
+#: ``reference(scene) -> (kind, {quantity: (value, err)})`` or None for an unknown scene
+ReferenceLookup = Callable[[str], "tuple[str, dict[str, tuple[float | None, float | None]]] | None"]
+
+
+def grade_rows(rows: pd.DataFrame, reference: ReferenceLookup, quantities: Callable[[str], tuple[str, ...]],
+               tolerance: dict[str, float] | None = None) -> pd.DataFrame:
+    """Grade every submission row on its own; malformed rows get ``status = error`` and a message.
+
+    Parameters
+    ----------
+    rows : DataFrame of strings with columns student, scene, quantity, value (uncertainty, unit optional).
+    reference : scene name -> (kind, {quantity: (value, standard uncertainty)}), None when unknown.
+    quantities : kind -> the gradable quantity names of that kind.
+    tolerance : relative tolerance per quantity (default: ``pipeline/classroom/tolerances.yaml``).
+    """
+    table = tolerance or tolerances()
+    seen: dict[tuple[str, str, str], int] = {}
+    out = []
+    for i, row in enumerate(rows.to_dict("records")):
+        line = i + 2  # the header is line 1
+        student, scene, key = (str(row.get(c, "")).strip() for c in ("student", "scene", "quantity"))
+        unit = str(row.get("unit", "")).strip()
+        value, err = _number(row.get("value")), _number(row.get("uncertainty"))
+        raw_value = str(row.get("value", "")).strip()
+        rec = {"student": student, "scene": scene, "quantity": key,
+               "value": value if value is not None else raw_value, "uncertainty": err,
+               "unit": unit or unit_of(key), "reference": None, "reference_err": None, "difference": None,
+               "z": None, "tolerance_rel": table.get(key, table["default"]), "pass": False}
+
+        def fail(message: str) -> None:
+            out.append({**rec, "status": "error", "message": f"row {line}: {message}"})
+
+        if not student or not scene or not key:
+            fail("student, scene and quantity must all be filled in")
+            continue
+        ref = reference(scene)
+        if ref is None:
+            fail(f"unknown scene {scene!r} (no measurement or truth for it)")
+            continue
+        kind, values = ref
+        allowed = quantities(kind)
+        if key not in allowed:
+            fail(f"unknown quantity {key!r} for a {kind} scene (gradable: {', '.join(allowed)})")
+            continue
+        if value is None:
+            fail(f"value {raw_value!r} is not a finite number")
+            continue
+        raw_err = str(row.get("uncertainty", "")).strip()
+        if raw_err and raw_err.lower() != "nan" and (err is None or err < 0):
+            fail(f"uncertainty {raw_err!r} is not a non-negative number")
+            continue
+        if unit and (problem := _unit_problem(key, unit, value)):
+            fail(problem)
+            continue
+        ident = (student, scene, key)
+        if ident in seen:
+            fail(f"duplicate of row {seen[ident]} ({student}, {scene}, {key}); only the first is graded")
+            continue
+        seen[ident] = line
+        measured, measured_err = values.get(key, (None, None))
+        g = grade_value(key, value, measured, measured_err, err, table)
+        message = g.get("message", "")
+        if measured is not None and not g["pass"]:
+            message = f"outside tolerance ({g['tolerance_rel']:.0%} or {Z_PASS:g} sigma)" + _scale_hint(key, value, measured)
+        out.append({**rec, "reference": g["measured"], "reference_err": measured_err, "difference": g["difference"],
+                    "z": g["z"], "pass": g["pass"], "status": "graded" if measured is not None else "error",
+                    "message": message})
+    return pd.DataFrame(out, columns=GRADE_COLUMNS)
+
+
+def _finite(x) -> float | None:
+    return float(x) if isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) else None
+
+
+def measurement_reference(results_dir: str | Path) -> ReferenceLookup:
+    """A reference lookup over ``results_dir/<scene>/measurement.json`` (value, ``_err``) per kind quantity."""
+    from pipeline.kinds import KINDS
+
+    root = Path(results_dir)
+    cache: dict[str, tuple | None] = {}
+
+    def lookup(scene: str):
+        if scene not in cache:
+            path = root / scene / "measurement.json"
+            cache[scene] = None
+            if scene not in ("", ".", "..") and "/" not in scene and "\\" not in scene and path.is_file():
+                try:
+                    m = json.loads(path.read_text())
+                except (OSError, ValueError):
+                    m = {}
+                kind = KINDS.get(m.get("kind"))
+                if kind is not None:
+                    cache[scene] = (kind.name, {q: (_finite(m.get(q)), _finite(m.get(f"{q}_err")))
+                                                for q in kind.quantities})
+        return cache[scene]
+
+    return lookup
+
+
+def scene_student_rows(scenes_dir: str | Path) -> pd.DataFrame:
+    """Submission rows from the ``student:`` key of every ``scenes_dir/*/scene.yaml`` (student ``scene.yaml``)."""
+    from pipeline.core.scene import load_scene
+
+    rows = []
+    for path in sorted(Path(scenes_dir).glob("*/scene.yaml")):
+        try:
+            scene = load_scene(path.parent)
+        except CranberryError:
+            continue  # an invalid scene is reported by `cranberry analyze`, not by grading
+        rows += [{"student": "scene.yaml", "scene": scene.name, "quantity": key, "value": repr(value),
+                  "uncertainty": "", "unit": ""} for key, value in scene.student.items()]
+    return pd.DataFrame(rows, columns=["student", "scene", "quantity", "value", "uncertainty", "unit"])

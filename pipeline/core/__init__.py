@@ -1,0 +1,2 @@
+"""The core of every analysis: scene loading, media, detections, atomic writes, errors, the driver, the summary.
+"""

@@ -1,0 +1,54 @@
+"""Run one scene through its kind's stages and write ``measurement.json``.
+
+``measurement.json`` is written last and atomically, so a failure at any
+stage leaves none behind (an older one from a previous run is removed first).
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from pipeline.core.atomic import write_json
+from pipeline.core.detections import Detections
+from pipeline.kinds import get_kind
+from pipeline.core.scene import Scene, load_scene
+
+
+def track(scene: Scene, out_dir: Path, progress: bool = False) -> Detections:
+    """Detect the scene's berries frame by frame and save the detections in ``out_dir``."""
+    kind = get_kind(scene.kind, scene.yaml_path)
+    start = time.perf_counter()
+    detections = kind.stages().detect(scene, out_dir=out_dir, progress=progress)
+    detections.runtime_s = time.perf_counter() - start
+    detections.save(out_dir)
+    return detections
+
+
+def analyze(scene_dir: str | Path, out_dir: str | Path, detections_csv: str | Path | None = None,
+            progress: bool = False) -> dict:
+    """Analyse the scene folder ``scene_dir`` into ``out_dir/measurement.json``; return its content."""
+    out_dir = Path(out_dir)
+    target = out_dir / "measurement.json"
+    target.unlink(missing_ok=True)  # a failure below must not leave an old result looking current
+    start = time.perf_counter()
+    scene = load_scene(scene_dir)
+    kind = get_kind(scene.kind, scene.yaml_path)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    if detections_csv is None:
+        detections = track(scene, out_dir, progress)
+    else:
+        detections = Detections.load(detections_csv)
+    fit_start = time.perf_counter()
+    result = kind.stages().analyze(scene, detections, out_dir)
+    fit_s = time.perf_counter() - fit_start
+    tracked_here = detections_csv is None
+    runtime = (time.perf_counter() - start) if tracked_here else detections.runtime_s + fit_s
+    measurement = {"kind": scene.kind, "scene": scene.name, "runtime_s": runtime,
+                   "warnings": list(dict.fromkeys(detections.warnings)), **result}
+    if scene.student:
+        from pipeline.classroom.grading import grade_scene
+
+        measurement["grade"] = grade_scene(scene.student, measurement)
+    write_json(target, measurement)
+    return measurement

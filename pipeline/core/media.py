@@ -1,0 +1,209 @@
+"""Frames with true timestamps, streamed one at a time, rotated upright.
+
+Videos are decoded with PyAV; each frame's time comes from its presentation
+timestamp (``frame.time``), so variable frame rate and dropped frames give
+correct times. Rotation metadata (the display matrix) is applied. Images are
+one-frame scenes read with OpenCV (EXIF orientation applied).
+
+A :class:`Frame` hands out what a detector needs without converting more than
+that: ``chroma()`` gives the Cb/Cr planes (at half resolution for 4:2:0
+video, which costs nothing to extract), ``rgb()`` a full RGB image.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Iterator
+
+import numpy as np
+
+from pipeline.core.errors import CranberryError
+from pipeline.core.scene import IMAGE_SUFFIXES
+
+#: relative disagreement between median frame interval and nominal rate that warrants a warning
+RATE_TOLERANCE = 0.02
+
+
+def _rotate(img: np.ndarray, quarter_turns: int) -> np.ndarray:
+    """Rotate counter-clockwise by ``quarter_turns`` * 90 degrees (a view)."""
+    return np.rot90(img, quarter_turns) if quarter_turns % 4 else img
+
+
+@dataclass
+class Frame:
+    """One frame: index in decode order, time in seconds, and lazy pixel access."""
+
+    index: int
+    t_s: float
+    _source: object
+    _quarter_turns: int = 0
+    _cache: dict = field(default_factory=dict)
+
+    def rgb(self) -> np.ndarray:
+        """H x W x 3 uint8 RGB image, upright."""
+        if "rgb" not in self._cache:
+            src = self._source
+            img = src if isinstance(src, np.ndarray) else src.to_ndarray(format="rgb24")
+            self._cache["rgb"] = _rotate(img, self._quarter_turns)
+        return self._cache["rgb"]
+
+    def chroma(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+        """(Y, Cb, Cr, step): luma and chroma on the chroma grid, and its pixel step.
+
+        All three are uint8 views into the decoded frame (no copy, no colour
+        conversion): Cb and Cr are offset by 128 as stored; Y is decimated to
+        the chroma grid. Convert only the window you need.
+
+        ``step`` is 2 when the planes are subsampled 2x (4:2:0 video), 1 for
+        images; plane pixel (i, j) covers image pixels step*i .. step*i + step-1.
+        """
+        if "chroma" not in self._cache:
+            src = self._source
+            if isinstance(src, np.ndarray):
+                import cv2
+
+                ycc = cv2.cvtColor(src, cv2.COLOR_RGB2YCrCb)
+                y, cr, cb, step = ycc[..., 0], ycc[..., 1], ycc[..., 2], 1
+            else:
+                frame = src if src.format.name in ("yuv420p", "yuvj420p") else src.reformat(format="yuv420p")
+                y, cb, cr = (_plane(frame.planes[i]) for i in (0, 1, 2))
+                y = y[::2, ::2][: cb.shape[0], : cb.shape[1]]
+                step = 2
+            turns = self._quarter_turns
+            self._cache["chroma"] = (_rotate(y, turns), _rotate(cb, turns), _rotate(cr, turns), step)
+        return self._cache["chroma"]
+
+
+def _plane(plane) -> np.ndarray:
+    """A PyAV plane as a 2-D uint8 array without its line padding."""
+    buf = np.frombuffer(plane, dtype=np.uint8)
+    return buf.reshape(plane.height, plane.line_size)[:, : plane.width]
+
+
+@dataclass(frozen=True)
+class MediaInfo:
+    """What the container says about the media."""
+
+    path: Path
+    width: int
+    height: int
+    n_frames: int  # from the header; 0 when unknown
+    nominal_fps: float | None
+    codec: str
+    rotation_deg: int
+    is_image: bool
+
+
+class Media:
+    """Iterate over the frames of a video or an image, streaming.
+
+    Parameters
+    ----------
+    path : video or image file
+    frame_rate : if given, times are ``index / frame_rate`` (scene.yaml's
+        ``frame_rate`` override); otherwise the container's timestamps.
+    """
+
+    def __init__(self, path: str | Path, frame_rate: float | None = None):
+        self.path = Path(path)
+        self.frame_rate = frame_rate
+        self.warnings: list[str] = []
+        self.timestamps: list[float] = []
+        if not self.path.is_file():
+            raise CranberryError("media file does not exist", self.path)
+        if self.path.stat().st_size == 0:
+            raise CranberryError("media file is empty", self.path)
+        self.info = self._probe()
+
+    # -- probing -----------------------------------------------------------
+    def _probe(self) -> MediaInfo:
+        if self.path.suffix.lower() in IMAGE_SUFFIXES:
+            img = self._read_image()
+            return MediaInfo(self.path, img.shape[1], img.shape[0], 1, None, "image", 0, True)
+        import av
+
+        try:
+            with av.open(str(self.path)) as container:
+                if not container.streams.video:
+                    raise CranberryError("file has no video stream", self.path)
+                stream = container.streams.video[0]
+                rate = stream.average_rate or stream.guessed_rate
+                width, height = stream.codec_context.width, stream.codec_context.height
+                codec = stream.codec_context.name
+                n_frames = int(stream.frames or 0)
+        except CranberryError:
+            raise
+        except Exception as exc:  # PyAV raises several types for unreadable files
+            raise CranberryError(f"not a readable video ({type(exc).__name__}: {exc})", self.path) from exc
+        if width <= 0 or height <= 0:
+            raise CranberryError("video stream has no picture size", self.path)
+        return MediaInfo(self.path, width, height, n_frames, float(rate) if rate else None, codec, 0, False)
+
+    def _read_image(self) -> np.ndarray:
+        import cv2
+
+        img = cv2.imread(str(self.path), cv2.IMREAD_COLOR)
+        if img is None:
+            raise CranberryError("not a readable image", self.path)
+        return cv2.cvtColor(img, cv2.COLOR_BGR2RGB)
+
+    # -- iteration -------------------------------------------------------------
+    def __iter__(self) -> Iterator[Frame]:
+        if self.info.is_image:
+            self.timestamps = [0.0]
+            yield Frame(0, 0.0, self._read_image())
+            return
+        yield from self._video_frames()
+        self._check_timing()
+
+    def _video_frames(self) -> Iterator[Frame]:
+        import av
+
+        self.timestamps = []
+        index = -1
+        try:
+            with av.open(str(self.path)) as container:
+                stream = container.streams.video[0]
+                stream.thread_type = "AUTO"
+                for index, vf in enumerate(container.decode(stream)):
+                    if self.frame_rate:
+                        t = index / self.frame_rate
+                    elif vf.time is not None:
+                        t = float(vf.time)
+                    else:
+                        raise CranberryError(f"frame {index} has no timestamp; set 'frame_rate' in scene.yaml", self.path)
+                    if self.timestamps and t <= self.timestamps[-1]:
+                        raise CranberryError(f"timestamps not increasing at frame {index} ({t:.6f} s); set 'frame_rate' in scene.yaml", self.path)
+                    self.timestamps.append(t)
+                    turns = int(round((vf.rotation or 0) / 90.0)) % 4
+                    yield Frame(index, t, vf, turns)
+        except CranberryError:
+            raise
+        except Exception as exc:
+            raise CranberryError(f"video decoding failed after {index + 1} frames ({type(exc).__name__}: {exc})", self.path) from exc
+        n = len(self.timestamps)
+        if n == 0:
+            raise CranberryError("video has no decodable frames", self.path)
+        if self.info.n_frames and n < 0.98 * self.info.n_frames - 1:
+            raise CranberryError(f"video is truncated: decoded {n} of {self.info.n_frames} frames", self.path)
+
+    def _check_timing(self) -> None:
+        t = np.asarray(self.timestamps)
+        if t.size < 3 or not self.info.nominal_fps or self.frame_rate:
+            return
+        median_dt = float(np.median(np.diff(t)))
+        nominal_dt = 1.0 / self.info.nominal_fps
+        if abs(median_dt - nominal_dt) > RATE_TOLERANCE * nominal_dt:
+            self.warn(f"median frame interval {median_dt * 1e3:.3f} ms disagrees with the nominal "
+                      f"{self.info.nominal_fps:.3f} fps ({nominal_dt * 1e3:.3f} ms): variable frame rate; "
+                      "per-frame timestamps are used")
+        gaps = np.diff(t) > 1.5 * median_dt
+        if gaps.any():
+            self.warn(f"{int(gaps.sum())} gaps longer than 1.5 frame intervals (dropped frames); "
+                      "per-frame timestamps are used")
+
+    def warn(self, message: str) -> None:
+        self.warnings.append(message)
+        warnings.warn(f"{self.path.name}: {message}", stacklevel=2)

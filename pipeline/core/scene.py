@@ -1,0 +1,266 @@
+"""Load and validate a scene folder (``scene.yaml`` + media), per shared/SCENES.md.
+
+Every problem is a :class:`~pipeline.core.errors.CranberryError` whose one-line
+message names ``scene.yaml`` (or the media file) and what is wrong. The YAML
+is read with a safe loader; unknown keys, tags, non-finite or absurd numbers
+and media paths that leave the scene folder are refused.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from pipeline.core.errors import CranberryError
+
+KINDS = ("rise", "float", "cluster", "pile")
+VIDEO_SUFFIXES = {".mp4", ".mov", ".avi", ".mkv", ".m4v", ".webm", ".3gp"}
+IMAGE_SUFFIXES = {".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".webp"}
+MAX_YAML_BYTES = 64 * 1024
+
+_TOP_KEYS = {"kind", "media", "px_per_m", "reference", "frame_rate", "up", "roi", "cranberry",
+             "water", "boom_radius_m", "student"}
+_CRANBERRY_KEYS = {"id", "radius_m", "density_ratio"}
+_WATER_KEYS = {"temperature_c"}
+_REFERENCE_KEYS = {"a", "b", "length_m"}
+
+
+@dataclass(frozen=True)
+class Cranberry:
+    """What is known about the berry in advance (None where to be measured)."""
+
+    id: str | None = None
+    radius_m: float | None = None
+    density_ratio: float | None = None
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A validated scene. Lengths in metres, scale in pixels per metre."""
+
+    folder: Path
+    kind: str
+    media: Path
+    px_per_m: float
+    frame_rate: float | None = None
+    up: tuple[float, float] = (0.0, -1.0)
+    roi: tuple[int, int, int, int] | None = None
+    cranberry: Cranberry = field(default_factory=Cranberry)
+    water_temperature_c: float = 20.0
+    boom_radius_m: float | None = None
+    student: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def name(self) -> str:
+        return self.folder.name
+
+    @property
+    def yaml_path(self) -> Path:
+        return self.folder / "scene.yaml"
+
+    @property
+    def is_image(self) -> bool:
+        return self.media.suffix.lower() in IMAGE_SUFFIXES
+
+    def roi_box(self, width: int, height: int, min_size: int = 16) -> tuple[int, int, int, int]:
+        """``roi`` clipped to a ``width`` x ``height`` picture (the whole picture without ``roi``).
+
+        Raises a one-line error when less than ``min_size`` pixels of it lie in the picture.
+        """
+        if self.roi is None:
+            return 0, 0, width, height
+        x0, y0, x1, y1 = self.roi
+        x0, y0, x1, y1 = max(x0, 0), max(y0, 0), min(x1, width), min(y1, height)
+        if x1 - x0 < min_size or y1 - y0 < min_size:
+            raise CranberryError(f"'roi' {list(self.roi)} lies outside the {width}x{height} picture", self.yaml_path)
+        return x0, y0, x1, y1
+
+    def truth(self) -> dict[str, Any]:
+        """The renderer's ``truth.json`` beside the scene, or {} for a real scene."""
+        path = self.folder / "truth.json"
+        if not path.is_file():
+            return {}
+        try:
+            return json.loads(path.read_text())
+        except (OSError, ValueError) as exc:
+            raise CranberryError(f"unreadable truth file ({exc})", path) from exc
+
+
+def _number(where: str, value: Any, lo: float, hi: float, path: Path) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise CranberryError(f"'{where}' must be a number, got {value!r}", path)
+    try:
+        x = float(value)
+    except OverflowError:  # an integer too large for a float
+        x = math.inf
+    if not math.isfinite(x) or not lo < x < hi:
+        raise CranberryError(f"'{where}' = {value!r} is outside ({lo:g}, {hi:g})", path)
+    return x
+
+
+def _point(where: str, value: Any, path: Path) -> tuple[float, float]:
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        raise CranberryError(f"'{where}' must be a pair [x, y], got {value!r}", path)
+    return tuple(_number(f"{where}[{i}]", v, -1e6, 1e6, path) for i, v in enumerate(value))
+
+
+def _mapping(where: str, value: Any, allowed: set[str], path: Path) -> dict:
+    if not isinstance(value, dict):
+        raise CranberryError(f"'{where}' must be a mapping, got {value!r}", path)
+    for key in value:
+        if key not in allowed:
+            raise CranberryError(f"unknown key '{where}.{key}' (allowed: {', '.join(sorted(allowed))})", path)
+    return value
+
+
+class _StrictLoader(yaml.SafeLoader):
+    """yaml.SafeLoader that refuses a key given twice in one mapping (else the last would silently win)."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            if isinstance(key, (str, int, float, bool)) or key is None:
+                if key in seen:
+                    raise yaml.constructor.ConstructorError(
+                        None, None, f"duplicate key {key!r}", key_node.start_mark)
+                seen.add(key)
+        return super().construct_mapping(node, deep=deep)
+
+
+_StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _StrictLoader.construct_mapping)
+
+
+def _read_yaml(path: Path) -> dict:
+    if not path.is_file():
+        raise CranberryError("no scene.yaml in the scene folder", path)
+    if path.stat().st_size > MAX_YAML_BYTES:
+        raise CranberryError(f"scene.yaml is larger than {MAX_YAML_BYTES} bytes", path)
+    try:
+        data = yaml.load(path.read_text(encoding="utf-8"), Loader=_StrictLoader)  # noqa: S506 (a SafeLoader)
+    except UnicodeDecodeError as exc:
+        raise CranberryError("scene.yaml is not UTF-8 text", path) from exc
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}" if mark is not None else ""
+        raise CranberryError(f"invalid YAML{where}: {getattr(exc, 'problem', None) or exc}", path) from exc
+    except (ValueError, TypeError, RecursionError) as exc:  # a tagged value its constructor refuses; deep nesting
+        raise CranberryError(f"invalid YAML: {type(exc).__name__}: {exc}", path) from exc
+    if not isinstance(data, dict):
+        raise CranberryError("scene.yaml must be a mapping of keys to values", path)
+    return data
+
+
+def _media_path(folder: Path, value: Any, path: Path) -> Path:
+    if not isinstance(value, str) or not value.strip():
+        raise CranberryError(f"'media' must be a file name, got {value!r}", path)
+    candidate = Path(value)
+    if candidate.is_absolute() or ".." in candidate.parts:
+        raise CranberryError(f"'media' must be a file inside the scene folder, got {value!r}", path)
+    media = folder / candidate
+    if not media.resolve().is_relative_to(folder.resolve()):
+        raise CranberryError(f"'media' {value!r} leaves the scene folder", path)
+    if not media.is_file():
+        raise CranberryError(f"media file {value!r} does not exist", path)
+    suffix = media.suffix.lower()
+    if suffix not in VIDEO_SUFFIXES | IMAGE_SUFFIXES:
+        raise CranberryError(f"media {value!r} has an unknown extension {suffix!r}", path)
+    return media
+
+
+def _scale(data: dict, path: Path) -> float:
+    if "px_per_m" in data and "reference" in data:
+        raise CranberryError("give either 'px_per_m' or 'reference', not both", path)
+    if "px_per_m" in data:
+        return _number("px_per_m", data["px_per_m"], 0.0, 1e9, path)
+    if "reference" in data:
+        ref = _mapping("reference", data["reference"], _REFERENCE_KEYS, path)
+        missing = _REFERENCE_KEYS - set(ref)
+        if missing:
+            raise CranberryError(f"'reference' lacks {', '.join(sorted(missing))}", path)
+        a, b = _point("reference.a", ref["a"], path), _point("reference.b", ref["b"], path)
+        length = _number("reference.length_m", ref["length_m"], 0.0, 1e4, path)
+        dist = math.dist(a, b)
+        if dist < 1.0:
+            raise CranberryError("'reference' points a and b are less than one pixel apart", path)
+        return dist / length
+    raise CranberryError("missing calibration: give 'px_per_m' or 'reference'", path)
+
+
+def load_scene(folder: str | Path) -> Scene:
+    """Read ``folder/scene.yaml`` and return a validated :class:`Scene`."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise CranberryError("scene folder does not exist", folder)
+    path = folder / "scene.yaml"
+    data = _read_yaml(path)
+    for key in data:
+        if key not in _TOP_KEYS:
+            raise CranberryError(f"unknown key '{key}' (allowed: {', '.join(sorted(_TOP_KEYS))})", path)
+    for key in ("kind", "media"):
+        if key not in data:
+            raise CranberryError(f"missing required key '{key}'", path)
+    kind = data["kind"]
+    if kind not in KINDS:
+        raise CranberryError(f"'kind' must be one of {', '.join(KINDS)}, got {kind!r}", path)
+    media = _media_path(folder, data["media"], path)
+    px_per_m = _scale(data, path)
+
+    frame_rate = None
+    if "frame_rate" in data:
+        frame_rate = _number("frame_rate", data["frame_rate"], 0.0, 1e5, path)
+    up = (0.0, -1.0)
+    if "up" in data:
+        ux, uy = _point("up", data["up"], path)
+        norm = math.hypot(ux, uy)
+        if norm == 0:
+            raise CranberryError("'up' must be a non-zero direction", path)
+        up = (ux / norm, uy / norm)
+    roi = None
+    if "roi" in data:
+        value = data["roi"]
+        if not isinstance(value, (list, tuple)) or len(value) != 4:
+            raise CranberryError(f"'roi' must be [x0, y0, x1, y1], got {value!r}", path)
+        x0, y0, x1, y1 = (int(_number(f"roi[{i}]", v, -1, 1e6, path)) for i, v in enumerate(value))
+        if x1 <= x0 or y1 <= y0:
+            raise CranberryError(f"'roi' {value!r} is empty (need x1 > x0 and y1 > y0)", path)
+        roi = (x0, y0, x1, y1)
+
+    cranberry = Cranberry()
+    if "cranberry" in data:
+        c = _mapping("cranberry", data["cranberry"], _CRANBERRY_KEYS, path)
+        ident = c.get("id")
+        if ident is not None and not isinstance(ident, (str, int)):
+            raise CranberryError(f"'cranberry.id' must be a string or integer, got {ident!r}", path)
+        cranberry = Cranberry(
+            id=None if ident is None else str(ident),
+            radius_m=None if c.get("radius_m") is None else _number("cranberry.radius_m", c["radius_m"], 0.0, 1.0, path),
+            density_ratio=None if c.get("density_ratio") is None
+            else _number("cranberry.density_ratio", c["density_ratio"], 0.0, 10.0, path),
+        )
+    temperature = 20.0
+    if "water" in data:
+        w = _mapping("water", data["water"], _WATER_KEYS, path)
+        if "temperature_c" in w:
+            temperature = _number("water.temperature_c", w["temperature_c"], -0.001, 100.001, path)
+    boom = None
+    if "boom_radius_m" in data:
+        boom = _number("boom_radius_m", data["boom_radius_m"], 0.0, 1e3, path)
+    student: dict[str, float] = {}
+    if "student" in data:
+        s = data["student"]
+        if not isinstance(s, dict):
+            raise CranberryError(f"'student' must be a mapping of quantity to value, got {s!r}", path)
+        for key, value in s.items():
+            if not isinstance(key, str):
+                raise CranberryError(f"'student' key {key!r} must be a string", path)
+            student[key] = _number(f"student.{key}", value, -1e12, 1e12, path)
+
+    return Scene(folder=folder, kind=kind, media=media, px_per_m=px_per_m, frame_rate=frame_rate,
+                 up=up, roi=roi, cranberry=cranberry, water_temperature_c=temperature,
+                 boom_radius_m=boom, student=student)

@@ -1,0 +1,59 @@
+"""summary.csv: one row per scene and quantity, with truth and error where known.
+
+Columns: ``scene, kind, quantity, value, uncertainty, truth, error,
+rel_error, z_score, runtime_s``. ``truth`` comes from the scene's
+``truth.json`` (synthetic scenes only); ``error = value - truth`` and
+``z_score = error / uncertainty``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import pandas as pd
+
+from pipeline.core.errors import CranberryError
+from pipeline.kinds import get_kind
+
+COLUMNS = ["scene", "kind", "quantity", "value", "uncertainty", "truth", "error", "rel_error", "z_score", "runtime_s"]
+
+
+def _num(x) -> float:
+    return float(x) if isinstance(x, (int, float)) and not isinstance(x, bool) else math.nan
+
+
+def summary_rows(measurement: dict, truth: dict) -> list[dict]:
+    """The summary rows of one measurement (its kind's quantities)."""
+    kind = get_kind(measurement.get("kind"))
+    rows = []
+    for q in kind.quantities:
+        if q not in measurement:
+            continue
+        value, err, true = _num(measurement.get(q)), _num(measurement.get(f"{q}_err")), _num(truth.get(q))
+        error = value - true
+        rows.append({
+            "scene": measurement["scene"], "kind": kind.name, "quantity": q, "value": value,
+            "uncertainty": err, "truth": true, "error": error,
+            "rel_error": error / true if true else math.nan,
+            "z_score": error / err if err and err > 0 else math.nan,
+            "runtime_s": _num(measurement.get("runtime_s")),
+        })
+    return rows
+
+
+def build_summary(measurement_files: list[Path], scenes_root: Path | None) -> pd.DataFrame:
+    rows = []
+    for path in measurement_files:
+        try:
+            m = json.loads(Path(path).read_text())
+        except (OSError, ValueError) as exc:
+            raise CranberryError(f"unreadable measurement ({exc})", path) from exc
+        truth = {}
+        if scenes_root is not None:
+            tpath = Path(scenes_root) / m["scene"] / "truth.json"
+            if tpath.is_file():
+                truth = json.loads(tpath.read_text())
+        rows.extend(summary_rows(m, truth))
+    return pd.DataFrame(rows, columns=COLUMNS)

@@ -1,1 +1,0 @@
-"""Figures: diagnostic plots of each stage and the paper's figures."""

@@ -1,1 +1,0 @@
-"""Fitters: observables against the models (lmfit; simulation for clusters)."""

@@ -1,0 +1,28 @@
+"""The cluster scene: many berries inside a boom, top view (paper Sec. IV).
+
+Modules: ``detect`` (berry centres and the boom per frame), ``measure``
+(tracks, g(r), clusters), ``fit`` (the N-body model of
+:mod:`models.aggregation` against the observables), ``figures`` (g(r), fit
+parameters, the paper's Fig. 5), ``synth`` (rendered rafts with known truth).
+"""
+
+from __future__ import annotations
+
+from pipeline.core.kind import Kind, Stages
+
+
+def stages() -> Stages:
+    """The cluster stage functions (imports the stage modules: call only to run a cluster scene)."""
+    from pipeline.kinds.cluster import detect, figures, fit, synth
+
+    return Stages(detect=detect.detect, analyze=fit.analyze, render=synth.render_preset,
+                  figures=figures.make_figures, presets=tuple(synth.PRESETS))
+
+
+KIND = Kind(
+    name="cluster",
+    stages=stages,
+    quantities=("g_r_peak_r_over_R", "n_berries", "boom_radius_px", "A", "bond", "tau_s"),
+    figure_files=("fig5_g_r.png", "fig5_fit_parameters.png"),
+    rules=("track", "cluster_simulate", "cluster_sweep", "analyze"),
+)

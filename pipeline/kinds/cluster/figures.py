@@ -1,0 +1,164 @@
+"""Cluster figures: video beside simulation (the paper's Fig. 5(a)), g(r) and cluster statistics, cost landscape."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from pipeline._shared.plot import pyplot as _plt
+from pipeline._shared.plot import save_figure as _save
+
+SNAPSHOT_FRACTIONS = (0.0, 0.5, 1.0)   # where in the video the Fig. 5(a) columns are taken
+
+
+def _video_frames(media_path: Path, frame_rate, indices: set[int]) -> dict[int, np.ndarray]:
+    from pipeline.core.media import Media
+
+    out = {}
+    for frame in Media(media_path, frame_rate):
+        if frame.index in indices:
+            out[frame.index] = frame.rgb().copy()
+        if len(out) == len(indices):
+            break
+    return out
+
+
+def plot_frames(path: Path, scene, m, setup, sim_x: np.ndarray) -> Path:
+    """Fig. 5(a)-style: video frames with the detected centres (top) and the simulation at the same N and times (bottom)."""
+    plt = _plt()
+    frames = np.sort(m.tracks["frame"].unique())
+    picks = sorted({int(round(f * (len(frames) - 1))) for f in SNAPSHOT_FRACTIONS})
+    images = _video_frames(scene.media, scene.frame_rate, {int(frames[k]) for k in picks})
+    fig, axes = plt.subplots(2, len(picks), figsize=(3.6 * len(picks), 7.4), squeeze=False)
+    theta = np.linspace(0, 2 * np.pi, 200)
+    for col, k in enumerate(picks):
+        f = int(frames[k])
+        ax = axes[0, col]
+        ax.imshow(images[f])
+        det = m.tracks[m.tracks["frame"] == f]
+        ax.plot(det["x_px"], det["y_px"], "+", color="cyan", ms=4, mew=0.8)
+        b = m.boom[m.boom["frame"] == f].iloc[0]
+        ax.plot(b["cx_px"] + b["r_px"] * np.cos(theta), b["cy_px"] + b["r_px"] * np.sin(theta), "c--", lw=0.6)
+        half = 1.08 * b["r_px"]
+        ax.set_xlim(b["cx_px"] - half, b["cx_px"] + half)
+        ax.set_ylim(b["cy_px"] + half, b["cy_px"] - half)
+        ax.set_title(f"video t = {setup.t_s[k]:.2f} s, N = {len(det)}", fontsize=9)
+        ax.axis("off")
+        ax = axes[1, col]
+        r_conf = float(m.boom["r_R"].iloc[k]) if setup.r1 is not None else setup.r0
+        ax.plot(r_conf * np.cos(theta), r_conf * np.sin(theta), "k-", lw=1)
+        for x, y in sim_x[k]:
+            ax.add_patch(plt.Circle((x, y), 1.0, color="C3", alpha=0.85, lw=0))
+        ax.set_xlim(-1.08 * r_conf, 1.08 * r_conf)
+        ax.set_ylim(1.08 * r_conf, -1.08 * r_conf)
+        ax.set_aspect("equal")
+        ax.set_title(f"simulation t = {setup.t_s[k]:.2f} s, N = {len(sim_x[k])}", fontsize=9)
+        ax.axis("off")
+    fig.suptitle(f"{scene.name}: video (top) and model from the video's first frame (bottom)", fontsize=10)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def plot_comparison(path: Path, scene, m, sim_series, sim_g, fit: dict) -> Path:
+    """g(r) of video and simulation, and cluster count, largest cluster and psi_6 against time."""
+    plt = _plt()
+    fig, axes = plt.subplots(2, 2, figsize=(10, 7))
+    ax = axes[0, 0]
+    g = m.g_r
+    ax.errorbar(g["r_over_R"], g["g"], yerr=g["g_err"], fmt="o", ms=3, color="C3", label="video")
+    ax.errorbar(sim_g["r_over_R"], sim_g["g"], yerr=sim_g["g_err"], fmt="-", color="k", lw=1, label="simulation")
+    ax.axvline(m.peak, color="C3", ls=":", lw=0.8)
+    ax.set_xlabel("r / R")
+    ax.set_ylabel("g(r)")
+    ax.set_yscale("symlog", linthresh=1.0)
+    ax.set_title(f"first peak {m.peak:.3f} ± {m.peak_err:.3f} R", fontsize=9)
+    ax.legend(fontsize=8)
+    for ax, key, label in ((axes[0, 1], "n_clusters", "clusters"), (axes[1, 0], "largest_cluster", "largest cluster (berries)"),
+                           (axes[1, 1], "psi6", "ψ6")):
+        ax.plot(m.series["t_s"] - m.series["t_s"].iloc[0], m.series[key], "o", ms=3, color="C3", label="video")
+        ax.plot(sim_series["t_s"], sim_series[key], "k-", lw=1, label="simulation")
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel(label)
+        ax.legend(fontsize=8)
+    fig.suptitle(f"{scene.name}: best fit A = {fit['A']:.3g} ± {fit['A_err']:.2g}, Bo = {fit['bond']:.3g} ± "
+                 f"{fit['bond_err']:.2g}, τ = {fit['tau_s']:.3g} ± {fit['tau_s_err']:.2g} s", fontsize=10)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def plot_landscape(path: Path, name: str, landscape, fit: dict, truth: dict | None = None) -> Path:
+    """log10 of the trajectory cost over the (A, Bo) sweep (minimised over tau), with the fit and its error bars."""
+    plt = _plt()
+    a = np.sort(landscape["A"].unique())
+    b = np.sort(landscape["bond"].unique())
+    grid = landscape.pivot(index="bond", columns="A", values="cost").reindex(index=b, columns=a).to_numpy()
+    fig, ax = plt.subplots(figsize=(5.6, 4.6))
+    mesh = ax.pcolormesh(a, b, np.log10(np.maximum(grid, 1e-12)), shading="nearest", cmap="viridis")
+    fig.colorbar(mesh, ax=ax, label="log10 cost: soft-L1 <|x_video - x_sim|^2>  (R^2)")
+    ax.errorbar(fit["A"], fit["bond"], xerr=fit["A_err"], yerr=fit["bond_err"], fmt="o", color="w", mec="k",
+                label="best fit")
+    if truth:
+        ax.plot(truth["A"], truth["bond"], "x", color="r", ms=8, label="truth")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    _plain_log_ticks(ax, a, b)
+    ax.set_xlabel("A")
+    ax.set_ylabel("Bond number Bo")
+    ax.set_title(f"{name}: sweep cost landscape", fontsize=10)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def _plain_log_ticks(ax, xs, ys) -> None:
+    """Ticks at the grid values, without the log axis' minor labels."""
+    from matplotlib.ticker import NullFormatter, NullLocator
+
+    for axis, values in ((ax.xaxis, xs), (ax.yaxis, ys)):
+        axis.set_minor_locator(NullLocator())
+        axis.set_minor_formatter(NullFormatter())
+        axis.set_ticks(values, [f"{v:.3g}" for v in values])
+
+
+def scene_figures(out_dir: Path, scene, m, setup, video, sim_x, sim_series, sim_g, landscape, fit) -> list[Path]:
+    out_dir = Path(out_dir)
+    truth = scene.truth() or None
+    return [plot_frames(out_dir / "cluster_frames.png", scene, m, setup, sim_x),
+            plot_comparison(out_dir / "cluster_comparison.png", scene, m, sim_series, sim_g, fit),
+            plot_landscape(out_dir / "cluster_cost_landscape.png", scene.name, landscape, fit,
+                           truth if truth and "A" in truth else None)]
+
+
+def make_figures(out_dir: Path, measurements: list[dict]) -> list[Path]:
+    """Fig. 5: g(r) of every measured cluster scene, and the fitted (A, Bo) of each with error bars."""
+    plt = _plt()
+    out_dir = Path(out_dir)
+    fig, ax = plt.subplots(figsize=(6, 4.2))
+    for k, m in enumerate(measurements):
+        g = m.get("g_r") or {}
+        if g:
+            ax.errorbar(g["r_over_R"], g["g"], yerr=g["g_err"], fmt="-", lw=1, color=f"C{k % 10}",
+                        label=f"{m['scene']} (N = {m['n_berries']})")
+    ax.set_xlabel("r / R")
+    ax.set_ylabel("g(r)")
+    ax.set_yscale("symlog", linthresh=1.0)
+    ax.set_title("pair correlation of the measured cluster scenes", fontsize=10)
+    if measurements:
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    paths = [_save(fig, out_dir / "fig5_g_r.png")]
+    fig, ax = plt.subplots(figsize=(5, 4.2))
+    for k, m in enumerate(measurements):
+        ax.errorbar(m["A"], m["bond"], xerr=m["A_err"], yerr=m["bond_err"], fmt="o", color=f"C{k % 10}",
+                    label=m["scene"])
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("fitted A")
+    ax.set_ylabel("fitted Bond number Bo")
+    ax.set_title("model parameters fitted to the cluster videos", fontsize=10)
+    if measurements:
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    paths.append(_save(fig, out_dir / "fig5_fit_parameters.png"))
+    return paths

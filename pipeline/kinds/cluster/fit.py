@@ -1,0 +1,466 @@
+"""Cluster scenes: the video against the aggregation model, and the fit of A, Bo and tau.
+
+The model (:mod:`models.aggregation`) is integrated forward from the
+video's own first frame: the berries' centres there (units of R, origin at
+the boom's centre), at rest, inside the boom measured in the video (its
+radius in R, and its linear shrink when the video shows one). Video time
+maps to model time as t = (t_s - t_s,0) / tau.
+
+The distance between video and simulation is the mean squared distance
+between each berry's tracked centre and its simulated centre over all
+frames,
+
+    C(A, Bo, tau) = < rho(|x_video,i(t_k) - x_sim,i((t_k - t_0) / tau; A, Bo)|^2) >_{i,k}   (R^2),
+
+with the soft-L1 loss rho(d^2) = 2 f^2 (sqrt(1 + d^2 / f^2) - 1), f = 0.1 R
+(quadratic for small distances, linear for a berry lost or misplaced in
+a frame, so that one such frame does not pull the fit). C uses the tracks'
+identities; the simulated g(r) and cluster
+statistics are compared with the video's side by side. The fit has two
+steps:
+
+1. a sweep over a grid of (A, Bo) (:data:`SWEEP_A` x :data:`SWEEP_BOND`),
+   one simulation per point run to (t_end - t_0) / tau_min with dense
+   snapshots, so that C can be evaluated for every tau of
+   :data:`TAU_GRID_S` by interpolation in time; the landscape is
+   min over tau of C. The sweep's simulations are either run here or come
+   from the Snakemake jobs of ``rules/cluster.smk`` (``cranberry simulate``
+   into ``<out>/sweep/A<A>_Bo<Bo>/``), which read the same setup
+   (``<out>/sim/init.csv``, ``<out>/sim/args.txt``) that the track stage writes.
+   With a shrinking boom the shrink time in model units depends on tau; the
+   sweep then uses tau at the middle of the grid, and step 2 is exact.
+2. robust least squares (lmfit's least_squares with the same soft-L1 loss
+   on the residual vector x_video - x_sim, a new simulation per
+   evaluation) from the best grid point, first on the first third of the
+   video (there the cost has one basin around the grid point; over the
+   whole video small errors of the first frame's centres grow as the
+   berries collide, and the cost has local minima), then on all of it.
+   The statistical errors come from the cluster-robust (sandwich)
+   covariance with the berries as clusters (:func:`_clustered_errors`):
+   a berry's residuals in successive frames are strongly correlated,
+   berries are close to independent. Three systematic errors are added in
+   quadrature (each kept in ``fit.json`` and ``measurement.json`` as
+   ``<key>_stat_err``, ``_horizon_err``, ``_boom_err``, ``_x0_err``):
+   half the difference between the two stages' values (how much the answer
+   depends on the horizon); half the difference of whole-video refits with
+   the boom's radius moved by +- its uncertainty (below; a raft pressed
+   against the boom makes A and tau very sensitive to it); and the spread
+   of :data:`X0_REFITS` repeats of the two stages from first-frame centres
+   perturbed by their localisation error, read off the residuals one frame
+   later (those errors are common to all berries' residuals once berries
+   collide, so the berry-clustered covariance misses them). On the foreign
+   renderer's scenes (``tests/foreign_pile_cluster.py``, seeds 0-9) the
+   boom term is the largest: its edge is read 0.4-0.7 px outside the truth
+   (within its error), and on seed 3 the fit with the true radius gives
+   A = 1.89 against 1.41 with the measured one (truth 1.78): the old
+   errors missed it by 4.6-17 sd.
+
+The boom radius is the ramp fit's r0 (:func:`~pipeline.kinds.cluster.measure.boom_schedule`);
+its uncertainty is sqrt(s^2 / K + s_edge^2), s the per-frame scatter about the
+fit over K frames and s_edge = :data:`BOOM_EDGE_SYST_PX` the systematic
+uncertainty of where the ring's edge lies, which no number of frames averages
+away; the area fraction N / r0^2 carries 2 r0_err / r0 of it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import lmfit
+import numpy as np
+import pandas as pd
+from scipy.spatial import cKDTree
+
+from models.aggregation import Boom, Model, SimulationError, simulate
+from pipeline.core.atomic import atomic_path, write_csv, write_json
+from pipeline.core.detections import Detections
+from pipeline.core.errors import CranberryError
+from pipeline.kinds.cluster.measure import (ClusterMeasurement, boom_schedule, frame_observables, g_of_r, given_boom,
+                                      measure)
+from pipeline.core.scene import Scene
+
+SWEEP_A = tuple(float(a) for a in np.geomspace(0.3, 3.0, 5).round(4))
+SWEEP_BOND = tuple(float(b) for b in np.geomspace(3.0, 30.0, 5).round(4))
+TAU_GRID_S = tuple(float(t) for t in np.geomspace(0.1, 3.0, 41))
+BOOM_B = 10.0                   # boom strength (model default; not fitted)
+SNAPSHOTS_PER_FRAME = 2         # sweep snapshots per frame interval at the largest tau
+SIM_DIR, SWEEP_DIR = "sim", "sweep"
+SHORT_FRACTION = 1 / 3          # of the frames, for the first stage of the least squares
+X0_REFITS = 6                   # refits from perturbed first-frame centres (the first frame's error)
+ROBUST_SCALE = 0.1              # R: distances beyond this (a lost or misplaced berry) count linearly
+#: px: systematic uncertainty of the boom's inner edge, the same in every frame and on every ray (where an
+#: anti-aliased, shaded or outlined tube edge lies between its two colours; 0.1-0.4 px on the project's
+#: renderings, up to 0.7 px on outlined rings), added in quadrature to the frames' statistical error
+BOOM_EDGE_SYST_PX = 0.5
+
+
+@dataclass
+class SimSetup:
+    """What the simulation needs from the video (model units R, times in video seconds)."""
+
+    x0: np.ndarray              # (N, 2) first-frame centres, R
+    t_s: np.ndarray             # frame times relative to the first frame, s
+    r0: float                   # boom radius at the first frame, R
+    r1: float | None            # final radius of a shrinking boom, R
+    shrink_s: float | None      # shrink duration, s
+
+    def boom(self, tau: float) -> Boom:
+        if self.r1 is None:
+            return Boom(self.r0)
+        return Boom(self.r0, self.r1, self.shrink_s / tau)
+
+    def sweep_tau(self) -> float:
+        """tau of the sweep's simulations when the boom shrinks (geometric middle of the grid)."""
+        return math.sqrt(TAU_GRID_S[0] * TAU_GRID_S[-1])
+
+    def sweep_run(self) -> tuple[float, float]:
+        """(t_end, save_every) of a sweep simulation in model time."""
+        if self.r1 is None:
+            t_end = self.t_s[-1] / TAU_GRID_S[0]
+            every = float(np.min(np.diff(self.t_s))) / TAU_GRID_S[-1] / SNAPSHOTS_PER_FRAME
+        else:
+            tau = self.sweep_tau()
+            t_end, every = self.t_s[-1] / tau, float(np.min(np.diff(self.t_s))) / tau / SNAPSHOTS_PER_FRAME
+        return float(t_end), float(every)
+
+
+def setup_from(scene: Scene, detections: Detections) -> SimSetup:
+    """First-frame centres and boom schedule in model units, from the detections (and scene.yaml's boom radius)."""
+    table = given_boom(scene, detections)
+    if scene.cranberry.radius_m is not None:
+        radius_px = scene.cranberry.radius_m * scene.px_per_m
+    else:
+        radius_px = float(table["r_px"].median())
+    boom = table.groupby("frame", sort=True).first()
+    first = table[table["frame"] == boom.index[0]]
+    x0 = np.column_stack([(first["x_px"] - first["boom_cx_px"]) / radius_px,
+                          (first["y_px"] - first["boom_cy_px"]) / radius_px])
+    t = boom["t_s"].to_numpy() - float(boom["t_s"].iloc[0])
+    if t.size < 3:
+        raise CranberryError("fewer than 3 frames: no dynamics to compare with the model", scene.media)
+    r0, r1, ts, _ = boom_schedule(t, boom["boom_r_px"].to_numpy() / radius_px)
+    return SimSetup(x0, t, r0, r1, ts)
+
+
+def write_setup(setup: SimSetup, out_dir: Path) -> None:
+    """``<out>/sim/init.csv`` (x, y) and ``args.txt`` (the ``cranberry simulate`` options of a sweep run)."""
+    sim = Path(out_dir) / SIM_DIR
+    sim.mkdir(parents=True, exist_ok=True)
+    write_csv(sim / "init.csv", pd.DataFrame(setup.x0, columns=["x", "y"]))
+    t_end, every = setup.sweep_run()
+    args = [f"--init {sim / 'init.csv'}", f"--boom-radius {setup.r0!r}", f"--t-end {t_end!r}",
+            f"--save-every {every!r}", f"--B {BOOM_B!r}", "--observe-every 0", "--no-progress"]
+    if setup.r1 is not None:
+        args.append(f"--boom-final {setup.r1!r} --shrink-time {setup.shrink_s / setup.sweep_tau()!r}")
+    with atomic_path(sim / "args.txt") as tmp:
+        tmp.write_text(" ".join(args) + "\n")
+
+
+def video_positions(m: ClusterMeasurement, setup: SimSetup) -> np.ndarray:
+    """(frames, N, 2) tracked centres (R) of the first-frame berries, NaN where a track is missing."""
+    frames = np.sort(m.tracks["frame"].unique())
+    first = m.tracks[m.tracks["frame"] == frames[0]]
+    _, idx = cKDTree(first[["x_R", "y_R"]].to_numpy()).query(setup.x0)
+    ids = first["particle"].to_numpy()[idx]
+    wide = m.tracks[m.tracks["particle"].isin(ids)].pivot_table(index="frame", columns="particle",
+                                                                 values=["x_R", "y_R"])
+    wide = wide.reindex(frames)
+    return np.stack([wide["x_R"][ids].to_numpy(), wide["y_R"][ids].to_numpy()], axis=2)
+
+
+def interpolate(sim_t: np.ndarray, sim_x: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Snapshots (K, N, 2) at times ``sim_t`` linearly interpolated to times ``t`` (clipped to the run)."""
+    t = np.clip(t, sim_t[0], sim_t[-1])
+    j = np.clip(np.searchsorted(sim_t, t, side="right") - 1, 0, len(sim_t) - 2)
+    w = ((t - sim_t[j]) / np.maximum(sim_t[j + 1] - sim_t[j], 1e-300))[:, None, None]
+    return (1 - w) * sim_x[j] + w * sim_x[j + 1]
+
+
+def robust_square(d2: np.ndarray) -> np.ndarray:
+    """Soft-L1 loss 2 f^2 (sqrt(1 + d^2 / f^2) - 1) of squared distances d^2 (R^2): d^2 for d << f, ~2 f d beyond."""
+    return 2.0 * ROBUST_SCALE**2 * (np.sqrt(1.0 + d2 / ROBUST_SCALE**2) - 1.0)
+
+
+def trajectory_cost(sim_t: np.ndarray, sim_x: np.ndarray, video: np.ndarray, t_s: np.ndarray, tau: float) -> float:
+    """C of the module docstring for one simulation and one tau (R^2)."""
+    d = interpolate(sim_t, sim_x, t_s / tau) - video
+    return float(np.nanmean(robust_square(np.sum(d * d, axis=2))))
+
+
+def run_model(setup: SimSetup, A: float, bond: float, tau: float, t_end: float | None = None,
+              every: float | None = None):
+    """Simulate the setup (model time ``t_end``, snapshots every ``every``; default: the video's frames)."""
+    t_end = setup.t_s[-1] / tau if t_end is None else t_end
+    every = float(np.min(np.diff(setup.t_s))) / tau if every is None else every
+    return simulate(setup.x0, t_end=t_end, boom=setup.boom(tau), model=Model(A=A, bond=bond, B=BOOM_B),
+                    save_every=every, observe_every=0)
+
+
+def sweep_landscape(setup: SimSetup, video: np.ndarray, out_dir: Path) -> pd.DataFrame:
+    """Cost of every (A, Bo) grid point, minimised over tau: columns A, bond, tau_s, cost.
+
+    A point's trajectory comes from ``<out>/sweep/A<A>_Bo<Bo>/trajectory.npz``
+    when the Snakemake sweep wrote it, else it is simulated here.
+    """
+    rows = []
+    t_end, every = setup.sweep_run()
+    taus = np.array(TAU_GRID_S) if setup.r1 is None else np.array([setup.sweep_tau()])
+    for a in SWEEP_A:
+        for b in SWEEP_BOND:
+            path = Path(out_dir) / SWEEP_DIR / sweep_name(a, b) / "trajectory.npz"
+            if path.is_file():
+                with np.load(path) as z:
+                    sim_t, sim_x = z["t"], z["x"]
+            else:
+                try:
+                    res = run_model(setup, a, b, 1.0, t_end, every)
+                except SimulationError:
+                    rows.append({"A": a, "bond": b, "tau_s": np.nan, "cost": np.inf})
+                    continue
+                sim_t, sim_x = res.snapshot_t, res.snapshots
+            costs = [trajectory_cost(sim_t, sim_x, video, setup.t_s, tau) for tau in taus]
+            k = int(np.argmin(costs))
+            rows.append({"A": a, "bond": b, "tau_s": float(taus[k]), "cost": float(costs[k])})
+    return pd.DataFrame(rows)
+
+
+def sweep_name(A: float, bond: float) -> str:
+    """Folder name of one sweep point (the Snakemake rule's wildcards)."""
+    return f"A{A:g}_Bo{bond:g}"
+
+
+def fit_parameters(setup: SimSetup, video: np.ndarray, start: dict, boom_err: float = 0.0) -> dict:
+    """Robust least-squares A, Bo, tau from ``start`` (step 2 of the module docstring), in two stages.
+
+    First on the first third of the frames (at least 5), where the
+    simulated and the filmed trajectories have not yet drifted apart and the
+    cost has a single basin around the grid point, then on all frames from
+    that result.
+
+    ``boom_err`` (R) is the uncertainty of the boom's radius (mostly the
+    systematic one of where its inner edge lies): the whole-video fit is
+    repeated with the boom (both radii of a shrinking one) larger and smaller
+    by it, and half the difference of those two answers is the boom's
+    systematic error of each parameter (``<key>_boom_err``), added in
+    quadrature. The model's berries are pressed against the boom in a dense
+    raft, so A and tau move by a lot per R of boom radius (e.g. dA / dr0 ~ -10
+    per R on a 53-berry raft at area fraction 0.52): a 0.5 px edge error moves
+    A by more than the berries' scatter does.
+    """
+    m = max(5, int(round(SHORT_FRACTION * len(setup.t_s))))
+    if m >= len(setup.t_s):
+        fit = _least_squares(setup, video, start)
+        short = None
+    else:
+        short = _least_squares(SimSetup(setup.x0, setup.t_s[:m], setup.r0, setup.r1, setup.shrink_s), video[:m],
+                               start)
+        fit = _least_squares(setup, video, short)
+    x0_sd, x0_refits = _x0_spread(setup, video, start if short is None else short, fit, m)
+    boom = {}
+    if boom_err > 0:
+        for sign in (1.0, -1.0):
+            shifted = SimSetup(setup.x0, setup.t_s, setup.r0 + sign * boom_err,
+                               None if setup.r1 is None else setup.r1 + sign * boom_err, setup.shrink_s)
+            boom[sign] = _least_squares(shifted, video, fit, errors=False)
+    for key in ("A", "bond", "tau_s"):
+        stat = fit[f"{key}_err"]
+        horizon = 0.0 if short is None else 0.5 * abs(fit[key] - short[key])
+        boom_syst = 0.5 * abs(boom[1.0][key] - boom[-1.0][key]) if boom else 0.0
+        fit[f"{key}_stat_err"] = stat
+        fit[f"{key}_horizon_err"] = horizon
+        fit[f"{key}_boom_err"] = boom_syst
+        fit[f"{key}_x0_err"] = x0_refits.get(key, 0.0)
+        fit[f"{key}_err"] = math.sqrt(stat**2 + horizon**2 + boom_syst**2 + fit[f"{key}_x0_err"] ** 2)
+    fit["boom_radius_err_R"] = float(boom_err)
+    fit["x0_localisation_R"] = float(x0_sd)
+    return fit
+
+
+def _x0_spread(setup: SimSetup, video: np.ndarray, start: dict, fit: dict, m: int) -> tuple[float, dict]:
+    """The first frame's localisation error (R) and the spread of A, Bo, tau it causes.
+
+    The simulation starts from the measured first-frame centres, whose
+    errors grow as berries collide (the dynamics of a raft is chaotic) and
+    are common to every berry's residuals, which the berry-clustered
+    covariance cannot see. The localisation error per coordinate is read off
+    the fit's residuals one frame later, where the model has barely moved
+    the berries: r = (first-frame error carried one frame) - (that frame's
+    error), so sigma = 1.4826 MAD(r) / sqrt(2) (robust; a common shift of
+    all centres does not count). The whole two-stage estimator is repeated
+    :data:`X0_REFITS` times (from the first stage's answer, which is
+    close: few evaluations) from first-frame centres displaced by
+    N(0, sigma^2) per coordinate (fixed seed), and the standard deviation
+    of the answers is the error of each parameter from the first frame.
+    """
+    if X0_REFITS < 2 or len(setup.t_s) < 2:
+        return 0.0, {}
+    try:
+        res = run_model(setup, fit["A"], fit["bond"], fit["tau_s"])
+    except SimulationError:
+        return 0.0, {}
+    sim = interpolate(res.snapshot_t, res.snapshots, setup.t_s[1:2] / fit["tau_s"])[0]
+    r = (sim - video[1]).ravel()
+    r = r[np.isfinite(r)]
+    if r.size < 4:
+        return 0.0, {}
+    sigma = float(1.4826 * np.median(np.abs(r - np.median(r))) / math.sqrt(2.0))
+    if not sigma > 0:
+        return 0.0, {}
+    rng = np.random.default_rng(0)
+    values = {k: [] for k in ("A", "bond", "tau_s")}
+    for _ in range(X0_REFITS):
+        x0 = setup.x0 + rng.normal(0.0, sigma, setup.x0.shape)
+        full = SimSetup(x0, setup.t_s, setup.r0, setup.r1, setup.shrink_s)
+        one = start
+        if m < len(setup.t_s):
+            one = _least_squares(SimSetup(x0, setup.t_s[:m], setup.r0, setup.r1, setup.shrink_s), video[:m], start,
+                                 errors=False)
+        one = _least_squares(full, video, one, errors=False)
+        for k in values:
+            values[k].append(one[k])
+    return sigma, {k: float(np.std(v, ddof=1)) for k, v in values.items()}
+
+
+def _least_squares(setup: SimSetup, video: np.ndarray, start: dict, errors: bool = True) -> dict:
+    ok = np.isfinite(video[..., 0])
+
+    def residual(params):
+        p = params.valuesdict()
+        try:
+            res = run_model(setup, p["A"], p["bond"], p["tau"])
+        except SimulationError:
+            return np.full(2 * int(ok.sum()), 1e3)
+        sim = interpolate(res.snapshot_t, res.snapshots, setup.t_s / p["tau"])
+        return (sim - video)[ok].ravel()
+
+    params = lmfit.Parameters()
+    params.add("A", value=start["A"], min=0.02, max=50.0)
+    params.add("bond", value=start["bond"], min=0.5, max=200.0)
+    params.add("tau", value=start["tau_s"], min=0.01, max=30.0)
+    out = lmfit.minimize(residual, params, method="least_squares", diff_step=1e-3, loss="soft_l1",
+                         f_scale=ROBUST_SCALE)
+    best = np.array([out.params[k].value for k in ("A", "bond", "tau")])
+    fit = {"cost": float(np.mean(robust_square(np.sum(out.residual.reshape(-1, 2) ** 2, axis=1)))),
+           "nfev": int(out.nfev), "A": float(best[0]), "bond": float(best[1]), "tau_s": float(best[2])}
+    if not errors:
+        return fit
+    berry = np.repeat(np.nonzero(ok)[1], 2)  # the berry of each residual, in residual order
+    err = _clustered_errors(lambda v: residual(_params(params, v)), best, berry)
+    for key, e in zip(("A", "bond", "tau_s"), err):
+        fit[f"{key}_err"] = float(e)
+    return fit
+
+
+def _params(template: lmfit.Parameters, values) -> lmfit.Parameters:
+    p = template.copy()
+    for name, v in zip(("A", "bond", "tau"), values):
+        p[name].value = float(v)
+    return p
+
+
+def _clustered_errors(residual, best: np.ndarray, cluster: np.ndarray, rel_step: float = 1e-3) -> np.ndarray:
+    """Standard errors from the cluster-robust (sandwich) covariance, clusters = berries.
+
+    Cov = (J^T J)^-1 [sum_i (J_i^T r_i)(J_i^T r_i)^T] (J^T J)^-1 K / (K - p),
+    with J the forward-difference Jacobian of the residuals r at ``best``
+    and J_i, r_i the rows of berry i (K berries, p parameters): a berry's
+    residuals in successive frames are correlated, berries are nearly
+    independent samples.
+    """
+    r0 = residual(best)
+    jac = np.empty((r0.size, best.size))
+    for k in range(best.size):
+        step = rel_step * best[k]
+        x = best.copy()
+        x[k] += step
+        jac[:, k] = (residual(x) - r0) / step
+    bread = np.linalg.pinv(jac.T @ jac)
+    ids, inv = np.unique(cluster, return_inverse=True)
+    score = np.zeros((ids.size, best.size))
+    np.add.at(score, inv, jac * r0[:, None])
+    k = ids.size
+    cov = bread @ (score.T @ score) @ bread * k / max(k - best.size, 1)
+    return np.sqrt(np.clip(np.diag(cov), 0.0, None))
+
+
+def simulated_observables(setup: SimSetup, fit: dict, window: np.ndarray) -> tuple[pd.DataFrame, pd.DataFrame, np.ndarray]:
+    """The best-fit run at the video's frame times: observables per frame, g(r) over ``window`` frames, snapshots."""
+    res = run_model(setup, fit["A"], fit["bond"], fit["tau_s"])
+    x = interpolate(res.snapshot_t, res.snapshots, setup.t_s / fit["tau_s"])
+    boom = setup.boom(fit["tau_s"])
+    radii = np.asarray(boom.at(setup.t_s / fit["tau_s"]), float)
+    rows = [{"t_s": float(t), "boom_radius_R": float(r), **frame_observables(xk, float(r))}
+            for t, r, xk in zip(setup.t_s, radii, x)]
+    r, g, g_err, peak, peak_err = g_of_r([x[k] for k in window], radii[window] - 1.0)
+    return pd.DataFrame(rows), pd.DataFrame({"r_over_R": r, "g": g, "g_err": g_err}), x
+
+
+def analyze(scene: Scene, detections: Detections, out_dir: Path) -> dict:
+    from pipeline.kinds.cluster.figures import scene_figures
+
+    out_dir = Path(out_dir)
+    m = measure(scene, detections)
+    setup = setup_from(scene, detections)
+    video = video_positions(m, setup)
+    write_csv(out_dir / "tracks.csv", m.tracks)
+    write_csv(out_dir / "g_r.csv", m.g_r)
+    write_csv(out_dir / "series.csv", m.series)
+    write_csv(out_dir / "cluster_sizes.csv", m.sizes_final)
+
+    landscape = sweep_landscape(setup, video, out_dir)
+    write_csv(out_dir / "cost_landscape.csv", landscape)
+    best = landscape.loc[landscape["cost"].idxmin()].to_dict()
+    boom = m.boom
+    n_frames = len(boom)
+    r0, r1, ts, scatter = boom_schedule(boom["t_s"].to_numpy(), boom["r_px"].to_numpy())
+    r_stat = scatter / math.sqrt(n_frames)
+    r_err = math.hypot(r_stat, BOOM_EDGE_SYST_PX)
+    fit = fit_parameters(setup, video, best, boom_err=r_err / m.radius_px)
+    window = np.arange(len(setup.t_s))
+    sim_series, sim_g, sim_x = simulated_observables(setup, fit, window)
+    write_csv(out_dir / "sim_series.csv", sim_series)
+    write_csv(out_dir / "sim_g_r.csv", sim_g)
+    write_json(out_dir / "fit.json", fit)
+    figures = scene_figures(out_dir, scene, m, setup, video, sim_x, sim_series, sim_g, landscape, fit)
+
+    counts = m.series["n_berries"].to_numpy()
+    centre_sd = boom[["cx_px", "cy_px"]].std(ddof=1).fillna(0.0).to_numpy()
+    if len(counts) and counts.min() != counts.max():
+        detections.warnings.append(f"the number of berries varies between frames ({counts.min()}-{counts.max()})")
+    out = {
+        "n_berries": int(np.median(counts)),
+        "n_berries_err": float(np.std(counts)),
+        "boom_center_px": [float(boom["cx_px"].mean()), float(boom["cy_px"].mean())],
+        "boom_center_px_err": [float(v / math.sqrt(n_frames)) for v in centre_sd],
+        "boom_radius_px": float(r0),
+        "boom_radius_px_err": float(r_err),
+        "boom_radius_px_stat_err": float(r_stat),
+        "boom_radius_px_syst_err": BOOM_EDGE_SYST_PX,
+        "boom_radius_m": float(r0 / scene.px_per_m),
+        "boom_radius_m_err": float(r_err / scene.px_per_m),
+        "radius_px": float(m.radius_px),
+        "tracks_csv": "tracks.csv",
+        "g_r_csv": "g_r.csv",
+        "series_csv": "series.csv",
+        "g_r": {k: [float(v) for v in m.g_r[k]] for k in ("r_over_R", "g", "g_err")},
+        "g_r_peak_r_over_R": m.peak,
+        "g_r_peak_r_over_R_err": m.peak_err,
+        "area_fraction": float(m.series["area_fraction"].iloc[0]),
+        "area_fraction_err": float(m.series["area_fraction"].iloc[0] * 2 * r_err / max(r0, 1e-9)),
+        "psi6_final": float(m.series["psi6"].iloc[-1]),
+        "n_clusters_final": int(m.series["n_clusters"].iloc[-1]),
+        "largest_cluster_final": int(m.series["largest_cluster"].iloc[-1]),
+        "A": fit["A"], "A_err": fit["A_err"],
+        "bond": fit["bond"], "bond_err": fit["bond_err"],
+        "tau_s": fit["tau_s"], "tau_s_err": fit["tau_s_err"],
+        **{f"{k}_{part}_err": fit[f"{k}_{part}_err"] for k in ("A", "bond", "tau_s")
+           for part in ("stat", "horizon", "boom", "x0")},
+        "x0_localisation_R": fit["x0_localisation_R"],
+        "fit_cost_R2": fit["cost"],
+        "figures": [p.name for p in figures],
+    }
+    if r1 is not None:
+        out.update(boom_final_radius_px=float(r1), boom_shrink_time_s=float(ts))
+    return out

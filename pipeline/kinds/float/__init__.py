@@ -1,0 +1,27 @@
+"""The float scene: berries at rest on the water surface, side view (paper Sec. III).
+
+Modules: ``detect`` (berry outlines and the waterline), ``measure`` (cap
+height h/R per berry), ``fit`` (density ratio from the buoyancy cubic of
+:mod:`models.floating`), ``figures`` (annotated frame, the paper's Fig. 3(c)),
+``synth`` (rendered floating berries with known truth).
+"""
+
+from __future__ import annotations
+
+from pipeline.core.kind import Kind, Stages
+
+
+def stages() -> Stages:
+    """The float stage functions (imports the stage modules: call only to run a float scene)."""
+    from pipeline.kinds.float import detect, figures, fit, synth
+
+    return Stages(detect=detect.detect, analyze=fit.analyze, render=synth.render_preset,
+                  figures=figures.make_figures, presets=tuple(synth.PRESETS))
+
+
+KIND = Kind(
+    name="float",
+    stages=stages,
+    quantities=("h_over_R_mean",),
+    figure_files=("fig3c_cap_height.png",),
+)

@@ -1,0 +1,597 @@
+"""Float scenes: the undisturbed waterline and a geometric circle fit to each berry's above-water arc.
+
+Per frame (image pixels, y down):
+
+1. **Waterline.** The rows' median colour changes most across the water
+   surface; air and water colours are taken per column from rows well above
+   and below it. In each column the air ends and the water begins at the
+   sub-pixel half-way crossings of the colour distances to air and to water
+   (in units of |air - water|, linear across a blurred edge, so exact for any
+   symmetric blur); a thin line between them is the surface seen edge-on
+   (the level is its centre), a wide band the meniscus climbing the tank
+   wall (the level is its lower edge, see :func:`_column_edges`). Each
+   step is taken above its column's own noise floor (the distance maps are
+   norms of colour noise, never zero) by ``STEP_SIGMAS`` robust sigmas, and
+   the air and water colours of the berries' columns are interpolated from
+   the clean columns beside them (:func:`_column_colours`). A straight
+   line (the camera may be tilted) is fitted to the columns away from the
+   berries' meniscus bands (``MENISCUS_REACH`` capillary lengths beyond each
+   berry) and the walls, with iterative 3-sigma clipping.
+2. **Berries.** Above the waterline the berries stand out on the
+   shading-invariant redness 64 (Cr - Cb) / (Y + 16); levels are estimated
+   from the image (median and MAD of the air, median of the strongly red
+   pixels) and each connected region above half way is one berry.
+3. **Outline.** Rays from a first circle (algebraic fit to the region's
+   boundary) cross the outline; along each ray the RGB samples are projected
+   onto the berry-minus-outside colour of that ray and the half-way crossing
+   is the edge (sub-pixel, again exact for a symmetric blur). Edge points
+   whose outside is not air (the meniscus climbing the berry, a band at the
+   tank wall; judged against the air and water colours of the point's own
+   column), and all points up to the highest of them (within 2 capillary
+   lengths of the waterline) or at least ``MIN_BAND_PX`` above it, are left
+   out: the meniscus band. A geometric circle fit (orthogonal distances,
+   ``scipy.optimize.least_squares``, started from the algebraic fit, stray
+   points clipped) gives the centre and R with their covariance (scaled by
+   the residual scatter, inflated for correlated neighbours); rays and fit
+   are repeated from the new circle until it moves less than 0.01 px. A thin
+   cap constrains R by its curvature alone (``thin_cap`` when R is known to
+   worse than ``R_WARN_REL``).
+4. **Cap height.** h = R - d, d the signed distance of the centre below the
+   waterline, measured perpendicular to it; h/R and its (statistical) error
+   propagate the circle covariance and the waterline's error at the berry.
+
+A video of berries at rest is measured on at most ``MAX_VIDEO_FRAMES``
+evenly spaced frames; berries are matched to the first frame's by x.
+Output columns (one row per berry and frame): ``frame, t_s, berry, x_px,
+y_px, radius_px, radius_err_px, h_px, h_over_R, h_over_R_err, waterline_y_px,
+waterline_err_px, waterline_slope, n_points, arc_deg, band_px, rms_px,
+cut_by_edge, thin_cap``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+import pandas as pd
+from scipy import ndimage
+from scipy.optimize import least_squares
+from tqdm import tqdm
+
+from models import water
+from models.floating import STANDARD_GRAVITY
+from pipeline.core.detections import Detections
+from pipeline.core.errors import CranberryError
+from pipeline._shared.numerics import autocorrelation_inflation
+from pipeline.core.media import Media
+from pipeline.core.scene import Scene
+
+#: columns within this many capillary lengths of a berry's outline are kept out of the waterline fit
+MENISCUS_REACH = 4.0
+#: columns at each side of the image kept out of the waterline fit (walls, vignetting), fraction of the width
+WALL_FRACTION = 0.02
+#: minimal air/water contrast of the row medians (8-bit levels) for a waterline
+MIN_WATER_CONTRAST = 10.0
+#: half-width of the per-column step window (px) and of the level windows beside it
+STEP_HALF = 6
+LEVEL_WIDTH = 6
+#: a step must hold for most of this many rows (px) past it; a thin line across the backdrop does not
+PERSIST_ROWS = 2 * STEP_HALF + 1
+#: a step of a colour distance map must exceed its noise floor by this many robust sigmas
+STEP_SIGMAS = 5.0
+#: a line between air and water at most this thick (px) is the surface seen edge-on (level at its centre)
+THIN_LINE_PX = 4.0
+#: smallest band above the waterline left out of the circle fit: max(px, fraction of R)
+MIN_BAND_PX, MIN_BAND_R = 1.5, 0.03
+#: a meniscus rises at most 2 capillary lengths (the 2-D limit sqrt(2 (1 - cos psi))): water seen higher is not one
+MENISCUS_MAX_L = 2.0
+#: margin above the highest meniscus point seen at a berry (px)
+BAND_MARGIN_PX = 2.0
+#: half-length of each ray across the outline (px) and its sampling step
+RAY_HALF, RAY_STEP = 7.0, 0.25
+#: fewest edge points for a circle fit
+MIN_POINTS = 8
+#: a berry whose R is known to worse than this relative error gets a warning
+R_WARN_REL = 0.05
+#: a longer video is measured on this many frames, evenly spaced (berries at rest: more adds nothing)
+MAX_VIDEO_FRAMES = 30
+#: largest tilt of 'up' from the image vertical that the waterline fit absorbs (degrees)
+MAX_UP_TILT_DEG = 10.0
+
+
+@dataclass
+class Waterline:
+    """The undisturbed water level y = c0 + c1 x (pixels) with the covariance of (c0, c1)."""
+
+    c0: float
+    c1: float
+    cov: np.ndarray
+    n_columns: int
+    air_rgb: np.ndarray      # per image column (W x 3): light is uneven along the surface
+    water_rgb: np.ndarray
+
+    def y(self, x):
+        return self.c0 + self.c1 * np.asarray(x, dtype=float)
+
+    def err(self, x: float) -> float:
+        g = np.array([1.0, x])
+        return float(math.sqrt(max(g @ self.cov @ g, 0.0)))
+
+
+def capillary_length_px(scene: Scene) -> float:
+    """sqrt(sigma / (rho_f g)) at the scene's water temperature, in pixels."""
+    t = scene.water_temperature_c
+    return math.sqrt(float(water.surface_tension(t)) / (float(water.density(t)) * STANDARD_GRAVITY)) * scene.px_per_m
+
+
+def _noise_sigma(gray: np.ndarray) -> float:
+    """Robust per-pixel noise: MAD of horizontal differences / sqrt(2)."""
+    d = np.diff(gray, axis=1)
+    return float(1.4826 * np.median(np.abs(d - np.median(d))) / math.sqrt(2.0)) + 1e-3
+
+
+def _coarse_level(img: np.ndarray, where) -> int:
+    """Row of the strongest colour step of the row medians."""
+    h = img.shape[0]
+    med = np.median(img, axis=1)  # H x 3
+    k = max(3, h // 50)
+    c = np.vstack([np.zeros((1, 3)), np.cumsum(med, axis=0)])
+    ys = np.arange(k, h - k)
+    above = (c[ys] - c[ys - k]) / k
+    below = (c[ys + k] - c[ys]) / k
+    step = np.linalg.norm(below - above, axis=1)
+    if step.size == 0:
+        raise CranberryError("image too small to find a waterline", where)
+    i = int(np.argmax(step))
+    y0 = int(ys[i])
+    if step[i] < MIN_WATER_CONTRAST:
+        raise CranberryError(f"no waterline found (strongest horizontal colour step {step[i]:.1f} levels; "
+                             "is the water surface in view, seen from the side?)", where)
+    return y0
+
+
+def _step_edges(m: np.ndarray, from_top: bool, threshold) -> np.ndarray:
+    """Sub-pixel row (per column) where the distance map ``m`` first steps up, seen from the top or bottom.
+
+    The step is the first place, coming from that side, where m >= ``threshold``
+    for two rows running and for most (over half) of the ``PERSIST_ROWS`` rows
+    from there: a step to the far side persists, a thin line across the
+    backdrop (a tile joint, a grid line) returns to the near level. Its
+    position is the half-way crossing, interpolated
+    linearly, between the near level ``l0`` (median of ``LEVEL_WIDTH`` rows
+    before the window) and the far level ``l1`` (median of the three rows
+    past the first one over the threshold: the far side, or a thin line on
+    it). The half-way point of a symmetrically blurred step is its true
+    position.
+    NaN where no step is found.
+    """
+    m = m if from_top else m[::-1]
+    n_rows, n_cols = m.shape
+    high = m >= threshold   # threshold: a number or one per column
+    c = np.vstack([np.zeros((1, n_cols)), np.cumsum(high, axis=0)])
+    ahead = np.zeros(high.shape, bool)
+    n_ahead = n_rows - PERSIST_ROWS + 1
+    if n_ahead > 0:
+        ahead[:n_ahead] = (c[PERSIST_ROWS:] - c[:n_ahead]) > 0.5 * PERSIST_ROWS
+    run = high[:-1] & high[1:] & ahead[:-1]
+    has = run.any(axis=0)
+    first = np.argmax(run, axis=0)
+    ok = has & (first - STEP_HALF - LEVEL_WIDTH >= 0) & (first + STEP_HALF < n_rows) & (first + 4 <= n_rows)
+    out = np.full(n_cols, np.nan)
+    cols = np.flatnonzero(ok)
+    if cols.size:
+        near = first[cols] - STEP_HALF
+        l0 = np.median(m[near[None, :] - 1 - np.arange(LEVEL_WIDTH)[:, None], cols[None, :]], axis=0)
+        rows = near[None, :] + np.arange(2 * STEP_HALF + 1)[:, None]
+        win = m[rows, cols[None, :]]
+        l1 = np.median(m[first[cols][None, :] + 1 + np.arange(3)[:, None], cols[None, :]], axis=0)
+        half = 0.5 * (l0 + l1)
+        above = win >= half[None, :]
+        j = np.argmax(above, axis=0)            # first sample at or above half way
+        good = (l1 - l0 > 0.5 * np.broadcast_to(threshold, (n_cols,))[cols]) & (j > 0)
+        j = np.maximum(j, 1)
+        lo_v = win[j - 1, np.arange(cols.size)]
+        hi_v = win[j, np.arange(cols.size)]
+        frac = (half - lo_v) / np.where(hi_v > lo_v, hi_v - lo_v, 1.0)
+        out[cols[good]] = (near + j - 1 + frac)[good]
+    return out if from_top else (n_rows - 1) - out
+
+
+def _above_floor(m: np.ndarray, ref_rows: slice) -> tuple[np.ndarray, np.ndarray]:
+    """``m`` minus its per-column noise floor, and the floor's spread (robust sigma), from ``ref_rows``.
+
+    A colour distance |c - c_ref| is the norm of the noise vector where the
+    colour is c_ref: positive, about sqrt(3) sigma / |air - water| on average,
+    so a fixed step threshold would sit in the noise of a dim or low-contrast
+    waterline; measured from the floor, with ``STEP_SIGMAS`` spreads, it does not.
+    """
+    ref = m[ref_rows]
+    floor = np.median(ref, axis=0)
+    return m - floor[None, :], 1.4826 * np.median(np.abs(ref - floor[None, :]), axis=0)
+
+
+def _column_edges(img_band: np.ndarray, air: np.ndarray, wat: np.ndarray, air_rows: slice,
+                  water_rows: slice) -> np.ndarray:
+    """Sub-pixel undisturbed water level per column of an RGB band of rows around it; NaN where none.
+
+    ``air`` and ``wat`` are per-column colours (W x 3; light is uneven), taken
+    from the band's rows ``air_rows`` and ``water_rows``. With
+    D_a, D_w the colour distances to the air and to the water in units
+    of |air - water| (linear in the mixing fraction across a blurred edge),
+    above their noise floors (:func:`_above_floor`),
+    the air ends at e_air (first step of D_a from the top) and the water
+    begins at e_water (first step of D_w from the bottom). Without a band
+    between them both are the step. A thin line between them (at most
+    ``THIN_LINE_PX``: the surface seen edge-on) stands for the level at its
+    centre; a wider band is the meniscus climbing the tank wall, above the
+    undisturbed level, which is then its lower edge e_water.
+    """
+    scale = np.linalg.norm(air - wat, axis=-1)[None, :]
+    d_air = np.linalg.norm(img_band - air[None], axis=-1) / scale
+    d_water = np.linalg.norm(img_band - wat[None], axis=-1) / scale
+    smooth = (lambda m: cv2.blur(m.astype(np.float32), (5, 1)))  # along the (nearly level) surface only
+    m_air, s_air = _above_floor(smooth(d_air), air_rows)
+    m_water, s_water = _above_floor(smooth(d_water), water_rows)
+    e_air = _step_edges(m_air, from_top=True, threshold=np.maximum(0.5, STEP_SIGMAS * s_air))
+    # a band at the wall may look much like water: any clear change of colour ends the water
+    e_water = _step_edges(m_water, from_top=False, threshold=np.maximum(0.25, STEP_SIGMAS * s_water))
+    both = np.isfinite(e_air) & np.isfinite(e_water)
+    if not both.any():
+        return np.full(img_band.shape[1], np.nan)
+    thickness = float(np.median(e_water[both] - e_air[both]))
+    return 0.5 * (e_air + e_water) if thickness <= THIN_LINE_PX else e_water
+
+
+def _robust_line(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Line fit y = c0 + c1 x with iterative 3-sigma clipping; (coef, cov, kept mask).
+
+    The first fit keeps the points near the median level (within 3 MAD, at
+    least 1 px, plus a tilt allowance of 2 % of the width), so that even
+    many outliers (berry tops, meniscus bumps) cannot drag it.
+    """
+    keep = np.isfinite(y)
+    med = np.median(y[keep])
+    keep &= np.abs(y - med) < max(3.0 * 1.4826 * np.median(np.abs(y[keep] - med)), 1.0) + 0.02 * (x.max() - x.min())
+    coef = np.array([np.nanmedian(y), 0.0])
+    for _ in range(8):
+        if keep.sum() < 3:
+            break
+        a = np.column_stack([np.ones(keep.sum()), x[keep]])
+        coef, *_ = np.linalg.lstsq(a, y[keep], rcond=None)
+        res = y - (coef[0] + coef[1] * x)
+        scale = 1.4826 * np.median(np.abs(res[keep])) + 1e-3
+        new = np.isfinite(y) & (np.abs(res) < max(3.0 * scale, 0.3))
+        if np.array_equal(new, keep):
+            break
+        keep = new
+    a = np.column_stack([np.ones(keep.sum()), x[keep]])
+    res = y[keep] - a @ coef
+    dof = max(int(keep.sum()) - 2, 1)
+    cov = np.linalg.pinv(a.T @ a) * float(res @ res) / dof
+    return coef, cov, keep
+
+
+def _column_colours(rows: np.ndarray, clean: np.ndarray) -> np.ndarray:
+    """Per-column colour (W x 3) of an RGB strip of rows, from the ``clean`` columns only.
+
+    Elsewhere (the berries and their meniscus reach, the walls) the strip shows
+    the berry, in the air and through the water, or the wall, not the air or
+    the water. The clean columns' medians are smoothed along the surface by a
+    15-column running median taken in their own order (it reaches across a
+    gap, so a few odd columns beside one cannot set its colour), and the gaps
+    are interpolated linearly per channel, as light varies smoothly along the
+    surface.
+    """
+    x = np.arange(rows.shape[1])
+    col = ndimage.median_filter(np.median(rows[:, clean], axis=0), size=(15, 1), mode="nearest")
+    return np.stack([np.interp(x, x[clean], col[:, c]) for c in range(3)], axis=1)
+
+
+def find_waterline(img: np.ndarray, exclude: np.ndarray | None, where) -> tuple[Waterline, np.ndarray]:
+    """The undisturbed waterline (columns with ``exclude`` True left out) and the per-column edges."""
+    h, w = img.shape[:2]
+    y0 = _coarse_level(img, where)
+    band = max(40, h // 8)
+    y_lo, y_hi = max(y0 - band, 0), min(y0 + band, h)
+    clean = np.ones(w, bool)
+    wall = max(1, int(WALL_FRACTION * w))
+    clean[:wall] = clean[-wall:] = False
+    if exclude is not None:
+        clean &= ~exclude
+    if clean.sum() < 10:
+        raise CranberryError(f"no waterline found: only {int(clean.sum())} image columns show water "
+                             "away from the berries and walls", where)
+    # per-column air and water colours from the ends of the band
+    gap = band // 2
+    air_rows, water_rows = slice(0, max(y0 - gap - y_lo, 1)), slice(min(y0 + gap, y_hi - 1) - y_lo, None)
+    col_air = _column_colours(img[y_lo:y_hi][air_rows], clean)
+    col_wat = _column_colours(img[y_lo:y_hi][water_rows], clean)
+    edges = _column_edges(img[y_lo:y_hi], col_air, col_wat, air_rows, water_rows) + y_lo
+    x = np.arange(w, dtype=float)
+    use = clean & np.isfinite(edges)
+    if use.sum() < 10:
+        raise CranberryError(f"no waterline found: only {int(use.sum())} image columns show level water "
+                             "away from the berries and walls", where)
+    coef, cov, keep = _robust_line(x[use], edges[use])
+    # neighbouring columns share the 5-column smoothing: inflate for it
+    line = Waterline(float(coef[0]), float(coef[1]), cov * 5.0, int(keep.sum()), col_air, col_wat)
+    return line, edges
+
+
+def _redness(img: np.ndarray) -> np.ndarray:
+    ycc = cv2.cvtColor(np.clip(img, 0, 255).astype(np.float32), cv2.COLOR_RGB2YCrCb)
+    y, cr, cb = ycc[..., 0], ycc[..., 1], ycc[..., 2]
+    return 64.0 * (cr - cb) / (y + 16.0)
+
+
+def find_berry_regions(img: np.ndarray, line: Waterline, min_area: int, where) -> list[np.ndarray]:
+    """Boolean masks of the red regions above the waterline (one per berry), left to right."""
+    h, w = img.shape[:2]
+    q = cv2.blur(_redness(img), (3, 3))
+    yy, xx = np.mgrid[0:h, 0:w]
+    above = yy < line.y(xx) - 1.0
+    if above.sum() < 100:
+        raise CranberryError("the waterline is at the top of the image: no air above it to see berries in", where)
+    bg = float(np.median(q[above]))
+    sigma = 1.4826 * float(np.median(np.abs(q[above] - bg))) + 0.5
+    strong = above & (q > bg + max(10.0 * sigma, 8.0))
+    if strong.sum() < min_area:
+        raise CranberryError("no berry found above the waterline (nothing red stands out from the air)", where)
+    interior = float(np.median(q[strong]))
+    mask = above & (q > bg + 0.5 * (interior - bg))
+    labels, _ = ndimage.label(mask)
+    regions = []
+    for i, sl in enumerate(ndimage.find_objects(labels), start=1):
+        if sl is None:
+            continue
+        region = ndimage.binary_fill_holes(labels == i)  # the specular highlight is not red
+        if region.sum() >= min_area:
+            regions.append(region)
+    if not regions:
+        raise CranberryError("no berry found above the waterline (red regions too small)", where)
+    regions.sort(key=lambda r: float(np.mean(np.nonzero(r)[1])))
+    return regions
+
+
+def _algebraic_circle(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float]:
+    """Kasa fit: least squares on x^2 + y^2 + D x + E y + F = 0."""
+    a = np.column_stack([x, y, np.ones_like(x)])
+    sol, *_ = np.linalg.lstsq(a, -(x * x + y * y), rcond=None)
+    cx, cy = -sol[0] / 2, -sol[1] / 2
+    return float(cx), float(cy), float(math.sqrt(max(cx * cx + cy * cy - sol[2], 1e-6)))
+
+
+def geometric_circle(x: np.ndarray, y: np.ndarray, start: tuple[float, float, float]):
+    """Least squares on orthogonal distances hypot(x - cx, y - cy) - R; (params, cov, residuals)."""
+    def resid(p):
+        return np.hypot(x - p[0], y - p[1]) - p[2]
+
+    sol = least_squares(resid, np.asarray(start, float), method="lm", xtol=1e-12, ftol=1e-12)
+    res = sol.fun
+    dof = max(x.size - 3, 1)
+    s2 = float(res @ res) / dof
+    try:
+        cov = np.linalg.inv(sol.jac.T @ sol.jac) * s2
+    except np.linalg.LinAlgError:
+        cov = np.full((3, 3), np.inf)
+    return sol.x, cov, res
+
+
+def _edge_points(img, circle, line: Waterline, band_px: float, noise: float):
+    """Sub-pixel outline points along rays from ``circle``: (x, y, outside-not-air, n_clipped) for the valid rays."""
+    h, w = img.shape[:2]
+    cx, cy, r = circle
+    n_rays = max(int(2 * math.pi * r), 32)
+    phi = np.linspace(-math.pi, math.pi, n_rays, endpoint=False)
+    ux, uy = np.cos(phi), np.sin(phi)
+    px, py = cx + r * ux, cy + r * uy
+    up_ok = py < line.y(px) - band_px + 1.0     # candidate points above the band (final cut below)
+    s = np.arange(-RAY_HALF, RAY_HALF + 1e-9, RAY_STEP)
+    mx = (px[:, None] + s[None, :] * ux[:, None]).astype(np.float32)
+    my = (py[:, None] + s[None, :] * uy[:, None]).astype(np.float32)
+    inside = (mx.min(1) >= 0) & (my.min(1) >= 0) & (mx.max(1) <= w - 1) & (my.max(1) <= h - 1)
+    ok = up_ok & inside
+    if ok.sum() < MIN_POINTS:
+        return None
+    mx, my, ux, uy, px, py = mx[ok], my[ok], ux[ok], uy[ok], px[ok], py[ok]
+    samples = np.stack([cv2.remap(img[..., c], mx, my, cv2.INTER_LINEAR) for c in range(3)], axis=-1)
+    n_s = s.size
+    centre = np.full(len(px), RAY_HALF)
+    for _ in range(2):  # levels from fixed windows, then from windows beside the first crossing
+        c_s = (centre - RAY_HALF)[:, None]   # current edge estimate, as s along the ray
+        in_win = (s[None, :] >= c_s - 5.0) & (s[None, :] <= c_s - 2.0)
+        out_win = (s[None, :] >= c_s + 2.0) & (s[None, :] <= c_s + 5.0)
+        n_in = np.maximum(in_win.sum(1), 1)[:, None]
+        n_out = np.maximum(out_win.sum(1), 1)[:, None]
+        col_in = (samples * in_win[..., None]).sum(1) / n_in
+        col_out = (samples * out_win[..., None]).sum(1) / n_out
+        d = col_in - col_out
+        dd = np.maximum((d * d).sum(1), 1e-6)
+        prof = ((samples - col_out[:, None, :]) * d[:, None, :]).sum(-1) / dd[:, None]
+        # crossing of 1/2 nearest to the current centre, from inside (1) to outside (0)
+        hi = prof[:, :-1] >= 0.5
+        lo = prof[:, 1:] < 0.5
+        cross = hi & lo
+        j_all = np.arange(n_s - 1)[None, :]
+        dist = np.where(cross, np.abs(j_all * RAY_STEP - centre[:, None]), np.inf)
+        j = np.argmin(dist, axis=1)
+        found = np.isfinite(dist[np.arange(len(j)), j])
+        p0, p1 = prof[np.arange(len(j)), j], prof[np.arange(len(j)), j + 1]
+        frac = (p0 - 0.5) / np.where(p0 - p1 == 0, 1.0, p0 - p1)
+        centre = np.where(found, (j + frac) * RAY_STEP, centre)
+    contrast = np.sqrt(dd)
+    good = found & (contrast > max(8.0 * noise, 15.0))
+    sp = centre - RAY_HALF
+    ex, ey = px + sp * ux, py + sp * uy
+    # outside must be air: where it is water (the meniscus climbing the berry), a band at the tank wall
+    # or the berry itself, the crossing is no outline
+    # (compared with the air and water colours of the point's own column)
+    col = np.clip(np.round(px).astype(int), 0, w - 1)
+    air_c, water_c = line.air_rgb[col], line.water_rgb[col]
+    to_air = np.linalg.norm(col_out - air_c, axis=1)
+    to_water = np.linalg.norm(col_out - water_c, axis=1)
+    scale = np.linalg.norm(air_c - water_c, axis=1)
+    wet = (to_air > to_water) | (to_air > 0.5 * scale) | (to_air > 0.5 * contrast)
+    return ex[good], ey[good], wet[good], int((~inside & up_ok).sum())
+
+
+@dataclass
+class BerryFit:
+    x_px: float
+    y_px: float
+    radius_px: float
+    radius_err_px: float
+    h_px: float
+    h_over_R: float
+    h_over_R_err: float
+    waterline_y_px: float
+    waterline_err_px: float
+    n_points: int
+    arc_deg: float
+    band_px: float
+    rms_px: float
+    cut_by_edge: bool
+    thin_cap: bool
+
+
+def fit_berry(img, region: np.ndarray, line: Waterline, noise: float, ell_px: float) -> BerryFit | str:
+    """Fit one berry's above-water arc; a BerryFit, or the reason why not (a string)."""
+    w = img.shape[1]
+    ys, xs = np.nonzero(region)
+    cut = bool(xs.min() <= 0 or ys.min() <= 0 or xs.max() >= w - 1)
+    boundary = region & ~ndimage.binary_erosion(region)
+    by, bx = np.nonzero(boundary)
+    half_width = (xs.max() - xs.min() + 1) / 2.0
+    sagitta = float(line.y(xs.mean())) - (ys.min() - 0.5)   # visible cap height
+    if sagitta <= 0.5:
+        return "too little of it above the waterline to fit a circle"
+    # first circle: the chord and sagitta of the visible cap, or (taller caps) an algebraic fit to the
+    # region's boundary without its bottom, which the water (and meniscus) cuts
+    r0 = (half_width**2 + sagitta**2) / (2.0 * sagitta)
+    start = (float(xs.mean()), float(ys.min() - 0.5 + r0), float(r0))
+    boundary = region & ~ndimage.binary_erosion(region)
+    by, bx = np.nonzero(boundary)
+    sel = (by < np.minimum(line.y(bx), ys.max()) - 3.0) & (bx > 0) & (by > 0) & (bx < w - 1)
+    if sagitta > 0.5 * half_width and sel.sum() >= 5:
+        kasa = _algebraic_circle(bx[sel].astype(float), by[sel].astype(float))
+        if 0.9 * half_width <= kasa[2] <= 4.0 * half_width + 10.0:  # a cap is never narrower than its circle
+            start = kasa
+    circle = start
+    params = cov = res = None
+    for _ in range(8):
+        # rays down to the smallest band, so that the meniscus (outside not air) is seen every time
+        pts = _edge_points(img, circle, line, max(MIN_BAND_PX, MIN_BAND_R * circle[2]), noise)
+        if pts is None:
+            return "too few outline points above the waterline"
+        ex, ey, wet, n_clipped = pts
+        height = (line.y(ex) - ey) / math.sqrt(1 + line.c1**2)
+        wet_h = height[wet & (height < MENISCUS_MAX_L * ell_px)]
+        band = max(MIN_BAND_PX, MIN_BAND_R * circle[2], (wet_h.max() + BAND_MARGIN_PX) if wet_h.size else 0.0)
+        use = (~wet) & (height > band)
+        if use.sum() < MIN_POINTS:
+            return f"only {int(use.sum())} outline points above the meniscus band ({band:.1f} px)"
+        params, cov, res = geometric_circle(ex[use], ey[use], _algebraic_circle(ex[use], ey[use]))
+        # drop stray edge points (highlight, neighbours) and refit
+        scale = 1.4826 * float(np.median(np.abs(res)))
+        inlier = np.abs(res) < max(4.0 * scale, 0.5)
+        if inlier.sum() >= MIN_POINTS and not inlier.all():
+            use[np.flatnonzero(use)[~inlier]] = False
+            params, cov, res = geometric_circle(ex[use], ey[use], params)
+        if not np.all(np.isfinite(params)) or params[2] <= 0:
+            return "circle fit failed"
+        moved = max(abs(a - b) for a, b in zip(params, circle))
+        circle = tuple(float(v) for v in params)
+        if moved < 0.01:
+            break
+    cut = cut or n_clipped > 0
+    cx, cy, r = circle
+    order = np.argsort(np.arctan2(ey[use] - cy, ex[use] - cx))
+    inflate = autocorrelation_inflation(res[order])
+    cov = cov * inflate**2
+    cosb = 1.0 / math.sqrt(1 + line.c1**2)
+    y_line = float(line.y(cx))
+    dist = (cy - y_line) * cosb           # centre below the level (px)
+    h_px = r - dist
+    hr = h_px / r
+    # d(h/R)/d(cx, cy, R) and d/d(y_line)
+    g = np.array([line.c1 * cosb / r, -cosb / r, dist / r**2])
+    wl_err = line.err(cx)
+    var = float(g @ cov @ g) + (cosb * wl_err / r) ** 2
+    angles = np.sort(np.degrees(np.arctan2(ey[use] - cy, ex[use] - cx)))
+    arc = 360.0 - float(np.max(np.diff(np.concatenate([angles, angles[:1] + 360.0]))))
+    r_err = float(math.sqrt(max(cov[2, 2], 0.0)))
+    return BerryFit(cx, cy, r, r_err, h_px, hr, math.sqrt(var), y_line, wl_err, int(use.sum()), arc, band,
+                    float(np.sqrt(np.mean(res**2))), cut, bool(r_err > R_WARN_REL * r))
+
+
+def measure_frame(img: np.ndarray, ell_px: float, where) -> tuple[Waterline, list[BerryFit | str]]:
+    """Waterline and berry fits of one RGB frame (float32)."""
+    w = img.shape[1]
+    rough, _ = find_waterline(img, None, where)
+    gray = img.mean(axis=2)
+    noise = _noise_sigma(gray)
+    regions = find_berry_regions(img, rough, min_area=20, where=where)
+    exclude = np.zeros(w, bool)
+    reach = MENISCUS_REACH * ell_px
+    for region in regions:
+        cols = np.flatnonzero(region.any(axis=0))
+        exclude[max(int(cols.min() - reach), 0):min(int(cols.max() + reach) + 1, w)] = True
+    if (~exclude).sum() < 0.1 * w:   # crowded: fall back to a shorter reach
+        exclude[:] = False
+        for region in regions:
+            cols = np.flatnonzero(region.any(axis=0))
+            exclude[max(int(cols.min() - reach / 2), 0):min(int(cols.max() + reach / 2) + 1, w)] = True
+    line, _ = find_waterline(img, exclude, where)
+    return line, [fit_berry(img, region, line, noise, ell_px) for region in regions]
+
+
+COLUMNS = ["frame", "t_s", "berry", "x_px", "y_px", "radius_px", "radius_err_px", "h_px", "h_over_R",
+           "h_over_R_err", "waterline_y_px", "waterline_err_px", "waterline_slope", "n_points", "arc_deg",
+           "band_px", "rms_px", "cut_by_edge", "thin_cap"]
+
+
+def detect(scene: Scene, out_dir=None, progress: bool = False) -> Detections:
+    ux, uy = scene.up
+    if math.degrees(math.atan2(abs(ux), -uy)) > MAX_UP_TILT_DEG:
+        raise CranberryError(f"float scenes need the water surface roughly horizontal in the image ('up' = "
+                             f"[{ux:g}, {uy:g}]); rotate the media or fix 'up'", scene.yaml_path)
+    media = Media(scene.media, scene.frame_rate)
+    ell_px = capillary_length_px(scene)
+    rows, warnings = [], list(media.warnings)
+    refs: list[float] = []   # berry x positions of the first frame, for matching
+    n_total = media.info.n_frames or None
+    every = max(1, -(-(n_total or 1) // MAX_VIDEO_FRAMES))
+    for frame in tqdm(media, total=n_total, disable=not progress, desc=f"float {scene.name}", unit="frame"):
+        if frame.index % every:
+            continue
+        img = frame.rgb().astype(np.float32)
+        x_off, y_off, x1, y1 = scene.roi_box(img.shape[1], img.shape[0])
+        img = img[y_off:y1, x_off:x1]
+        line, fits = measure_frame(img, ell_px, scene.media)
+        for k, fit in enumerate(fits):
+            if isinstance(fit, str):
+                if frame.index == 0:
+                    warnings.append(f"berry region {k + 1} (left to right) not measured: {fit}")
+                continue
+            x = fit.x_px + x_off
+            if not refs or frame.index == 0:
+                refs.append(x)
+                berry = len(refs) - 1
+            else:
+                dists = np.abs(np.asarray(refs) - x)
+                berry = int(np.argmin(dists))
+                if dists[berry] > 0.5 * fit.radius_px:
+                    warnings.append(f"frame {frame.index}: a berry at x = {x:.0f} px matches none of the first frame; left out")
+                    continue
+            rows.append((frame.index, frame.t_s, berry, x, fit.y_px + y_off, fit.radius_px, fit.radius_err_px,
+                         fit.h_px, fit.h_over_R, fit.h_over_R_err, fit.waterline_y_px + y_off, fit.waterline_err_px,
+                         line.c1, fit.n_points, fit.arc_deg, fit.band_px, fit.rms_px, fit.cut_by_edge, fit.thin_cap))
+    table = pd.DataFrame(rows, columns=COLUMNS)
+    if table.empty:
+        raise CranberryError("no berry could be measured: " + "; ".join(warnings[-3:]), scene.media)
+    return Detections(table=table, warnings=warnings,
+                      meta={"media": scene.media.name, "width": media.info.width, "height": media.info.height,
+                            "codec": media.info.codec, "n_frames": int(table["frame"].nunique()),
+                            "capillary_length_px": ell_px})

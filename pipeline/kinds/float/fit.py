@@ -1,0 +1,121 @@
+"""Float scenes: each berry's cap height h/R against buoyancy, with and without surface tension.
+
+Per berry (left to right):
+
+* ``density_ratio`` = (2 - h/R)^2 (1 + h/R) / 4, the paper's pure-buoyancy
+  cubic (:func:`models.floating.density_ratio_from_cap`), with
+  ``density_ratio_err`` = |d rho / d(h/R)| * h_over_R_err;
+* ``density_ratio_surface_tension``: the force balance with meniscus and
+  contact-line force at the berry's Bond number and the scene's water
+  temperature (:func:`models.floating.density_ratio_surface_tension`), for
+  an assumed contact angle of ``CONTACT_ANGLE_DEG`` +- ``CONTACT_ANGLE_ERR_DEG``
+  (a cranberry's waxy skin; not measured here). Its error adds in quadrature
+  the propagated h/R and R errors and half the spread over the contact-angle
+  range.
+
+``h_over_R_mean`` is the mean over the berries not cut by the image edge,
+with the uncertainty of that mean from the berries' own errors
+(sqrt(sum err^2) / n; the berries differ in density, so their spread is no
+measurement error).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from models import floating
+from pipeline.core.atomic import write_csv
+from pipeline.core.detections import Detections
+from pipeline.kinds.float.measure import measure
+from pipeline.core.scene import Scene
+
+#: a circle fit with a larger rms distance (px) than this gets a warning: not round, or touching berries
+POOR_FIT_RMS_PX = 0.5
+CONTACT_ANGLE_DEG = 90.0
+CONTACT_ANGLE_ERR_DEG = 20.0
+
+
+def surface_tension_density(h_over_R: float, h_err: float, radius_m: float, radius_err: float,
+                            temperature_c: float) -> tuple[float, float]:
+    """(rho, rho_err) from h/R with the surface-tension balance (module docstring); ValueError if none."""
+    def rho(x, r, theta):
+        return float(floating.density_ratio_surface_tension(min(max(x, 0.0), 2.0), r, theta, temperature_c))
+
+    centre = rho(h_over_R, radius_m, CONTACT_ANGLE_DEG)
+    d_h = (rho(h_over_R + h_err, radius_m, CONTACT_ANGLE_DEG) - rho(h_over_R - h_err, radius_m, CONTACT_ANGLE_DEG)) / 2
+    d_r = 0.0
+    if radius_err > 0:
+        d_r = (rho(h_over_R, radius_m + radius_err, CONTACT_ANGLE_DEG)
+               - rho(h_over_R, max(radius_m - radius_err, 0.5 * radius_m), CONTACT_ANGLE_DEG)) / 2
+    d_t = (rho(h_over_R, radius_m, CONTACT_ANGLE_DEG + CONTACT_ANGLE_ERR_DEG)
+           - rho(h_over_R, radius_m, CONTACT_ANGLE_DEG - CONTACT_ANGLE_ERR_DEG)) / 2
+    return centre, math.sqrt(d_h**2 + d_r**2 + d_t**2)
+
+
+def analyze(scene: Scene, detections: Detections, out_dir: Path) -> dict:
+    berries = measure(scene, detections)
+    warnings = detections.warnings
+    out_berries = []
+    for i, b in enumerate(berries, start=1):
+        notes = []
+        hr, hr_err = b["h_over_R"], b["h_over_R_err"]
+        radius_m, radius_err = b["radius_px"] / scene.px_per_m, b["radius_px_err"] / scene.px_per_m
+        if b["cut_by_edge"]:
+            notes.append("cut by the image edge: fitted on the visible arc only, left out of h_over_R_mean")
+        if b["thin_cap"]:
+            notes.append(f"R poorly constrained by the thin cap (R = {b['radius_px']:.1f} +- {b['radius_px_err']:.1f} px); "
+                         "h/R depends little on R there")
+        if b["rms_px"] > POOR_FIT_RMS_PX:
+            notes.append(f"poor circle fit (rms {b['rms_px']:.2f} px over {b['n_points']} outline points): "
+                         "not round, or touching another berry?")
+        rho = rho_err = rho_st = rho_st_err = None
+        if 0.0 <= hr <= 2.0:
+            rho = float(floating.density_ratio_from_cap(hr))
+            rho_err = abs(float(floating.density_ratio_derivative(hr))) * hr_err
+            try:
+                rho_st, rho_st_err = surface_tension_density(hr, hr_err, radius_m, radius_err, scene.water_temperature_c)
+            except ValueError as exc:
+                notes.append(f"no surface-tension equilibrium: {exc}")
+            if rho_st is not None and rho_st <= 0:
+                notes.append(f"with surface tension at contact angle {CONTACT_ANGLE_DEG:g} deg this h/R needs "
+                             f"rho_c/rho_f = {rho_st:.3f} <= 0: the berry's contact angle must differ; "
+                             "density_ratio_surface_tension left out")
+                rho_st = rho_st_err = None
+        else:
+            notes.append(f"h/R = {hr:.3f} outside [0, 2]: no density ratio (not floating as a sphere?)")
+        warnings.extend(f"berry {i} (x = {b['x_px']:.0f} px): {n}" for n in notes)
+        out_berries.append({
+            "x_px": b["x_px"], "y_px": b["y_px"], "radius_px": b["radius_px"], "radius_px_err": b["radius_px_err"],
+            "radius_m": radius_m, "radius_m_err": radius_err,
+            "h_over_R": hr, "h_over_R_err": hr_err,
+            "density_ratio": rho, "density_ratio_err": rho_err,
+            "density_ratio_surface_tension": rho_st, "density_ratio_surface_tension_err": rho_st_err,
+            "waterline_y_px": b["waterline_y_px"], "waterline_slope": b["waterline_slope"],
+            "n_frames": b["n_frames"], "n_points": b["n_points"], "arc_deg": b["arc_deg"],
+            "band_px": b["band_px"], "rms_px": b["rms_px"], "cut_by_edge": b["cut_by_edge"],
+            "warnings": notes,
+        })
+    whole = [b for b in out_berries if not b["cut_by_edge"]]
+    if whole:
+        hr_mean = float(np.mean([b["h_over_R"] for b in whole]))
+        hr_mean_err = math.sqrt(sum(b["h_over_R_err"] ** 2 for b in whole)) / len(whole)
+    else:
+        hr_mean = hr_mean_err = None
+        warnings.append("every berry is cut by the image edge: no h_over_R_mean")
+    write_csv(out_dir / "berries.csv", pd.DataFrame([{k: v for k, v in b.items() if k != "warnings"} for b in out_berries]))
+    from pipeline.kinds.float.figures import plot_annotated
+
+    plot_annotated(out_dir / "annotated.png", scene, out_berries)
+    return {
+        "berries": out_berries,
+        "n_berries": len(out_berries),
+        "h_over_R_mean": hr_mean, "h_over_R_mean_err": hr_mean_err,
+        "contact_angle_assumed_deg": CONTACT_ANGLE_DEG, "contact_angle_assumed_deg_err": CONTACT_ANGLE_ERR_DEG,
+        "water_temperature_c": scene.water_temperature_c,
+        "berries_csv": "berries.csv",
+        "figures": ["annotated.png"],
+    }

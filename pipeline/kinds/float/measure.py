@@ -1,0 +1,57 @@
+"""Float scenes: per-frame berry fits to one cap height per berry (a video is averaged over its frames).
+
+Each berry's h/R, R and position are the means over the frames it was
+measured in. The statistical uncertainty of the mean is the larger of the
+typical per-frame fit error and the frame-to-frame scatter, each divided by
+sqrt(n_frames) (frames of berries at rest differ by noise only; the larger
+one also covers fits whose error estimate is optimistic). To h/R's error an
+edge-location floor of ``EDGE_FLOOR_PX`` / R is added in quadrature, which no
+averaging removes: where the outline and the waterline lie within a blurred,
+compressed edge depends on colours and on how a surface line or wall band is
+drawn (on rendered scenes with such variants the h errors reach 0.2-0.3 px).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from pipeline.core.detections import Detections
+from pipeline.core.errors import CranberryError
+from pipeline.core.scene import Scene
+
+#: systematic edge-location uncertainty of h (px), added in quadrature after averaging
+EDGE_FLOOR_PX = 0.25
+
+
+def _mean_err(values: np.ndarray, errors: np.ndarray) -> tuple[float, float]:
+    n = values.size
+    scatter = float(np.std(values, ddof=1)) if n > 1 else 0.0
+    return float(np.mean(values)), max(float(np.median(errors)), scatter) / math.sqrt(n)
+
+
+def measure(scene: Scene, detections: Detections) -> list[dict]:
+    """One dict per berry, left to right: position, R, h/R with errors, frame count and flags."""
+    table = detections.table
+    needed = {"berry", "x_px", "y_px", "radius_px", "radius_err_px", "h_over_R", "h_over_R_err", "cut_by_edge"}
+    if table.empty or not needed <= set(table.columns):
+        raise CranberryError(f"float detections need the columns {', '.join(sorted(needed))}", scene.media)
+    berries = []
+    for _, rows in table.groupby("berry"):
+        hr, hr_err = _mean_err(rows["h_over_R"].to_numpy(float), rows["h_over_R_err"].to_numpy(float))
+        r, r_err = _mean_err(rows["radius_px"].to_numpy(float), rows["radius_err_px"].to_numpy(float))
+        hr_err = math.hypot(hr_err, EDGE_FLOOR_PX / r)
+        berries.append({
+            "x_px": float(rows["x_px"].mean()), "y_px": float(rows["y_px"].mean()),
+            "radius_px": r, "radius_px_err": r_err, "h_over_R": hr, "h_over_R_err": hr_err,
+            "waterline_y_px": float(rows["waterline_y_px"].mean()),
+            "waterline_slope": float(rows["waterline_slope"].mean()),
+            "n_frames": len(rows), "n_points": int(rows["n_points"].median()),
+            "arc_deg": float(rows["arc_deg"].median()), "band_px": float(rows["band_px"].median()),
+            "rms_px": float(rows["rms_px"].median()),
+            "cut_by_edge": bool(rows["cut_by_edge"].astype(bool).any()),
+            "thin_cap": bool(rows["thin_cap"].astype(bool).any()),
+        })
+    berries.sort(key=lambda b: b["x_px"])
+    return berries

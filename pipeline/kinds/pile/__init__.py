@@ -1,0 +1,27 @@
+"""The pile scene: a heap of berries seen from the side, its angle of repose (paper Sec. V).
+
+Modules: ``detect`` (heap silhouette and base line), ``measure`` (flank
+profile and angle estimators), ``fit`` (angle against :mod:`models.pile`),
+``figures`` (annotated heap, the paper's Fig. 6(c)), ``synth`` (rendered heaps
+with known truth).
+"""
+
+from __future__ import annotations
+
+from pipeline.core.kind import Kind, Stages
+
+
+def stages() -> Stages:
+    """The pile stage functions (imports the stage modules: call only to run a pile scene)."""
+    from pipeline.kinds.pile import detect, figures, fit, synth
+
+    return Stages(detect=detect.detect, analyze=fit.analyze, render=synth.render_preset,
+                  figures=figures.make_figures, presets=tuple(synth.PRESETS))
+
+
+KIND = Kind(
+    name="pile",
+    stages=stages,
+    quantities=("angle_deg", "left_deg", "right_deg", "n_avalanches"),
+    figure_files=("fig6c_angle_of_repose.png",),
+)

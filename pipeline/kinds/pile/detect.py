@@ -1,0 +1,468 @@
+"""Pile scenes: the heap's free-surface profile above the plate, frame by frame.
+
+Per frame (photo: one frame):
+
+1. Segmentation on the shading-invariant redness q = 64 (Cr - Cb) / (Y + 16)
+   (as :mod:`pipeline.kinds.rise.detect`): the threshold is Otsu's on the image's
+   own histogram, the background and berry levels are the medians on either
+   side, and the contrast must stand out of the background's robust noise,
+   so no colour is assumed beyond "the berries are redder than their
+   surroundings"; a reddish background (the redder class reaching the
+   border) or two background levels (the first split not standing out) are
+   split off once more. Holes (highlights, gaps) are filled; the heap is the
+   largest connected region with the regions closer to it than their own
+   inscribed radius (berries touching it at a point); other regions smaller
+   than a fifth of it (loose berries, a berry in flight) are left out.
+2. Checks, each a one-line error: no heap; two heaps (a second region of
+   comparable size, or a second summit behind a deep valley in the profile);
+   a heap touching the image (or ``roi``) border.
+3. The base line: the plate's top edge beside the heap. The background
+   columns on both sides of the heap are cut into strips; each strip is
+   sampled along the line the heap's lowest pixels rest on and averaged
+   (a textured table's grain averages out, the edge does not), and its
+   sharpest step, located to sub-pixel by a parabola, counts where it
+   stands out of that strip's own noise (no fixed contrast). Luma first
+   (chroma is subsampled and snaps to JPEG block rows), luma + chroma
+   where luma shows no edge. A line through the strips' edges (Theil-Sen,
+   outliers cut, least squares) is refined within a few pixels; it is the
+   plate edge when strips on both sides of the heap hold it, on the
+   refined search too; its slope is the camera roll, with the fit's slope
+   error. Without such an edge the supporting line is used, with a
+   warning and its own (larger) slope error.
+4. The profile: in each column of the heap the first crossing (from the top)
+   of the half level of the soft berry weight clip((q - bg) / (berry - bg), 0, 1),
+   interpolated to sub-pixel, converted to (u, h): distance along and height
+   above the base line.
+
+Output rows (one per profile column): ``frame, t_s, x_px, y_px, u_px, h_px,
+roll_deg, roll_deg_err, base_x_px, base_y_px, plate_edge``; x, y in image pixels of the
+upright picture (the media's when ``up`` is the default).
+"""
+
+from __future__ import annotations
+
+import math
+
+import cv2
+import numpy as np
+import pandas as pd
+from scipy import ndimage, stats
+from skimage.filters import threshold_otsu
+from tqdm import tqdm
+
+from pipeline.core.detections import Detections
+from pipeline.core.errors import CranberryError
+from pipeline.core.media import Media
+from pipeline.core.scene import Scene
+
+#: berry/background contrast needed, in robust noise units and in redness levels
+MIN_SNR = 8.0
+MIN_CONTRAST = 8.0
+#: a heap reaching the border is looked for again in the redder class when that class splits by this many
+#: robust noise units (an Otsu split of pure Gaussian noise gives about 2.7; a textured reddish table, more
+#: spread than noise, needs less than MIN_SNR); a heap that still reaches the border is reported cut
+DESCEND_SNR = 4.0
+#: smallest heap, as a fraction of the analysed area
+MIN_AREA_FRACTION = 0.002
+#: a second region at least this fraction of the heap's area is a second heap
+SECOND_PILE_FRACTION = 0.2
+#: a second summit this high (fraction of H) behind a valley this deep (fraction of the lower summit)
+SECOND_SUMMIT, VALLEY_DEPTH = 0.35, 0.6
+#: a plate-edge step counts when it stands this many robust noise units above its strip's other differences;
+#: strips with an edge needed on each side of the heap; the refined search (px about the first line);
+#: one strip edge's location (px, at least, in the roll's error)
+EDGE_SNR, MIN_STRIPS, REFINE_PX, EDGE_FLOOR_PX = 6.0, 2, 3.0, 0.2
+#: on the refined line a sharp step is found again in at least this fraction of the strips that saw it
+#: on each side (a broad shading change is not)
+REFOUND = 0.5
+#: the first search window widens away from the heap by this many of the supporting line's slope errors
+SEARCH_SD = 2.0
+
+
+class Profile:
+    """One frame's heap: profile points and base line (image px; u, h in the base frame)."""
+
+    def __init__(self, x, y, base_x, base_y, roll, plate_edge, bbox):
+        self.x, self.y = np.asarray(x, float), np.asarray(y, float)
+        self.base_x, self.base_y, self.roll, self.plate_edge, self.bbox = base_x, base_y, roll, plate_edge, bbox
+        c, s = math.cos(roll), math.sin(roll)
+        dx, dy = self.x - base_x, self.y - base_y
+        self.u = dx * c + dy * s
+        self.h = dx * s - dy * c
+
+
+def redness(rgb: np.ndarray) -> np.ndarray:
+    """64 (Cr - Cb) / (Y + 16) on the full image (float32)."""
+    ycc = cv2.cvtColor(rgb, cv2.COLOR_RGB2YCrCb).astype(np.float32)
+    return 64.0 * (ycc[..., 1] - ycc[..., 2]) / (ycc[..., 0] + 16.0)
+
+
+def _quarter_turns(up: tuple[float, float]) -> int:
+    """Counter-clockwise quarter turns that bring the scene's ``up`` nearest to image up."""
+    angle = math.degrees(math.atan2(-up[1], up[0]))  # 90 for the default (0, -1)
+    return int(round((90.0 - angle) / 90.0)) % 4
+
+
+def _levels(q: np.ndarray) -> tuple[float, float, float, float] | None:
+    """Otsu split of ``q``: (threshold, lower median, upper median, lower robust sigma), or None if uniform."""
+    try:
+        thr = float(threshold_otsu(q))
+    except ValueError:
+        return None
+    low, high = q[q <= thr], q[q > thr]
+    if high.size == 0 or low.size == 0:
+        return None
+    bg = float(np.median(low))
+    return thr, bg, float(np.median(high)), 1.4826 * float(np.median(np.abs(low - bg))) + 0.5
+
+
+def _touches(mask: np.ndarray) -> str | None:
+    """The image side a region reaches, or None."""
+    if mask[:, 0].any():
+        return "left"
+    if mask[0].any():
+        return "top"
+    if mask[:, -1].any():
+        return "right"
+    if mask[-1].any():
+        return "bottom"
+    return None
+
+
+def _separated(levels, snr: float = MIN_SNR) -> bool:
+    """Whether an Otsu split's upper level stands ``snr`` robust sigma (and MIN_CONTRAST) above its lower one."""
+    return levels is not None and levels[2] - levels[1] >= max(snr * levels[3], MIN_CONTRAST)
+
+
+def _heap_region(weight: np.ndarray) -> tuple[np.ndarray, list[int]]:
+    """(heap mask, areas of the other regions, largest first) of the soft weight's half level.
+
+    The heap is the largest connected region together with every region
+    that lies closer to it than its own inscribed radius (the maximum of its
+    distance transform): a berry or two at the toe that touch the heap only
+    at points where the weight dips below 1/2 (highlights, dark contacts),
+    whereas a second heap or a loose berry stands off by more than its own
+    size.
+    """
+    mask = cv2.morphologyEx((weight > 0.5).astype(np.uint8), cv2.MORPH_CLOSE, np.ones((3, 3), np.uint8))
+    mask = ndimage.binary_fill_holes(mask).astype(np.uint8)
+    n, labels, st, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    if n < 2:
+        return np.zeros(mask.shape, bool), []
+    order = np.argsort(st[1:, cv2.CC_STAT_AREA])[::-1] + 1
+    heap = labels == order[0]
+    gap = cv2.distanceTransform((~heap).astype(np.uint8), cv2.DIST_L2, 5)
+    inscribed = ndimage.maximum(cv2.distanceTransform(mask, cv2.DIST_L2, 5), labels, order[1:])
+    near = ndimage.minimum(gap, labels, order[1:])
+    joined = order[1:][np.asarray(near) <= np.asarray(inscribed)]
+    heap |= np.isin(labels, joined)
+    rest = [int(st[k, cv2.CC_STAT_AREA]) for k in order[1:] if k not in set(joined)]
+    return heap, rest
+
+
+def segment(rgb: np.ndarray, where) -> tuple[np.ndarray, np.ndarray]:
+    """(heap mask, soft berry weight) of one picture; CranberryError when no single whole heap is seen.
+
+    The redder Otsu class is split once more, and its redder part taken as
+    the berries, when the first split does not stand out of the noise (two
+    background levels, a wall and a table, with the small heap inside the
+    redder one) or when its heap reaches the border (a reddish table or
+    wall behind redder berries), provided that second split is itself well
+    separated (MIN_SNR, or DESCEND_SNR after a heap reaching the border).
+    """
+    q = cv2.blur(redness(rgb), (3, 3))
+    levels = _levels(q)
+    if levels is None:
+        raise CranberryError("no pile found: the picture is uniform", where)
+    snr = MIN_SNR
+    for _ in range(3):
+        thr, bg, berry, sigma = levels
+        inner = _levels(q[q > thr])
+        if not _separated(levels, snr):
+            if _separated(inner):
+                levels = inner
+                continue
+            raise CranberryError(f"no pile found: nothing redder than the background stands out "
+                                 f"(contrast {berry - bg:.1f}, noise {sigma:.1f})", where)
+        weight = np.clip((q - bg) / (berry - bg), 0.0, 1.0)
+        heap, rest = _heap_region(weight)
+        if not heap.any():
+            raise CranberryError("no pile found", where)
+        side = _touches(heap)
+        if side is None or not _separated(inner, DESCEND_SNR):
+            break
+        levels, snr = inner, DESCEND_SNR  # background: the reddish background's level; berries: the redder class's
+    area = int(heap.sum())
+    if area < MIN_AREA_FRACTION * q.size:
+        raise CranberryError(f"no pile found: the largest red region has only {area} px", where)
+    if side is not None:
+        raise CranberryError(f"the pile is cut by the {side} edge of the image (or 'roi'): frame the whole heap",
+                             where)
+    if rest and rest[0] >= SECOND_PILE_FRACTION * area:
+        raise CranberryError(f"two piles found (red regions of {area} and {rest[0]} px): "
+                             "frame one heap per scene, or set 'roi'", where)
+    return heap, weight
+
+
+def _strips(columns: np.ndarray, width: int) -> list[np.ndarray]:
+    """``columns`` (sorted) cut into runs of consecutive columns, each cut into strips of ``width`` (at least half)."""
+    if columns.size == 0:
+        return []
+    runs = np.split(columns, np.flatnonzero(np.diff(columns) > 1) + 1)
+    out = []
+    for run in runs:
+        for k in range(0, run.size, width):
+            strip = run[k:k + width]
+            if strip.size >= max(width // 2, 3):
+                out.append(strip)
+    return out
+
+
+def _strip_edges(feature: np.ndarray, strips: list[np.ndarray], predict, wide: float,
+                 search, x_c: float = 0.0, spread: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Sub-pixel rows of the strongest step of ``feature`` within ``search`` px of ``predict(x)``, one per strip.
+
+    Each strip's columns are sampled along the predicted line (offsets
+    -wide..wide, bilinear) and averaged, so a textured surface's grain
+    averages out while the edge, which follows the line, does not. The step
+    is the largest |difference| of that mean profile, located by a parabola
+    through its neighbours; it counts when it stands EDGE_SNR robust noise
+    units above the other differences of the same (wide) window (and above
+    the 8-bit rounding noise of the mean): a threshold relative to the
+    strip's own noise, independent of the window the peak is searched in.
+    Both windows widen by ``spread`` |x - x_c| away from the heap (the
+    predicted line's slope uncertainty). Returns (x, y) of the strips that
+    count.
+    """
+    xs, ys = [], []
+    for cols in strips:
+        x = cols.astype(float)
+        extra = spread * abs(float(x.mean()) - x_c)
+        n = int(math.ceil(wide + extra))
+        d = np.arange(-n, n + 1, dtype=float)
+        mid = 0.5 * (d[1:] + d[:-1])
+        rows = predict(x)[None, :] + d[:, None]
+        if rows.min() < 0 or rows.max() > feature.shape[0] - 1:
+            continue
+        prof = ndimage.map_coordinates(feature, [rows.ravel(), np.repeat(x[None, :], d.size, 0).ravel()],
+                                       order=1, mode="nearest").reshape(rows.shape).mean(axis=1)
+        g = np.abs(np.diff(prof))
+        inside = np.flatnonzero(np.abs(mid) <= search + extra)
+        if inside.size < 3:
+            continue
+        k = int(inside[np.argmax(g[inside])])
+        if k == 0 or k == g.size - 1:
+            continue
+        off = np.abs(np.arange(g.size) - k) > 3
+        if off.sum() < 4:
+            continue
+        med = float(np.median(g[off]))
+        # at least the 8-bit rounding's noise of a difference of two strip means
+        noise = max(1.4826 * float(np.median(np.abs(g[off] - med))), math.sqrt(2.0 / (12.0 * x.size)))
+        if g[k] < med + EDGE_SNR * noise or g[k] < max(g[k - 1], g[k + 1]):
+            continue
+        a, b, c = g[k - 1], g[k], g[k + 1]
+        curv = a - 2 * b + c
+        shift = 0.5 * (a - c) / curv if curv != 0 else 0.0
+        xs.append(float(x.mean()))
+        ys.append(float(predict(np.array([x.mean()]))[0]) + mid[k] + float(np.clip(shift, -0.5, 0.5)))
+    return np.asarray(xs), np.asarray(ys)
+
+
+def _robust_line(xs: np.ndarray, ys: np.ndarray) -> tuple[float, float, float, np.ndarray]:
+    """(slope, intercept, slope error, inliers) of y = i + s x: Theil-Sen, outliers (3 robust sigma) cut, least squares.
+
+    (The Theil-Sen intercept is the median of y - s x: with the points in
+    two groups, left and right of the heap, median(y) - s median(x) can
+    fall between them.)
+
+    The slope error is sigma / sqrt(S_xx) with sigma the inliers' residual
+    scale (at least EDGE_FLOOR_PX: one edge's location).
+    """
+    s, i, *_ = stats.theilslopes(ys, xs, method="joint")  # intercept median(y - s x): points on two sides
+    resid = ys - (i + s * xs)
+    good = np.abs(resid) < 3 * 1.4826 * np.median(np.abs(resid)) + 0.5
+    xg, yg = xs[good], ys[good]
+    xm = xg.mean()
+    sxx = float(((xg - xm) ** 2).sum())
+    s = float(((xg - xm) * (yg - yg.mean())).sum()) / sxx
+    i = float(yg.mean() - s * xm)
+    res = yg - (i + s * xg)
+    sigma = max(math.sqrt(float(res @ res) / max(xg.size - 2, 1)), EDGE_FLOOR_PX)
+    return s, i, sigma / math.sqrt(sxx), good
+
+
+def _support_line(cols: np.ndarray, rows: np.ndarray) -> tuple[float, float, float]:
+    """(slope, intercept, slope error) of the line the lowest heap pixels rest on (the plate under the heap).
+
+    Theil-Sen through the lowest pixel of each column, then again through
+    the points on or below the line until it supports them. The slope
+    error: the Theil-Sen 68 % interval, but at least that of one pixel's
+    doubt (a contact's bottom pixel, anti-aliased and compressed) at each
+    end of the supported span, sqrt(2) / span.
+    """
+    xs, inv = np.unique(cols, return_inverse=True)
+    ys = np.full(xs.size, -np.inf)
+    np.maximum.at(ys, inv, rows.astype(float) + 0.5)
+    thin = max(xs.size // 200, 1)  # Theil-Sen is quadratic in the number of points
+    xs, ys = xs[::thin], ys[::thin]
+    keep = np.ones(xs.size, bool)
+    for _ in range(4):
+        s, i, lo, hi = stats.theilslopes(ys[keep], xs[keep], alpha=0.68)
+        resid = ys - (i + s * xs)
+        new = resid > -1.0
+        if new.sum() < 10 or np.array_equal(new, keep):
+            break
+        keep = new
+    span = max(float(np.ptp(xs[keep])), 1.0)
+    return float(s), float(i), max(0.5 * float(hi - lo), math.sqrt(2.0) / span)
+
+
+def base_line(rgb: np.ndarray, mask: np.ndarray, weight: np.ndarray) -> tuple[float, float, float, bool, float]:
+    """(x, y, roll in rad, found, roll error in rad): a point of the plate's top edge and its inclination atan(dy/dx).
+
+    The plate edge is searched near the line the heap rests on, in strips
+    of background columns on both sides of the heap (:func:`_strip_edges`),
+    first within a tenth of the heap's height of that line (widened away
+    from the heap by SEARCH_SD slope errors of that line), then within
+    REFINE_PX of the line fitted to the first edges; a line through the
+    strips' edges (:func:`_robust_line`) counts as the plate edge when it
+    holds at least MIN_STRIPS strips on each side of the heap and, at the
+    heap, lies within the first search window of the supporting line.
+    Otherwise the supporting line is the base line. The roll error is the
+    fitted line's slope error.
+    """
+    rows, cols = np.nonzero(mask)
+    x_lo, x_hi = int(cols.min()), int(cols.max())
+    x_c = 0.5 * (x_lo + x_hi)
+    slope, icpt, slope_err = _support_line(cols, rows)
+    icpt += slope * x_c
+    support = (slope, icpt)
+    height = float(rows.max() - rows.min())
+    ycc = cv2.GaussianBlur(cv2.cvtColor(rgb, cv2.COLOR_RGB2YCrCb).astype(np.float32), (0, 0), 1.0)
+    red = cv2.dilate((weight > 0.3).astype(np.uint8), np.ones((7, 7), np.uint8)).any(axis=0)
+    columns = np.flatnonzero(~red)
+    columns = columns[(columns > 1) & (columns < mask.shape[1] - 2)]
+    strips = _strips(columns, max(8, mask.shape[1] // 100))
+    found = False
+    wide = max(0.1 * height, 6.0)
+    # luma first: full resolution in every codec, whereas chroma is subsampled and coarsely quantised
+    # (its edges snap to the block rows of a low-quality JPEG); luma and chroma where luma shows no edge
+    features = (np.ascontiguousarray(ycc[..., 0]),
+                ycc[..., 0] + 2.0 * (np.abs(ycc[..., 1] - 128) + np.abs(ycc[..., 2] - 128)))
+    for feature in features:
+        slope, icpt = support
+        search, spread, passes = wide, SEARCH_SD * slope_err, 0
+        for _ in range(2):
+            xs, ys = _strip_edges(feature, strips, lambda x: icpt + slope * (x - x_c), wide, search, x_c, spread)
+            if (xs < x_lo).sum() < MIN_STRIPS or (xs > x_hi).sum() < MIN_STRIPS:
+                break
+            s, i, err, good = _robust_line(xs - x_c, ys)
+            n_sides = np.array([(xs[good] < x_lo).sum(), (xs[good] > x_hi).sum()])
+            if (n_sides < MIN_STRIPS).any() or (passes and (n_sides < REFOUND * first).any()):
+                break
+            first = n_sides
+            if abs(i - support[1]) > wide:
+                break
+            slope, icpt, edge_err, search, spread, passes = s, i, err, REFINE_PX, 0.0, passes + 1
+        if passes == 2:  # a step that stays sharp on the refined line, not a broad shading change
+            slope_err, found = edge_err, True
+            break
+    if not found:
+        slope, icpt = support
+    return x_c, icpt, math.atan(slope), found, slope_err / (1 + slope * slope)
+
+
+def top_profile(mask: np.ndarray, weight: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Sub-pixel rows where the soft weight first reaches 1/2 from the top, in each column of the heap."""
+    near = cv2.dilate(mask.astype(np.uint8), np.ones((5, 5), np.uint8)).astype(bool)
+    w = np.where(near, cv2.blur(weight, (3, 1)), 0.0)
+    cols = np.flatnonzero(mask.any(axis=0))
+    xs, ys = [], []
+    for x in cols:
+        col = w[:, x]
+        above = np.flatnonzero(col >= 0.5)
+        if above.size == 0:
+            continue
+        r = int(above[0])
+        if r == 0:
+            continue
+        a, b = col[r - 1], col[r]
+        xs.append(float(x))
+        ys.append(r - 1 + (0.5 - a) / max(b - a, 1e-6))
+    return np.asarray(xs), np.asarray(ys)
+
+
+def _check_single_summit(p: Profile, where) -> None:
+    """Two heaps joined by berries on the plate: a second summit behind a deep valley."""
+    order = np.argsort(p.u)
+    h = ndimage.uniform_filter1d(p.h[order], 5)
+    top = float(h.max())
+    i = int(np.argmax(h))
+    for side in (h[:i], h[i + 1:][::-1]):
+        if side.size < 3:
+            continue
+        j = int(np.argmax(side))
+        second = float(side[j])
+        valley = float(side[j:].min())
+        if second >= SECOND_SUMMIT * top and valley <= VALLEY_DEPTH * second:
+            raise CranberryError(f"two piles found (summits {top:.0f} and {second:.0f} px high with a valley "
+                                 f"{valley:.0f} px between them): frame one heap per scene, or set 'roi'", where)
+
+
+def profile_of(rgb: np.ndarray, where) -> tuple[Profile, list[str]]:
+    """The heap profile of one upright picture (see the module docstring)."""
+    mask, weight = segment(rgb, where)
+    warnings = []
+    bx, by, roll, found, roll_err = base_line(rgb, mask, weight)
+    if not found:
+        warnings.append("no plate edge found beside the pile: the base line is the line the lowest pile pixels rest on")
+    xs, ys = top_profile(mask, weight)
+    rows, cols = np.nonzero(mask)
+    p = Profile(xs, ys, bx, by, roll, found, (int(cols.min()), int(rows.min()), int(cols.max()), int(rows.max())))
+    p.roll_err = roll_err
+    _check_single_summit(p, where)
+    return p, warnings
+
+
+def upright(frame_rgb: np.ndarray, scene: Scene) -> tuple[np.ndarray, tuple[int, int]]:
+    """The picture turned so the scene's ``up`` points up, cropped to ``roi``; and the crop offset."""
+    x0, y0, x1, y1 = scene.roi_box(frame_rgb.shape[1], frame_rgb.shape[0])
+    img, offset = frame_rgb[y0:y1, x0:x1], (x0, y0)
+    return np.ascontiguousarray(np.rot90(img, _quarter_turns(scene.up))), offset
+
+
+def detect(scene: Scene, out_dir=None, progress: bool = False) -> Detections:
+    media = Media(scene.media, scene.frame_rate)
+    rows, warnings, failures = [], [], []
+    n_total = media.info.n_frames or None
+    for frame in tqdm(media, total=n_total, disable=not progress, desc=f"track {scene.name}", unit="frame"):
+        img, (ox, oy) = upright(frame.rgb(), scene)
+        try:
+            p, w = profile_of(img, scene.media)
+        except CranberryError as exc:
+            if media.info.is_image:
+                raise
+            failures.append((frame.index, str(exc)))
+            continue
+        warnings.extend(w)
+        n = p.x.size
+        rows.append(pd.DataFrame({
+            "frame": frame.index, "t_s": frame.t_s, "x_px": p.x + ox, "y_px": p.y + oy,
+            "u_px": p.u, "h_px": p.h, "roll_deg": math.degrees(p.roll),
+            "roll_deg_err": math.degrees(p.roll_err),
+            "base_x_px": p.base_x + ox, "base_y_px": p.base_y + oy, "plate_edge": p.plate_edge,
+        }, index=range(n)))
+    if not rows:
+        reason = failures[0][1].split(": ", 1)[-1] if failures else "no frames"
+        raise CranberryError(f"{reason} (in every frame)", scene.media)
+    if failures:
+        warnings.append(f"{len(failures)} frames without a usable pile (first: frame {failures[0][0]}: "
+                        f"{failures[0][1].split(': ', 1)[-1]})")
+    table = pd.concat(rows, ignore_index=True).round({c: 3 for c in ("x_px", "y_px", "u_px", "h_px", "base_x_px",
+                                                                     "base_y_px")} | {"roll_deg": 5, "roll_deg_err": 5})
+    return Detections(table=table, warnings=list(media.warnings) + list(dict.fromkeys(warnings)),
+                      meta={"media": scene.media.name, "width": media.info.width, "height": media.info.height,
+                            "codec": media.info.codec, "nominal_fps": media.info.nominal_fps,
+                            "is_image": media.info.is_image, "n_frames": int(table["frame"].nunique()),
+                            "quarter_turns": _quarter_turns(scene.up), "roi": list(scene.roi) if scene.roi else None})

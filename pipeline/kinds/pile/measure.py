@@ -1,0 +1,303 @@
+"""Pile scenes: flank angles of a heap profile, by several estimators side by side.
+
+The profile (u along the base line, h above it, pixels) comes from
+:mod:`pipeline.kinds.pile.detect`. The summit is the highest point of the profile
+smoothed over 5 px; H its height. Each flank is the part of the profile on
+one side of the summit. The angle of repose is the slope of the heap's free
+surface: the line tangent to the tops of the surface berries. Five
+estimators are computed per flank:
+
+``tangent`` (the reported angle)
+    the line through the berry tops. A first upper envelope is the
+    ENVELOPE_QUANTILE regression quantile line of the flank (heights TOE H
+    to (1 - APEX) H, columns more than APEX H from the summit); the berry
+    tops are the local maxima of the profile's residual from it standing
+    out by max(TOP_PROMINENCE_PX, 4 x the profile's pixel noise). The berry
+    radius R is measured from the image as half the median spacing of
+    adjacent tops along the flanks, spacing = du sqrt(1 + s^2) (surface
+    berries in contact). Tops within R of the summit (the summit berry) or
+    lower than 2R (the toe berry resting on the plate) are left out, and a
+    line is fitted to the rest (Huber from 4 tops, least squares from 2).
+    Its slope error is sigma / sqrt(sum (u_i - u_mean)^2), sigma the tops'
+    residual scale but at least EDGE_PX (the location of one berry's top
+    edge); one point per berry, so no correlation inflation. With fewer
+    than 2 tops, the envelope line of the band between those exclusions
+    is used instead (the ``envelope`` estimator).
+``envelope``
+    the ENVELOPE_QUANTILE regression quantile line of all columns between
+    those exclusions: the same tangent line from every column instead of
+    the tops, with the correlation-inflated error of its residuals.
+``whole``
+    robust (Huber) line fit to the flank between the toe and the apex:
+    the columns spanned by the heights from the toe (:func:`toe_height`:
+    where the profile leaves the line of the upper flank, at least TOE H)
+    to (1 - APEX) H, leaving out the rounded summit and the curved toe (all
+    columns of that span, so the dips between berries are not cut off at
+    the band's ends, which would flatten the line).
+``lower``
+    the same on the lower half, heights from the toe to H/2.
+``window``
+    the most linear stretch: of the windows spanning WINDOW of that band in
+    height (stepped by 0.05 H), the one with the smallest residual scatter.
+``height``
+    arctan(H / L) with L the horizontal distance from the summit to the toe
+    (the outermost profile point): for the mean of both flanks this is the
+    classic arctan(2H/D) with D the base diameter. Summit and toe are known
+    to a berry radius each, so its error is R / sqrt(H^2 + L^2) rad.
+
+The flank angle is arctan of the fitted slope dh/du (positive on both
+sides). The statistical uncertainty of ``whole``, ``lower`` and ``window``
+is the fit's standard error (Huber weights, residual scale) inflated by
+sqrt(l) for the correlation length l (in samples) of the residuals, since
+neighbouring columns see the same berries. An estimator whose fit has too
+few points is NaN.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage, optimize, signal
+
+TOE, APEX, CORE = 0.15, 0.15, 0.4
+WINDOW = 0.4
+ESTIMATORS = ("tangent", "envelope", "whole", "lower", "window", "height")
+#: the estimators of the same line as ``tangent`` (its systematic error); the others are shown for comparison
+SAME_LINE = ("envelope",)
+HUBER_K = 1.345
+#: the upper envelope's regression quantile; a berry top's prominence (px, at least); one top's edge location (px)
+ENVELOPE_QUANTILE, TOP_PROMINENCE_PX, EDGE_PX = 0.9, 0.5, 0.5
+
+
+@dataclass
+class LineFit:
+    slope: float
+    intercept: float
+    slope_err: float
+    rms: float
+    n: int
+
+
+def correlation_length(residuals: np.ndarray) -> float:
+    """1 + 2 sum of the residual autocorrelation up to its first zero (samples, >= 1)."""
+    r = residuals - residuals.mean()
+    denom = float(r @ r)
+    if r.size < 6 or denom == 0:
+        return 1.0
+    total = 1.0
+    for lag in range(1, r.size // 3):
+        rho = float(r[lag:] @ r[:-lag]) / denom
+        if rho <= 0:
+            break
+        total += 2 * rho
+    return total
+
+
+def _weighted_line(u: np.ndarray, h: np.ndarray, w: np.ndarray) -> tuple[float, float, float, float]:
+    """Weighted least-squares line h = a + b u: (a, b, sum w, sum w (u - u_w)^2)."""
+    sw = float(w.sum())
+    um, hm = float(w @ u) / sw, float(w @ h) / sw
+    du = u - um
+    suu = float(w @ (du * du))
+    b = float(w @ (du * (h - hm))) / suu
+    return hm - b * um, b, sw, suu
+
+
+def huber_line(u: np.ndarray, h: np.ndarray, iterations: int = 20, correlated: bool = True,
+               floor: float = 0.0) -> LineFit:
+    """Huber M-estimate of h = a + b u (IRLS, MAD scale); slope error of :func:`_line_fit`."""
+    if u.size < 4 or np.ptp(u) == 0:
+        raise ValueError("too few points for a line fit")
+    w = np.ones_like(u)
+    a, b, *_ = _weighted_line(u, h, w)
+    for _ in range(iterations):
+        res = h - (a + b * u)
+        scale = 1.4826 * float(np.median(np.abs(res - np.median(res)))) + 1e-6
+        w = np.minimum(1.0, HUBER_K * scale / np.maximum(np.abs(res), 1e-12))
+        a_new, b_new, *_ = _weighted_line(u, h, w)
+        done = abs(b_new - b) < 1e-7 * (1 + abs(b)) and abs(a_new - a) < 1e-7 * (1 + abs(a))
+        a, b = a_new, b_new
+        if done:
+            break
+    return _line_fit(u, h, a, b, w, correlated, floor)
+
+
+def _line_fit(u: np.ndarray, h: np.ndarray, a: float, b: float, w: np.ndarray, correlated: bool,
+              floor: float = 0.0) -> LineFit:
+    """LineFit of the line h = a + b u with weights w: slope error sigma / sqrt(S_uu), times sqrt(l) if ``correlated``.
+
+    sigma^2 = sum w r^2 / (n - 2), at least ``floor``^2 (px); l is the
+    residuals' :func:`correlation_length`.
+    """
+    _, _, _, suu = _weighted_line(u, h, w)
+    res = h - (a + b * u)
+    sigma2 = max(float(w @ (res * res)) / max(u.size - 2, 1) if u.size > 2 else 0.0, floor**2)
+    err = math.sqrt(sigma2 / suu) * (math.sqrt(correlation_length(res)) if correlated else 1.0)
+    return LineFit(b, a, err, float(np.sqrt(np.mean(res**2))), u.size)
+
+
+def quantile_line(u: np.ndarray, h: np.ndarray, tau: float = ENVELOPE_QUANTILE) -> tuple[float, float]:
+    """(a, b) of the regression quantile line h = a + b u: minimises sum of tau r+ + (1 - tau) r- (linear program)."""
+    n = u.size
+    cost = np.r_[0.0, 0.0, np.full(n, tau), np.full(n, 1.0 - tau)]
+    eye = np.eye(n)
+    res = optimize.linprog(cost, A_eq=np.c_[np.ones(n), u, eye, -eye], b_eq=h,
+                           bounds=[(None, None)] * 2 + [(0, None)] * (2 * n), method="highs")
+    return float(res.x[0]), float(res.x[1])
+
+
+def _fit_or_nan(u: np.ndarray, h: np.ndarray, sign: float) -> tuple[float, float]:
+    """(angle, error) of a Huber line (deg), or NaN when too few points."""
+    try:
+        return _angle(huber_line(u, h), sign)
+    except ValueError:
+        return math.nan, math.nan
+
+
+def _angle(fit: LineFit, sign: float) -> tuple[float, float]:
+    b = sign * fit.slope
+    return math.degrees(math.atan(b)), math.degrees(fit.slope_err / (1 + b * b))
+
+
+def toe_height(u: np.ndarray, h: np.ndarray, height: float) -> float:
+    """Height (px) below which the flank leaves its straight line: the toe.
+
+    The line is fitted on the upper flank, heights in [CORE, 1 - APEX] H;
+    going down from CORE H, the toe starts at the highest point whose running
+    median residual (over 7 points) lies above the line by more than
+    3 residual scales + 1/2 px (the toe spreads out above the extended flank
+    line); never below TOE H.
+    """
+    core = (h >= CORE * height) & (h <= (1 - APEX) * height)
+    if core.sum() < 6:
+        return TOE * height
+    fit = huber_line(u[core], h[core])
+    res = h - (fit.intercept + fit.slope * u)
+    scale = 1.4826 * float(np.median(np.abs(res[core] - np.median(res[core]))))
+    low = h < CORE * height
+    if low.sum() < 3:
+        return TOE * height
+    med = ndimage.median_filter(res, size=7, mode="nearest")
+    off = low & (med > 3 * scale + 0.5)
+    return max(TOE * height, float(h[off].max()) if off.any() else 0.0)
+
+
+def berry_tops(u: np.ndarray, h: np.ndarray, height: float, apex_u: float) -> tuple[np.ndarray, float]:
+    """(indices of the berry tops, slope of the envelope) of one flank, u sorted (see the module docstring)."""
+    band = (h >= TOE * height) & (h <= (1 - APEX) * height) & (np.abs(u - apex_u) >= APEX * height)
+    if band.sum() < 4:
+        return np.zeros(0, int), math.nan
+    a, b = quantile_line(u[band], h[band])
+    noise = 1.4826 * float(np.median(np.abs(np.diff(h, 2)))) / math.sqrt(6) if h.size > 2 else 0.0
+    tops, _ = signal.find_peaks(ndimage.uniform_filter1d(h - (a + b * u), 3),
+                                prominence=max(TOP_PROMINENCE_PX, 4 * noise))
+    return tops, b
+
+
+def berry_radius(flanks: list[tuple[np.ndarray, np.ndarray, float]], height: float) -> float:
+    """Berry radius (px): half the median spacing sqrt(du^2 + dh^2) ~ du sqrt(1 + s^2) of adjacent tops.
+
+    ``flanks`` holds (u, tops, envelope slope) per flank; APEX H/2 when no
+    flank has two tops.
+    """
+    spacing = np.concatenate([np.diff(u[t]) * math.sqrt(1 + b * b) for u, t, b in flanks if t.size > 1])
+    return 0.5 * float(np.median(spacing)) if spacing.size else 0.5 * APEX * height
+
+
+def _outer(u: np.ndarray, h: np.ndarray, apex_u: float, radius: float) -> np.ndarray:
+    """The flank columns clear of the summit berry (|u - u_apex| >= R) and of the toe berry (h >= 2R)."""
+    return (np.abs(u - apex_u) >= radius) & (h >= 2 * radius)
+
+
+def envelope_line(u: np.ndarray, h: np.ndarray, outer: np.ndarray) -> LineFit | None:
+    """The ENVELOPE_QUANTILE line of the ``outer`` columns, with a correlation-inflated error; None if too few."""
+    if outer.sum() < 4 or np.ptp(u[outer]) == 0:
+        return None
+    a, b = quantile_line(u[outer], h[outer])
+    return _line_fit(u[outer], h[outer], a, b, np.ones(int(outer.sum())), correlated=True)
+
+
+def tangent_line(u: np.ndarray, h: np.ndarray, tops: np.ndarray, outer: np.ndarray) -> LineFit | None:
+    """The line through the berry tops among the ``outer`` columns (see the module docstring), or None."""
+    keep = tops[outer[tops]]
+    if keep.size >= 4:
+        return huber_line(u[keep], h[keep], correlated=False, floor=EDGE_PX)
+    if keep.size >= 2 and np.ptp(u[keep]) > 0:
+        a, b, *_ = _weighted_line(u[keep], h[keep], np.ones(keep.size))
+        return _line_fit(u[keep], h[keep], a, b, np.ones(keep.size), correlated=False, floor=EDGE_PX)
+    return envelope_line(u, h, outer)
+
+
+def flank(u: np.ndarray, h: np.ndarray, height: float, sign: float, apex_u: float, tops: np.ndarray,
+          radius: float) -> dict:
+    """The estimators on one flank (``sign`` +1 for the left flank, -1 for the right); u sorted."""
+    out: dict = {}
+    outer = _outer(u, h, apex_u, radius)
+    tangent, envelope = tangent_line(u, h, tops, outer), envelope_line(u, h, outer)
+    if tangent is None:
+        raise ValueError("too few profile points on a flank for a tangent line")
+    out["tangent"], out["tangent_err"] = _angle(tangent, sign)
+    out["envelope"], out["envelope_err"] = _angle(envelope, sign)
+    out["n_tops"] = int(tops.size)
+    toe = toe_height(u, h, height)
+    top = (1 - APEX) * height
+    in_band = (h >= toe) & (h <= top)
+    band = (u >= u[in_band].min()) & (u <= u[in_band].max()) if in_band.any() else in_band
+    out["whole"], out["whole_err"] = _fit_or_nan(u[band], h[band], sign)
+    out["n_points"] = int(band.sum())
+    out["fit"] = {"slope": tangent.slope, "intercept": tangent.intercept,
+                  "h_lo": 2 * radius, "h_hi": tangent.intercept + tangent.slope * (apex_u - sign * radius)}
+    lower = (h >= toe) & (h <= max(0.5 * height, toe + 0.2 * height))
+    out["lower"], out["lower_err"] = _fit_or_nan(u[lower], h[lower], sign)
+    span = WINDOW * (top - toe)
+    best = None
+    for lo in np.arange(toe, top - span + 1e-9, 0.05 * height):
+        sel = (h >= lo) & (h <= lo + span)
+        if sel.sum() < 8:
+            continue
+        f = huber_line(u[sel], h[sel])
+        if best is None or f.rms < best[0].rms:
+            best = (f, lo)
+    if best is None:
+        out["window"], out["window_err"], out["window_h"] = out["whole"], out["whole_err"], [toe, top]
+    else:
+        out["window"], out["window_err"] = _angle(best[0], sign)
+        out["window_h"] = [best[1], best[1] + span]
+    return out
+
+
+def measure_profile(u: np.ndarray, h: np.ndarray) -> dict:
+    """Left, right and mean flank angles (deg) of one profile, each estimator with its error.
+
+    Returns a dict with ``H_px``, ``D_px``, ``apex_u_px``, ``radius_px``
+    (the berry radius measured from the tops), ``left`` and ``right``
+    (per-flank estimator dicts, see :func:`flank`) and, for each estimator,
+    ``mean_<name>`` = the mean of both flanks and ``mean_<name>_err`` =
+    half the quadrature sum of theirs (``mean_height`` is arctan(2H/D)).
+    """
+    order = np.argsort(u)
+    u, h = u[order], h[order]
+    smooth = ndimage.uniform_filter1d(h, 5)
+    i = int(np.argmax(smooth))
+    height = float(smooth[i])
+    if height <= 0:
+        raise ValueError("the profile has no height above the base line")
+    apex_u = float(u[i])
+    toe_l, toe_r = float(u[0]), float(u[-1])
+    sides = ((u[: i + 1], h[: i + 1], +1.0), (u[i:], h[i:], -1.0))
+    tops = [berry_tops(fu, fh, height, apex_u) for fu, fh, _ in sides]
+    radius = berry_radius([(fu, t, b) for (fu, _, _), (t, b) in zip(sides, tops)], height)
+    left, right = (flank(fu, fh, height, sign, apex_u, t, radius) for (fu, fh, sign), (t, _) in zip(sides, tops))
+    for f, run in ((left, apex_u - toe_l), (right, toe_r - apex_u)):
+        run = max(run, 1e-9)
+        f["height"] = math.degrees(math.atan(height / run))
+        f["height_err"] = math.degrees(radius / math.hypot(height, run))
+    out = {"H_px": height, "D_px": toe_r - toe_l, "apex_u_px": apex_u, "radius_px": radius,
+           "left": left, "right": right}
+    for name in ESTIMATORS:
+        out[f"mean_{name}"] = 0.5 * (left[name] + right[name])
+        out[f"mean_{name}_err"] = 0.5 * math.hypot(left[f"{name}_err"], right[f"{name}_err"])
+    out["mean_height"] = math.degrees(math.atan(2 * height / (toe_r - toe_l)))
+    return out

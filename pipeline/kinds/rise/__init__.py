@@ -1,0 +1,27 @@
+"""The rise scene: one berry rising through water (paper Sec. II).
+
+Modules: ``detect`` (the berry frame by frame: ``blob``, ``contact_sheet``),
+``measure`` (track -> z(t) in metres), ``fit`` (v = v_T tanh(t/tau_s) against
+:mod:`models.rise`), ``figures`` (the fit and the paper's Fig. 2(c, d)),
+``synth`` (rendered rise videos with known truth).
+"""
+
+from __future__ import annotations
+
+from pipeline.core.kind import Kind, Stages
+
+
+def stages() -> Stages:
+    """The rise stage functions (imports the stage modules: call only to run a rise scene)."""
+    from pipeline.kinds.rise import detect, figures, fit, synth
+
+    return Stages(detect=detect.detect, analyze=fit.analyze, render=synth.render_preset,
+                  figures=figures.make_figures, presets=tuple(synth.PRESETS))
+
+
+KIND = Kind(
+    name="rise",
+    stages=stages,
+    quantities=("v_T_m_s", "tau_s_s", "radius_m", "v_T_linear_m_s", "density_ratio", "drag_coefficient"),
+    figure_files=("fig2c_terminal_velocity.png", "fig2d_rise_time.png"),
+)

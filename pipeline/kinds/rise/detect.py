@@ -1,0 +1,157 @@
+"""Rise scenes: the berry's centre and radius in every frame (image pixels).
+
+The search runs on the chroma planes (half resolution for 4:2:0 video: no
+colour conversion, a quarter of the pixels) in a window around the position
+predicted from the last two detections; when the berry is not found there,
+the whole frame (or ``roi``) is searched again. When the berry is found in
+fewer than half the frames (a busy or reddish backdrop whose redness varies
+more than the berry's contrast), the static backdrop (a low per-pixel
+percentile of the redness over sampled frames) is subtracted and the video
+tracked again. Output columns:
+``frame, t_s, found, x_px, y_px, r_px, r_area_px, contrast, edge``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+from tqdm import tqdm
+
+from pipeline.kinds.rise.blob import find_blob
+from pipeline.core.detections import Detections
+from pipeline.core.errors import CranberryError
+from pipeline.core.media import Media
+from pipeline.core.scene import Scene
+
+
+def _red_map(y: np.ndarray, cb: np.ndarray, cr: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Shading-invariant redness 64 (Cr - Cb) / (Y + 16) (chroma scales with light, so does Y), and Y + 16.
+
+    Inputs are the uint8 planes; the 128 offsets of Cb and Cr cancel in the difference.
+    """
+    lum = y.astype(np.float32) + 16.0
+    return 64.0 * (cr.astype(np.float32) - cb) / lum, lum
+
+
+def detect(scene: Scene, out_dir=None, progress: bool = False) -> Detections:
+    media = Media(scene.media, scene.frame_rate)
+    table, crops = _track(scene, media, None, progress)
+    warnings = list(media.warnings)
+    if table["found"].mean() < MIN_FOUND_FRACTION:  # a busy backdrop hides the berry: subtract it
+        background = static_background(Media(scene.media, scene.frame_rate))
+        if background is not None:
+            table_bg, crops_bg = _track(scene, Media(scene.media, scene.frame_rate), background, progress)
+            if table_bg["found"].sum() > table["found"].sum():
+                table, crops = table_bg, crops_bg
+                warnings.append("berry found only against the static backdrop subtracted (a busy or red "
+                                "background): keep the camera still")
+    if not table["found"].any():
+        raise CranberryError("no berry found in any frame (is a red berry in view, inside 'roi'?)", scene.media)
+    det = Detections(table=table, warnings=warnings,
+                     meta={"media": scene.media.name, "width": media.info.width, "height": media.info.height,
+                           "codec": media.info.codec, "nominal_fps": media.info.nominal_fps,
+                           "n_frames": int(len(table)), "chroma_step": table.attrs["chroma_step"]})
+    if out_dir is not None and crops:
+        from pipeline.kinds.rise.contact_sheet import write_contact_sheet
+
+        write_contact_sheet(out_dir / "tracking.png", crops, title=f"{scene.name}: detections")
+    return det
+
+
+#: below this fraction of frames with a detection, the static backdrop is subtracted and the video tracked again
+MIN_FOUND_FRACTION = 0.5
+#: frames sampled for the static backdrop, and the memory they may take (bytes)
+BACKGROUND_FRAMES = 31
+BACKGROUND_BYTES = 256 * 2**20
+#: per-pixel percentile of the sampled redness taken as the backdrop: the berry, redder than what it
+#: covers, is in a pixel in few of the samples (unless it never moves, when there is nothing to measure)
+BACKGROUND_PERCENTILE = 10.0
+
+
+def static_background(media: Media) -> np.ndarray | None:
+    """Redness of the still backdrop on the chroma grid: a low per-pixel percentile over sampled frames.
+
+    The frames are spread evenly over the video (every k-th, from one
+    decoding pass); None for fewer than 5 frames. Subtracting it removes a
+    static pattern (posters, tiles, wood) whose redness varies more than the
+    berry's contrast over it, while the berry, moving, stays.
+    """
+    n = media.info.n_frames or 0
+    samples = []
+    every = max(1, n // BACKGROUND_FRAMES) if n else 1
+    for frame in media:
+        if frame.index % every:
+            continue
+        luma, cb, cr, _ = frame.chroma()
+        samples.append(_red_map(luma, cb, cr)[0])
+        if len(samples) * samples[0].nbytes > BACKGROUND_BYTES:
+            samples = samples[::2]  # unknown length or huge frames: thin out, keep the spread
+            every *= 2
+    if len(samples) < 5:
+        return None
+    return np.percentile(np.stack(samples), BACKGROUND_PERCENTILE, axis=0).astype(np.float32)
+
+
+def _track(scene: Scene, media: Media, background: np.ndarray | None, progress: bool):
+    """(detections table, contact-sheet crops) of one pass; ``background`` is subtracted from the redness."""
+    rows = []
+    last: list[tuple[float, float, float]] = []  # (t, x, y) in plane pixels
+    radius = None
+    crops = []  # for the contact sheet
+    n_total = media.info.n_frames or None
+    sheet_every = max(1, (n_total or 240) // 12)
+    step = 1
+    for frame in tqdm(media, total=n_total, disable=not progress, desc=f"track {scene.name}", unit="frame"):
+        luma, cb, cr, step = frame.chroma()
+        h, w = cb.shape
+        x_lo, y_lo, x_hi, y_hi = (v // step for v in scene.roi_box(w * step, h * step, min_size=8))
+        blob, window = None, None
+        if radius is not None and last:
+            px, py = last[-1][1], last[-1][2]
+            if len(last) >= 2 and last[-1][0] > last[-2][0]:
+                rate = (frame.t_s - last[-1][0]) / (last[-1][0] - last[-2][0])
+                px += (last[-1][1] - last[-2][1]) * rate
+                py += (last[-1][2] - last[-2][2]) * rate
+            half = int(4 * radius + 2 * abs(py - last[-1][2]) + 8)
+            window = (max(int(px) - half, x_lo), max(int(py) - half, y_lo),
+                      min(int(px) + half, x_hi), min(int(py) + half, y_hi))
+            blob = _search(luma, cb, cr, window, (px, py), background)
+        if blob is None:
+            window = (x_lo, y_lo, x_hi, y_hi)
+            blob = _search(luma, cb, cr, window, None, background)
+        if blob is None:
+            rows.append((frame.index, frame.t_s, False, np.nan, np.nan, np.nan, np.nan, np.nan, False))
+            continue
+        bx, by = blob.x + window[0], blob.y + window[1]
+        at_edge = (blob.touches_edge and (bx - blob.r_area <= x_lo + 1 or by - blob.r_area <= y_lo + 1
+                   or bx + blob.r_area >= x_hi - 2 or by + blob.r_area >= y_hi - 2))
+        radius = blob.r
+        last = (last + [(frame.t_s, bx, by)])[-2:]
+        # plane pixel i covers image pixels step*i .. step*i + step - 1: centre at step*i + (step-1)/2
+        off = (step - 1) / 2.0
+        rows.append((frame.index, frame.t_s, True, bx * step + off, by * step + off, blob.r * step,
+                     blob.r_area * step, blob.contrast, bool(at_edge)))
+        if frame.index % sheet_every == 0 and len(crops) < 12:
+            crops.append(_crop(frame.rgb(), rows[-1]))
+    table = pd.DataFrame(rows, columns=["frame", "t_s", "found", "x_px", "y_px", "r_px", "r_area_px", "contrast", "edge"])
+    table.attrs["chroma_step"] = step
+    return table, crops
+
+
+def _search(luma, cb, cr, window, guess, background=None):
+    x0, y0, x1, y1 = window
+    red, lum = _red_map(luma[y0:y1, x0:x1], cb[y0:y1, x0:x1], cr[y0:y1, x0:x1])
+    if background is not None:
+        red = red - background[y0:y1, x0:x1]
+    g = None if guess is None else (guess[0] - x0, guess[1] - y0)
+    return find_blob(red, lum, guess=g)
+
+
+def _crop(rgb: np.ndarray, row) -> dict:
+    """A square crop around a detection, with the detection for annotation."""
+    _, t, _, x, y, r, *_ = row
+    half = int(max(3 * r, 12))
+    h, w = rgb.shape[:2]
+    x0, y0 = max(int(x) - half, 0), max(int(y) - half, 0)
+    x1, y1 = min(int(x) + half, w), min(int(y) + half, h)
+    return {"image": np.ascontiguousarray(rgb[y0:y1, x0:x1]), "x": x - x0, "y": y - y0, "r": r, "t_s": t}

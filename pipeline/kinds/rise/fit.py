@@ -1,0 +1,210 @@
+"""Rise scenes: fit the height track against the rise model of :mod:`models.rise`.
+
+Two fits, both reported:
+
+* the full model (lmfit, least squares)
+  z(t) = z0 + v_T tau_s ln cosh(max(t - t0, 0) / tau_s),
+  release from rest at t0 (the berry is still before t0); its standard
+  errors are lmfit's (covariance scaled by the reduced chi-square, i.e. by
+  the residual scatter), inflated by sqrt((1 + r1) / (1 - r1)) for the
+  lag-1 autocorrelation r1 of the residuals (neighbouring frames share blur
+  and compression errors), and replaced by a delete-one-block jackknife
+  where that is larger (slowly varying errors: light, lens, refraction);
+* the paper's linear fit z = z0 + v_T t on the terminal window t - t0 > 3 tau_s
+  (where v > 0.995 v_T; the slope is biased low by at most 0.5 %: the bias is
+  measured by the same line through the fitted model, reported as
+  ``v_T_linear_bias_m_s`` and included in ``v_T_linear_m_s_err``).
+
+From (v_T, tau_s) follow the density ratio rho = (k - 1/2) / (k + 1),
+k = g tau_s / v_T, and c_D = 8 g R (1 - rho) / (3 v_T^2)
+(:func:`models.rise.density_ratio_from_rise`); a density ratio given in
+scene.yaml is used instead when present. When the berry is already at
+terminal velocity in the first frame, tau_s cannot be measured: it is
+inferred from the model (with the scene's density ratio, or c_D = 0.4 +- 0.1),
+and a warning says so.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import lmfit
+import numpy as np
+
+from models import rise
+from pipeline._shared.numerics import autocorrelation_inflation
+from pipeline.core.atomic import write_csv
+from pipeline.core.detections import Detections
+from pipeline.kinds.rise.measure import measure
+from pipeline.core.scene import Scene
+
+G = rise.STANDARD_GRAVITY
+TERMINAL_WINDOW_TAUS = 3.0
+#: the transient counts as "in view" when the first fitted frame is slower than this fraction of v_T
+IN_VIEW_FRACTION = 0.95
+ASSUMED_CD, ASSUMED_CD_ERR = 0.4, 0.1
+
+
+def z_model(t, z0, t0, v_T, tau):
+    """Height (m) of a berry released from rest at t0: z0 + v_T tau ln cosh(max(t - t0, 0) / tau)."""
+    s = np.clip(np.asarray(t) - t0, 0.0, None)
+    return z0 + v_T * tau * np.asarray(rise.log_cosh(s / tau))
+
+
+def _linear_fit(t: np.ndarray, z: np.ndarray) -> tuple[float, float, float, np.ndarray]:
+    """Least-squares line; slope, its inflated standard error, intercept, residuals."""
+    a = np.column_stack([t - t.mean(), np.ones_like(t)])
+    coef, *_ = np.linalg.lstsq(a, z, rcond=None)
+    res = z - a @ coef
+    dof = max(t.size - 2, 1)
+    se = math.sqrt(float(res @ res) / dof / float(((t - t.mean()) ** 2).sum()))
+    return float(coef[0]), se * autocorrelation_inflation(res), float(coef[1] - coef[0] * t.mean()), res
+
+
+def fit_full(t: np.ndarray, z: np.ndarray) -> lmfit.model.ModelResult:
+    """Fit :func:`z_model`, from several starting points; the best chi-square wins."""
+    n = t.size
+    v0, _, _, res = _linear_fit(t[n // 2:], z[n // 2:])
+    v0 = max(v0, 1e-4)
+    noise = max(float(np.std(res)), 1e-7)
+    moving = np.flatnonzero(z - z[0] > 5 * noise)
+    t_move = float(t[moving[0]]) if moving.size else float(t[0])
+    model = lmfit.Model(z_model)
+    best = None
+    for tau0 in (0.03, 0.1, 0.3):
+        params = model.make_params(z0=float(z[0]), t0=t_move - 0.3 * tau0, v_T=v0, tau=tau0)
+        params["v_T"].set(min=1e-6)
+        params["tau"].set(min=1e-4, max=20.0)
+        params["t0"].set(min=float(t[0]) - 20.0, max=float(t[-1]))
+        result = model.fit(z, params, t=t)
+        if best is None or result.chisqr < best.chisqr:
+            best = result
+    return best
+
+
+def block_jackknife(t: np.ndarray, z: np.ndarray, result: lmfit.model.ModelResult, blocks: int = 8) -> np.ndarray:
+    """Covariance of (v_T, tau_s) from a delete-one-block jackknife over contiguous frames.
+
+    cov = (B - 1) / B * sum_b (theta_b - mean)(theta_b - mean)^T over the B refits
+    that each leave out one block of consecutive frames.
+    """
+    edges = np.linspace(0, t.size, blocks + 1).astype(int)
+    thetas = []
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        keep = np.r_[0:lo, hi:t.size]
+        refit = result.model.fit(z[keep], result.params.copy(), t=t[keep])
+        thetas.append([refit.params["v_T"].value, refit.params["tau"].value])
+    thetas = np.asarray(thetas)
+    dev = thetas - thetas.mean(axis=0)
+    return (blocks - 1) / blocks * dev.T @ dev
+
+
+def analyze(scene: Scene, detections: Detections, out_dir: Path) -> dict:
+    track = measure(scene, detections)
+    fit = track.fit
+    t, z = fit["t_s"].to_numpy(), fit["z_m"].to_numpy()
+    warnings = detections.warnings
+    result = fit_full(t, z)
+    p = result.params
+    inflate = autocorrelation_inflation(result.residual)
+    v_t, t0, tau = p["v_T"].value, p["t0"].value, p["tau"].value
+    in_view = math.tanh(max(t[0] - t0, 0.0) / tau) < IN_VIEW_FRACTION
+    out: dict = {}
+
+    # radius: given, or measured (spread of the per-frame radii plus half a pixel of edge position)
+    if scene.cranberry.radius_m is not None:
+        radius, radius_err = scene.cranberry.radius_m, 0.0
+    else:
+        r_all = fit["r_m"].to_numpy()
+        radius = float(np.median(r_all))
+        radius_err = math.hypot(float(np.std(r_all)) / math.sqrt(r_all.size), 0.5 / scene.px_per_m)
+
+    # the paper's linear fit on the terminal window
+    term = t - t0 > TERMINAL_WINDOW_TAUS * tau
+    if term.sum() >= 5:
+        v_lin, v_lin_err, _, _ = _linear_fit(t[term], z[term])
+        # the window's speed is still below v_T by up to 0.5 %: the same line through the fitted
+        # model measures that bias, which goes into the uncertainty (the value stays the paper's)
+        bias = _linear_fit(t[term], result.eval(t=t[term]))[0] - v_t
+        out.update(v_T_linear_m_s=v_lin, v_T_linear_m_s_err=math.hypot(v_lin_err, bias),
+                   v_T_linear_bias_m_s=bias)
+    else:
+        warnings.append(f"fewer than 5 frames in the terminal window (t - t0 > {TERMINAL_WINDOW_TAUS:g} tau_s): no linear fit")
+
+    rho_known = scene.cranberry.density_ratio
+    if in_view and p["v_T"].stderr is not None and p["tau"].stderr is not None:
+        v_err, tau_err = p["v_T"].stderr * inflate, p["tau"].stderr * inflate
+        cov = np.array(result.covar)[np.ix_([2, 3], [2, 3])] * inflate**2 if result.covar is not None \
+            else np.diag([v_err**2, tau_err**2])
+        # slowly varying errors (lighting, lens) are invisible to the residual scatter: a block
+        # jackknife sees them; the larger of the two estimates is kept
+        jack = block_jackknife(t, z, result)
+        scale = np.sqrt(np.maximum(np.diag(jack) / np.diag(cov), 1.0))
+        cov = cov * np.outer(scale, scale)
+        v_err, tau_err = float(np.sqrt(cov[0, 0])), float(np.sqrt(cov[1, 1]))
+        rho, rho_err, cd, cd_err = _infer(v_t, tau, cov, radius, radius_err, rho_known)
+        tau_source = "fit"
+    else:
+        # terminal from the first frame: v_T from a line, tau_s from the model
+        v_t, v_err, _, _ = _linear_fit(t, z)
+        if rho_known is not None:
+            rho, rho_err = rho_known, 0.0
+            cd = float(rise.drag_coefficient_from_rise(v_t, radius, rho))
+            cd_err = cd * math.hypot(2 * v_err / v_t, radius_err / radius)
+            tau = v_t * (rho + 0.5) / ((1 - rho) * G)
+            tau_err = tau * v_err / v_t
+        else:
+            cd, cd_err = ASSUMED_CD, ASSUMED_CD_ERR
+            rho = float(rise.density_ratio_from_terminal(v_t, radius, cd))
+            lo = float(rise.density_ratio_from_terminal(v_t, radius, cd - cd_err))
+            hi = float(rise.density_ratio_from_terminal(v_t, radius, cd + cd_err))
+            rho_err = abs(lo - hi) / 2
+            tau = float(rise.transient_time(radius, rho, cd))
+            tau_err = abs(float(rise.transient_time(radius, lo, cd - cd_err))
+                          - float(rise.transient_time(radius, hi, cd + cd_err))) / 2
+        t0 = math.nan
+        tau_source = "model"
+        warnings.append("the berry is already at terminal velocity in the first frame: tau_s is inferred "
+                        "from the model, not measured")
+    out = {
+        "v_T_m_s": v_t, "v_T_m_s_err": v_err,
+        "tau_s_s": tau, "tau_s_s_err": tau_err, "tau_s_source": tau_source,
+        "radius_m": radius, "radius_m_err": radius_err,
+        "density_ratio": rho, "density_ratio_err": rho_err,
+        "drag_coefficient": cd, "drag_coefficient_err": cd_err,
+        "release_time_s": t0,
+        "transient_in_view": bool(in_view),
+        **out,
+        "fit_window_s": [float(t[0]), float(t[-1])],
+        "n_fit_points": int(t.size),
+        "residual_rms_m": float(np.sqrt(np.mean(result.residual**2))),
+        "arrived_at_surface_s": track.t_arrival_s,
+        "track_csv": "track.csv",
+        "figures": ["fit.png", "tracking.png"],
+    }
+    write_csv(out_dir / "track.csv", track.table[["t_s", "x_m", "z_m", "r_m", "usable", "in_fit"]])
+    from pipeline.kinds.rise.figures import plot_fit
+
+    plot_fit(out_dir / "fit.png", scene.name, track, out)
+    return out
+
+
+def _infer(v_t, tau, cov, radius, radius_err, rho_known, n=4000, seed=0):
+    """Density ratio and c_D with standard errors by Monte Carlo over (v_T, tau_s, R)."""
+    rng = np.random.default_rng(seed)
+    samples = rng.multivariate_normal([v_t, tau], cov, n)
+    r = radius + radius_err * rng.standard_normal(n)
+    ok = (samples[:, 0] > 0) & (G * samples[:, 1] / samples[:, 0] > 0.5) & (r > 0)
+    vs, taus, r = samples[ok, 0], samples[ok, 1], r[ok]
+    k = G * taus / vs
+    rhos = (k - 0.5) / (k + 1.0)
+    if rho_known is not None:
+        rho, rho_err = float(rho_known), 0.0
+        cds = 8 * G * r * (1 - rho) / (3 * vs**2)
+    else:
+        rho = float(rise.density_ratio_from_rise(v_t, tau))
+        rho_err = float(np.std(rhos))
+        cds = 8 * G * r * (1 - rhos) / (3 * vs**2)
+    cd = float(rise.drag_coefficient_from_rise(v_t, radius, rho))
+    return rho, rho_err, cd, float(np.std(cds))

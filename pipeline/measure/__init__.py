@@ -1,1 +1,0 @@
-"""Measurers: detections to the observable of each scene kind."""

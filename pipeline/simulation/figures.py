@@ -1,0 +1,154 @@
+"""Figures of the aggregation model: the paper's Fig. 4(c), Fig. 5(a), Fig. 5(b) and a movie of 5(b).
+
+Dimensionless units throughout (lengths in berry radii R, time in the viscous
+time tau); the simulations are :func:`models.aggregation.simulate` runs with
+the paper's parameters A = 1, B = 10, Bo = 10.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from pipeline.core.atomic import atomic_path
+from pipeline._shared.plot import save_figure
+
+#: Fig. 5(a): berry numbers in a fixed boom of radius 15, times shown
+FIG5A_N = (50, 75, 100, 125, 150)
+FIG5A_TIMES = (0.0, 1.0, 5.0, 25.0)
+#: Fig. 5(b): 300 berries, boom radius halving from 40 to 20 over t = 0-200
+FIG5B = {"n": 300, "radius": 40.0, "final": 20.0, "shrink_time": 200.0}
+FIG5B_TIMES = (0.0, 50.0, 100.0, 150.0, 200.0)
+
+
+#: what :func:`make_aggregation_figures` writes (the Snakefile's outputs)
+FIGURE_FILES = ("fig4c_morse.png", "fig5a_aggregation.png", "fig5b_shrinking_boom.png", "fig5b_shrinking_boom.mp4")
+
+
+def make_aggregation_figures(out_dir: Path, seed: int = 1) -> list[Path]:
+    """Write fig4c_morse.png, fig5a_aggregation.png, fig5b_shrinking_boom.png and .mp4 into ``out_dir``.
+
+    Returns
+    -------
+    list of Path
+        The files written.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = [_fig4c(out_dir / "fig4c_morse.png"), _fig5a(out_dir / "fig5a_aggregation.png", seed)]
+    snap_t, snaps = _run_fig5b(seed)
+    written.append(_fig5b(out_dir / "fig5b_shrinking_boom.png", snap_t, snaps))
+    written.append(_movie(out_dir / "fig5b_shrinking_boom.mp4", snap_t, snaps))
+    return written
+
+
+def _fig4c(path: Path) -> Path:
+    import matplotlib.pyplot as plt
+
+    from models.aggregation import morse_energy
+
+    r = np.linspace(1.6, 6.0, 500)
+    fig, ax = plt.subplots(figsize=(5, 3.6))
+    for bond in (1.0, 3.0, 10.0, 30.0):
+        ax.plot(r, morse_energy(r, 1.0, bond), label=f"Bo = {bond:g}")
+    ax.axvline(2.0, color="0.6", lw=0.8, ls=":")
+    ax.set(xlabel="centre distance r / R", ylabel="U / A", ylim=(-0.05, 1.6),
+           title="Morse pair potential U = A (1 - exp(-sqrt(Bo) (r - 2)))$^2$")
+    ax.title.set_fontsize(9)
+    ax.legend()
+    fig.tight_layout()
+    return save_figure(fig, path, dpi=130)
+
+
+def _draw(ax, x, radius, title):
+    from matplotlib.collections import EllipseCollection
+    from matplotlib.patches import Circle
+
+    ax.add_collection(EllipseCollection(2.0, 2.0, 0.0, units="xy", offsets=x, offset_transform=ax.transData,
+                                        facecolors="#b3001b", edgecolors="#5c000d", linewidths=0.3))
+    ax.add_patch(Circle((0, 0), radius, fill=False, color="#2b5d8a", lw=1.5))
+    lim = radius * 1.05
+    ax.set(xlim=(-lim, lim), ylim=(-lim, lim), aspect="equal", xticks=[], yticks=[])
+    ax.set_title(title, fontsize=8)
+
+
+def _fig5a(path: Path, seed: int) -> Path:
+    import matplotlib.pyplot as plt
+
+    from models.aggregation import Boom, place_berries, simulate
+
+    fig, axes = plt.subplots(len(FIG5A_TIMES), len(FIG5A_N), figsize=(2.2 * len(FIG5A_N), 2.3 * len(FIG5A_TIMES)))
+    for col, n in enumerate(FIG5A_N):
+        res = simulate(place_berries(n, 15.0, seed=seed), FIG5A_TIMES[-1], Boom(15.0), save_every=1.0)
+        for row, t in enumerate(FIG5A_TIMES):
+            k = int(np.argmin(np.abs(res.snapshot_t - t)))
+            sizes = _cluster_count(res.snapshots[k])
+            _draw(axes[row, col], res.snapshots[k], 15.0, f"N = {n}, t = {res.snapshot_t[k]:.3g}, {sizes} clusters")
+    fig.suptitle("Aggregation in a fixed boom R_conf = 15 (A = 1, B = 10, Bo = 10)")
+    fig.tight_layout()
+    return save_figure(fig, path, dpi=130)
+
+
+def _cluster_count(x) -> int:
+    from models.aggregation import clusters
+
+    return len(clusters(x)[1])
+
+
+def _run_fig5b(seed: int):
+    from models.aggregation import Boom, place_berries, simulate
+
+    p = FIG5B
+    res = simulate(place_berries(p["n"], p["radius"], seed=seed), p["shrink_time"],
+                   Boom(p["radius"], p["final"], p["shrink_time"]), save_every=1.0)
+    return res.snapshot_t, res.snapshots
+
+
+def _fig5b(path: Path, snap_t, snaps) -> Path:
+    import matplotlib.pyplot as plt
+
+    from models.aggregation import Boom
+
+    boom = Boom(FIG5B["radius"], FIG5B["final"], FIG5B["shrink_time"])
+    fig, axes = plt.subplots(1, len(FIG5B_TIMES), figsize=(2.6 * len(FIG5B_TIMES), 2.9))
+    for ax, t in zip(axes, FIG5B_TIMES):
+        k = int(np.argmin(np.abs(snap_t - t)))
+        radius = float(boom.at(snap_t[k]))
+        _draw(ax, snaps[k], FIG5B["radius"], f"t = {snap_t[k]:.3g}, R_conf = {radius:.1f}")
+        ax.patches[0].set_radius(radius)
+    fig.suptitle(f"{FIG5B['n']} berries, boom radius halving from {FIG5B['radius']:g} to {FIG5B['final']:g} "
+                 f"over t = 0-{FIG5B['shrink_time']:g}", fontsize=10)
+    fig.tight_layout()
+    return save_figure(fig, path, dpi=130)
+
+
+def _movie(path: Path, snap_t, snaps, size_px: int = 480, fps: int = 20) -> Path:
+    import av
+    import matplotlib.pyplot as plt
+
+    from models.aggregation import Boom
+
+    boom = Boom(FIG5B["radius"], FIG5B["final"], FIG5B["shrink_time"])
+    fig, ax = plt.subplots(figsize=(size_px / 100, size_px / 100), dpi=100)
+    with atomic_path(path) as tmp:
+        with av.open(str(tmp), mode="w") as container:
+            stream = container.add_stream("libx264", rate=fps)
+            stream.width = stream.height = size_px
+            stream.pix_fmt = "yuv420p"
+            stream.options = {"crf": "28", "preset": "veryfast"}
+            for t, x in zip(snap_t, snaps):
+                ax.clear()
+                _draw(ax, x, FIG5B["radius"], f"t = {t:5.1f}   R_conf = {float(boom.at(t)):.1f}")
+                ax.patches[0].set_radius(float(boom.at(t)))
+                fig.canvas.draw()
+                rgb = np.asarray(fig.canvas.buffer_rgba())[..., :3]
+                for packet in stream.encode(av.VideoFrame.from_ndarray(np.ascontiguousarray(rgb), format="rgb24")):
+                    container.mux(packet)
+            for packet in stream.encode():
+                container.mux(packet)
+    plt.close(fig)
+    return path

@@ -1,0 +1,259 @@
+"""``cranberry simulate``: run the paper's aggregation model and write its outputs.
+
+Writes into ``--out DIR`` (atomically, only after a successful run):
+``final.csv`` (x, y per berry in the initial order, units of R), ``run.json``
+(n, steps, dt, wall_s, particle_steps_per_s, energy_final and the run's
+parameters), ``observables.csv`` (the time series of
+:data:`models.aggregation.SERIES`) and ``trajectory.npz`` (``t``, ``x`` of
+shape (frames, N, 2)). ``--engine lammps`` writes the same run as a LAMMPS
+deck in ``DIR/lammps/`` and runs it (see :mod:`pipeline.simulation.lammps`).
+``--collect RUN_JSON... --out sweep.csv`` gathers run.json files into a table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+from pipeline.core.errors import CranberryError
+
+OUTPUTS = ("final.csv", "run.json", "observables.csv", "trajectory.npz")
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """Options of SCENES.md plus engine, integrator and output controls."""
+    p.add_argument("--n", type=int, help="number of berries (taken from --init when given)")
+    p.add_argument("--boom-radius", type=float, help="boom radius R_conf at t=0, berry radii")
+    p.add_argument("--boom-final", type=float, help="final boom radius (linear shrink; needs --shrink-time)")
+    p.add_argument("--shrink-time", type=float, help="time over which the boom goes to --boom-final (tau)")
+    p.add_argument("--t-end", type=float, help="duration, viscous times tau")
+    p.add_argument("--dt", type=float, help="time step (default: chosen from the stiffness)")
+    p.add_argument("--A", type=float, default=1.0, help="Morse well depth A (default 1)")
+    p.add_argument("--bond", type=float, default=10.0, help="Bond number Bo (default 10)")
+    p.add_argument("--B", type=float, default=10.0, help="boom strength B (default 10)")
+    start = p.add_mutually_exclusive_group()
+    start.add_argument("--seed", type=int, default=0, help="seed of the random dense placement (default 0)")
+    start.add_argument("--init", type=Path, help="CSV of initial positions with columns x, y (berry radii)")
+    p.add_argument("--out", type=Path, help="output folder (with --collect: the CSV file)")
+    p.add_argument("--engine", choices=("native", "lammps"), default="native")
+    p.add_argument("--mpirun", type=int, metavar="NP", help="lammps engine: run under mpirun -np NP")
+    p.add_argument("--deck-only", action="store_true", help="lammps engine: write the deck, do not run it")
+    p.add_argument("--integrator", choices=("exp-verlet", "baoab", "adaptive"), default="exp-verlet")
+    p.add_argument("--tol", type=float, default=1e-6, help="adaptive integrator: local error per step")
+    p.add_argument("--force-tol", type=float, default=1e-6, help="largest pair-force error of the cut-off")
+    p.add_argument("--skin", type=float, default=0.5, help="Verlet list skin, berry radii")
+    p.add_argument("--observe-every", type=float, help="time between observables rows (default t_end/100)")
+    p.add_argument("--save-every", type=float, help="time between trajectory frames (default: start and end)")
+    p.add_argument("--threads", type=int, help="numba threads (default: all cores)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    p.add_argument("--collect", nargs="+", type=Path, metavar="RUN_JSON",
+                   help="instead of simulating, gather these run.json files into the CSV --out")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Execute the subcommand; errors become :class:`CranberryError`."""
+    if args.collect:
+        return _collect(args.collect, args.out)
+    for name in ("boom_radius", "t_end", "out"):
+        if getattr(args, name) is None:
+            raise CranberryError(f"--{name.replace('_', '-')} is required")
+    # sleeping (not spinning) OpenMP workers: on a shared machine spinning threads wait on
+    # descheduled ones at every barrier; runs under 4096 berries use one thread anyway. Set before
+    # the first parallel kernel (the placement's) starts the OpenMP runtime, which reads it once.
+    os.environ.setdefault("OMP_WAIT_POLICY", "passive")
+    import numpy as np
+
+    from models.aggregation import Boom, Model, place_berries
+
+    if args.threads:
+        import numba
+
+        numba.set_num_threads(max(1, min(args.threads, numba.config.NUMBA_NUM_THREADS)))
+
+    try:
+        model = Model(A=args.A, bond=args.bond, B=args.B, force_tol=args.force_tol)
+        boom = Boom(args.boom_radius, args.boom_final, args.shrink_time)
+    except ValueError as exc:
+        raise CranberryError(str(exc)) from None
+    if not (args.t_end >= 0 and np.isfinite(args.t_end)):
+        raise CranberryError(f"--t-end {args.t_end} must be finite and non-negative")
+    if args.dt is not None and not args.dt > 0:
+        raise CranberryError(f"--dt {args.dt} must be positive")
+    out = Path(args.out)
+    for name in OUTPUTS:  # never leave a previous run's results beside a failed one
+        (out / name).unlink(missing_ok=True)
+    if args.init is not None:
+        x0 = _read_init(args.init, args.n)
+    else:
+        if args.n is None:
+            raise CranberryError("--n is required without --init")
+        if not args.no_progress:
+            print(f"cranberry simulate: placing {args.n} berries", file=sys.stderr, flush=True)
+        try:
+            x0 = place_berries(args.n, args.boom_radius, seed=args.seed)
+        except ValueError as exc:
+            raise CranberryError(str(exc), path="--n") from None
+    if args.engine == "lammps":
+        return _run_lammps(args, x0, model, boom, out)
+    return _run_native(args, x0, model, boom, out)
+
+
+def _read_init(path: Path, n: int | None):
+    """Initial positions from a CSV with columns x, y; checked finite, distinct and matching --n."""
+    import numpy as np
+    import pandas as pd
+    from scipy.spatial import cKDTree
+
+    try:
+        table = pd.read_csv(path)
+    except (OSError, ValueError) as exc:
+        raise CranberryError(f"cannot read initial positions: {exc}", path=path) from None
+    missing = [c for c in ("x", "y") if c not in table.columns]
+    if missing:
+        raise CranberryError(f"missing column(s) {', '.join(missing)}; need x, y", path=path)
+    try:
+        x0 = table[["x", "y"]].to_numpy(dtype=float)
+    except ValueError:
+        raise CranberryError("columns x, y must be numbers", path=path) from None
+    if len(x0) == 0:
+        raise CranberryError("no berries in the file", path=path)
+    if not np.isfinite(x0).all():
+        raise CranberryError(f"non-finite position in row {int(np.argmin(np.isfinite(x0).all(axis=1))) + 2}", path=path)
+    if n is not None and n != len(x0):
+        raise CranberryError(f"--n {n} but the file has {len(x0)} berries", path=path)
+    same = cKDTree(x0).query_pairs(1e-9, output_type="ndarray")
+    if len(same):
+        i, j = sorted(same[0])
+        raise CranberryError(f"berries in rows {i + 2} and {j + 2} sit at the same place", path=path)
+    return x0
+
+
+def _progress(t_end: float, disabled: bool):
+    """A tqdm bar on stderr over simulated time, and the callback that advances it."""
+    from tqdm import tqdm
+
+    bar = tqdm(total=t_end, unit="tau", file=sys.stderr, disable=disabled, desc="simulate",
+               bar_format="{l_bar}{bar}| {n:.3g}/{total:.3g} tau [{elapsed}<{remaining}]")
+
+    def update(t):
+        bar.update(t - bar.n)
+
+    return bar, update
+
+
+def _run_native(args, x0, model, boom, out: Path) -> int:
+    from models.aggregation import SimulationError, simulate
+
+    bar, update = _progress(args.t_end, args.no_progress)
+    try:
+        result = simulate(x0, args.t_end, boom, model, dt=args.dt, integrator=args.integrator, tol=args.tol,
+                          skin=args.skin, observe_every=args.observe_every, save_every=args.save_every,
+                          progress=update)
+    except SimulationError as exc:
+        raise CranberryError(str(exc), path=out) from None
+    finally:
+        bar.close()
+    info = {"engine": "native", "integrator": args.integrator, "steps": result.steps, "dt": result.dt,
+            "wall_s": result.wall_s, "particle_steps_per_s": result.particle_steps_per_s,
+            "neighbor_builds": result.neighbor_builds, "rejected_steps": result.rejected_steps}
+    _write(out, args, model, boom, x0, result.positions, result.series, result.snapshot_t, result.snapshots, info)
+    return 0
+
+
+def _run_lammps(args, x0, model, boom, out: Path) -> int:
+    import numpy as np
+
+    from models.aggregation import SERIES, ForceField, closest_distance, measure
+    from pipeline.simulation import lammps
+
+    if args.integrator == "adaptive":
+        raise CranberryError("--engine lammps runs at fixed dt; choose --integrator exp-verlet or give --dt")
+    dt = args.dt if args.dt is not None else model.stable_dt(closest_distance(x0))
+    steps = max(1, int(np.ceil(args.t_end / dt - 1e-9)))
+    dt = args.t_end / steps if args.t_end > 0 else dt
+    every = 0 if args.save_every is None else max(1, int(round(args.save_every / dt)))
+    spec = lammps.LammpsRun(positions=x0, t_end=args.t_end, dt=dt, A=model.A, bond=model.bond, B=model.B,
+                            r_cut=model.r_cut, skin=args.skin, boom_radius=boom.radius,
+                            boom_final=boom.final, shrink_time=boom.shrink_time, dump_every=every)
+    deck = lammps.write_deck(spec, out / "lammps")
+    if args.deck_only:
+        print(f"cranberry simulate: LAMMPS deck written to {deck}", file=sys.stderr)
+        return 0
+    got = lammps.run_deck(deck, args.mpirun)
+    if every:
+        frames_step, frames, velocities = lammps.read_trajectory(deck.parent / "traj.lammpstrj")
+        snap_t = frames_step * dt
+    else:
+        snap_t = np.array([0.0, spec.steps * dt])
+        frames = np.stack([x0, got["positions"]])
+        velocities = np.stack([np.zeros_like(x0), got["velocities"]])
+    ff = ForceField(model, args.skin)
+    rows = [measure(x, v, t, boom, model, 0.1, ff) for t, x, v in zip(snap_t, frames, velocities)]
+    series = {k: np.array([r[k] for r in rows]) for k in SERIES}
+    info = {"engine": "lammps", "integrator": "velocity-verlet + fix viscous", "steps": spec.steps, "dt": dt,
+            "wall_s": got["loop_s"], "process_wall_s": got["wall_s"],
+            "particle_steps_per_s": len(x0) * spec.steps / got["loop_s"] if got["loop_s"] > 0 else None,
+            "mpirun": args.mpirun}
+    _write(out, args, model, boom, x0, got["positions"], series, snap_t, frames, info)
+    return 0
+
+
+def _write(out, args, model, boom, x0, final, series, snap_t, snaps, info) -> None:
+    import numpy as np
+    import pandas as pd
+
+    from pipeline.core.atomic import atomic_path, write_csv, write_json
+
+    with atomic_path(out / "trajectory.npz") as tmp:
+        np.savez_compressed(tmp, t=np.asarray(snap_t), x=np.asarray(snaps))
+    write_csv(out / "observables.csv", pd.DataFrame(series))
+    write_csv(out / "final.csv", pd.DataFrame({"x": final[:, 0], "y": final[:, 1]}))
+    meta = {"n": len(x0), **info, "energy_final": float(series["energy"][-1]), "t_end": args.t_end,
+            "boom_radius": boom.radius, "boom_final": boom.final, "shrink_time": boom.shrink_time,
+            "A": model.A, "bond": model.bond, "B": model.B, "force_tol": model.force_tol, "r_cut": model.r_cut,
+            "skin": args.skin, "seed": None if args.init else args.seed,
+            "init": str(args.init) if args.init else None,
+            "area_fraction_final": float(series["area_fraction"][-1]),
+            "n_clusters_final": int(series["n_clusters"][-1]),
+            "largest_cluster_final": int(series["largest_cluster"][-1]), "psi6_final": float(series["psi6"][-1])}
+    write_json(out / "run.json", meta)  # last: its presence marks a complete run
+
+
+def sweep_points(cfg: dict) -> dict[str, str]:
+    """Point name -> ``cranberry simulate`` arguments for every combination of a ``sweep:`` config.
+
+    ``cfg`` holds lists ``n``, ``A``, ``bond``, ``boom`` (schedules
+    ``{name, radius[, final, shrink_time]}``) and scalars ``t_end``, ``seed``;
+    names look like ``n150_A1_Bo10_fixed15`` (used by rules/simulate.smk).
+    """
+    import itertools
+
+    points = {}
+    for n, a, bond, spec in itertools.product(cfg["n"], cfg["A"], cfg["bond"], cfg["boom"]):
+        args = [f"--n {n}", f"--A {a}", f"--bond {bond}", f"--boom-radius {spec['radius']}",
+                f"--t-end {cfg['t_end']}", f"--seed {cfg['seed']}"]
+        if "final" in spec:
+            args += [f"--boom-final {spec['final']}", f"--shrink-time {spec['shrink_time']}"]
+        points[f"n{n}_A{a:g}_Bo{bond:g}_{spec['name']}"] = " ".join(args)
+    return points
+
+
+def _collect(paths: list[Path], out: Path | None) -> int:
+    """Gather run.json files (one row each, with their folder as ``point``) into the CSV ``out``."""
+    import pandas as pd
+
+    from pipeline.core.atomic import write_csv
+
+    if out is None:
+        raise CranberryError("--collect needs --out FILE.csv")
+    rows = []
+    for path in paths:
+        try:
+            rows.append({"point": Path(path).parent.name, **json.loads(Path(path).read_text())})
+        except (OSError, ValueError) as exc:
+            raise CranberryError(f"cannot read run summary: {exc}", path=path) from None
+    write_csv(out, pd.DataFrame(rows))
+    return 0
