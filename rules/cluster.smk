@@ -34,6 +34,7 @@ rule cluster_simulate:
         trajectory=f"{RESULTS}/{{scene}}/{SWEEP_DIR}/{{cpoint}}/trajectory.npz",
     params:
         args=lambda w: f"{RESULTS}/{w.scene}/{SIM_DIR}/args.txt",
+        init=lambda w: f"{RESULTS}/{w.scene}/{SIM_DIR}/init.csv",
         A=lambda w: CLUSTER_POINTS[w.cpoint][0],
         bond=lambda w: CLUSTER_POINTS[w.cpoint][1],
         out=lambda w, output: os.path.dirname(output.run),
@@ -43,7 +44,7 @@ rule cluster_simulate:
     benchmark:
         f"{RESULTS}/bench/rules/cluster_simulate/{{scene}}/{{cpoint}}.tsv"
     shell:
-        "cranberry simulate $(cat {params.args:q}) --A {params.A} --bond {params.bond} --threads {threads}"
+        "cranberry simulate $(cat {params.args:q}) --init {params.init:q} --A {params.A} --bond {params.bond} --threads {threads}"
         " --out {params.out:q} > {log:q} 2>&1"
 
 

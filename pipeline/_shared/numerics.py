@@ -1,4 +1,4 @@
-"""Numerics the scene kinds share: robust scales, residual correlation, fits.
+"""Numerics the scene kinds share: robust scale, redness, residual correlation, circle and line fits.
 
 Everything here is a function of arrays (pixels or SI units, as the caller's
 arrays are); nothing reads media or files.
@@ -7,18 +7,41 @@ arrays are); nothing reads media or files.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
+from scipy import stats
+
+
+def robust_sigma(x, axis=None) -> np.ndarray | float:
+    """Gaussian-consistent robust scale: 1.4826 median |x - median x| (NaNs propagate).
+
+    :func:`scipy.stats.median_abs_deviation` with ``scale="normal"``.
+    """
+    s = stats.median_abs_deviation(x, axis=axis, scale="normal")
+    return float(s) if np.ndim(s) == 0 else s
+
+
+def redness(y, cr, cb) -> np.ndarray:
+    """Shading-invariant redness 64 (Cr - Cb) / (Y + 16) of YCrCb planes (float32).
+
+    Chroma scales with the light, and so does Y, so the ratio is nearly
+    independent of shading; the 128 offsets of Cb and Cr cancel in the
+    difference. ``y``, ``cr``, ``cb``: 8-bit-scaled planes of any dtype.
+    """
+    y = np.asarray(y, np.float32)
+    return 64.0 * (np.asarray(cr, np.float32) - cb) / (y + 16.0)
 
 
 def autocorrelation_inflation(residuals: np.ndarray) -> float:
-    """Standard-error inflation sqrt((1 + r1) / (1 - r1)) for correlated residuals.
+    """Standard-error inflation sqrt((1 + r1) / (1 - r1)) of an AR(1) residual series.
 
     r1 is the lag-1 autocorrelation of ``residuals`` (clipped to [0, 0.9]):
     neighbouring frames or image rows share blur and compression errors, so
     n correlated residuals carry the information of about
     n (1 - r1) / (1 + r1) independent ones. Fewer than 4 residuals, or all
-    equal, give 1.
+    equal, give 1. Where the correlation extends over many samples (a
+    profile's residuals) use :func:`correlation_length` instead.
     """
     r = residuals - residuals.mean()
     denom = float(np.dot(r, r))
@@ -26,3 +49,71 @@ def autocorrelation_inflation(residuals: np.ndarray) -> float:
         return 1.0
     r1 = min(max(float(np.dot(r[1:], r[:-1]) / denom), 0.0), 0.9)
     return math.sqrt((1 + r1) / (1 - r1))
+
+
+def correlation_length(residuals: np.ndarray) -> float:
+    """Integrated autocorrelation 1 + 2 sum_k rho_k up to the first rho_k <= 0 (samples, >= 1).
+
+    The variance of a mean of n correlated residuals is sigma^2 l / n, so a
+    standard error from them is inflated by sqrt(l). Fewer than 6 residuals,
+    or all equal, give 1. For lag-1 (AR(1)) series see
+    :func:`autocorrelation_inflation`.
+    """
+    r = residuals - residuals.mean()
+    denom = float(r @ r)
+    if r.size < 6 or denom == 0:
+        return 1.0
+    total = 1.0
+    for lag in range(1, r.size // 3):
+        rho = float(r[lag:] @ r[:-lag]) / denom
+        if rho <= 0:
+            break
+        total += 2 * rho
+    return total
+
+
+class Circle(NamedTuple):
+    """A fitted circle: centre (cx, cy), radius r, their 3x3 covariance, orthogonal residuals."""
+
+    cx: float
+    cy: float
+    r: float
+    cov: np.ndarray
+    residuals: np.ndarray
+
+
+def kasa_circle(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float]:
+    """Algebraic (Kasa) circle: least squares on x^2 + y^2 + D x + E y + F = 0; (cx, cy, r)."""
+    a = np.column_stack([x, y, np.ones_like(x)])
+    sol = np.linalg.lstsq(a, -(x * x + y * y), rcond=None)[0]
+    cx, cy = -sol[0] / 2, -sol[1] / 2
+    return float(cx), float(cy), math.sqrt(max(cx * cx + cy * cy - sol[2], 1e-12))
+
+
+def circle_fit(x: np.ndarray, y: np.ndarray, start: tuple[float, float, float] | None = None,
+               iterations: int = 20) -> Circle:
+    """Geometric least-squares circle: minimises sum (hypot(x_i - cx, y_i - cy) - r)^2.
+
+    Gauss-Newton from ``start`` (default: :func:`kasa_circle`), stopping when
+    no parameter moves by 1e-6. The covariance is (J^T J)^-1 s^2 with
+    s^2 = sum res^2 / (n - 3) (infinite when J^T J is singular).
+    """
+    cx, cy, r = kasa_circle(x, y) if start is None else (float(v) for v in start)
+    for _ in range(iterations):
+        dx, dy = x - cx, y - cy
+        d = np.maximum(np.hypot(dx, dy), 1e-12)
+        jac = np.column_stack([-dx / d, -dy / d, -np.ones_like(d)])
+        step = np.linalg.lstsq(jac, -(d - r), rcond=None)[0]
+        cx, cy, r = cx + step[0], cy + step[1], r + step[2]
+        if np.abs(step).max() < 1e-6:
+            break
+    dx, dy = x - cx, y - cy
+    d = np.maximum(np.hypot(dx, dy), 1e-12)
+    res = d - r
+    jac = np.column_stack([-dx / d, -dy / d, -np.ones_like(d)])
+    s2 = float(res @ res) / max(x.size - 3, 1)
+    try:
+        cov = np.linalg.inv(jac.T @ jac) * s2
+    except np.linalg.LinAlgError:
+        cov = np.full((3, 3), np.inf)
+    return Circle(float(cx), float(cy), float(r), cov, res)

@@ -1,7 +1,10 @@
-"""Run one scene through its kind's stages and write ``measurement.json``.
+"""The driver: run one scene through its kind's stages and write what they return.
 
-``measurement.json`` is written last and atomically, so a failure at any
-stage leaves none behind (an older one from a previous run is removed first).
+The stages are pure (they read media and given inputs, return data); this
+module is the only writer of a scene's results folder: detections and the
+track step's outputs, then the analysis tables and figures, and
+``measurement.json`` last and atomically, so a failure at any stage leaves
+none behind (an older one from a previous run is removed first).
 """
 
 from __future__ import annotations
@@ -9,7 +12,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from pipeline.core.atomic import write_json
+from pipeline.core.atomic import write_json, write_output
 from pipeline.core.detections import Detections
 from pipeline.kinds import get_kind
 from pipeline.core.scene import Scene, load_scene
@@ -19,7 +22,7 @@ def track(scene: Scene, out_dir: Path, progress: bool = False) -> Detections:
     """Detect the scene's berries frame by frame and save the detections in ``out_dir``."""
     kind = get_kind(scene.kind, scene.yaml_path)
     start = time.perf_counter()
-    detections = kind.stages().detect(scene, out_dir=out_dir, progress=progress)
+    detections = kind.stages().detect(scene, progress=progress)
     detections.runtime_s = time.perf_counter() - start
     detections.save(out_dir)
     return detections
@@ -41,11 +44,13 @@ def analyze(scene_dir: str | Path, out_dir: str | Path, detections_csv: str | Pa
         detections = Detections.load(detections_csv)
     fit_start = time.perf_counter()
     result = kind.stages().analyze(scene, detections, out_dir)
+    for name, content in result.outputs.items():
+        write_output(out_dir / name, content)
     fit_s = time.perf_counter() - fit_start
     tracked_here = detections_csv is None
     runtime = (time.perf_counter() - start) if tracked_here else detections.runtime_s + fit_s
     measurement = {"kind": scene.kind, "scene": scene.name, "runtime_s": runtime,
-                   "warnings": list(dict.fromkeys(detections.warnings)), **result}
+                   "warnings": list(dict.fromkeys(detections.warnings)), **result.fields}
     if scene.student:
         from pipeline.classroom.grading import grade_scene
 

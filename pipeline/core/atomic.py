@@ -61,3 +61,27 @@ def write_csv(path: str | Path, frame) -> None:
     """Write a pandas DataFrame as CSV without its index, atomically."""
     with atomic_path(path) as tmp:
         frame.to_csv(tmp, index=False)
+
+
+def write_output(path: str | Path, content: Any) -> Path:
+    """Write one stage output atomically, by its type; return the path.
+
+    A pandas DataFrame is written as CSV (no index), a dict or list as JSON,
+    a str as text, and a callable is called and the matplotlib Figure it
+    returns saved as an image (the format from the suffix; closed after).
+    """
+    path = Path(path)
+    if callable(content):
+        from pipeline._shared.plot import save_figure
+
+        save_figure(content(), path)
+    elif isinstance(content, (dict, list)):
+        write_json(path, content)
+    elif isinstance(content, str):
+        with atomic_path(path) as tmp:
+            tmp.write_text(content)
+    elif hasattr(content, "to_csv"):
+        write_csv(path, content)
+    else:
+        raise TypeError(f"no writer for a {type(content).__name__} output ({path.name})")
+    return path

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from pipeline.core.atomic import write_csv, write_json
+from pipeline.core.atomic import write_csv, write_json, write_output
 from pipeline.core.errors import CranberryError
 
 
@@ -23,10 +23,15 @@ class Detections:
     meta: dict = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
     runtime_s: float = 0.0
+    #: files the track step writes beside the detections (name -> content, as
+    #: :func:`pipeline.core.atomic.write_output` takes it); not read back by :meth:`load`
+    outputs: dict = field(default_factory=dict)
 
     def save(self, out_dir: str | Path) -> None:
         out_dir = Path(out_dir)
         write_csv(out_dir / "detections.csv", self.table)
+        for name, content in self.outputs.items():
+            write_output(out_dir / name, content)
         write_json(out_dir / "detections.json",
                    {"meta": self.meta, "warnings": self.warnings, "runtime_s": self.runtime_s})
 

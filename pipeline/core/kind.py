@@ -9,12 +9,16 @@ entry into the kind's modules.
 
 Stage signatures
 ----------------
-detect(scene, out_dir: Path, progress: bool) -> pipeline.core.detections.Detections
-    per-frame detections from the media (streamed).
-analyze(scene, detections, out_dir: Path) -> dict
-    measure + fit + figures; returns the kind's measurement.json fields
-    (without ``kind``, ``scene``, ``runtime_s``, ``warnings``, which the
-    driver adds) and may append to ``detections.warnings``.
+detect(scene, progress: bool) -> pipeline.core.detections.Detections
+    per-frame detections from the media (streamed), with any files the
+    track step writes beside them in ``Detections.outputs``.
+analyze(scene, detections, results_dir: Path) -> Analysis
+    measure + fit; returns the kind's measurement.json fields and the
+    tables and figures to write (without ``kind``, ``scene``,
+    ``runtime_s``, ``warnings``, which the driver adds) and may append to
+    ``detections.warnings``. ``results_dir`` is the scene's results folder,
+    read only (a cluster scene's model sweep is there); the stage writes
+    nothing: :mod:`pipeline.core.analysis` writes what it returns.
 render(folder: Path, seed: int, preset: str) -> Path
     a synthetic scene folder with ``truth.json``; ``presets`` lists the
     preset names.
@@ -24,8 +28,8 @@ figures(out_dir: Path, measurements: list[dict]) -> list[Path]
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Callable, NamedTuple
+from dataclasses import dataclass, field
+from typing import Any, Callable, NamedTuple
 
 
 class Stages(NamedTuple):
@@ -37,6 +41,21 @@ class Stages(NamedTuple):
     figures: Callable
     #: preset names ``render`` accepts
     presets: tuple[str, ...]
+
+
+@dataclass
+class Analysis:
+    """What a kind's ``analyze`` stage returns; the driver writes it, the stage writes nothing.
+
+    ``fields`` are the kind's measurement.json entries; ``outputs`` maps a
+    file name in the scene's results folder to its content (see
+    :func:`pipeline.core.atomic.write_output`: a DataFrame is a CSV, a dict a
+    JSON file, a str a text file, a callable returning a matplotlib Figure a
+    PNG).
+    """
+
+    fields: dict
+    outputs: dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)

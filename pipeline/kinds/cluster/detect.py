@@ -606,7 +606,7 @@ def align_to_template(gray: np.ndarray, centres: np.ndarray, radius: float, refe
     return out, corr
 
 
-def detect(scene: Scene, out_dir=None, progress: bool = False) -> Detections:
+def detect(scene: Scene, progress: bool = False) -> Detections:
     media = Media(scene.media, scene.frame_rate)
     rows = []
     colours, boom, radius = None, None, None
@@ -685,8 +685,7 @@ def detect(scene: Scene, out_dir=None, progress: bool = False) -> Detections:
             "n_frames": int(len(media.timestamps)), "radius_px": radius,
             "water_rgb": [float(v) for v in colours.water]}
     det = Detections(table=table, warnings=warnings, meta=meta)
-    if out_dir is not None:  # the simulation's start, for the sweep jobs that run before analyze
-        from pipeline.kinds.cluster.fit import setup_from, write_setup
+    from pipeline.kinds.cluster.fit import setup_from, setup_outputs
 
-        write_setup(setup_from(scene, det), out_dir)
+    det.outputs.update(setup_outputs(setup_from(scene, det)))  # the simulation's start, for the sweep jobs
     return det

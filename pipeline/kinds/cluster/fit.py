@@ -76,6 +76,7 @@ from scipy.spatial import cKDTree
 from models.aggregation import Boom, Model, SimulationError, simulate
 from pipeline.core.atomic import atomic_path, write_csv, write_json
 from pipeline.core.detections import Detections
+from pipeline.core.kind import Analysis
 from pipeline.core.errors import CranberryError
 from pipeline.kinds.cluster.measure import (ClusterMeasurement, boom_schedule, frame_observables, g_of_r, given_boom,
                                       measure)
@@ -144,18 +145,20 @@ def setup_from(scene: Scene, detections: Detections) -> SimSetup:
     return SimSetup(x0, t, r0, r1, ts)
 
 
-def write_setup(setup: SimSetup, out_dir: Path) -> None:
-    """``<out>/sim/init.csv`` (x, y) and ``args.txt`` (the ``cranberry simulate`` options of a sweep run)."""
-    sim = Path(out_dir) / SIM_DIR
-    sim.mkdir(parents=True, exist_ok=True)
-    write_csv(sim / "init.csv", pd.DataFrame(setup.x0, columns=["x", "y"]))
+def setup_outputs(setup: SimSetup) -> dict:
+    """The sweep runs' start, as track-step outputs: ``sim/init.csv`` (x, y in R) and ``sim/args.txt``.
+
+    ``args.txt`` holds the ``cranberry simulate`` options of a sweep run
+    other than ``--init`` (the rule passes ``sim/init.csv``) and the point's
+    ``--A``/``--bond``.
+    """
     t_end, every = setup.sweep_run()
-    args = [f"--init {sim / 'init.csv'}", f"--boom-radius {setup.r0!r}", f"--t-end {t_end!r}",
+    args = [f"--boom-radius {setup.r0!r}", f"--t-end {t_end!r}",
             f"--save-every {every!r}", f"--B {BOOM_B!r}", "--observe-every 0", "--no-progress"]
     if setup.r1 is not None:
         args.append(f"--boom-final {setup.r1!r} --shrink-time {setup.shrink_s / setup.sweep_tau()!r}")
-    with atomic_path(sim / "args.txt") as tmp:
-        tmp.write_text(" ".join(args) + "\n")
+    return {f"{SIM_DIR}/init.csv": pd.DataFrame(setup.x0, columns=["x", "y"]),
+            f"{SIM_DIR}/args.txt": " ".join(args) + "\n"}
 
 
 def video_positions(m: ClusterMeasurement, setup: SimSetup) -> np.ndarray:
@@ -397,7 +400,7 @@ def simulated_observables(setup: SimSetup, fit: dict, window: np.ndarray) -> tup
     return pd.DataFrame(rows), pd.DataFrame({"r_over_R": r, "g": g, "g_err": g_err}), x
 
 
-def analyze(scene: Scene, detections: Detections, out_dir: Path) -> dict:
+def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
     from pipeline.kinds.cluster.figures import scene_figures
 
     out_dir = Path(out_dir)
@@ -463,4 +466,4 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> dict:
     }
     if r1 is not None:
         out.update(boom_final_radius_px=float(r1), boom_shrink_time_s=float(ts))
-    return out
+    return Analysis(fields=out)

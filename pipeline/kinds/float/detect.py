@@ -552,7 +552,7 @@ COLUMNS = ["frame", "t_s", "berry", "x_px", "y_px", "radius_px", "radius_err_px"
            "band_px", "rms_px", "cut_by_edge", "thin_cap"]
 
 
-def detect(scene: Scene, out_dir=None, progress: bool = False) -> Detections:
+def detect(scene: Scene, progress: bool = False) -> Detections:
     ux, uy = scene.up
     if math.degrees(math.atan2(abs(ux), -uy)) > MAX_UP_TILT_DEG:
         raise CranberryError(f"float scenes need the water surface roughly horizontal in the image ('up' = "

@@ -30,6 +30,7 @@ import pandas as pd
 from models import floating
 from pipeline.core.atomic import write_csv
 from pipeline.core.detections import Detections
+from pipeline.core.kind import Analysis
 from pipeline.kinds.float.measure import measure
 from pipeline.core.scene import Scene
 
@@ -56,7 +57,7 @@ def surface_tension_density(h_over_R: float, h_err: float, radius_m: float, radi
     return centre, math.sqrt(d_h**2 + d_r**2 + d_t**2)
 
 
-def analyze(scene: Scene, detections: Detections, out_dir: Path) -> dict:
+def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
     berries = measure(scene, detections)
     warnings = detections.warnings
     out_berries = []
@@ -110,7 +111,7 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> dict:
     from pipeline.kinds.float.figures import plot_annotated
 
     plot_annotated(out_dir / "annotated.png", scene, out_berries)
-    return {
+    return Analysis(fields={
         "berries": out_berries,
         "n_berries": len(out_berries),
         "h_over_R_mean": hr_mean, "h_over_R_mean_err": hr_mean_err,
@@ -118,4 +119,4 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> dict:
         "water_temperature_c": scene.water_temperature_c,
         "berries_csv": "berries.csv",
         "figures": ["annotated.png"],
-    }
+    })

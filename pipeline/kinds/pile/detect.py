@@ -432,7 +432,7 @@ def upright(frame_rgb: np.ndarray, scene: Scene) -> tuple[np.ndarray, tuple[int,
     return np.ascontiguousarray(np.rot90(img, _quarter_turns(scene.up))), offset
 
 
-def detect(scene: Scene, out_dir=None, progress: bool = False) -> Detections:
+def detect(scene: Scene, progress: bool = False) -> Detections:
     media = Media(scene.media, scene.frame_rate)
     rows, warnings, failures = [], [], []
     n_total = media.info.n_frames or None

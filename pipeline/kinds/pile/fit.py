@@ -50,6 +50,7 @@ from scipy import ndimage
 from models import pile
 from pipeline.core.atomic import write_csv
 from pipeline.core.detections import Detections
+from pipeline.core.kind import Analysis
 from pipeline.core.errors import CranberryError
 from pipeline.kinds.pile.measure import ESTIMATORS, SAME_LINE, measure_profile
 from pipeline.core.scene import Scene
@@ -129,7 +130,7 @@ def settled_frames(angle: np.ndarray, height: np.ndarray) -> np.ndarray:
     return np.arange(k, angle.size)
 
 
-def analyze(scene: Scene, detections: Detections, out_dir: Path) -> dict:
+def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
     table = detections.table
     warnings = detections.warnings
     frames = []
@@ -201,4 +202,4 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> dict:
     if series is not None:
         figures.append(plot_angle_vs_time(out_dir / "angle_vs_time.png", scene.name, series, out).name)
     out["figures"] = figures
-    return out
+    return Analysis(fields=out)

@@ -2,15 +2,13 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
-from pipeline._shared.plot import pyplot, save_figure
+from pipeline._shared.plot import pyplot
 
 
-def write_contact_sheet(path: Path, crops: list[dict], title: str, columns: int = 6) -> None:
-    """Write a PNG grid of crops (``image``, ``x``, ``y``, ``r``, ``t_s``) with circle and cross."""
+def contact_sheet(crops: list[dict], title: str, columns: int = 6):
+    """A grid of crops (``image``, ``x``, ``y``, ``r``, ``t_s``) with circle and cross; the Figure."""
     plt = pyplot()
 
     n = len(crops)
@@ -26,4 +24,4 @@ def write_contact_sheet(path: Path, crops: list[dict], title: str, columns: int 
         ax.set_title(f"t = {c['t_s']:.3f} s", fontsize=8)
     fig.suptitle(title, fontsize=9)
     fig.tight_layout()
-    save_figure(fig, path, dpi=100)
+    return fig

@@ -33,7 +33,7 @@ def _red_map(y: np.ndarray, cb: np.ndarray, cr: np.ndarray) -> tuple[np.ndarray,
     return 64.0 * (cr.astype(np.float32) - cb) / lum, lum
 
 
-def detect(scene: Scene, out_dir=None, progress: bool = False) -> Detections:
+def detect(scene: Scene, progress: bool = False) -> Detections:
     media = Media(scene.media, scene.frame_rate)
     table, crops = _track(scene, media, None, progress)
     warnings = list(media.warnings)
@@ -51,10 +51,10 @@ def detect(scene: Scene, out_dir=None, progress: bool = False) -> Detections:
                      meta={"media": scene.media.name, "width": media.info.width, "height": media.info.height,
                            "codec": media.info.codec, "nominal_fps": media.info.nominal_fps,
                            "n_frames": int(len(table)), "chroma_step": table.attrs["chroma_step"]})
-    if out_dir is not None and crops:
-        from pipeline.kinds.rise.contact_sheet import write_contact_sheet
+    if crops:
+        from pipeline.kinds.rise.contact_sheet import contact_sheet
 
-        write_contact_sheet(out_dir / "tracking.png", crops, title=f"{scene.name}: detections")
+        det.outputs["tracking.png"] = lambda: contact_sheet(crops, title=f"{scene.name}: detections")
     return det
 
 

@@ -36,6 +36,7 @@ from models import rise
 from pipeline._shared.numerics import autocorrelation_inflation
 from pipeline.core.atomic import write_csv
 from pipeline.core.detections import Detections
+from pipeline.core.kind import Analysis
 from pipeline.kinds.rise.measure import measure
 from pipeline.core.scene import Scene
 
@@ -100,7 +101,7 @@ def block_jackknife(t: np.ndarray, z: np.ndarray, result: lmfit.model.ModelResul
     return (blocks - 1) / blocks * dev.T @ dev
 
 
-def analyze(scene: Scene, detections: Detections, out_dir: Path) -> dict:
+def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
     track = measure(scene, detections)
     fit = track.fit
     t, z = fit["t_s"].to_numpy(), fit["z_m"].to_numpy()
@@ -187,7 +188,7 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> dict:
     from pipeline.kinds.rise.figures import plot_fit
 
     plot_fit(out_dir / "fit.png", scene.name, track, out)
-    return out
+    return Analysis(fields=out)
 
 
 def _infer(v_t, tau, cov, radius, radius_err, rho_known, n=4000, seed=0):
