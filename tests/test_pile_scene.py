@@ -124,9 +124,10 @@ def test_bad_scenes_fail_cleanly(preset, needle, tmp_path):
 
 
 def test_fig6c(pile_photos, tmp_path):
-    from pipeline.kinds.pile.figures import make_figures
+    from pipeline.core.atomic import write_outputs
+    from pipeline.kinds.pile.figures import paper_figures
 
-    paths = make_figures(tmp_path, [m for m, _, _ in pile_photos.values()])
+    paths = write_outputs(tmp_path, paper_figures([m for m, _, _ in pile_photos.values()]))
     assert [p.name for p in paths] == ["fig6c_angle_of_repose.png"] and paths[0].stat().st_size > 10_000
 
 

@@ -17,6 +17,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from pipeline.core.atomic import write_outputs
     from pipeline.core.errors import CranberryError
 
     args.out.mkdir(parents=True, exist_ok=True)
@@ -33,7 +34,7 @@ def run(args: argparse.Namespace) -> int:
                 raise CranberryError(f"unreadable measurement ({exc})", path) from exc
             if m.get("kind") == args.kind:
                 measurements.append(m)
-        paths = KINDS[args.kind].stages().figures(args.out, measurements)
+        paths = write_outputs(args.out, KINDS[args.kind].stages().figures(measurements))
     for path in paths:
         print(path)
     return 0

@@ -12,7 +12,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from pipeline.core.atomic import write_json, write_output
+from pipeline.core.atomic import write_json, write_outputs
 from pipeline.core.detections import Detections
 from pipeline.kinds import get_kind
 from pipeline.core.scene import Scene, load_scene
@@ -44,8 +44,7 @@ def analyze(scene_dir: str | Path, out_dir: str | Path, detections_csv: str | Pa
         detections = Detections.load(detections_csv)
     fit_start = time.perf_counter()
     result = kind.stages().analyze(scene, detections, out_dir)
-    for name, content in result.outputs.items():
-        write_output(out_dir / name, content)
+    write_outputs(out_dir, result.outputs)
     fit_s = time.perf_counter() - fit_start
     tracked_here = detections_csv is None
     runtime = (time.perf_counter() - start) if tracked_here else detections.runtime_s + fit_s

@@ -85,3 +85,13 @@ def write_output(path: str | Path, content: Any) -> Path:
     else:
         raise TypeError(f"no writer for a {type(content).__name__} output ({path.name})")
     return path
+
+
+def write_outputs(out_dir: str | Path, outputs: dict) -> list[Path]:
+    """:func:`write_output` of each ``name -> content`` of ``outputs`` into ``out_dir``; the paths.
+
+    A matplotlib Figure as content is saved as it is.
+    """
+    out_dir = Path(out_dir)
+    return [write_output(out_dir / name, (lambda f=content: f) if hasattr(content, "savefig") else content)
+            for name, content in outputs.items()]

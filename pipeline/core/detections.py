@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from pipeline.core.atomic import write_csv, write_json, write_output
+from pipeline.core.atomic import write_csv, write_json, write_outputs
 from pipeline.core.errors import CranberryError
 
 
@@ -30,8 +30,7 @@ class Detections:
     def save(self, out_dir: str | Path) -> None:
         out_dir = Path(out_dir)
         write_csv(out_dir / "detections.csv", self.table)
-        for name, content in self.outputs.items():
-            write_output(out_dir / name, content)
+        write_outputs(out_dir, self.outputs)
         write_json(out_dir / "detections.json",
                    {"meta": self.meta, "warnings": self.warnings, "runtime_s": self.runtime_s})
 

@@ -22,8 +22,10 @@ analyze(scene, detections, results_dir: Path) -> Analysis
 render(folder: Path, seed: int, preset: str) -> Path
     a synthetic scene folder with ``truth.json``; ``presets`` lists the
     preset names.
-figures(out_dir: Path, measurements: list[dict]) -> list[Path]
-    the paper's figures for this kind, with measured scenes overlaid.
+figures(measurements: list[dict]) -> dict[str, Figure]
+    the paper's figures for this kind (file name -> matplotlib Figure; the
+    names are ``figure_files``), with measured scenes overlaid; the
+    ``cranberry figures`` command saves them.
 """
 
 from __future__ import annotations

@@ -16,7 +16,7 @@ def stages() -> Stages:
     from pipeline.kinds.cluster import detect, figures, fit, synth
 
     return Stages(detect=detect.detect, analyze=fit.analyze, render=synth.render_preset,
-                  figures=figures.make_figures, presets=tuple(synth.PRESETS))
+                  figures=figures.paper_figures, presets=tuple(synth.PRESETS))
 
 
 KIND = Kind(

@@ -130,10 +130,9 @@ def scene_figures(out_dir: Path, scene, m, setup, video, sim_x, sim_series, sim_
                            truth if truth and "A" in truth else None)]
 
 
-def make_figures(out_dir: Path, measurements: list[dict]) -> list[Path]:
+def paper_figures(measurements: list[dict]) -> dict:
     """Fig. 5: g(r) of every measured cluster scene, and the fitted (A, Bo) of each with error bars."""
     plt = _plt()
-    out_dir = Path(out_dir)
     fig, ax = plt.subplots(figsize=(6, 4.2))
     for k, m in enumerate(measurements):
         g = m.get("g_r") or {}
@@ -147,7 +146,7 @@ def make_figures(out_dir: Path, measurements: list[dict]) -> list[Path]:
     if measurements:
         ax.legend(fontsize=7)
     fig.tight_layout()
-    paths = [_save(fig, out_dir / "fig5_g_r.png")]
+    figures = {"fig5_g_r.png": fig}
     fig, ax = plt.subplots(figsize=(5, 4.2))
     for k, m in enumerate(measurements):
         ax.errorbar(m["A"], m["bond"], xerr=m["A_err"], yerr=m["bond_err"], fmt="o", color=f"C{k % 10}",
@@ -160,5 +159,5 @@ def make_figures(out_dir: Path, measurements: list[dict]) -> list[Path]:
     if measurements:
         ax.legend(fontsize=7)
     fig.tight_layout()
-    paths.append(_save(fig, out_dir / "fig5_fit_parameters.png"))
-    return paths
+    figures["fig5_fit_parameters.png"] = fig
+    return figures

@@ -74,7 +74,7 @@ import pandas as pd
 from scipy.spatial import cKDTree
 
 from models.aggregation import Boom, Model, SimulationError, simulate
-from pipeline.core.atomic import atomic_path, write_csv, write_json
+from pipeline.core.atomic import write_csv, write_json
 from pipeline.core.detections import Detections
 from pipeline.core.kind import Analysis
 from pipeline.core.errors import CranberryError

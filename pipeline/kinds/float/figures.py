@@ -57,7 +57,7 @@ def _curves():
     return rho, cubic, grid, st
 
 
-def make_figures(out_dir: Path, measurements: list[dict]) -> list[Path]:
+def paper_figures(measurements: list[dict]) -> dict:
     """Fig. 3(c): h/R against rho_c/rho_f (cubic, and with surface tension), inset 0.6-0.9, berries overlaid.
 
     Measured berries are placed at their surface-tension density ratio (the
@@ -65,7 +65,6 @@ def make_figures(out_dir: Path, measurements: list[dict]) -> list[Path]:
     (h/R, R and the assumed contact-angle range) as the horizontal bar.
     """
     plt = pyplot()
-    out_dir = Path(out_dir)
     rho, cubic, grid, st = _curves()
     fig, ax = plt.subplots(figsize=(6.4, 4.6))
     inset = ax.inset_axes([0.56, 0.52, 0.41, 0.44])
@@ -97,4 +96,4 @@ def make_figures(out_dir: Path, measurements: list[dict]) -> list[Path]:
     inset.set_title("cranberries: 0.6-0.9", fontsize=7)
     ax.indicate_inset_zoom(inset, edgecolor="0.5")
     fig.tight_layout()
-    return [save_figure(fig, out_dir / "fig3c_cap_height.png")]
+    return {"fig3c_cap_height.png": fig}

@@ -84,7 +84,7 @@ def plot_angle_vs_time(path: Path, name: str, series, m: dict) -> Path:
     return save_figure(fig, path)
 
 
-def make_figures(out_dir: Path, measurements: list[dict]) -> list[Path]:
+def paper_figures(measurements: list[dict]) -> dict:
     """Fig. 6(c): angle of repose against the static friction coefficient, friction vs geometric model.
 
     The friction model theta = arctan(mu_s) is a curve; the geometric angle of
@@ -121,4 +121,4 @@ def make_figures(out_dir: Path, measurements: list[dict]) -> list[Path]:
     ax.set_title("Fig. 6(c): angle of repose, friction vs. geometry (bands: measured scenes)", fontsize=9)
     ax.legend(fontsize=7, loc="lower right")
     fig.tight_layout()
-    return [save_figure(fig, Path(out_dir) / "fig6c_angle_of_repose.png")]
+    return {"fig6c_angle_of_repose.png": fig}

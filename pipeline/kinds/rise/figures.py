@@ -48,7 +48,7 @@ def plot_fit(path: Path, name: str, track, m: dict) -> Path:
     return save_figure(fig, path)
 
 
-def make_figures(out_dir: Path, measurements: list[dict]) -> list[Path]:
+def paper_figures(measurements: list[dict]) -> dict:
     """Fig. 2(c): v_T and tau_s against R; Fig. 2(d): rise time T_R against R for several depths.
 
     rho_c/rho_f = 0.7 and c_D = 0.4 as in the paper; measured scenes are
@@ -56,7 +56,6 @@ def make_figures(out_dir: Path, measurements: list[dict]) -> list[Path]:
     marked, not expected to fall on the curve).
     """
     plt = pyplot()
-    out_dir = Path(out_dir)
     radius = np.linspace(0.003, 0.012, 200)
     rho, cd = 0.7, 0.4
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(10, 4.2))
@@ -83,7 +82,7 @@ def make_figures(out_dir: Path, measurements: list[dict]) -> list[Path]:
     fig.suptitle("Fig. 2(c): ρ_c/ρ_f = 0.7, c_D = 0.4 (markers rescaled with each berry's fitted density ratio)",
                  fontsize=10)
     fig.tight_layout()
-    paths = [save_figure(fig, out_dir / "fig2c_terminal_velocity.png")]
+    figures = {"fig2c_terminal_velocity.png": fig}
 
     fig, ax = plt.subplots(figsize=(6, 4.2))
     for depth, style in ((0.25, ":"), (0.5, "-"), (1.0, "--")):
@@ -94,5 +93,5 @@ def make_figures(out_dir: Path, measurements: list[dict]) -> list[Path]:
     ax.set_title("Fig. 2(d): time to rise from rest, ρ_c/ρ_f = 0.7, c_D = 0.4", fontsize=9)
     ax.legend()
     fig.tight_layout()
-    paths.append(save_figure(fig, out_dir / "fig2d_rise_time.png"))
-    return paths
+    figures["fig2d_rise_time.png"] = fig
+    return figures
