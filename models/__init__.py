@@ -8,4 +8,5 @@ Modules
 rise        rising berry: drag, buoyancy, added mass (paper Sec. II)
 water       water density, viscosity and surface tension against temperature
 aggregation N-body model of berries aggregating inside a boom (paper Sec. IV)
+constants   physical constants and the paper's default parameters
 """

@@ -78,9 +78,9 @@ from scipy.optimize import brentq
 from scipy.special import k0e, k1e
 
 from models import water
+from models.constants import STANDARD_GRAVITY
 from models._validate import positive, scalar_or_array
 
-STANDARD_GRAVITY = 9.81
 #: inclination at which the far-field linear solution hands over to the nonlinear ODE
 _PHI_FAR = 1e-8
 #: smallest polar angle of the contact line (rad) searched, from either pole

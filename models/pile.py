@@ -70,9 +70,9 @@ from __future__ import annotations
 import numpy as np
 
 from models import water
+from models.constants import STANDARD_GRAVITY
 from models._validate import nonnegative, positive, scalar_or_array
 
-STANDARD_GRAVITY = 9.81
 #: Gauss-Legendre nodes per smooth 120-degree panel of the orientation average
 _NODES = 48
 

@@ -39,10 +39,9 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from models import water
+from models.constants import ADDED_MASS_COEFFICIENT, DRAG_COEFFICIENT, STANDARD_GRAVITY
 from models._validate import nonnegative, open_unit, positive, scalar_or_array
 
-ADDED_MASS_COEFFICIENT = 0.5
-STANDARD_GRAVITY = 9.81
 
 _DENSITY_WHY = " (rho_c/rho_f; a berry at least as dense as water does not rise)"
 
@@ -56,13 +55,13 @@ def _check(radius_m, density_ratio, drag_coefficient, g):
     )
 
 
-def terminal_velocity(radius_m, density_ratio, drag_coefficient=0.4, g=STANDARD_GRAVITY):
+def terminal_velocity(radius_m, density_ratio, drag_coefficient=DRAG_COEFFICIENT, g=STANDARD_GRAVITY):
     """Terminal rise velocity v_T = sqrt(8 g R (1 - rho) / (3 c_D)), m/s."""
     r, rho, cd, g = _check(radius_m, density_ratio, drag_coefficient, g)
     return scalar_or_array(np.sqrt(8.0 * g * r * (1.0 - rho) / (3.0 * cd)))
 
 
-def transient_time(radius_m, density_ratio, drag_coefficient=0.4, g=STANDARD_GRAVITY):
+def transient_time(radius_m, density_ratio, drag_coefficient=DRAG_COEFFICIENT, g=STANDARD_GRAVITY):
     """Transient time tau_s = v_T (rho + 1/2) / ((1 - rho) g), s."""
     r, rho, cd, g = _check(radius_m, density_ratio, drag_coefficient, g)
     v_t = np.sqrt(8.0 * g * r * (1.0 - rho) / (3.0 * cd))
@@ -93,21 +92,21 @@ def arccosh_exp(x):
     return scalar_or_array(x + np.log1p(np.sqrt(-np.expm1(-2.0 * x))))
 
 
-def velocity(t_s, radius_m, density_ratio, drag_coefficient=0.4, g=STANDARD_GRAVITY):
+def velocity(t_s, radius_m, density_ratio, drag_coefficient=DRAG_COEFFICIENT, g=STANDARD_GRAVITY):
     """Rise velocity v(t) = v_T tanh(t / tau_s) after release from rest at t = 0, m/s."""
     v_t = np.asarray(terminal_velocity(radius_m, density_ratio, drag_coefficient, g))
     tau = np.asarray(transient_time(radius_m, density_ratio, drag_coefficient, g))
     return scalar_or_array(v_t * np.tanh(np.asarray(t_s, dtype=float) / tau))
 
 
-def height(t_s, radius_m, density_ratio, drag_coefficient=0.4, g=STANDARD_GRAVITY):
+def height(t_s, radius_m, density_ratio, drag_coefficient=DRAG_COEFFICIENT, g=STANDARD_GRAVITY):
     """Height risen z(t) = v_T tau_s ln cosh(t / tau_s) after release from rest, m."""
     v_t = np.asarray(terminal_velocity(radius_m, density_ratio, drag_coefficient, g))
     tau = np.asarray(transient_time(radius_m, density_ratio, drag_coefficient, g))
     return scalar_or_array(v_t * tau * np.asarray(log_cosh(np.asarray(t_s, dtype=float) / tau)))
 
 
-def rise_time(depth_m, radius_m, density_ratio, drag_coefficient=0.4, g=STANDARD_GRAVITY):
+def rise_time(depth_m, radius_m, density_ratio, drag_coefficient=DRAG_COEFFICIENT, g=STANDARD_GRAVITY):
     """Time T_R = tau_s arccosh(exp(dz / (v_T tau_s))) to rise ``depth_m`` from rest, s.
 
     Evaluated through :func:`arccosh_exp`, so it neither overflows in deep
@@ -144,7 +143,7 @@ def drag_coefficient_from_rise(terminal_velocity_m_s, radius_m, density_ratio, g
     return scalar_or_array(8.0 * positive("g", g) * r * (1.0 - rho) / (3.0 * v_t**2))
 
 
-def density_ratio_from_terminal(terminal_velocity_m_s, radius_m, drag_coefficient=0.4, g=STANDARD_GRAVITY):
+def density_ratio_from_terminal(terminal_velocity_m_s, radius_m, drag_coefficient=DRAG_COEFFICIENT, g=STANDARD_GRAVITY):
     """Density ratio rho = 1 - 3 c_D v_T^2 / (8 g R) from v_T at a known c_D."""
     v_t = positive("terminal_velocity_m_s", terminal_velocity_m_s)
     r = positive("radius_m", radius_m)
@@ -154,7 +153,7 @@ def density_ratio_from_terminal(terminal_velocity_m_s, radius_m, drag_coefficien
     return scalar_or_array(rho)
 
 
-def forces(radius_m, density_ratio, velocity_m_s, acceleration_m_s2, drag_coefficient=0.4,
+def forces(radius_m, density_ratio, velocity_m_s, acceleration_m_s2, drag_coefficient=DRAG_COEFFICIENT,
            fluid_density=998.2, g=STANDARD_GRAVITY):
     """The four forces of the paper on the berry, N, upward positive.
 
@@ -205,7 +204,7 @@ class RiseSolution:
     n_rhs: int
 
 
-def solve_rise(radius_m, density_ratio, t_eval_s, drag="morrison", drag_coefficient=0.4,
+def solve_rise(radius_m, density_ratio, t_eval_s, drag="morrison", drag_coefficient=DRAG_COEFFICIENT,
                temperature_c=20.0, g=STANDARD_GRAVITY, method="LSODA", rtol=1e-8, atol=1e-12,
                v0_m_s=0.0):
     """Integrate (rho + C_m) dv/dt = (1 - rho) g - 3 c_D v|v| / (8 R) numerically.

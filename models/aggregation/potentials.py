@@ -41,42 +41,44 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from models.constants import BOND_NUMBER, BOOM_B, MORSE_A
+
 #: Densest packing fraction of equal discs in the plane, pi / sqrt(12).
 HEX_PACKING = np.pi / np.sqrt(12.0)
 
 
-def morse_energy(r, A=1.0, bond=10.0):
+def morse_energy(r, A=MORSE_A, bond=BOND_NUMBER):
     """Morse pair energy U(r) = A (1 - exp(-sqrt(Bo) (r - 2)))**2 (uncut)."""
     y = np.exp(-np.sqrt(bond) * (np.asarray(r, dtype=float) - 2.0))
     return A * (1.0 - y) ** 2
 
 
-def morse_derivative(r, A=1.0, bond=10.0):
+def morse_derivative(r, A=MORSE_A, bond=BOND_NUMBER):
     """dU/dr = 2 A sqrt(Bo) y (1 - y), y = exp(-sqrt(Bo) (r - 2)); > 0 means attraction."""
     s = np.sqrt(bond)
     y = np.exp(-s * (np.asarray(r, dtype=float) - 2.0))
     return 2.0 * A * s * y * (1.0 - y)
 
 
-def morse_curvature(r, A=1.0, bond=10.0):
+def morse_curvature(r, A=MORSE_A, bond=BOND_NUMBER):
     """d2U/dr2 = 2 A Bo y (2 y - 1); equals 2 A Bo at contact r = 2."""
     y = np.exp(-np.sqrt(bond) * (np.asarray(r, dtype=float) - 2.0))
     return 2.0 * A * bond * y * (2.0 * y - 1.0)
 
 
-def boom_energy(r, boom_radius, B=10.0, bond=10.0):
+def boom_energy(r, boom_radius, B=BOOM_B, bond=BOND_NUMBER):
     """Confinement energy U_conf(r) = B tanh(sqrt(Bo) (r + 1 - R_conf)) of one berry at radius r."""
     return B * np.tanh(np.sqrt(bond) * (np.asarray(r, dtype=float) + 1.0 - boom_radius))
 
 
-def boom_derivative(r, boom_radius, B=10.0, bond=10.0):
+def boom_derivative(r, boom_radius, B=BOOM_B, bond=BOND_NUMBER):
     """dU_conf/dr = B sqrt(Bo) sech^2(sqrt(Bo) (r + 1 - R_conf)) >= 0 (the force points inward)."""
     s = np.sqrt(bond)
     e = np.exp(-2.0 * np.abs(s * (np.asarray(r, dtype=float) + 1.0 - boom_radius)))
     return B * s * 4.0 * e / (1.0 + e) ** 2
 
 
-def cutoff_radius(A=1.0, bond=10.0, force_tol=1e-6):
+def cutoff_radius(A=MORSE_A, bond=BOND_NUMBER, force_tol=1e-6):
     """Radius beyond the Morse inflection point where |dU/dr| equals ``force_tol``.
 
     Solves 2 A sqrt(Bo) y (1 - y) = force_tol for the small root
@@ -124,9 +126,9 @@ class Model:
         Pair-force error allowed by the cut (see the module docstring).
     """
 
-    A: float = 1.0
-    bond: float = 10.0
-    B: float = 10.0
+    A: float = MORSE_A
+    bond: float = BOND_NUMBER
+    B: float = BOOM_B
     force_tol: float = 1e-6
 
     def __post_init__(self):

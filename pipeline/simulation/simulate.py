@@ -18,6 +18,7 @@ import os
 import sys
 from pathlib import Path
 
+from models.constants import BOND_NUMBER, BOOM_B, MORSE_A
 from pipeline.core.errors import CranberryError
 
 OUTPUTS = ("final.csv", "run.json", "observables.csv", "trajectory.npz")
@@ -31,9 +32,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--shrink-time", type=float, help="time over which the boom goes to --boom-final (tau)")
     p.add_argument("--t-end", type=float, help="duration, viscous times tau")
     p.add_argument("--dt", type=float, help="time step (default: chosen from the stiffness)")
-    p.add_argument("--A", type=float, default=1.0, help="Morse well depth A (default 1)")
-    p.add_argument("--bond", type=float, default=10.0, help="Bond number Bo (default 10)")
-    p.add_argument("--B", type=float, default=10.0, help="boom strength B (default 10)")
+    p.add_argument("--A", type=float, default=MORSE_A, help="Morse well depth A (default 1)")
+    p.add_argument("--bond", type=float, default=BOND_NUMBER, help="Bond number Bo (default 10)")
+    p.add_argument("--B", type=float, default=BOOM_B, help="boom strength B (default 10)")
     start = p.add_mutually_exclusive_group()
     start.add_argument("--seed", type=int, default=0, help="seed of the random dense placement (default 0)")
     start.add_argument("--init", type=Path, help="CSV of initial positions with columns x, y (berry radii)")

@@ -1,0 +1,18 @@
+"""Physical constants and the paper's default parameters, in one place.
+
+SI units, except the aggregation model's parameters, which are in the
+paper's dimensionless units (energies in units of the pair-attraction scale,
+lengths in berry radii R).
+"""
+
+#: gravitational acceleration used throughout (m/s^2), the paper's g = 9.81
+STANDARD_GRAVITY = 9.81
+#: added-mass coefficient of a sphere, C_m = 1/2 (F_A = C_m rho_f V dv/dt)
+ADDED_MASS_COEFFICIENT = 0.5
+#: the paper's drag coefficient of a cranberry at its rise Reynolds numbers (~1e4)
+DRAG_COEFFICIENT = 0.4
+#: the paper's Morse depth A and Bond number Bo of the aggregation model (Sec. IV)
+MORSE_A = 1.0
+BOND_NUMBER = 10.0
+#: the paper's boom strength B of the tanh confinement U_conf = B tanh(sqrt(Bo) (r + 1 - R_conf))
+BOOM_B = 10.0
