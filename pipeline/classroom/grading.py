@@ -32,7 +32,7 @@ TOLERANCE_FILE = Path(__file__).with_name("tolerances.yaml")
 #: a value within this many combined standard uncertainties passes
 Z_PASS = 2.0
 
-#: unit of a measurement key, from its suffix (SCENES.md: SI units, the unit in the key's name)
+#: unit of a measurement key, from its suffix (docs/scenes.md: SI units, the unit in the key's name)
 _SUFFIX_UNITS = (("_m_s", "m/s"), ("_deg", "deg"), ("_px", "px"), ("_s", "s"), ("_m", "m"))
 #: other spellings of a unit -> (canonical unit, factor to it)
 _UNIT_ALIASES = {

@@ -1,4 +1,4 @@
-"""Load and validate a scene folder (``scene.yaml`` + media), per shared/SCENES.md.
+"""Load and validate a scene folder (``scene.yaml`` + media), per docs/scenes.md.
 
 Every problem is a :class:`~pipeline.core.errors.CranberryError` whose one-line
 message names ``scene.yaml`` (or the media file) and what is wrong. The YAML

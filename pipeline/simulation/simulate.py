@@ -25,7 +25,7 @@ OUTPUTS = ("final.csv", "run.json", "observables.csv", "trajectory.npz")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    """Options of SCENES.md plus engine, integrator and output controls."""
+    """Options of docs/scenes.md plus engine, integrator and output controls."""
     p.add_argument("--n", type=int, help="number of berries (taken from --init when given)")
     p.add_argument("--boom-radius", type=float, help="boom radius R_conf at t=0, berry radii")
     p.add_argument("--boom-final", type=float, help="final boom radius (linear shrink; needs --shrink-time)")
