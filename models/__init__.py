@@ -7,7 +7,7 @@ Modules
 -------
 rise        rising berry: drag, buoyancy, added mass (paper Sec. II)
 floating    floating berry: buoyancy cubic and surface tension (paper Sec. III)
-pile        angle of repose: friction and the geometric limit (paper Sec. V)
+pile        angle of repose: friction and the geometric limit (paper, Fig. 6)
 water       water density, viscosity and surface tension against temperature
 aggregation N-body model of berries aggregating inside a boom (paper Sec. IV)
 constants   physical constants and the paper's default parameters

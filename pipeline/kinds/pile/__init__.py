@@ -1,4 +1,4 @@
-"""The pile scene: a heap of berries seen from the side, its angle of repose (paper Sec. V).
+"""The pile scene: a heap of berries seen from the side, its angle of repose (paper, Fig. 6).
 
 Modules: ``detect`` (heap silhouette and base line), ``measure`` (flank
 profile and angle estimators), ``fit`` (angle against :mod:`models.pile`),
