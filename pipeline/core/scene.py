@@ -16,6 +16,7 @@ from typing import Any
 
 import yaml
 
+from models import optics
 from pipeline.core.errors import CranberryError
 
 KINDS = ("rise", "float", "cluster", "pile")
@@ -24,10 +25,15 @@ IMAGE_SUFFIXES = {".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".webp"}
 MAX_YAML_BYTES = 64 * 1024
 
 _TOP_KEYS = {"kind", "media", "px_per_m", "reference", "frame_rate", "up", "roi", "cranberry",
-             "water", "boom_radius_m", "student"}
+             "water", "boom_radius_m", "student", "optics"}
 _CRANBERRY_KEYS = {"id", "radius_m", "density_ratio"}
 _WATER_KEYS = {"temperature_c"}
 _REFERENCE_KEYS = {"a", "b", "length_m"}
+_OPTICS_KEYS = {"camera_to_glass_m", "glass_thickness_m", "berry_depth_m", "ruler_depth_m", "distance_err_m"}
+#: standard uncertainty of one reference point read off a frame (px, along the ruler)
+REFERENCE_POINT_ERR_PX = 0.5
+#: default standard uncertainty of a distance in ``optics`` (a tape-measure reading), m
+OPTICS_DISTANCE_ERR_M = 0.005
 
 
 @dataclass(frozen=True)
@@ -54,6 +60,10 @@ class Scene:
     water_temperature_c: float = 20.0
     boom_radius_m: float | None = None
     student: dict[str, float] = field(default_factory=dict)
+    #: relative standard uncertainty of ``px_per_m`` (reference reading, optics correction; 0 when given)
+    scale_rel_err: float = 0.0
+    #: s_berry / s_ruler of ``optics`` (:func:`models.optics.plane_scale_ratio`); 1 without it
+    scale_correction: float = 1.0
 
     @property
     def name(self) -> str:
@@ -100,6 +110,13 @@ def _number(where: str, value: Any, lo: float, hi: float, path: Path) -> float:
         x = math.inf
     if not math.isfinite(x) or not lo < x < hi:
         raise CranberryError(f"'{where}' = {value!r} is outside ({lo:g}, {hi:g})", path)
+    return x
+
+
+def _nonnegative(where: str, value: Any, hi: float, path: Path) -> float:
+    x = _number(where, value, -math.inf, hi, path)
+    if x < 0:
+        raise CranberryError(f"'{where}' = {value!r} must not be negative", path)
     return x
 
 
@@ -173,11 +190,12 @@ def _media_path(folder: Path, value: Any, path: Path) -> Path:
     return media
 
 
-def _scale(data: dict, path: Path) -> float:
+def _scale(data: dict, path: Path) -> tuple[float, float]:
+    """(px_per_m at the scale's plane, its relative standard uncertainty)."""
     if "px_per_m" in data and "reference" in data:
         raise CranberryError("give either 'px_per_m' or 'reference', not both", path)
     if "px_per_m" in data:
-        return _number("px_per_m", data["px_per_m"], 0.0, 1e9, path)
+        return _number("px_per_m", data["px_per_m"], 0.0, 1e9, path), 0.0
     if "reference" in data:
         ref = _mapping("reference", data["reference"], _REFERENCE_KEYS, path)
         missing = _REFERENCE_KEYS - set(ref)
@@ -188,8 +206,40 @@ def _scale(data: dict, path: Path) -> float:
         dist = math.dist(a, b)
         if dist < 1.0:
             raise CranberryError("'reference' points a and b are less than one pixel apart", path)
-        return dist / length
+        return dist / length, math.sqrt(2.0) * REFERENCE_POINT_ERR_PX / dist
     raise CranberryError("missing calibration: give 'px_per_m' or 'reference'", path)
+
+
+def _optics(data: dict, path: Path) -> tuple[float, float]:
+    """(s_berry / s_ruler, its relative standard uncertainty) of the ``optics`` mapping; (1, 0) without it.
+
+    Eq. (2) of :mod:`models.optics`; each distance (camera to glass, berry
+    and ruler depths) uncertain by ``distance_err_m``, propagated by central
+    differences.
+    """
+    if "optics" not in data:
+        return 1.0, 0.0
+    o = _mapping("optics", data["optics"], _OPTICS_KEYS, path)
+    for key in ("camera_to_glass_m", "berry_depth_m"):
+        if key not in o:
+            raise CranberryError(f"'optics' lacks {key} (see docs/scenes.md)", path)
+    geo = {"camera_to_glass_m": _number("optics.camera_to_glass_m", o["camera_to_glass_m"], 0.0, 1e3, path),
+           "glass_thickness_m": _nonnegative("optics.glass_thickness_m", o.get("glass_thickness_m", 0.0), 1.0, path),
+           "berry_depth_m": _nonnegative("optics.berry_depth_m", o["berry_depth_m"], 1e3, path),
+           "ruler_depth_m": None if o.get("ruler_depth_m") is None
+           else _nonnegative("optics.ruler_depth_m", o["ruler_depth_m"], 1e3, path)}
+    err = _nonnegative("optics.distance_err_m", o.get("distance_err_m", OPTICS_DISTANCE_ERR_M), 1e3, path)
+    ratio = float(optics.plane_scale_ratio(**geo))
+    var = 0.0
+    for key in ("camera_to_glass_m", "berry_depth_m", "ruler_depth_m"):
+        if geo[key] is None or err == 0:
+            continue
+        step = 0.5 * min(err, geo[key]) or err  # stays inside the domain (a depth of 0 is stepped forward only)
+        lo_x = max(geo[key] - step, 0.0)
+        hi = float(optics.plane_scale_ratio(**{**geo, key: geo[key] + step}))
+        lo = float(optics.plane_scale_ratio(**{**geo, key: lo_x}))
+        var += ((hi - lo) / (geo[key] + step - lo_x) * err) ** 2
+    return ratio, math.sqrt(var) / ratio
 
 
 def load_scene(folder: str | Path) -> Scene:
@@ -209,7 +259,8 @@ def load_scene(folder: str | Path) -> Scene:
     if kind not in KINDS:
         raise CranberryError(f"'kind' must be one of {', '.join(KINDS)}, got {kind!r}", path)
     media = _media_path(folder, data["media"], path)
-    px_per_m = _scale(data, path)
+    ruler_px_per_m, reading_err = _scale(data, path)
+    correction, optics_err = _optics(data, path)
 
     frame_rate = None
     if "frame_rate" in data:
@@ -261,6 +312,7 @@ def load_scene(folder: str | Path) -> Scene:
                 raise CranberryError(f"'student' key {key!r} must be a string", path)
             student[key] = _number(f"student.{key}", value, -1e12, 1e12, path)
 
-    return Scene(folder=folder, kind=kind, media=media, px_per_m=px_per_m, frame_rate=frame_rate,
+    return Scene(folder=folder, kind=kind, media=media, px_per_m=ruler_px_per_m * correction, frame_rate=frame_rate,
                  up=up, roi=roi, cranberry=cranberry, water_temperature_c=temperature,
-                 boom_radius_m=boom, student=student)
+                 boom_radius_m=boom, student=student, scale_rel_err=math.hypot(reading_err, optics_err),
+                 scale_correction=correction)
