@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import stat
 
 import pandas as pd
 import pytest
@@ -123,6 +124,9 @@ def test_practice_set_hidden_truth_and_grading(tmp_path):
         truths[scene] = json.loads((tmp_path / "set" / "hidden" / f"{scene}.json").read_text())
     a, b = truths.values()
     assert a["v_T_m_s"] != b["v_T_m_s"]  # different parameters per student
+    hidden = tmp_path / "set" / "hidden"  # the truth and the secret are the instructor's alone
+    assert stat.S_IMODE(hidden.stat().st_mode) == 0o700
+    assert {stat.S_IMODE(p.stat().st_mode) for p in hidden.iterdir()} == {0o600}
     template = pd.read_csv(tmp_path / "set" / "submission_template.csv")
     assert set(template["quantity"]) >= {"v_T_m_s", "tau_s_s"}
     ann, bo = roster["scene"]

@@ -144,7 +144,7 @@ HUGE = "1" + "0" * 400
     ("kind: rise\nmedia: !!binary cmlzZS5tcDQ=\npx_per_m: 2000\n", "'media' must be a file name"),
     ("kind: rise\nmedia: rise.mp4\npx_per_m: 2020-01-01\n", "'px_per_m' must be a number"),  # a timestamp
     (f"kind: rise\nmedia: rise.mp4\npx_per_m: {HUGE}\n", "'px_per_m'.*outside"),          # int beyond float
-    ("kind: rise\nmedia: rise.mp4\npx_per_m: 1e400\n", "'px_per_m' must be a number"),  # YAML 1.1: a string
+    ("kind: rise\nmedia: rise.mp4\npx_per_m: 1e400\n", "'px_per_m' = inf is outside"),  # YAML 1.2 float
     ("kind: rise\nmedia: rise.mp4\npx_per_m: !!float 1e999x\n", "invalid YAML"),      # the constructor fails
     ("[" * 30000, "invalid YAML"),                                                       # deep nesting
     (f"kind: rise\nmedia: rise.mp4\npx_per_m: 2000\nroi: [0, 0, {HUGE}, 10]\n", "roi"),
@@ -153,15 +153,26 @@ HUGE = "1" + "0" * 400
     ("kind: rise\nmedia: sub/../../rise.mp4\npx_per_m: 2000\n", "inside the scene folder"),
     ("kind: rise\nmedia: .\npx_per_m: 2000\n", "does not exist"),
     ("kind: rise\nmedia: rise.mp4\npx_per_m: 2000\n" + "x: 1\n" * 20000, "larger than"),
-    ("kind: rise\nmedia: rise.mp4\npx_per_m: 2000\nstudent: &a [*a]\n", "'student' must be a mapping"),
+    ("kind: rise\nmedia: rise.mp4\npx_per_m: 2000\nstudent: &a [*a]\n", "aliases .* are not accepted"),
     ("a: &a [x, x, x, x, x, x, x, x]\nb: &b [*a, *a, *a, *a, *a, *a, *a, *a]\nc: &c [*b, *b, *b, *b, *b, *b]\n"
-     "d: [*c, *c, *c, *c, *c, *c, *c, *c]\n", "unknown key 'a'"),                               # alias bomb
+     "d: [*c, *c, *c, *c, *c, *c, *c, *c]\n", "aliases .* are not accepted"),                  # alias bomb
+    ("kind: [rise]\nmedia: rise.mp4\npx_per_m: 2000\n", "'kind' must be one of .* got \\['rise'\\]"),
+    ("kind: rise\nmedia: rise.mp4\npx_per_m: 2000\nrefrence: 1\n", "unknown key 'refrence' .did you mean 'reference'"),
+    ("kind: rise\nmedia: rise.mp4\npx_per_m: 2000\ncranberry: {radius: 0.01}\n", "did you mean 'radius_m'"),
+    ("kind: rise\nmedia: rise.mp4\npx_per_m: " + "9" * 4000 + "\n", "'px_per_m' = 9{50,60}\\.\\.\\. is outside"),
     ("\ufeffkind: rise\nmedia: rise.mp4\npx_per_m: 2000\nwater: {temperature_c: nan}\n", "temperature_c"),
     ("kind: rise\nmedia: rise.mp4\npx_per_m: 2000\n".encode("utf-16"), "not UTF-8|invalid YAML"),
     (b"kind: rise\x00\nmedia: rise.mp4\n", "invalid YAML"),
 ], ids=lambda v: ascii(v[:24]))
 def test_hostile_scene_yaml_is_refused(scene, text, match):
     refused(scene, text, match)
+
+
+def test_yaml_1_2_floats_are_numbers(scene):
+    """``2e3`` is 2000 (YAML 1.2), not the string '2e3' (PyYAML's YAML 1.1)."""
+    (scene / "scene.yaml").write_text("kind: rise\nmedia: rise.mp4\npx_per_m: 2e3\nwater: {temperature_c: 1.5E1}\n")
+    loaded = load_scene(scene)
+    assert loaded.px_per_m == 2000.0 and loaded.water_temperature_c == 15.0
 
 
 def test_media_symlink_leaving_the_folder_is_refused(scene, tmp_path):

@@ -24,11 +24,12 @@ from pathlib import Path
 from typing import Callable
 
 import pandas as pd
-import yaml
 
 from pipeline.core.errors import CranberryError
+from pipeline.core.yamlio import read_yaml, show
 
 TOLERANCE_FILE = Path(__file__).with_name("tolerances.yaml")
+MAX_TOLERANCE_BYTES = 64 * 1024
 #: a value within this many combined standard uncertainties passes
 Z_PASS = 2.0
 
@@ -53,16 +54,13 @@ GRADE_COLUMNS = ["student", "scene", "quantity", "value", "uncertainty", "unit",
 def load_tolerances(path: str | Path = TOLERANCE_FILE) -> dict[str, float]:
     """Relative tolerance per quantity from a YAML mapping (must hold ``default`` unless merged)."""
     path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
-        raise CranberryError(f"unreadable tolerance file ({exc})", path) from exc
+    data = read_yaml(path, "tolerance file", MAX_TOLERANCE_BYTES)
     if not isinstance(data, dict):
         raise CranberryError("tolerance file must map quantity names to relative tolerances", path)
     out = {}
     for key, value in data.items():
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value < 10:
-            raise CranberryError(f"tolerance of {key!r} must be a number in [0, 10), got {value!r}", path)
+            raise CranberryError(f"tolerance of {show(key)} must be a number in [0, 10), got {show(value)}", path)
         out[str(key)] = float(value)
     return out
 

@@ -8,8 +8,8 @@ a student who has the code cannot re-derive the truth without the secret.
 The folder it writes::
 
     DIR/scenes/<scene>/          handed out: scene.yaml + media (no truth.json)
-    DIR/hidden/<scene>.json      the renderer's truth, for the instructor only
-    DIR/hidden/practice.json     kind, preset, secret
+    DIR/hidden/<scene>.json      the renderer's truth, for the instructor only (0600, folder 0700)
+    DIR/hidden/practice.json     kind, preset, secret (0600)
     DIR/roster.csv               student, scene, kind, preset
     DIR/submission_template.csv  one row per student and gradable quantity
 
@@ -83,13 +83,14 @@ def make_practice_set(kind: str, students: list[str], out_dir: str | Path, prese
         k.stages().render(folder, student_seed(student, kind, secret), preset)
         truth_file = folder / "truth.json"
         truth = json.loads(truth_file.read_text())
-        write_json(hidden / f"{name}.json", truth)
+        write_json(hidden / f"{name}.json", truth, private=True)
         truth_file.unlink()
         _anonymise(folder / "scene.yaml", name)
         rows.append({"student": student, "scene": name, "kind": kind, "preset": preset})
         template += [{"student": student, "scene": name, "quantity": q, "value": "", "uncertainty": "",
                       "unit": unit_of(q)} for q in gradable(kind, truth)]
-    write_json(settings_path, {"kind": kind, "preset": preset, "secret": secret})
+    write_json(settings_path, {"kind": kind, "preset": preset, "secret": secret}, private=True)
+    hidden.chmod(0o700)
     roster = pd.DataFrame(rows)
     write_csv(out_dir / "roster.csv", roster)
     write_csv(out_dir / "submission_template.csv", pd.DataFrame(template))

@@ -16,11 +16,12 @@ from typing import Any, Iterator
 
 
 @contextlib.contextmanager
-def atomic_path(path: str | Path) -> Iterator[Path]:
+def atomic_path(path: str | Path, private: bool = False) -> Iterator[Path]:
     """Yield a temporary path beside ``path``; move it onto ``path`` on success.
 
     The temporary name keeps the suffix so writers that pick a format from the
-    file extension (matplotlib, OpenCV, PyAV) still work.
+    file extension (matplotlib, OpenCV, PyAV) still work. A ``private`` file
+    is readable by its owner only (0600: secrets, hidden truth).
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -29,7 +30,8 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     tmp_path = Path(tmp)
     umask = os.umask(0)
     os.umask(umask)
-    os.chmod(tmp_path, 0o666 & ~umask)  # mkstemp makes 0600; give the file normal permissions
+    if not private:
+        os.chmod(tmp_path, 0o666 & ~umask)  # mkstemp makes 0600; give the file normal permissions
     try:
         yield tmp_path
         os.replace(tmp_path, path)
@@ -51,14 +53,38 @@ def _clean(obj: Any) -> Any:
     return obj
 
 
-def write_json(path: str | Path, obj: Any) -> None:
-    """Write ``obj`` as indented JSON, atomically (NaN and inf become null)."""
-    with atomic_path(path) as tmp:
+def write_json(path: str | Path, obj: Any, private: bool = False) -> None:
+    """Write ``obj`` as indented JSON, atomically (NaN and inf become null); owner-only when ``private``."""
+    with atomic_path(path, private) as tmp:
         tmp.write_text(json.dumps(_clean(obj), indent=2, allow_nan=False) + "\n")
 
 
+#: first characters that make a spreadsheet read a cell as a formula (OWASP: CSV injection)
+FORMULA_STARTS = ("=", "+", "-", "@", "\t", "\r")
+
+
+def neutralise_cell(value: Any) -> Any:
+    """A text cell that a spreadsheet would run as a formula, prefixed with ``'``; anything else as it is.
+
+    Text that is a number (``-1.5``, ``+2e3``) stays as it is, so negative
+    numbers keep working; only strings are touched, never numeric columns.
+    """
+    if not isinstance(value, str) or not value.startswith(FORMULA_STARTS):
+        return value
+    try:
+        float(value)
+    except ValueError:
+        return "'" + value
+    return value
+
+
 def write_csv(path: str | Path, frame) -> None:
-    """Write a pandas DataFrame as CSV without its index, atomically."""
+    """Write a pandas DataFrame as CSV without its index, atomically, formula-like text cells neutralised."""
+    text = frame.select_dtypes(include=["object", "string"]).columns
+    if len(text):
+        frame = frame.copy()
+        for column in text:
+            frame[column] = frame[column].map(neutralise_cell)
     with atomic_path(path) as tmp:
         frame.to_csv(tmp, index=False)
 

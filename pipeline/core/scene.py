@@ -8,16 +8,16 @@ and media paths that leave the scene folder are refused.
 
 from __future__ import annotations
 
+import difflib
 import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from models import optics
 from pipeline.core.errors import CranberryError
+from pipeline.core.yamlio import SHOW_CHARS, read_yaml, show
 
 KINDS = ("rise", "float", "cluster", "pile")
 VIDEO_SUFFIXES = {".mp4", ".mov", ".avi", ".mkv", ".m4v", ".webm", ".3gp"}
@@ -103,71 +103,56 @@ class Scene:
 
 def _number(where: str, value: Any, lo: float, hi: float, path: Path) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise CranberryError(f"'{where}' must be a number, got {value!r}", path)
+        raise CranberryError(f"'{where}' must be a number, got {show(value)}", path)
     try:
         x = float(value)
     except OverflowError:  # an integer too large for a float
         x = math.inf
     if not math.isfinite(x) or not lo < x < hi:
-        raise CranberryError(f"'{where}' = {value!r} is outside ({lo:g}, {hi:g})", path)
+        raise CranberryError(f"'{where}' = {show(value)} is outside ({lo:g}, {hi:g})", path)
     return x
 
 
 def _nonnegative(where: str, value: Any, hi: float, path: Path) -> float:
     x = _number(where, value, -math.inf, hi, path)
     if x < 0:
-        raise CranberryError(f"'{where}' = {value!r} must not be negative", path)
+        raise CranberryError(f"'{where}' = {show(value)} must not be negative", path)
     return x
 
 
 def _point(where: str, value: Any, path: Path) -> tuple[float, float]:
     if not isinstance(value, (list, tuple)) or len(value) != 2:
-        raise CranberryError(f"'{where}' must be a pair [x, y], got {value!r}", path)
+        raise CranberryError(f"'{where}' must be a pair [x, y], got {show(value)}", path)
     return tuple(_number(f"{where}[{i}]", v, -1e6, 1e6, path) for i, v in enumerate(value))
+
+
+def _key(key: Any) -> str:
+    """A key as echoed in a message: its text, cut to SHOW_CHARS."""
+    text = str(key)
+    return text if len(text) <= SHOW_CHARS else text[:SHOW_CHARS - 3] + "..."
+
+
+def _did_you_mean(key: Any, allowed: set[str]) -> str:
+    """' (did you mean 'x'?)' for a near miss of an allowed key, else the allowed list."""
+    close = difflib.get_close_matches(str(key)[:SHOW_CHARS], sorted(allowed), n=1, cutoff=0.6)
+    if close:
+        return f" (did you mean '{close[0]}'?)"
+    return f" (allowed: {', '.join(sorted(allowed))})"
 
 
 def _mapping(where: str, value: Any, allowed: set[str], path: Path) -> dict:
     if not isinstance(value, dict):
-        raise CranberryError(f"'{where}' must be a mapping, got {value!r}", path)
+        raise CranberryError(f"'{where}' must be a mapping, got {show(value)}", path)
     for key in value:
         if key not in allowed:
-            raise CranberryError(f"unknown key '{where}.{key}' (allowed: {', '.join(sorted(allowed))})", path)
+            raise CranberryError(f"unknown key '{where}.{_key(key)}'{_did_you_mean(key, allowed)}", path)
     return value
-
-
-class _StrictLoader(yaml.SafeLoader):
-    """yaml.SafeLoader that refuses a key given twice in one mapping (else the last would silently win)."""
-
-    def construct_mapping(self, node, deep=False):
-        seen = set()
-        for key_node, _ in node.value:
-            key = self.construct_object(key_node, deep=deep)
-            if isinstance(key, (str, int, float, bool)) or key is None:
-                if key in seen:
-                    raise yaml.constructor.ConstructorError(
-                        None, None, f"duplicate key {key!r}", key_node.start_mark)
-                seen.add(key)
-        return super().construct_mapping(node, deep=deep)
-
-
-_StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _StrictLoader.construct_mapping)
 
 
 def _read_yaml(path: Path) -> dict:
     if not path.is_file():
         raise CranberryError("no scene.yaml in the scene folder", path)
-    if path.stat().st_size > MAX_YAML_BYTES:
-        raise CranberryError(f"scene.yaml is larger than {MAX_YAML_BYTES} bytes", path)
-    try:
-        data = yaml.load(path.read_text(encoding="utf-8"), Loader=_StrictLoader)  # noqa: S506 (a SafeLoader)
-    except UnicodeDecodeError as exc:
-        raise CranberryError("scene.yaml is not UTF-8 text", path) from exc
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}" if mark is not None else ""
-        raise CranberryError(f"invalid YAML{where}: {getattr(exc, 'problem', None) or exc}", path) from exc
-    except (ValueError, TypeError, RecursionError) as exc:  # a tagged value its constructor refuses; deep nesting
-        raise CranberryError(f"invalid YAML: {type(exc).__name__}: {exc}", path) from exc
+    data = read_yaml(path, "scene.yaml", MAX_YAML_BYTES)
     if not isinstance(data, dict):
         raise CranberryError("scene.yaml must be a mapping of keys to values", path)
     return data
@@ -175,18 +160,18 @@ def _read_yaml(path: Path) -> dict:
 
 def _media_path(folder: Path, value: Any, path: Path) -> Path:
     if not isinstance(value, str) or not value.strip():
-        raise CranberryError(f"'media' must be a file name, got {value!r}", path)
+        raise CranberryError(f"'media' must be a file name, got {show(value)}", path)
     candidate = Path(value)
     if candidate.is_absolute() or ".." in candidate.parts:
-        raise CranberryError(f"'media' must be a file inside the scene folder, got {value!r}", path)
+        raise CranberryError(f"'media' must be a file inside the scene folder, got {show(value)}", path)
     media = folder / candidate
     if not media.resolve().is_relative_to(folder.resolve()):
-        raise CranberryError(f"'media' {value!r} leaves the scene folder", path)
+        raise CranberryError(f"'media' {show(value)} leaves the scene folder", path)
     if not media.is_file():
-        raise CranberryError(f"media file {value!r} does not exist", path)
+        raise CranberryError(f"media file {show(value)} does not exist", path)
     suffix = media.suffix.lower()
     if suffix not in VIDEO_SUFFIXES | IMAGE_SUFFIXES:
-        raise CranberryError(f"media {value!r} has an unknown extension {suffix!r}", path)
+        raise CranberryError(f"media {show(value)} has an unknown extension {suffix!r}", path)
     return media
 
 
@@ -251,13 +236,13 @@ def load_scene(folder: str | Path) -> Scene:
     data = _read_yaml(path)
     for key in data:
         if key not in _TOP_KEYS:
-            raise CranberryError(f"unknown key '{key}' (allowed: {', '.join(sorted(_TOP_KEYS))})", path)
+            raise CranberryError(f"unknown key '{_key(key)}'{_did_you_mean(key, _TOP_KEYS)}", path)
     for key in ("kind", "media"):
         if key not in data:
             raise CranberryError(f"missing required key '{key}'", path)
     kind = data["kind"]
-    if kind not in KINDS:
-        raise CranberryError(f"'kind' must be one of {', '.join(KINDS)}, got {kind!r}", path)
+    if not isinstance(kind, str) or kind not in KINDS:
+        raise CranberryError(f"'kind' must be one of {', '.join(KINDS)}, got {show(kind)}", path)
     media = _media_path(folder, data["media"], path)
     ruler_px_per_m, reading_err = _scale(data, path)
     correction, optics_err = _optics(data, path)
@@ -276,10 +261,10 @@ def load_scene(folder: str | Path) -> Scene:
     if "roi" in data:
         value = data["roi"]
         if not isinstance(value, (list, tuple)) or len(value) != 4:
-            raise CranberryError(f"'roi' must be [x0, y0, x1, y1], got {value!r}", path)
+            raise CranberryError(f"'roi' must be [x0, y0, x1, y1], got {show(value)}", path)
         x0, y0, x1, y1 = (int(_number(f"roi[{i}]", v, -1, 1e6, path)) for i, v in enumerate(value))
         if x1 <= x0 or y1 <= y0:
-            raise CranberryError(f"'roi' {value!r} is empty (need x1 > x0 and y1 > y0)", path)
+            raise CranberryError(f"'roi' {show(value)} is empty (need x1 > x0 and y1 > y0)", path)
         roi = (x0, y0, x1, y1)
 
     cranberry = Cranberry()
@@ -287,7 +272,7 @@ def load_scene(folder: str | Path) -> Scene:
         c = _mapping("cranberry", data["cranberry"], _CRANBERRY_KEYS, path)
         ident = c.get("id")
         if ident is not None and not isinstance(ident, (str, int)):
-            raise CranberryError(f"'cranberry.id' must be a string or integer, got {ident!r}", path)
+            raise CranberryError(f"'cranberry.id' must be a string or integer, got {show(ident)}", path)
         cranberry = Cranberry(
             id=None if ident is None else str(ident),
             radius_m=None if c.get("radius_m") is None else _number("cranberry.radius_m", c["radius_m"], 0.0, 1.0, path),
@@ -306,10 +291,10 @@ def load_scene(folder: str | Path) -> Scene:
     if "student" in data:
         s = data["student"]
         if not isinstance(s, dict):
-            raise CranberryError(f"'student' must be a mapping of quantity to value, got {s!r}", path)
+            raise CranberryError(f"'student' must be a mapping of quantity to value, got {show(s)}", path)
         for key, value in s.items():
             if not isinstance(key, str):
-                raise CranberryError(f"'student' key {key!r} must be a string", path)
+                raise CranberryError(f"'student' key {show(key)} must be a string", path)
             student[key] = _number(f"student.{key}", value, -1e12, 1e12, path)
 
     return Scene(folder=folder, kind=kind, media=media, px_per_m=ruler_px_per_m * correction, frame_rate=frame_rate,
