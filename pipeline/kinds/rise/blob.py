@@ -21,6 +21,8 @@ import cv2
 import numpy as np
 from scipy import ndimage
 
+from pipeline._shared.numerics import robust_sigma
+
 #: minimal berry/background contrast in robust noise units and in chroma levels
 MIN_SNR = 6.0
 MIN_CONTRAST = 6.0
@@ -39,14 +41,14 @@ class Blob:
 
 
 def _background(img: np.ndarray, max_samples: int = 1024) -> tuple[float, float]:
-    """Robust level and noise (median, 1.4826 MAD + 0.5) of a map, from a regular subsample.
+    """Robust level and noise (median, :func:`robust_sigma` + 0.5) of a map, from a regular subsample.
 
     The berry covers a small part of the map, so it does not move the median.
     """
     stride = max(1, int(np.sqrt(img.size / max_samples)))
     sample = img[::stride, ::stride]
     level = float(np.median(sample))
-    return level, 1.4826 * float(np.median(np.abs(sample - level))) + 0.5
+    return level, robust_sigma(sample) + 0.5
 
 
 def find_blob(red: np.ndarray, luma: np.ndarray | None = None, min_area: float = 4.0,

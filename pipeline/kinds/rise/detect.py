@@ -17,6 +17,7 @@ import numpy as np
 import pandas as pd
 from tqdm import tqdm
 
+from pipeline._shared.numerics import redness
 from pipeline.kinds.rise.blob import find_blob
 from pipeline.core.detections import Detections
 from pipeline.core.errors import CranberryError
@@ -25,12 +26,8 @@ from pipeline.core.scene import Scene
 
 
 def _red_map(y: np.ndarray, cb: np.ndarray, cr: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Shading-invariant redness 64 (Cr - Cb) / (Y + 16) (chroma scales with light, so does Y), and Y + 16.
-
-    Inputs are the uint8 planes; the 128 offsets of Cb and Cr cancel in the difference.
-    """
-    lum = y.astype(np.float32) + 16.0
-    return 64.0 * (cr.astype(np.float32) - cb) / lum, lum
+    """:func:`redness` 64 (Cr - Cb) / (Y + 16) of the uint8 planes, and Y + 16 (float32, for :func:`find_blob`)."""
+    return redness(y, cr, cb), y.astype(np.float32) + 16.0
 
 
 def detect(scene: Scene, progress: bool = False) -> Detections:
@@ -83,7 +80,7 @@ def static_background(media: Media) -> np.ndarray | None:
         if frame.index % every:
             continue
         luma, cb, cr, _ = frame.chroma()
-        samples.append(_red_map(luma, cb, cr)[0])
+        samples.append(redness(luma, cr, cb))
         if len(samples) * samples[0].nbytes > BACKGROUND_BYTES:
             samples = samples[::2]  # unknown length or huge frames: thin out, keep the spread
             every *= 2
