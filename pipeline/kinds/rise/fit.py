@@ -27,20 +27,21 @@ and a warning says so.
 from __future__ import annotations
 
 import math
+from functools import partial
 from pathlib import Path
 
 import lmfit
 import numpy as np
+from numpy.polynomial import Polynomial
 
 from models import rise
 from pipeline._shared.numerics import autocorrelation_inflation
-from pipeline.core.atomic import write_csv
 from pipeline.core.detections import Detections
 from pipeline.core.kind import Analysis
+from pipeline.kinds.rise.figures import plot_fit
 from pipeline.kinds.rise.measure import measure
 from pipeline.core.scene import Scene
 
-G = rise.STANDARD_GRAVITY
 TERMINAL_WINDOW_TAUS = 3.0
 #: the transient counts as "in view" when the first fitted frame is slower than this fraction of v_T
 IN_VIEW_FRACTION = 0.95
@@ -102,6 +103,7 @@ def block_jackknife(t: np.ndarray, z: np.ndarray, result: lmfit.model.ModelResul
 
 
 def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
+    """Measurement fields of the rise, with ``track.csv`` and the ``fit.png`` of the fitted curve."""
     track = measure(scene, detections)
     fit = track.fit
     t, z = fit["t_s"].to_numpy(), fit["z_m"].to_numpy()
@@ -146,14 +148,16 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
         v_err, tau_err = float(np.sqrt(cov[0, 0])), float(np.sqrt(cov[1, 1]))
         rho, rho_err, cd, cd_err = _infer(v_t, tau, cov, radius, radius_err, rho_known)
         tau_source = "fit"
+        curve = partial(z_model, **result.best_values)  # z_m of t_s, drawn in fit.png
     else:
         # terminal from the first frame: v_T from a line, tau_s from the model
-        v_t, v_err, _, _ = _linear_fit(t, z)
+        v_t, v_err, z_at_0, _ = _linear_fit(t, z)
+        curve = Polynomial([z_at_0, v_t])
         if rho_known is not None:
             rho, rho_err = rho_known, 0.0
             cd = float(rise.drag_coefficient_from_rise(v_t, radius, rho))
             cd_err = cd * math.hypot(2 * v_err / v_t, radius_err / radius)
-            tau = v_t * (rho + 0.5) / ((1 - rho) * G)
+            tau = v_t * (rho + rise.ADDED_MASS_COEFFICIENT) / ((1 - rho) * rise.STANDARD_GRAVITY)
             tau_err = tau * v_err / v_t
         else:
             cd, cd_err = ASSUMED_CD, ASSUMED_CD_ERR
@@ -184,11 +188,9 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
         "track_csv": "track.csv",
         "figures": ["fit.png", "tracking.png"],
     }
-    write_csv(out_dir / "track.csv", track.table[["t_s", "x_m", "z_m", "r_m", "usable", "in_fit"]])
-    from pipeline.kinds.rise.figures import plot_fit
-
-    plot_fit(out_dir / "fit.png", scene.name, track, out)
-    return Analysis(fields=out)
+    table = track.table[["t_s", "x_m", "z_m", "r_m", "usable", "in_fit"]]
+    return Analysis(fields=out, outputs={"track.csv": table,
+                                         "fit.png": partial(plot_fit, scene.name, table, curve, out)})
 
 
 def _infer(v_t, tau, cov, radius, radius_err, rho_known, n=4000, seed=0):
@@ -196,16 +198,17 @@ def _infer(v_t, tau, cov, radius, radius_err, rho_known, n=4000, seed=0):
     rng = np.random.default_rng(seed)
     samples = rng.multivariate_normal([v_t, tau], cov, n)
     r = radius + radius_err * rng.standard_normal(n)
-    ok = (samples[:, 0] > 0) & (G * samples[:, 1] / samples[:, 0] > 0.5) & (r > 0)
+    # keep the physical draws: v_T > 0, R > 0 and g tau_s / v_T > 1/2 (a positive density ratio)
+    ok = ((samples[:, 0] > 0) & (r > 0)
+          & (rise.STANDARD_GRAVITY * samples[:, 1] / samples[:, 0] > rise.ADDED_MASS_COEFFICIENT))
     vs, taus, r = samples[ok, 0], samples[ok, 1], r[ok]
-    k = G * taus / vs
-    rhos = (k - 0.5) / (k + 1.0)
     if rho_known is not None:
         rho, rho_err = float(rho_known), 0.0
-        cds = 8 * G * r * (1 - rho) / (3 * vs**2)
+        cds = rise.drag_coefficient_from_rise(vs, r, rho)
     else:
         rho = float(rise.density_ratio_from_rise(v_t, tau))
+        rhos = rise.density_ratio_from_rise(vs, taus)
         rho_err = float(np.std(rhos))
-        cds = 8 * G * r * (1 - rhos) / (3 * vs**2)
+        cds = rise.drag_coefficient_from_rise(vs, r, rhos)
     cd = float(rise.drag_coefficient_from_rise(v_t, radius, rho))
     return rho, rho_err, cd, float(np.std(cds))
