@@ -66,7 +66,7 @@ def measure(scene: Scene, detections: Detections) -> RiseTrack:
     z = table["z_m"].to_numpy()
     ok = usable.to_numpy()
     r_m = radius_px / s
-    tu, zu = t[ok], z[ok]
+    zu = z[ok]
     # a berry that leaves the frame: its last detection touches the border or it vanishes for good
     last_found = int(np.flatnonzero(found.to_numpy())[-1])
     left_early = bool(d["edge"].iloc[last_found]) or last_found < len(d) - max(3, len(d) // 20)
