@@ -30,12 +30,13 @@ Per frame (image pixels, y down):
    column), and all points up to the highest of them (within 2 capillary
    lengths of the waterline) or at least ``MIN_BAND_PX`` above it, are left
    out: the meniscus band. A geometric circle fit (orthogonal distances,
-   ``scipy.optimize.least_squares``, started from the algebraic fit, stray
-   points clipped) gives the centre and R with their covariance (scaled by
-   the residual scatter, inflated for correlated neighbours); rays and fit
-   are repeated from the new circle until it moves less than 0.01 px. A thin
-   cap constrains R by its curvature alone (``thin_cap`` when R is known to
-   worse than ``R_WARN_REL``).
+   Gauss-Newton, :func:`pipeline._shared.numerics.circle_fit`, started from
+   the algebraic fit, stray points beyond 4 robust sigmas clipped) gives
+   the centre and R with their covariance (scaled by the residual scatter,
+   inflated for correlated neighbours); rays and fit are repeated from the
+   new circle until it moves less than 0.01 px. A thin cap constrains R by
+   its curvature alone (``thin_cap`` when R is known to worse than
+   ``R_WARN_REL``).
 4. **Cap height.** h = R - d, d the signed distance of the centre below the
    waterline, measured perpendicular to it; h/R and its (statistical) error
    propagate the circle covariance and the waterline's error at the berry.
@@ -57,14 +58,13 @@ import cv2
 import numpy as np
 import pandas as pd
 from scipy import ndimage
-from scipy.optimize import least_squares
 from tqdm import tqdm
 
 from models import water
 from models.floating import STANDARD_GRAVITY
 from pipeline.core.detections import Detections
 from pipeline.core.errors import CranberryError
-from pipeline._shared.numerics import autocorrelation_inflation
+from pipeline._shared.numerics import autocorrelation_inflation, circle_fit, kasa_circle, redness, robust_sigma
 from pipeline.core.media import Media
 from pipeline.core.scene import Scene
 
@@ -127,9 +127,8 @@ def capillary_length_px(scene: Scene) -> float:
 
 
 def _noise_sigma(gray: np.ndarray) -> float:
-    """Robust per-pixel noise: MAD of horizontal differences / sqrt(2)."""
-    d = np.diff(gray, axis=1)
-    return float(1.4826 * np.median(np.abs(d - np.median(d))) / math.sqrt(2.0)) + 1e-3
+    """Robust per-pixel noise: robust sigma of horizontal differences / sqrt(2)."""
+    return robust_sigma(np.diff(gray, axis=1)) / math.sqrt(2.0) + 1e-3
 
 
 def _coarse_level(img: np.ndarray, where) -> int:
@@ -208,8 +207,7 @@ def _above_floor(m: np.ndarray, ref_rows: slice) -> tuple[np.ndarray, np.ndarray
     waterline; measured from the floor, with ``STEP_SIGMAS`` spreads, it does not.
     """
     ref = m[ref_rows]
-    floor = np.median(ref, axis=0)
-    return m - floor[None, :], 1.4826 * np.median(np.abs(ref - floor[None, :]), axis=0)
+    return m - np.median(ref, axis=0)[None, :], robust_sigma(ref, axis=0)
 
 
 def _column_edges(img_band: np.ndarray, air: np.ndarray, wat: np.ndarray, air_rows: slice,
@@ -320,22 +318,17 @@ def find_waterline(img: np.ndarray, exclude: np.ndarray | None, where) -> tuple[
     return line, edges
 
 
-def _redness(img: np.ndarray) -> np.ndarray:
-    ycc = cv2.cvtColor(np.clip(img, 0, 255).astype(np.float32), cv2.COLOR_RGB2YCrCb)
-    y, cr, cb = ycc[..., 0], ycc[..., 1], ycc[..., 2]
-    return 64.0 * (cr - cb) / (y + 16.0)
-
-
 def find_berry_regions(img: np.ndarray, line: Waterline, min_area: int, where) -> list[np.ndarray]:
     """Boolean masks of the red regions above the waterline (one per berry), left to right."""
     h, w = img.shape[:2]
-    q = cv2.blur(_redness(img), (3, 3))
+    ycc = cv2.cvtColor(np.clip(img, 0, 255).astype(np.float32), cv2.COLOR_RGB2YCrCb)
+    q = cv2.blur(redness(ycc[..., 0], ycc[..., 1], ycc[..., 2]), (3, 3))
     yy, xx = np.mgrid[0:h, 0:w]
     above = yy < line.y(xx) - 1.0
     if above.sum() < 100:
         raise CranberryError("the waterline is at the top of the image: no air above it to see berries in", where)
     bg = float(np.median(q[above]))
-    sigma = 1.4826 * float(np.median(np.abs(q[above] - bg))) + 0.5
+    sigma = robust_sigma(q[above]) + 0.5
     strong = above & (q > bg + max(10.0 * sigma, 8.0))
     if strong.sum() < min_area:
         raise CranberryError("no berry found above the waterline (nothing red stands out from the air)", where)
@@ -353,30 +346,6 @@ def find_berry_regions(img: np.ndarray, line: Waterline, min_area: int, where) -
         raise CranberryError("no berry found above the waterline (red regions too small)", where)
     regions.sort(key=lambda r: float(np.mean(np.nonzero(r)[1])))
     return regions
-
-
-def _algebraic_circle(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float]:
-    """Kasa fit: least squares on x^2 + y^2 + D x + E y + F = 0."""
-    a = np.column_stack([x, y, np.ones_like(x)])
-    sol, *_ = np.linalg.lstsq(a, -(x * x + y * y), rcond=None)
-    cx, cy = -sol[0] / 2, -sol[1] / 2
-    return float(cx), float(cy), float(math.sqrt(max(cx * cx + cy * cy - sol[2], 1e-6)))
-
-
-def geometric_circle(x: np.ndarray, y: np.ndarray, start: tuple[float, float, float]):
-    """Least squares on orthogonal distances hypot(x - cx, y - cy) - R; (params, cov, residuals)."""
-    def resid(p):
-        return np.hypot(x - p[0], y - p[1]) - p[2]
-
-    sol = least_squares(resid, np.asarray(start, float), method="lm", xtol=1e-12, ftol=1e-12)
-    res = sol.fun
-    dof = max(x.size - 3, 1)
-    s2 = float(res @ res) / dof
-    try:
-        cov = np.linalg.inv(sol.jac.T @ sol.jac) * s2
-    except np.linalg.LinAlgError:
-        cov = np.full((3, 3), np.inf)
-    return sol.x, cov, res
 
 
 def _edge_points(img, circle, line: Waterline, band_px: float, noise: float):
@@ -475,11 +444,10 @@ def fit_berry(img, region: np.ndarray, line: Waterline, noise: float, ell_px: fl
     by, bx = np.nonzero(boundary)
     sel = (by < np.minimum(line.y(bx), ys.max()) - 3.0) & (bx > 0) & (by > 0) & (bx < w - 1)
     if sagitta > 0.5 * half_width and sel.sum() >= 5:
-        kasa = _algebraic_circle(bx[sel].astype(float), by[sel].astype(float))
+        kasa = kasa_circle(bx[sel].astype(float), by[sel].astype(float))
         if 0.9 * half_width <= kasa[2] <= 4.0 * half_width + 10.0:  # a cap is never narrower than its circle
             start = kasa
     circle = start
-    params = cov = res = None
     for _ in range(8):
         # rays down to the smallest band, so that the meniscus (outside not air) is seen every time
         pts = _edge_points(img, circle, line, max(MIN_BAND_PX, MIN_BAND_R * circle[2]), noise)
@@ -492,24 +460,25 @@ def fit_berry(img, region: np.ndarray, line: Waterline, noise: float, ell_px: fl
         use = (~wet) & (height > band)
         if use.sum() < MIN_POINTS:
             return f"only {int(use.sum())} outline points above the meniscus band ({band:.1f} px)"
-        params, cov, res = geometric_circle(ex[use], ey[use], _algebraic_circle(ex[use], ey[use]))
+        fit = circle_fit(ex[use], ey[use])
         # drop stray edge points (highlight, neighbours) and refit
-        scale = 1.4826 * float(np.median(np.abs(res)))
-        inlier = np.abs(res) < max(4.0 * scale, 0.5)
+        inlier = np.abs(fit.residuals) < max(4.0 * robust_sigma(fit.residuals), 0.5)
         if inlier.sum() >= MIN_POINTS and not inlier.all():
             use[np.flatnonzero(use)[~inlier]] = False
-            params, cov, res = geometric_circle(ex[use], ey[use], params)
-        if not np.all(np.isfinite(params)) or params[2] <= 0:
+            fit = circle_fit(ex[use], ey[use], start=fit[:3])
+        params = fit[:3]
+        if not np.all(np.isfinite(params)) or fit.r <= 0:
             return "circle fit failed"
         moved = max(abs(a - b) for a, b in zip(params, circle))
-        circle = tuple(float(v) for v in params)
+        circle = params
         if moved < 0.01:
             break
     cut = cut or n_clipped > 0
     cx, cy, r = circle
+    res = fit.residuals
     order = np.argsort(np.arctan2(ey[use] - cy, ex[use] - cx))
     inflate = autocorrelation_inflation(res[order])
-    cov = cov * inflate**2
+    cov = fit.cov * inflate**2
     cosb = 1.0 / math.sqrt(1 + line.c1**2)
     y_line = float(line.y(cx))
     dist = (cy - y_line) * cosb           # centre below the level (px)
