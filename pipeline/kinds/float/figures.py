@@ -1,28 +1,34 @@
-"""Float figures: the annotated side view of one scene, and the paper's Fig. 3(c)."""
+"""Float figures: the annotated side view of one scene, and the paper's Fig. 3(c).
+
+Each ``plot_*`` function draws given data on ``ax`` (a new figure when
+``None``) and returns the Axes; nothing here reads media or writes files.
+"""
 
 from __future__ import annotations
-
-from pathlib import Path
 
 import numpy as np
 
 from models import floating
-from pipeline._shared.plot import pyplot, save_figure
-from pipeline.core.media import Media
+from pipeline._shared.plot import pyplot
 
 #: Fig. 3(c) surface-tension curves: a typical berry radius and contact angles (deg)
 CURVE_RADIUS_M = 0.007
 CURVE_CONTACT_ANGLES_DEG = (70.0, 90.0, 110.0)
 
 
-def plot_annotated(path: Path, scene, berries: list[dict]) -> Path:
-    """The first frame with the fitted waterline, each fitted circle and the meniscus band left out."""
-    plt = pyplot()
-    frame = next(iter(Media(scene.media, scene.frame_rate)))
-    img = frame.rgb()
-    h, w = img.shape[:2]
-    fig, ax = plt.subplots(figsize=(min(12.0, 2.0 + w / 100), min(8.0, 1.0 + h / 100)))
-    ax.imshow(img)
+def plot_annotated(image: np.ndarray, berries: list[dict], title: str = "", ax=None):
+    """``image`` (H x W x 3 RGB, pixels) with the fitted waterline, each fitted circle and the meniscus band left out.
+
+    ``berries``: the float fit's per-berry dicts (``x_px``, ``y_px``,
+    ``radius_px``, ``radius_m``, ``h_over_R``, ``h_over_R_err``,
+    ``waterline_y_px``, ``waterline_slope``, ``band_px``, ``warnings``), in
+    the image's pixels; a berry with warnings is drawn orange. A new figure
+    is sized to the image. Returns the Axes.
+    """
+    h, w = image.shape[:2]
+    if ax is None:
+        _, ax = pyplot().subplots(figsize=(min(12.0, 2.0 + w / 100), min(8.0, 1.0 + h / 100)))
+    ax.imshow(image)
     xs = np.array([0.0, w - 1.0])
     if berries:
         b0 = berries[0]
@@ -43,12 +49,17 @@ def plot_annotated(path: Path, scene, berries: list[dict]) -> Path:
     ax.set_xlim(0, w)
     ax.set_ylim(h, 0)
     ax.legend(fontsize=7, loc="upper right")
-    ax.set_title(f"{scene.name}: float", fontsize=9)
-    fig.tight_layout()
-    return save_figure(fig, path)
+    ax.set_title(title, fontsize=9)
+    return ax
 
 
-def _curves():
+def cap_height_curves() -> tuple[np.ndarray, np.ndarray, np.ndarray, dict[float, np.ndarray]]:
+    """Fig. 3(c)'s model curves: (rho, cubic h/R, rho grid, {contact angle deg: h/R with surface tension}).
+
+    The cubic on 401 density ratios rho_c/rho_f in [0, 1]; the surface-tension
+    balance at ``CURVE_RADIUS_M`` on 16 ratios in [0.04, 0.96] (seconds:
+    compute once per figure).
+    """
     rho = np.linspace(0.0, 1.0, 401)
     cubic = floating.cap_height_ratio(rho)
     grid = np.linspace(0.04, 0.96, 16)
@@ -57,33 +68,40 @@ def _curves():
     return rho, cubic, grid, st
 
 
-def paper_figures(measurements: list[dict]) -> dict:
-    """Fig. 3(c): h/R against rho_c/rho_f (cubic, and with surface tension), inset 0.6-0.9, berries overlaid.
+def plot_cap_height(curves, measurements: list[dict], ax=None):
+    """h/R against rho_c/rho_f: the ``curves`` (:func:`cap_height_curves`) and the measured berries; the Axes.
 
     Measured berries are placed at their surface-tension density ratio (the
     cubic's would put them on the cubic by construction), with its error
     (h/R, R and the assumed contact-angle range) as the horizontal bar.
     """
-    plt = pyplot()
-    rho, cubic, grid, st = _curves()
-    fig, ax = plt.subplots(figsize=(6.4, 4.6))
-    inset = ax.inset_axes([0.56, 0.52, 0.41, 0.44])
+    if ax is None:
+        _, ax = pyplot().subplots()
+    rho, cubic, grid, st = curves
     styles = dict(zip(CURVE_CONTACT_ANGLES_DEG, ("C0--", "C2-.", "C1:")))
-    for a in (ax, inset):
-        a.plot(rho, cubic, "k-", lw=1.5, label="buoyancy only (paper's cubic)")
-        for theta, values in st.items():
-            a.plot(grid, values, styles[theta], lw=1,
-                   label=f"with surface tension, R = {CURVE_RADIUS_M * 1e3:g} mm, θ = {theta:g}°")
+    ax.plot(rho, cubic, "k-", lw=1.5, label="buoyancy only (paper's cubic)")
+    for theta, values in st.items():
+        ax.plot(grid, values, styles[theta], lw=1,
+                label=f"with surface tension, R = {CURVE_RADIUS_M * 1e3:g} mm, θ = {theta:g}°")
     n_plotted = 0
     for m in measurements:
         for b in m.get("berries", []):
             x, xe = b.get("density_ratio_surface_tension"), b.get("density_ratio_surface_tension_err")
             if x is None or b.get("h_over_R") is None:
                 continue
-            for a in (ax, inset):
-                a.errorbar(x, b["h_over_R"], xerr=xe, yerr=b["h_over_R_err"], fmt="o", color="C3", ms=4,
-                           mfc="none", elinewidth=0.8, label="measured berries" if n_plotted == 0 and a is ax else None)
+            ax.errorbar(x, b["h_over_R"], xerr=xe, yerr=b["h_over_R_err"], fmt="o", color="C3", ms=4,
+                        mfc="none", elinewidth=0.8, label="measured berries" if n_plotted == 0 else None)
             n_plotted += 1
+    return ax
+
+
+def paper_figures(measurements: list[dict]) -> dict:
+    """Fig. 3(c): :func:`plot_cap_height` on 0-1.15 x 0-2, with an inset on the cranberries' 0.6-0.9."""
+    curves = cap_height_curves()
+    fig, ax = pyplot().subplots(figsize=(6.4, 4.6))
+    inset = ax.inset_axes([0.56, 0.52, 0.41, 0.44])
+    for a in (ax, inset):
+        plot_cap_height(curves, measurements, ax=a)
     ax.set_xlim(0, 1.15)
     ax.set_ylim(0, 2)
     ax.set_xlabel("density ratio ρ_c/ρ_f")

@@ -17,6 +17,10 @@ Per berry (left to right):
 with the uncertainty of that mean from the berries' own errors
 (sqrt(sum err^2) / n; the berries differ in density, so their spread is no
 measurement error).
+
+The stage writes nothing: it returns ``berries.csv`` (one row per berry, the
+fields above less the warnings) and ``annotated.png`` (the first frame with
+the fits, :func:`pipeline.kinds.float.figures.plot_annotated`) as outputs.
 """
 
 from __future__ import annotations
@@ -28,11 +32,12 @@ import numpy as np
 import pandas as pd
 
 from models import floating
-from pipeline.core.atomic import write_csv
 from pipeline.core.detections import Detections
 from pipeline.core.kind import Analysis
-from pipeline.kinds.float.measure import measure
+from pipeline.core.media import Media
 from pipeline.core.scene import Scene
+from pipeline.kinds.float.figures import plot_annotated
+from pipeline.kinds.float.measure import measure
 
 #: a circle fit with a larger rms distance (px) than this gets a warning: not round, or touching berries
 POOR_FIT_RMS_PX = 0.5
@@ -55,6 +60,14 @@ def surface_tension_density(h_over_R: float, h_err: float, radius_m: float, radi
     d_t = (rho(h_over_R, radius_m, CONTACT_ANGLE_DEG + CONTACT_ANGLE_ERR_DEG)
            - rho(h_over_R, radius_m, CONTACT_ANGLE_DEG - CONTACT_ANGLE_ERR_DEG)) / 2
     return centre, math.sqrt(d_h**2 + d_r**2 + d_t**2)
+
+
+def annotated_figure(scene: Scene, berries: list[dict]):
+    """The scene's first frame with ``berries`` drawn on it (a Figure); reads the frame when called."""
+    frame = next(iter(Media(scene.media, scene.frame_rate)))
+    ax = plot_annotated(frame.rgb(), berries, title=f"{scene.name}: float")
+    ax.figure.tight_layout()
+    return ax.figure
 
 
 def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
@@ -107,10 +120,7 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
     else:
         hr_mean = hr_mean_err = None
         warnings.append("every berry is cut by the image edge: no h_over_R_mean")
-    write_csv(out_dir / "berries.csv", pd.DataFrame([{k: v for k, v in b.items() if k != "warnings"} for b in out_berries]))
-    from pipeline.kinds.float.figures import plot_annotated
-
-    plot_annotated(out_dir / "annotated.png", scene, out_berries)
+    table = pd.DataFrame([{k: v for k, v in b.items() if k != "warnings"} for b in out_berries])
     return Analysis(fields={
         "berries": out_berries,
         "n_berries": len(out_berries),
@@ -119,4 +129,4 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
         "water_temperature_c": scene.water_temperature_c,
         "berries_csv": "berries.csv",
         "figures": ["annotated.png"],
-    })
+    }, outputs={"berries.csv": table, "annotated.png": lambda: annotated_figure(scene, out_berries)})
