@@ -62,9 +62,15 @@ from tqdm import tqdm
 
 from models import water
 from models.floating import STANDARD_GRAVITY
+from pipeline._shared.numerics import (
+    autocorrelation_inflation,
+    circle_fit,
+    kasa_circle,
+    redness,
+    robust_sigma,
+)
 from pipeline.core.detections import Detections
 from pipeline.core.errors import CranberryError
-from pipeline._shared.numerics import autocorrelation_inflation, circle_fit, kasa_circle, redness, robust_sigma
 from pipeline.core.media import Media
 from pipeline.core.scene import Scene
 
