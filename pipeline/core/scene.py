@@ -30,6 +30,8 @@ _CRANBERRY_KEYS = {"id", "radius_m", "density_ratio"}
 _WATER_KEYS = {"temperature_c"}
 _REFERENCE_KEYS = {"a", "b", "length_m"}
 _OPTICS_KEYS = {"camera_to_glass_m", "glass_thickness_m", "berry_depth_m", "ruler_depth_m", "distance_err_m"}
+#: kinds whose berry rises or floats, so a given density ratio must be below 1
+FLOATING_KINDS = ("rise", "float")
 #: standard uncertainty of one reference point read off a frame (px, along the ruler)
 REFERENCE_POINT_ERR_PX = 0.5
 #: default standard uncertainty of a distance in ``optics`` (a tape-measure reading), m
@@ -279,6 +281,9 @@ def load_scene(folder: str | Path) -> Scene:
             density_ratio=None if c.get("density_ratio") is None
             else _number("cranberry.density_ratio", c["density_ratio"], 0.0, 10.0, path),
         )
+        if cranberry.density_ratio is not None and kind in FLOATING_KINDS and cranberry.density_ratio >= 1:
+            raise CranberryError(f"'cranberry.density_ratio' = {cranberry.density_ratio:g}: a berry at least as dense "
+                                 f"as water does not {'rise' if kind == 'rise' else 'float'} (give rho_c/rho_f < 1)", path)
     temperature = 20.0
     if "water" in data:
         w = _mapping("water", data["water"], _WATER_KEYS, path)

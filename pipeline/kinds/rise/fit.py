@@ -37,6 +37,7 @@ from numpy.polynomial import Polynomial
 from models import rise
 from pipeline._shared.numerics import autocorrelation_inflation
 from pipeline.core.detections import Detections
+from pipeline.core.errors import CranberryError
 from pipeline.core.kind import Analysis
 from pipeline.kinds.rise.figures import plot_fit
 from pipeline.kinds.rise.measure import measure
@@ -46,12 +47,44 @@ TERMINAL_WINDOW_TAUS = 3.0
 #: the transient counts as "in view" when the first fitted frame is slower than this fraction of v_T
 IN_VIEW_FRACTION = 0.95
 ASSUMED_CD, ASSUMED_CD_ERR = 0.4, 0.1
+#: radius range (m) of a cranberry; outside it the scale is suspect
+PLAUSIBLE_RADIUS_M = (2e-3, 20e-3)
+#: density ratios and drag coefficients a rising berry may have; its v_T lies between theirs
+PLAUSIBLE_DENSITY_RATIO = (0.3, 0.98)
+PLAUSIBLE_CD = (0.1, 1.5)
+#: typing slips of the scale and their factors (the measured size is this many times too large)
+SCALE_SLIPS = {"pixels per cm typed as px_per_m": 100.0, "pixels per mm typed as px_per_m": 1000.0,
+               "px_per_m 100 times too large (per m typed as per cm?)": 0.01}
 
 
 def z_model(t, z0, t0, v_T, tau):
     """Height (m) of a berry released from rest at t0: z0 + v_T tau ln cosh(max(t - t0, 0) / tau)."""
     s = np.clip(np.asarray(t) - t0, 0.0, None)
     return z0 + v_T * tau * np.asarray(rise.log_cosh(s / tau))
+
+
+def plausibility_warnings(v_t: float, radius_m: float, radius_given: bool) -> list[str]:
+    """Warnings for a radius outside PLAUSIBLE_RADIUS_M and a v_T no rising berry of that radius reaches.
+
+    The v_T bounds are :func:`models.rise.terminal_velocity` at the extremes
+    of PLAUSIBLE_DENSITY_RATIO and PLAUSIBLE_CD. A radius a typing slip of
+    the scale explains (SCALE_SLIPS) names it.
+    """
+    out = []
+    lo, hi = PLAUSIBLE_RADIUS_M
+    if not radius_given and not lo <= radius_m <= hi:
+        slip = next((what for what, factor in SCALE_SLIPS.items()
+                     if lo <= radius_m / factor <= hi), None)
+        out.append(f"the berry's radius comes out {radius_m * 1e3:.3g} mm, outside the {lo * 1e3:g}-{hi * 1e3:g} mm "
+                   f"of a cranberry: check the scale" + (f" ({slip}?)" if slip else ""))
+    v_lo = float(rise.terminal_velocity(radius_m, PLAUSIBLE_DENSITY_RATIO[1], PLAUSIBLE_CD[1]))
+    v_hi = float(rise.terminal_velocity(radius_m, PLAUSIBLE_DENSITY_RATIO[0], PLAUSIBLE_CD[0]))
+    if not v_lo <= v_t <= v_hi:
+        out.append(f"v_T = {v_t:.3g} m/s is outside the {v_lo:.2g}-{v_hi:.2g} m/s a berry of radius "
+                   f"{radius_m * 1e3:.3g} mm rises at (density ratio {PLAUSIBLE_DENSITY_RATIO[0]:g}-"
+                   f"{PLAUSIBLE_DENSITY_RATIO[1]:g}, c_D {PLAUSIBLE_CD[0]:g}-{PLAUSIBLE_CD[1]:g}): "
+                   "check px_per_m and frame_rate")
+    return out
 
 
 def _linear_fit(t: np.ndarray, z: np.ndarray) -> tuple[float, float, float, np.ndarray]:
@@ -146,6 +179,12 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
         scale = np.sqrt(np.maximum(np.diag(jack) / np.diag(cov), 1.0))
         cov = cov * np.outer(scale, scale)
         v_err, tau_err = float(np.sqrt(cov[0, 0])), float(np.sqrt(cov[1, 1]))
+        k = rise.STANDARD_GRAVITY * tau / v_t
+        if rho_known is None and k <= rise.ADDED_MASS_COEFFICIENT:
+            raise CranberryError(
+                f"the fitted rise (v_T = {v_t:.3g} m/s, tau_s = {tau:.3g} s, g tau_s / v_T = {k:.2g} <= 1/2) is "
+                "impossible for a berry lighter than water: check 'px_per_m' (pixels per metre) and "
+                "'frame_rate' (a slow-motion file's capture rate)", scene.yaml_path)
         rho, rho_err, cd, cd_err = _infer(v_t, tau, cov, radius, radius_err, rho_known)
         tau_source = "fit"
         curve = partial(z_model, **result.best_values)  # z_m of t_s, drawn in fit.png
@@ -172,6 +211,7 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
         tau_source = "model"
         warnings.append("the berry is already at terminal velocity in the first frame: tau_s is inferred "
                         "from the model, not measured")
+    warnings.extend(plausibility_warnings(v_t, radius, scene.cranberry.radius_m is not None))
     out = {
         "v_T_m_s": v_t, "v_T_m_s_err": v_err,
         "tau_s_s": tau, "tau_s_s_err": tau_err, "tau_s_source": tau_source,
