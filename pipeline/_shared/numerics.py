@@ -13,13 +13,21 @@ import numpy as np
 from scipy import stats
 
 
-def robust_sigma(x, axis=None) -> np.ndarray | float:
+def robust_sigma(x, axis=None, center=None) -> np.ndarray | float:
     """Gaussian-consistent robust scale: 1.4826 median |x - median x| (NaNs propagate).
 
-    :func:`scipy.stats.median_abs_deviation` with ``scale="normal"``.
+    :func:`scipy.stats.median_abs_deviation` with ``scale="normal"``;
+    ``center``: a callable ``(x, axis)`` giving the centre instead of the
+    median (e.g. :func:`zero_center` for residuals whose centre is 0 by
+    construction).
     """
-    s = stats.median_abs_deviation(x, axis=axis, scale="normal")
+    s = stats.median_abs_deviation(x, axis=axis, center=center, scale="normal")
     return float(s) if np.ndim(s) == 0 else s
+
+
+def zero_center(x, axis=None) -> np.ndarray:
+    """The centre 0 for :func:`robust_sigma`: 1.4826 median |x| (deviations from zero, not from the median)."""
+    return np.zeros(()) if axis is None else np.zeros(np.delete(np.shape(x), axis))
 
 
 def redness(y, cr, cb) -> np.ndarray:
@@ -117,3 +125,104 @@ def circle_fit(x: np.ndarray, y: np.ndarray, start: tuple[float, float, float] |
     except np.linalg.LinAlgError:
         cov = np.full((3, 3), np.inf)
     return Circle(float(cx), float(cy), float(r), cov, res)
+
+
+#: Huber's tuning constant (95 % efficiency for Gaussian residuals), in robust sigma
+HUBER_K = 1.345
+
+
+class Line(NamedTuple):
+    """A line y = intercept + slope x against its points: (intercept, slope) covariance, weights, residuals.
+
+    ``weights`` are the fit's per-point weights (0 for a point left out),
+    ``residuals`` y - line for every point.
+    """
+
+    intercept: float
+    slope: float
+    cov: np.ndarray
+    weights: np.ndarray
+    residuals: np.ndarray
+
+    @property
+    def slope_err(self) -> float:
+        """Standard error of the slope, sqrt(cov[1, 1])."""
+        return math.sqrt(float(self.cov[1, 1]))
+
+
+def line_errors(x: np.ndarray, y: np.ndarray, intercept: float, slope: float, weights: np.ndarray | None = None,
+                floor: float = 0.0) -> Line:
+    """The :class:`Line` of a given line y = a + b x with per-point weights w (default 1).
+
+    The covariance of (a, b) is the weighted least-squares one,
+    sigma^2 [[1/S_w + x_w^2/S_xx, -x_w/S_xx], [-x_w/S_xx, 1/S_xx]] with
+    S_w = sum w, x_w = sum w x / S_w, S_xx = sum w (x - x_w)^2, and
+    sigma^2 = sum w r^2 / (n - 2) over the n points of nonzero weight, at
+    least ``floor``^2 (the location error of one point, in y units). The
+    residuals are independent here: inflate ``cov`` for correlated ones
+    (:func:`correlation_length`).
+    """
+    w = np.ones_like(x, dtype=float) if weights is None else np.asarray(weights, float)
+    sw = float(w.sum())
+    xm = float(w @ x) / sw
+    dx = x - xm
+    sxx = float(w @ (dx * dx))
+    res = y - (intercept + slope * x)
+    sigma2 = max(float(w @ (res * res)) / max(int(np.count_nonzero(w)) - 2, 1), floor**2)
+    cov = sigma2 * np.array([[1 / sw + xm * xm / sxx, -xm / sxx], [-xm / sxx, 1 / sxx]])
+    return Line(float(intercept), float(slope), cov, w, res)
+
+
+def weighted_line(x: np.ndarray, y: np.ndarray, weights: np.ndarray | None = None, floor: float = 0.0) -> Line:
+    """Weighted least-squares line y = a + b x (weights w, default 1; 0 leaves a point out).
+
+    b = sum w (x - x_w)(y - y_w) / S_xx, a = y_w - b x_w (weighted means
+    x_w, y_w); errors as :func:`line_errors`. Needs two distinct x of
+    nonzero weight.
+    """
+    w = np.ones_like(x, dtype=float) if weights is None else np.asarray(weights, float)
+    sw = float(w.sum())
+    xm, ym = float(w @ x) / sw, float(w @ y) / sw
+    dx = x - xm
+    slope = float(w @ (dx * (y - ym))) / float(w @ (dx * dx))
+    return line_errors(x, y, ym - slope * xm, slope, w, floor)
+
+
+def huber_line(x: np.ndarray, y: np.ndarray, k: float = HUBER_K, iterations: int = 20, floor: float = 0.0) -> Line:
+    """Huber M-estimate of y = a + b x by iteratively reweighted least squares; ValueError under 4 points.
+
+    Each pass weights the points w = min(1, k s / |r|), s the robust sigma
+    of the last fit's residuals (+1e-6), until a and b move by less than
+    1e-7 (relative) or ``iterations`` passes; errors as
+    :func:`line_errors` with the final weights.
+    """
+    if x.size < 4 or np.ptp(x) == 0:
+        raise ValueError("too few points for a line fit")
+    line = weighted_line(x, y, floor=floor)
+    for _ in range(iterations):
+        scale = robust_sigma(line.residuals) + 1e-6
+        w = np.minimum(1.0, k * scale / np.maximum(np.abs(line.residuals), 1e-12))
+        new = weighted_line(x, y, w, floor)
+        done = (abs(new.slope - line.slope) < 1e-7 * (1 + abs(line.slope))
+                and abs(new.intercept - line.intercept) < 1e-7 * (1 + abs(line.intercept)))
+        line = new
+        if done:
+            break
+    return line
+
+
+def theil_sen_line(x: np.ndarray, y: np.ndarray, cut: float = 3.0, pad: float = 0.0, floor: float = 0.0) -> Line:
+    """Least-squares line through the inliers of a Theil-Sen line (points with |r| < cut sigma + pad).
+
+    Theil-Sen slope s (median of pairwise slopes) with the intercept
+    median(y - s x) (:func:`scipy.stats.theilslopes`, ``method="joint"``:
+    with the points in two groups median(y) - s median(x) can fall between
+    them); sigma = 1.4826 median |r| of its residuals (about 0:
+    :func:`zero_center`); ``pad`` (y units) keeps a noiseless set's near
+    points. The inliers' fit
+    and errors are :func:`weighted_line`'s with 0/1 weights.
+    """
+    s, i, *_ = stats.theilslopes(y, x, method="joint")
+    res = y - (i + s * x)
+    good = np.abs(res) < cut * robust_sigma(res, center=zero_center) + pad
+    return weighted_line(x, y, good.astype(float), floor)

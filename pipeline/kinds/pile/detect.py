@@ -50,6 +50,7 @@ from scipy import ndimage, stats
 from skimage.filters import threshold_otsu
 from tqdm import tqdm
 
+from pipeline._shared.numerics import redness, robust_sigma, theil_sen_line
 from pipeline.core.detections import Detections
 from pipeline.core.errors import CranberryError
 from pipeline.core.media import Media
@@ -91,12 +92,6 @@ class Profile:
         self.h = dx * s - dy * c
 
 
-def redness(rgb: np.ndarray) -> np.ndarray:
-    """64 (Cr - Cb) / (Y + 16) on the full image (float32)."""
-    ycc = cv2.cvtColor(rgb, cv2.COLOR_RGB2YCrCb).astype(np.float32)
-    return 64.0 * (ycc[..., 1] - ycc[..., 2]) / (ycc[..., 0] + 16.0)
-
-
 def _quarter_turns(up: tuple[float, float]) -> int:
     """Counter-clockwise quarter turns that bring the scene's ``up`` nearest to image up."""
     angle = math.degrees(math.atan2(-up[1], up[0]))  # 90 for the default (0, -1)
@@ -113,7 +108,7 @@ def _levels(q: np.ndarray) -> tuple[float, float, float, float] | None:
     if high.size == 0 or low.size == 0:
         return None
     bg = float(np.median(low))
-    return thr, bg, float(np.median(high)), 1.4826 * float(np.median(np.abs(low - bg))) + 0.5
+    return thr, bg, float(np.median(high)), robust_sigma(low) + 0.5
 
 
 def _touches(mask: np.ndarray) -> str | None:
@@ -170,7 +165,8 @@ def segment(rgb: np.ndarray, where) -> tuple[np.ndarray, np.ndarray]:
     wall behind redder berries), provided that second split is itself well
     separated (MIN_SNR, or DESCEND_SNR after a heap reaching the border).
     """
-    q = cv2.blur(redness(rgb), (3, 3))
+    ycc = cv2.cvtColor(rgb, cv2.COLOR_RGB2YCrCb)
+    q = cv2.blur(redness(ycc[..., 0], ycc[..., 1], ycc[..., 2]), (3, 3))
     levels = _levels(q)
     if levels is None:
         raise CranberryError("no pile found: the picture is uniform", where)
@@ -258,7 +254,7 @@ def _strip_edges(feature: np.ndarray, strips: list[np.ndarray], predict, wide: f
             continue
         med = float(np.median(g[off]))
         # at least the 8-bit rounding's noise of a difference of two strip means
-        noise = max(1.4826 * float(np.median(np.abs(g[off] - med))), math.sqrt(2.0 / (12.0 * x.size)))
+        noise = max(robust_sigma(g[off]), math.sqrt(2.0 / (12.0 * x.size)))
         if g[k] < med + EDGE_SNR * noise or g[k] < max(g[k - 1], g[k + 1]):
             continue
         a, b, c = g[k - 1], g[k], g[k + 1]
@@ -267,29 +263,6 @@ def _strip_edges(feature: np.ndarray, strips: list[np.ndarray], predict, wide: f
         xs.append(float(x.mean()))
         ys.append(float(predict(np.array([x.mean()]))[0]) + mid[k] + float(np.clip(shift, -0.5, 0.5)))
     return np.asarray(xs), np.asarray(ys)
-
-
-def _robust_line(xs: np.ndarray, ys: np.ndarray) -> tuple[float, float, float, np.ndarray]:
-    """(slope, intercept, slope error, inliers) of y = i + s x: Theil-Sen, outliers (3 robust sigma) cut, least squares.
-
-    (The Theil-Sen intercept is the median of y - s x: with the points in
-    two groups, left and right of the heap, median(y) - s median(x) can
-    fall between them.)
-
-    The slope error is sigma / sqrt(S_xx) with sigma the inliers' residual
-    scale (at least EDGE_FLOOR_PX: one edge's location).
-    """
-    s, i, *_ = stats.theilslopes(ys, xs, method="joint")  # intercept median(y - s x): points on two sides
-    resid = ys - (i + s * xs)
-    good = np.abs(resid) < 3 * 1.4826 * np.median(np.abs(resid)) + 0.5
-    xg, yg = xs[good], ys[good]
-    xm = xg.mean()
-    sxx = float(((xg - xm) ** 2).sum())
-    s = float(((xg - xm) * (yg - yg.mean())).sum()) / sxx
-    i = float(yg.mean() - s * xm)
-    res = yg - (i + s * xg)
-    sigma = max(math.sqrt(float(res @ res) / max(xg.size - 2, 1)), EDGE_FLOOR_PX)
-    return s, i, sigma / math.sqrt(sxx), good
 
 
 def _support_line(cols: np.ndarray, rows: np.ndarray) -> tuple[float, float, float]:
@@ -326,9 +299,12 @@ def base_line(rgb: np.ndarray, mask: np.ndarray, weight: np.ndarray) -> tuple[fl
     first within a tenth of the heap's height of that line (widened away
     from the heap by SEARCH_SD slope errors of that line), then within
     REFINE_PX of the line fitted to the first edges; a line through the
-    strips' edges (:func:`_robust_line`) counts as the plate edge when it
-    holds at least MIN_STRIPS strips on each side of the heap and, at the
-    heap, lies within the first search window of the supporting line.
+    strips' edges (:func:`~pipeline._shared.numerics.theil_sen_line`:
+    Theil-Sen, edges beyond 3 robust sigma + 1/2 px cut, least squares on
+    the rest, its residual scale at least EDGE_FLOOR_PX, one edge's
+    location) counts as the plate edge when it holds at least MIN_STRIPS
+    strips on each side of the heap and, at the heap, lies within the first
+    search window of the supporting line.
     Otherwise the supporting line is the base line. The roll error is the
     fitted line's slope error.
     """
@@ -357,7 +333,8 @@ def base_line(rgb: np.ndarray, mask: np.ndarray, weight: np.ndarray) -> tuple[fl
             xs, ys = _strip_edges(feature, strips, lambda x: icpt + slope * (x - x_c), wide, search, x_c, spread)
             if (xs < x_lo).sum() < MIN_STRIPS or (xs > x_hi).sum() < MIN_STRIPS:
                 break
-            s, i, err, good = _robust_line(xs - x_c, ys)
+            line = theil_sen_line(xs - x_c, ys, pad=0.5, floor=EDGE_FLOOR_PX)
+            s, i, err, good = line.slope, line.intercept, line.slope_err, line.weights > 0
             n_sides = np.array([(xs[good] < x_lo).sum(), (xs[good] > x_hi).sum()])
             if (n_sides < MIN_STRIPS).any() or (passes and (n_sides < REFOUND * first).any()):
                 break

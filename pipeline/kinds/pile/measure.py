@@ -56,86 +56,25 @@ few points is NaN.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 from scipy import ndimage, optimize, signal
+
+from pipeline._shared.numerics import (Line, correlation_length, huber_line, line_errors, robust_sigma,
+                                       weighted_line, zero_center)
 
 TOE, APEX, CORE = 0.15, 0.15, 0.4
 WINDOW = 0.4
 ESTIMATORS = ("tangent", "envelope", "whole", "lower", "window", "height")
 #: the estimators of the same line as ``tangent`` (its systematic error); the others are shown for comparison
 SAME_LINE = ("envelope",)
-HUBER_K = 1.345
 #: the upper envelope's regression quantile; a berry top's prominence (px, at least); one top's edge location (px)
 ENVELOPE_QUANTILE, TOP_PROMINENCE_PX, EDGE_PX = 0.9, 0.5, 0.5
 
 
-@dataclass
-class LineFit:
-    slope: float
-    intercept: float
-    slope_err: float
-    rms: float
-    n: int
-
-
-def correlation_length(residuals: np.ndarray) -> float:
-    """1 + 2 sum of the residual autocorrelation up to its first zero (samples, >= 1)."""
-    r = residuals - residuals.mean()
-    denom = float(r @ r)
-    if r.size < 6 or denom == 0:
-        return 1.0
-    total = 1.0
-    for lag in range(1, r.size // 3):
-        rho = float(r[lag:] @ r[:-lag]) / denom
-        if rho <= 0:
-            break
-        total += 2 * rho
-    return total
-
-
-def _weighted_line(u: np.ndarray, h: np.ndarray, w: np.ndarray) -> tuple[float, float, float, float]:
-    """Weighted least-squares line h = a + b u: (a, b, sum w, sum w (u - u_w)^2)."""
-    sw = float(w.sum())
-    um, hm = float(w @ u) / sw, float(w @ h) / sw
-    du = u - um
-    suu = float(w @ (du * du))
-    b = float(w @ (du * (h - hm))) / suu
-    return hm - b * um, b, sw, suu
-
-
-def huber_line(u: np.ndarray, h: np.ndarray, iterations: int = 20, correlated: bool = True,
-               floor: float = 0.0) -> LineFit:
-    """Huber M-estimate of h = a + b u (IRLS, MAD scale); slope error of :func:`_line_fit`."""
-    if u.size < 4 or np.ptp(u) == 0:
-        raise ValueError("too few points for a line fit")
-    w = np.ones_like(u)
-    a, b, *_ = _weighted_line(u, h, w)
-    for _ in range(iterations):
-        res = h - (a + b * u)
-        scale = 1.4826 * float(np.median(np.abs(res - np.median(res)))) + 1e-6
-        w = np.minimum(1.0, HUBER_K * scale / np.maximum(np.abs(res), 1e-12))
-        a_new, b_new, *_ = _weighted_line(u, h, w)
-        done = abs(b_new - b) < 1e-7 * (1 + abs(b)) and abs(a_new - a) < 1e-7 * (1 + abs(a))
-        a, b = a_new, b_new
-        if done:
-            break
-    return _line_fit(u, h, a, b, w, correlated, floor)
-
-
-def _line_fit(u: np.ndarray, h: np.ndarray, a: float, b: float, w: np.ndarray, correlated: bool,
-              floor: float = 0.0) -> LineFit:
-    """LineFit of the line h = a + b u with weights w: slope error sigma / sqrt(S_uu), times sqrt(l) if ``correlated``.
-
-    sigma^2 = sum w r^2 / (n - 2), at least ``floor``^2 (px); l is the
-    residuals' :func:`correlation_length`.
-    """
-    _, _, _, suu = _weighted_line(u, h, w)
-    res = h - (a + b * u)
-    sigma2 = max(float(w @ (res * res)) / max(u.size - 2, 1) if u.size > 2 else 0.0, floor**2)
-    err = math.sqrt(sigma2 / suu) * (math.sqrt(correlation_length(res)) if correlated else 1.0)
-    return LineFit(b, a, err, float(np.sqrt(np.mean(res**2))), u.size)
+def _correlated(line: Line) -> Line:
+    """``line`` with its covariance inflated by the residuals' :func:`correlation_length` (neighbouring columns)."""
+    return line._replace(cov=line.cov * correlation_length(line.residuals))
 
 
 def quantile_line(u: np.ndarray, h: np.ndarray, tau: float = ENVELOPE_QUANTILE) -> tuple[float, float]:
@@ -151,12 +90,12 @@ def quantile_line(u: np.ndarray, h: np.ndarray, tau: float = ENVELOPE_QUANTILE) 
 def _fit_or_nan(u: np.ndarray, h: np.ndarray, sign: float) -> tuple[float, float]:
     """(angle, error) of a Huber line (deg), or NaN when too few points."""
     try:
-        return _angle(huber_line(u, h), sign)
+        return _angle(_correlated(huber_line(u, h)), sign)
     except ValueError:
         return math.nan, math.nan
 
 
-def _angle(fit: LineFit, sign: float) -> tuple[float, float]:
+def _angle(fit: Line, sign: float) -> tuple[float, float]:
     b = sign * fit.slope
     return math.degrees(math.atan(b)), math.degrees(fit.slope_err / (1 + b * b))
 
@@ -175,7 +114,7 @@ def toe_height(u: np.ndarray, h: np.ndarray, height: float) -> float:
         return TOE * height
     fit = huber_line(u[core], h[core])
     res = h - (fit.intercept + fit.slope * u)
-    scale = 1.4826 * float(np.median(np.abs(res[core] - np.median(res[core]))))
+    scale = robust_sigma(res[core])
     low = h < CORE * height
     if low.sum() < 3:
         return TOE * height
@@ -190,7 +129,7 @@ def berry_tops(u: np.ndarray, h: np.ndarray, height: float, apex_u: float) -> tu
     if band.sum() < 4:
         return np.zeros(0, int), math.nan
     a, b = quantile_line(u[band], h[band])
-    noise = 1.4826 * float(np.median(np.abs(np.diff(h, 2)))) / math.sqrt(6) if h.size > 2 else 0.0
+    noise = robust_sigma(np.diff(h, 2), center=zero_center) / math.sqrt(6) if h.size > 2 else 0.0
     tops, _ = signal.find_peaks(ndimage.uniform_filter1d(h - (a + b * u), 3),
                                 prominence=max(TOP_PROMINENCE_PX, 4 * noise))
     return tops, b
@@ -211,22 +150,21 @@ def _outer(u: np.ndarray, h: np.ndarray, apex_u: float, radius: float) -> np.nda
     return (np.abs(u - apex_u) >= radius) & (h >= 2 * radius)
 
 
-def envelope_line(u: np.ndarray, h: np.ndarray, outer: np.ndarray) -> LineFit | None:
+def envelope_line(u: np.ndarray, h: np.ndarray, outer: np.ndarray) -> Line | None:
     """The ENVELOPE_QUANTILE line of the ``outer`` columns, with a correlation-inflated error; None if too few."""
     if outer.sum() < 4 or np.ptp(u[outer]) == 0:
         return None
     a, b = quantile_line(u[outer], h[outer])
-    return _line_fit(u[outer], h[outer], a, b, np.ones(int(outer.sum())), correlated=True)
+    return _correlated(line_errors(u[outer], h[outer], a, b))
 
 
-def tangent_line(u: np.ndarray, h: np.ndarray, tops: np.ndarray, outer: np.ndarray) -> LineFit | None:
+def tangent_line(u: np.ndarray, h: np.ndarray, tops: np.ndarray, outer: np.ndarray) -> Line | None:
     """The line through the berry tops among the ``outer`` columns (see the module docstring), or None."""
     keep = tops[outer[tops]]
     if keep.size >= 4:
-        return huber_line(u[keep], h[keep], correlated=False, floor=EDGE_PX)
+        return huber_line(u[keep], h[keep], floor=EDGE_PX)
     if keep.size >= 2 and np.ptp(u[keep]) > 0:
-        a, b, *_ = _weighted_line(u[keep], h[keep], np.ones(keep.size))
-        return _line_fit(u[keep], h[keep], a, b, np.ones(keep.size), correlated=False, floor=EDGE_PX)
+        return weighted_line(u[keep], h[keep], floor=EDGE_PX)
     return envelope_line(u, h, outer)
 
 
@@ -257,9 +195,10 @@ def flank(u: np.ndarray, h: np.ndarray, height: float, sign: float, apex_u: floa
         sel = (h >= lo) & (h <= lo + span)
         if sel.sum() < 8:
             continue
-        f = huber_line(u[sel], h[sel])
-        if best is None or f.rms < best[0].rms:
-            best = (f, lo)
+        f = _correlated(huber_line(u[sel], h[sel]))
+        rms = float(np.sqrt(np.mean(f.residuals**2)))
+        if best is None or rms < best[2]:
+            best = (f, lo, rms)
     if best is None:
         out["window"], out["window_err"], out["window_h"] = out["whole"], out["whole_err"], [toe, top]
     else:
