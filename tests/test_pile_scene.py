@@ -9,6 +9,9 @@ import pytest
 
 from models import pile
 from pipeline.core.analysis import analyze
+from pipeline.core.detections import Detections
+from pipeline.core.scene import load_scene
+from pipeline.kinds import get_kind
 from pipeline.kinds.pile.synth import PileSpec, render_pile, render_preset
 from tests.conftest import ROOT, run_cli
 
@@ -101,6 +104,15 @@ def test_shipped_samples(sample, tmp_path):
     for key in ("angle_deg", "left_deg", "right_deg"):
         assert abs(m[key] - truth[key]) < 1.0
     assert sum(Path(p).stat().st_size for p in folder.iterdir()) < 1_000_000
+    # the analyze stage writes nothing itself: it returns the files the driver wrote
+    results = tmp_path / sample
+    written = sorted(p.name for p in results.iterdir())
+    result = get_kind("pile").stages().analyze(load_scene(folder), Detections.load(results / "detections.csv"),
+                                               results)
+    assert sorted(p.name for p in results.iterdir()) == written
+    video = {"angle_vs_time.csv", "angle_vs_time.png"} if "angle_csv" in m else set()
+    assert set(result.outputs) == {"annotated.png"} | video and set(result.outputs) <= set(written)
+    assert m["figures"] == result.fields["figures"] == [n for n in result.outputs if n.endswith(".png")]
 
 
 def test_two_samples_shipped():
@@ -124,11 +136,17 @@ def test_bad_scenes_fail_cleanly(preset, needle, tmp_path):
 
 
 def test_fig6c(pile_photos, tmp_path):
+    from pipeline._shared.plot import pyplot
     from pipeline.core.atomic import write_outputs
-    from pipeline.kinds.pile.figures import paper_figures
+    from pipeline.kinds.pile.figures import paper_figures, plot_models, plot_scenes
 
-    paths = write_outputs(tmp_path, paper_figures([m for m, _, _ in pile_photos.values()]))
+    measurements = [m for m, _, _ in pile_photos.values()]
+    paths = write_outputs(tmp_path, paper_figures(measurements))
     assert [p.name for p in paths] == ["fig6c_angle_of_repose.png"] and paths[0].stat().st_size > 10_000
+    # its parts draw on a given axes and return it (notebooks compose them)
+    fig, ax = pyplot().subplots()
+    assert plot_scenes(measurements, plot_models(ax)) is ax and len(ax.lines) >= 4
+    pyplot().close(fig)
 
 
 def test_scene_up_and_roi(tmp_path):

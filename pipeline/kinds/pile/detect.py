@@ -409,6 +409,14 @@ def upright(frame_rgb: np.ndarray, scene: Scene) -> tuple[np.ndarray, tuple[int,
     return np.ascontiguousarray(np.rot90(img, _quarter_turns(scene.up))), offset
 
 
+def picture(scene: Scene, index: int) -> np.ndarray:
+    """Frame ``index`` of the scene's media in the detections' x, y pixels (:func:`upright` without ``roi``)."""
+    for frame in Media(scene.media, scene.frame_rate):
+        if frame.index == index:
+            return upright(frame.rgb(), scene)[0] if scene.roi is None else frame.rgb()
+    raise IndexError(index)
+
+
 def detect(scene: Scene, progress: bool = False) -> Detections:
     media = Media(scene.media, scene.frame_rate)
     rows, warnings, failures = [], [], []

@@ -48,10 +48,12 @@ import pandas as pd
 from scipy import ndimage
 
 from models import pile
-from pipeline.core.atomic import write_csv
+from pipeline._shared.numerics import robust_sigma
 from pipeline.core.detections import Detections
 from pipeline.core.kind import Analysis
 from pipeline.core.errors import CranberryError
+from pipeline.kinds.pile import figures
+from pipeline.kinds.pile.detect import picture
 from pipeline.kinds.pile.measure import ESTIMATORS, SAME_LINE, measure_profile
 from pipeline.core.scene import Scene
 
@@ -101,7 +103,7 @@ def count_avalanches(t: np.ndarray, angle: np.ndarray) -> tuple[list[float], lis
     The onset is the last frame still within a quarter of the threshold of the peak.
     """
     a = ndimage.median_filter(angle, size=3, mode="nearest")
-    noise = 1.4826 * float(np.median(np.abs(np.diff(a) - np.median(np.diff(a))))) if a.size > 3 else 0.0
+    noise = robust_sigma(np.diff(a)) if a.size > 3 else 0.0
     thr = max(AVALANCHE_MIN_DEG, 4 * noise)
     times, peaks = [], []
     top, top_i, armed, low = a[0], 0, True, a[0]
@@ -131,6 +133,12 @@ def settled_frames(angle: np.ndarray, height: np.ndarray) -> np.ndarray:
 
 
 def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
+    """The angles of every frame and the fit against the models (see the module docstring).
+
+    Returns the measurement fields and the outputs: ``annotated.png`` (the
+    measured frame, read from the media, annotated) and, for a video,
+    ``angle_vs_time.csv`` and ``angle_vs_time.png``; ``out_dir`` is not used.
+    """
     table = detections.table
     warnings = detections.warnings
     frames = []
@@ -164,7 +172,6 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
         median_i = int(settled[np.argsort(angle[settled])[settled.size // 2]])
         chosen = frames[median_i]
         final = {k: float(np.median([frames[i][k] for i in settled])) for k in ("left_deg", "right_deg", "angle_deg")}
-        write_csv(out_dir / "angle_vs_time.csv", series)
         out.update({"angle_csv": "angle_vs_time.csv", "n_avalanches": len(times), "avalanche_times_s": times,
                     "max_angle_deg": float(np.median(peaks)) if peaks else math.nan,
                     "avalanche_threshold_deg": thr, "n_frames_measured": len(frames),
@@ -196,10 +203,10 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
         "geometric_z_score": (result["angle_deg"] - geometric) / result["angle_deg_err"],
         **out,
     }
-    from pipeline.kinds.pile.figures import plot_angle_vs_time, plot_annotated
-
-    figures = [plot_annotated(out_dir / "annotated.png", scene, detections, chosen, out).name]
+    image, rows = picture(scene, chosen["frame"]), table[table["frame"] == chosen["frame"]]
+    outputs = {"annotated.png": lambda: figures.plot_annotated(image, rows, chosen["profile"], out, scene.name).figure}
     if series is not None:
-        figures.append(plot_angle_vs_time(out_dir / "angle_vs_time.png", scene.name, series, out).name)
-    out["figures"] = figures
-    return Analysis(fields=out)
+        outputs["angle_vs_time.csv"] = series
+        outputs["angle_vs_time.png"] = lambda: figures.plot_angle_vs_time(series, out, scene.name).figure
+    out["figures"] = [name for name in outputs if name.endswith(".png")]
+    return Analysis(fields=out, outputs=outputs)
