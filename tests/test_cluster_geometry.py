@@ -1,4 +1,4 @@
-"""Pure helpers of the cluster pipeline: circle fits, the boom's ramp, the first peak of g(r), the fit's cost."""
+"""Pure helpers of the cluster pipeline: circle fits (from _shared.numerics), the boom's ramp, g(r), the fit's cost."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from models.aggregation import place_berries
-from pipeline.kinds.cluster.detect import circle_fit, robust_circle_fit
+from pipeline._shared.numerics import circle_fit, robust_circle_fit
 from pipeline.kinds.cluster.fit import interpolate, robust_square
 from pipeline.kinds.cluster.measure import boom_schedule, first_peak, g_of_r
 
@@ -15,7 +15,7 @@ def test_geometric_circle_fit_is_exact_on_an_arc():
     # a short arc: the algebraic (Kasa) fit alone is biased here; the geometric one is exact
     t = np.linspace(0.2, 1.1, 40)
     x, y = 3.0 + 50.0 * np.cos(t), -7.0 + 50.0 * np.sin(t)
-    assert circle_fit(x, y) == pytest.approx((3.0, -7.0, 50.0), abs=1e-8)
+    assert circle_fit(x, y)[:3] == pytest.approx((3.0, -7.0, 50.0), abs=1e-8)
 
 
 def test_robust_circle_fit_ignores_outliers():
@@ -23,8 +23,8 @@ def test_robust_circle_fit_ignores_outliers():
     t = np.linspace(0, 2 * np.pi, 180, endpoint=False)
     r = 120.0 + rng.normal(0, 0.2, t.size)
     r[::9] -= 15.0  # berries pressed against the ring on 20 rays
-    cx, cy, rad, keep = robust_circle_fit(400 + r * np.cos(t), 300 + r * np.sin(t))
-    assert (cx, cy, rad) == pytest.approx((400.0, 300.0, 120.0), abs=0.1)
+    circle, keep = robust_circle_fit(400 + r * np.cos(t), 300 + r * np.sin(t))
+    assert circle[:3] == pytest.approx((400.0, 300.0, 120.0), abs=0.1)
     assert not keep[::9].any()
 
 

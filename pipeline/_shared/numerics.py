@@ -13,12 +13,15 @@ import numpy as np
 from scipy import stats
 
 
-def robust_sigma(x, axis=None) -> np.ndarray | float:
-    """Gaussian-consistent robust scale: 1.4826 median |x - median x| (NaNs propagate).
+def robust_sigma(x, axis=None, center: float | None = None) -> np.ndarray | float:
+    """Gaussian-consistent robust scale: 1.4826 median |x - c| (NaNs propagate).
 
+    c is the median of x by default, or ``center`` (0 for residuals about a
+    fit, whose scale is their spread about zero).
     :func:`scipy.stats.median_abs_deviation` with ``scale="normal"``.
     """
-    s = stats.median_abs_deviation(x, axis=axis, scale="normal")
+    about = np.median if center is None else (lambda v, axis: center)
+    s = stats.median_abs_deviation(x, axis=axis, center=about, scale="normal")
     return float(s) if np.ndim(s) == 0 else s
 
 
@@ -117,3 +120,29 @@ def circle_fit(x: np.ndarray, y: np.ndarray, start: tuple[float, float, float] |
     except np.linalg.LinAlgError:
         cov = np.full((3, 3), np.inf)
     return Circle(float(cx), float(cy), float(r), cov, res)
+
+
+def robust_circle_fit(x: np.ndarray, y: np.ndarray, min_points: int = 8, floor: float = 0.05,
+                      rounds: int = 3) -> tuple[Circle, np.ndarray]:
+    """:func:`circle_fit` rejecting points beyond 3 robust sigma of the residuals; (circle, inlier mask).
+
+    Up to ``rounds`` times: fit the inliers, then keep the points with
+    |res| < 3 s, s = :func:`robust_sigma` of the inliers' orthogonal
+    residuals about zero + ``floor`` (the units of x, y; the floor keeps
+    nearly exact points from rejecting each other), stopping when the
+    inliers do not change or fewer than ``min_points`` would remain. The
+    circle returned is the fit of the final inliers. Non-finite points are never inliers;
+    fewer than ``min_points`` finite points raise ValueError.
+    """
+    keep = np.isfinite(x) & np.isfinite(y)
+    if keep.sum() < min_points:
+        raise ValueError("too few points for a circle")
+    for _ in range(rounds):
+        c = circle_fit(x[keep], y[keep])
+        res = np.hypot(x - c.cx, y - c.cy) - c.r
+        scale = robust_sigma(res[keep], center=0.0) + floor
+        new = np.isfinite(res) & (np.abs(res) < 3 * scale)
+        if new.sum() < min_points or np.array_equal(new, keep):
+            break
+        keep = new
+    return circle_fit(x[keep], y[keep]), keep

@@ -77,6 +77,7 @@ import pandas as pd
 from scipy.spatial import cKDTree
 from tqdm import tqdm
 
+from pipeline._shared.numerics import robust_circle_fit
 from pipeline.core.detections import Detections
 from pipeline.core.errors import CranberryError
 from pipeline.core.media import Media
@@ -107,44 +108,6 @@ RADIUS_TOLERANCE = 0.1      # px: the first frame's R is refitted until it chang
 MIN_CORRELATION = 0.5       # detections whose shading correlates less with the mean berry's are not berries
 GREEDY_SEEDS = 4            # at most this many new seeds per unexplained part and round
 EXPLAIN_ROUNDS = 2          # at most this many explain-away rounds per frame
-
-
-def circle_fit(x: np.ndarray, y: np.ndarray, iterations: int = 20) -> tuple[float, float, float]:
-    """Geometric least-squares circle through points (x, y): minimises sum (|p_i - c| - r)^2.
-
-    Starts from the algebraic (Kasa) fit x^2 + y^2 + D x + E y + F = 0 and
-    refines with Gauss-Newton. Returns (cx, cy, r).
-    """
-    a = np.column_stack([x, y, np.ones_like(x)])
-    sol = np.linalg.lstsq(a, -(x * x + y * y), rcond=None)[0]
-    cx, cy = -sol[0] / 2, -sol[1] / 2
-    r = math.sqrt(max(cx * cx + cy * cy - sol[2], 1e-12))
-    for _ in range(iterations):
-        dx, dy = x - cx, y - cy
-        d = np.maximum(np.hypot(dx, dy), 1e-12)
-        jac = np.column_stack([-dx / d, -dy / d, -np.ones_like(d)])
-        step = np.linalg.lstsq(jac, -(d - r), rcond=None)[0]
-        cx, cy, r = cx + step[0], cy + step[1], r + step[2]
-        if np.abs(step).max() < 1e-6:
-            break
-    return float(cx), float(cy), float(r)
-
-
-def robust_circle_fit(x: np.ndarray, y: np.ndarray, min_points: int = 8) -> tuple[float, float, float, np.ndarray]:
-    """:func:`circle_fit` with rejection of points beyond 3 robust sigma (3 rounds); also returns the inlier mask."""
-    keep = np.isfinite(x) & np.isfinite(y)
-    if keep.sum() < min_points:
-        raise ValueError("too few points for a circle")
-    for _ in range(3):
-        cx, cy, r = circle_fit(x[keep], y[keep])
-        res = np.hypot(x - cx, y - cy) - r
-        scale = 1.4826 * float(np.median(np.abs(res[keep]))) + 0.05
-        new = np.isfinite(res) & (np.abs(res) < 3 * scale)
-        if new.sum() < min_points or np.array_equal(new, keep):
-            break
-        keep = new
-    cx, cy, r = circle_fit(x[keep], y[keep])
-    return cx, cy, r, keep
 
 
 def _sample(img: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
@@ -321,10 +284,10 @@ def _inner_edge(rgb, colours: ColourModel, ocx, ocy, c, s, t_start, t_stop, wher
     if (ok & ~berry).sum() >= MIN_WATER_RAYS:
         ok &= ~berry
     try:
-        cx, cy, r_in, _ = robust_circle_fit(ocx + c[ok] * t_in[ok], ocy + s[ok] * t_in[ok])
+        edge, _ = robust_circle_fit(ocx + c[ok] * t_in[ok], ocy + s[ok] * t_in[ok])
     except ValueError:
         raise CranberryError("the boom's inner edge could not be found", where) from None
-    return cx, cy, r_in
+    return edge.cx, edge.cy, edge.r
 
 
 def _outer_edge(rgb: np.ndarray, colours: ColourModel, c: np.ndarray, s: np.ndarray, where) -> tuple[float, float, float]:
@@ -352,10 +315,10 @@ def _outer_edge(rgb: np.ndarray, colours: ColourModel, c: np.ndarray, s: np.ndar
     ok = found & (start_level < 0.5 * peak) & (peak > 20.0) & (pos > first)
     t_out = t_hi - pos * SMALL / 2.0
     try:
-        ocx, ocy, r_out, _ = robust_circle_fit(cx0 + c[ok] * t_out[ok], cy0 + s[ok] * t_out[ok])
+        edge, _ = robust_circle_fit(cx0 + c[ok] * t_out[ok], cy0 + s[ok] * t_out[ok])
     except ValueError:
         raise CranberryError("no boom (ring) found around the berries", where) from None
-    return ocx, ocy, r_out
+    return edge.cx, edge.cy, edge.r
 
 
 def _coarse(p: np.ndarray, boom: Boom, x0: int, y0: int, radius: float | None,

@@ -74,6 +74,7 @@ import pandas as pd
 from scipy.spatial import cKDTree
 
 from models.aggregation import Boom, Model, SimulationError, simulate
+from pipeline._shared.numerics import robust_sigma
 from pipeline.core.atomic import write_csv, write_json
 from pipeline.core.detections import Detections
 from pipeline.core.kind import Analysis
@@ -290,10 +291,10 @@ def _x0_spread(setup: SimSetup, video: np.ndarray, start: dict, fit: dict, m: in
     covariance cannot see. The localisation error per coordinate is read off
     the fit's residuals one frame later, where the model has barely moved
     the berries: r = (first-frame error carried one frame) - (that frame's
-    error), so sigma = 1.4826 MAD(r) / sqrt(2) (robust; a common shift of
-    all centres does not count). The whole two-stage estimator is repeated
-    :data:`X0_REFITS` times (from the first stage's answer, which is
-    close: few evaluations) from first-frame centres displaced by
+    error), so sigma = 1.4826 MAD(r) / sqrt(2) (:func:`robust_sigma`; a
+    common shift of all centres does not count). The whole two-stage
+    estimator is repeated :data:`X0_REFITS` times (from the first stage's
+    answer, which is close: few evaluations) from first-frame centres displaced by
     N(0, sigma^2) per coordinate (fixed seed), and the standard deviation
     of the answers is the error of each parameter from the first frame.
     """
@@ -308,7 +309,7 @@ def _x0_spread(setup: SimSetup, video: np.ndarray, start: dict, fit: dict, m: in
     r = r[np.isfinite(r)]
     if r.size < 4:
         return 0.0, {}
-    sigma = float(1.4826 * np.median(np.abs(r - np.median(r))) / math.sqrt(2.0))
+    sigma = robust_sigma(r) / math.sqrt(2.0)
     if not sigma > 0:
         return 0.0, {}
     rng = np.random.default_rng(0)
