@@ -149,6 +149,10 @@ def test_analyze_fits_A_and_bond_within_10_percent(tmp_path):
     assert list(g.columns[:3]) == ["r_over_R", "g", "g_err"]
     for name in m["figures"]:
         assert (out / name).stat().st_size > 10_000
+    assert {"tracks.csv", "g_r.csv", "series.csv", "cluster_sizes.csv", "cost_landscape.csv", "sim_series.csv",
+            "sim_g_r.csv", "fit.json", "cluster_frames.png", "cluster_comparison.png",
+            "cluster_cost_landscape.png"} <= {p.name for p in out.iterdir()}
+    assert not (out / "sweep").exists()  # the sweep without Snakemake runs in memory
 
 
 def test_no_berries_is_a_one_line_error(tmp_path):

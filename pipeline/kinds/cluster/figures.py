@@ -1,36 +1,39 @@
-"""Cluster figures: video beside simulation (the paper's Fig. 5(a)), g(r) and cluster statistics, cost landscape."""
+"""Cluster figures: video beside simulation (the paper's Fig. 5(a)), g(r) and cluster statistics, cost landscape.
+
+Each plot function draws a given result (nothing is read or computed here
+beyond the layout) into ``ax`` or ``fig`` (a new one if None) and returns
+it; :func:`pipeline.kinds.cluster.fit.analyze` hands them to the driver as
+callables, which saves them.
+"""
 
 from __future__ import annotations
-
-from pathlib import Path
 
 import numpy as np
 
 from pipeline._shared.plot import pyplot as _plt
-from pipeline._shared.plot import save_figure as _save
 
 SNAPSHOT_FRACTIONS = (0.0, 0.5, 1.0)   # where in the video the Fig. 5(a) columns are taken
 
 
-def _video_frames(media_path: Path, frame_rate, indices: set[int]) -> dict[int, np.ndarray]:
-    from pipeline.core.media import Media
-
-    out = {}
-    for frame in Media(media_path, frame_rate):
-        if frame.index in indices:
-            out[frame.index] = frame.rgb().copy()
-        if len(out) == len(indices):
-            break
-    return out
+def snapshot_columns(m) -> list[int]:
+    """Indices k (into the tracked frames, in order) of the Fig. 5(a) columns, at :data:`SNAPSHOT_FRACTIONS`."""
+    n = m.tracks["frame"].nunique()
+    return sorted({int(round(f * (n - 1))) for f in SNAPSHOT_FRACTIONS})
 
 
-def plot_frames(path: Path, scene, m, setup, sim_x: np.ndarray) -> Path:
-    """Fig. 5(a)-style: video frames with the detected centres (top) and the simulation at the same N and times (bottom)."""
+def plot_frames(images: dict[int, np.ndarray], m, setup, sim_x: np.ndarray, name: str, fig=None):
+    """Fig. 5(a)-style: video frames with the detected centres (top), the simulation at the same N and times (bottom).
+
+    ``images`` maps the frame index of each column of :func:`snapshot_columns`
+    to its RGB image; ``sim_x`` (frames, N, 2) are the simulated centres (R)
+    at the video's frame times. Draws into ``fig`` (a new one if None) and
+    returns it.
+    """
     plt = _plt()
     frames = np.sort(m.tracks["frame"].unique())
-    picks = sorted({int(round(f * (len(frames) - 1))) for f in SNAPSHOT_FRACTIONS})
-    images = _video_frames(scene.media, scene.frame_rate, {int(frames[k]) for k in picks})
-    fig, axes = plt.subplots(2, len(picks), figsize=(3.6 * len(picks), 7.4), squeeze=False)
+    picks = snapshot_columns(m)
+    fig = plt.figure(figsize=(3.6 * len(picks), 7.4)) if fig is None else fig
+    axes = fig.subplots(2, len(picks), squeeze=False)
     theta = np.linspace(0, 2 * np.pi, 200)
     for col, k in enumerate(picks):
         f = int(frames[k])
@@ -55,15 +58,22 @@ def plot_frames(path: Path, scene, m, setup, sim_x: np.ndarray) -> Path:
         ax.set_aspect("equal")
         ax.set_title(f"simulation t = {setup.t_s[k]:.2f} s, N = {len(sim_x[k])}", fontsize=9)
         ax.axis("off")
-    fig.suptitle(f"{scene.name}: video (top) and model from the video's first frame (bottom)", fontsize=10)
+    fig.suptitle(f"{name}: video (top) and model from the video's first frame (bottom)", fontsize=10)
     fig.tight_layout()
-    return _save(fig, path)
+    return fig
 
 
-def plot_comparison(path: Path, scene, m, sim_series, sim_g, fit: dict) -> Path:
-    """g(r) of video and simulation, and cluster count, largest cluster and psi_6 against time."""
+def plot_comparison(m, sim_series, sim_g, fit: dict, name: str, fig=None):
+    """g(r) of video and simulation, and cluster count, largest cluster and psi_6 against time; returns ``fig``.
+
+    ``m`` is the video's ClusterMeasurement, ``sim_series`` and ``sim_g`` the
+    best-fit run's observables per frame and g(r) (columns of
+    :func:`~pipeline.kinds.cluster.fit.simulated_observables`), ``fit`` the
+    fitted A, Bo, tau with errors. Draws into ``fig`` (a new one if None).
+    """
     plt = _plt()
-    fig, axes = plt.subplots(2, 2, figsize=(10, 7))
+    fig = plt.figure(figsize=(10, 7)) if fig is None else fig
+    axes = fig.subplots(2, 2)
     ax = axes[0, 0]
     g = m.g_r
     ax.errorbar(g["r_over_R"], g["g"], yerr=g["g_err"], fmt="o", ms=3, color="C3", label="video")
@@ -81,21 +91,28 @@ def plot_comparison(path: Path, scene, m, sim_series, sim_g, fit: dict) -> Path:
         ax.set_xlabel("t (s)")
         ax.set_ylabel(label)
         ax.legend(fontsize=8)
-    fig.suptitle(f"{scene.name}: best fit A = {fit['A']:.3g} ± {fit['A_err']:.2g}, Bo = {fit['bond']:.3g} ± "
+    fig.suptitle(f"{name}: best fit A = {fit['A']:.3g} ± {fit['A_err']:.2g}, Bo = {fit['bond']:.3g} ± "
                  f"{fit['bond_err']:.2g}, τ = {fit['tau_s']:.3g} ± {fit['tau_s_err']:.2g} s", fontsize=10)
     fig.tight_layout()
-    return _save(fig, path)
+    return fig
 
 
-def plot_landscape(path: Path, name: str, landscape, fit: dict, truth: dict | None = None) -> Path:
-    """log10 of the trajectory cost over the (A, Bo) sweep (minimised over tau), with the fit and its error bars."""
+def plot_landscape(landscape, fit: dict, name: str, truth: dict | None = None, ax=None):
+    """log10 of the trajectory cost over the (A, Bo) sweep (minimised over tau), with the fit and its error bars.
+
+    ``landscape``: columns A, bond, cost (R^2) as
+    :func:`~pipeline.kinds.cluster.fit.sweep_landscape` returns them;
+    ``truth``: the true A and bond of a synthetic scene, marked if given.
+    Draws into ``ax`` (a new figure's if None) and returns it.
+    """
     plt = _plt()
     a = np.sort(landscape["A"].unique())
     b = np.sort(landscape["bond"].unique())
     grid = landscape.pivot(index="bond", columns="A", values="cost").reindex(index=b, columns=a).to_numpy()
-    fig, ax = plt.subplots(figsize=(5.6, 4.6))
+    if ax is None:
+        _, ax = plt.subplots(figsize=(5.6, 4.6))
     mesh = ax.pcolormesh(a, b, np.log10(np.maximum(grid, 1e-12)), shading="nearest", cmap="viridis")
-    fig.colorbar(mesh, ax=ax, label="log10 cost: soft-L1 <|x_video - x_sim|^2>  (R^2)")
+    ax.figure.colorbar(mesh, ax=ax, label="log10 cost: soft-L1 <|x_video - x_sim|^2>  (R^2)")
     ax.errorbar(fit["A"], fit["bond"], xerr=fit["A_err"], yerr=fit["bond_err"], fmt="o", color="w", mec="k",
                 label="best fit")
     if truth:
@@ -107,8 +124,8 @@ def plot_landscape(path: Path, name: str, landscape, fit: dict, truth: dict | No
     ax.set_ylabel("Bond number Bo")
     ax.set_title(f"{name}: sweep cost landscape", fontsize=10)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    return _save(fig, path)
+    ax.figure.tight_layout()
+    return ax
 
 
 def _plain_log_ticks(ax, xs, ys) -> None:
@@ -119,15 +136,6 @@ def _plain_log_ticks(ax, xs, ys) -> None:
         axis.set_minor_locator(NullLocator())
         axis.set_minor_formatter(NullFormatter())
         axis.set_ticks(values, [f"{v:.3g}" for v in values])
-
-
-def scene_figures(out_dir: Path, scene, m, setup, video, sim_x, sim_series, sim_g, landscape, fit) -> list[Path]:
-    out_dir = Path(out_dir)
-    truth = scene.truth() or None
-    return [plot_frames(out_dir / "cluster_frames.png", scene, m, setup, sim_x),
-            plot_comparison(out_dir / "cluster_comparison.png", scene, m, sim_series, sim_g, fit),
-            plot_landscape(out_dir / "cluster_cost_landscape.png", scene.name, landscape, fit,
-                           truth if truth and "A" in truth else None)]
 
 
 def paper_figures(measurements: list[dict]) -> dict:

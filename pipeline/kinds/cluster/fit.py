@@ -75,10 +75,10 @@ from scipy.spatial import cKDTree
 
 from models.aggregation import Boom, Model, SimulationError, simulate
 from pipeline._shared.numerics import robust_sigma
-from pipeline.core.atomic import write_csv, write_json
 from pipeline.core.detections import Detections
 from pipeline.core.kind import Analysis
 from pipeline.core.errors import CranberryError
+from pipeline.core.media import Media
 from pipeline.kinds.cluster.measure import (ClusterMeasurement, boom_schedule, frame_observables, g_of_r, given_boom,
                                       measure)
 from pipeline.core.scene import Scene
@@ -206,7 +206,8 @@ def sweep_landscape(setup: SimSetup, video: np.ndarray, out_dir: Path) -> pd.Dat
     """Cost of every (A, Bo) grid point, minimised over tau: columns A, bond, tau_s, cost.
 
     A point's trajectory comes from ``<out>/sweep/A<A>_Bo<Bo>/trajectory.npz``
-    when the Snakemake sweep wrote it, else it is simulated here.
+    when the Snakemake sweep wrote it, else it is simulated here (in memory:
+    ``out_dir`` is only read).
     """
     rows = []
     t_end, every = setup.sweep_run()
@@ -401,20 +402,32 @@ def simulated_observables(setup: SimSetup, fit: dict, window: np.ndarray) -> tup
     return pd.DataFrame(rows), pd.DataFrame({"r_over_R": r, "g": g, "g_err": g_err}), x
 
 
-def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
-    from pipeline.kinds.cluster.figures import scene_figures
+def frame_images(scene: Scene, frames) -> dict[int, np.ndarray]:
+    """RGB images of the media's frames with the given indices (streamed; stops after the last one)."""
+    wanted, out = set(int(f) for f in frames), {}
+    for frame in Media(scene.media, scene.frame_rate):
+        if frame.index in wanted:
+            out[frame.index] = frame.rgb().copy()
+        if len(out) == len(wanted):
+            break
+    return out
 
-    out_dir = Path(out_dir)
+
+def analyze(scene: Scene, detections: Detections, results_dir: Path) -> Analysis:
+    """Measure the video, fit A, Bo and tau, and return the measurement fields and the files to write.
+
+    ``results_dir`` is only read: the Snakemake sweep's trajectories
+    (:func:`sweep_landscape`); without them the sweep is simulated here, in
+    memory. The outputs are the tables tracks, g_r, series, cluster_sizes,
+    cost_landscape, sim_series, sim_g_r (CSV), ``fit.json`` and the three
+    figures of :mod:`pipeline.kinds.cluster.figures` (as callables).
+    """
+    from pipeline.kinds.cluster import figures
+
     m = measure(scene, detections)
     setup = setup_from(scene, detections)
     video = video_positions(m, setup)
-    write_csv(out_dir / "tracks.csv", m.tracks)
-    write_csv(out_dir / "g_r.csv", m.g_r)
-    write_csv(out_dir / "series.csv", m.series)
-    write_csv(out_dir / "cluster_sizes.csv", m.sizes_final)
-
-    landscape = sweep_landscape(setup, video, out_dir)
-    write_csv(out_dir / "cost_landscape.csv", landscape)
+    landscape = sweep_landscape(setup, video, Path(results_dir))
     best = landscape.loc[landscape["cost"].idxmin()].to_dict()
     boom = m.boom
     n_frames = len(boom)
@@ -424,10 +437,17 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
     fit = fit_parameters(setup, video, best, boom_err=r_err / m.radius_px)
     window = np.arange(len(setup.t_s))
     sim_series, sim_g, sim_x = simulated_observables(setup, fit, window)
-    write_csv(out_dir / "sim_series.csv", sim_series)
-    write_csv(out_dir / "sim_g_r.csv", sim_g)
-    write_json(out_dir / "fit.json", fit)
-    figures = scene_figures(out_dir, scene, m, setup, video, sim_x, sim_series, sim_g, landscape, fit)
+    frames = np.sort(m.tracks["frame"].unique())
+    images = frame_images(scene, frames[figures.snapshot_columns(m)])
+    truth = scene.truth() or {}
+    truth = truth if "A" in truth else None  # a synthetic scene's A and bond, marked on the landscape
+    outputs = {
+        "tracks.csv": m.tracks, "g_r.csv": m.g_r, "series.csv": m.series, "cluster_sizes.csv": m.sizes_final,
+        "cost_landscape.csv": landscape, "sim_series.csv": sim_series, "sim_g_r.csv": sim_g, "fit.json": fit,
+        "cluster_frames.png": lambda: figures.plot_frames(images, m, setup, sim_x, scene.name),
+        "cluster_comparison.png": lambda: figures.plot_comparison(m, sim_series, sim_g, fit, scene.name),
+        "cluster_cost_landscape.png": lambda: figures.plot_landscape(landscape, fit, scene.name, truth).figure,
+    }
 
     counts = m.series["n_berries"].to_numpy()
     centre_sd = boom[["cx_px", "cy_px"]].std(ddof=1).fillna(0.0).to_numpy()
@@ -463,8 +483,8 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
            for part in ("stat", "horizon", "boom", "x0")},
         "x0_localisation_R": fit["x0_localisation_R"],
         "fit_cost_R2": fit["cost"],
-        "figures": [p.name for p in figures],
+        "figures": [name for name in outputs if name.endswith(".png")],
     }
     if r1 is not None:
         out.update(boom_final_radius_px=float(r1), boom_shrink_time_s=float(ts))
-    return Analysis(fields=out)
+    return Analysis(fields=out, outputs=outputs)
