@@ -9,6 +9,7 @@ from models.aggregation import place_berries
 from pipeline._shared.numerics import circle_fit, robust_circle_fit
 from pipeline.kinds.cluster.fit import interpolate, robust_square
 from pipeline.kinds.cluster.measure import boom_schedule, first_peak, g_of_r
+from pipeline.kinds.cluster.synth import ideal_pair_cdf
 
 
 def test_geometric_circle_fit_is_exact_on_an_arc():
@@ -72,3 +73,14 @@ def test_interpolation_and_robust_loss():
     rho = robust_square(d2)
     assert rho[0] == pytest.approx(1e-6, rel=1e-3)          # quadratic for small distances
     assert rho[2] == pytest.approx(2 * 0.1 * 2.0, rel=0.05)  # linear (2 f d) for a lost berry
+
+
+def test_ideal_pair_cdf_of_uniform_points_in_a_disc():
+    # the synthetic truth's g(r) normalisation, independent of the measurement's edge correction
+    rng = np.random.default_rng(0)
+    a, n = 3.0, 200_000
+    rad, ang = a * np.sqrt(rng.random((n, 2))), 2 * np.pi * rng.random((n, 2))
+    d = np.hypot(*(rad[:, 0] * f(ang[:, 0]) - rad[:, 1] * f(ang[:, 1]) for f in (np.cos, np.sin)))
+    r = np.array([0.3, 1.0, 2.0, 3.0, 4.5, 6.0, 7.0])
+    want = ideal_pair_cdf(r, a)
+    assert np.all(np.abs((d[:, None] <= r).mean(axis=0) - want) <= 4 * np.sqrt(want * (1 - want) / n) + 1e-12)

@@ -10,7 +10,8 @@ within R_conf - 1), and every berry as a shaded sphere with its own radius
 model's berries touch at 2R) and hue; then sensor noise and H.264/HEVC
 compression. The true centres of every frame are written to
 ``truth_positions.csv`` (``frame, t_s, id, x_px, y_px, r_px``) beside
-``truth.json``.
+``truth.json``, whose g(r) first peak is computed from those centres
+independently of the measurement's estimator (:func:`true_g_r_peak`).
 """
 
 from __future__ import annotations
@@ -22,10 +23,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 from scipy.spatial import cKDTree
+from scipy.spatial.distance import pdist
 
 from models.aggregation import Boom, Model, place_berries, simulate
 from pipeline.core.atomic import write_csv
-from pipeline.kinds.cluster.measure import g_of_r
+from pipeline.kinds.cluster.measure import G_R_BINS, G_R_MAX, first_peak
 from pipeline._shared.camera import CRANBERRY_RGB, DEFAULT_LIGHT, VideoWriter, draw_sphere, lighting_field, to_uint8
 from pipeline._shared.scenefolder import video_name, write_scene_folder
 
@@ -84,6 +86,48 @@ def simulate_spec(spec: ClusterSpec) -> tuple[np.ndarray, np.ndarray, Boom]:
     result = simulate(x0, t_end=(n_frames - 1) * interval, boom=boom, model=model, dt=dt,
                       save_every=interval, observe_every=0)
     return result.snapshot_t * spec.tau_s, result.snapshots, boom
+
+
+def ideal_pair_cdf(r, a: float) -> np.ndarray:
+    """P(|x - y| <= r) for x, y independent and uniform in a disc of radius ``a`` (same units as r).
+
+    With u = r / a <= 2: F = 1 + (2 / pi) (u^2 - 1) arccos(u / 2) - (u / pi) sqrt(1 - u^2 / 4) (1 + u^2 / 2)
+    (F ~ u^2 for small u, 1 at u = 2 and beyond).
+    """
+    u = np.clip(np.asarray(r, float) / a, 0.0, 2.0)
+    return (1.0 + 2.0 / np.pi * (u * u - 1.0) * np.arccos(u / 2.0)
+            - u / np.pi * np.sqrt(1.0 - u * u / 4.0) * (1.0 + u * u / 2.0))
+
+
+def true_g_r_peak(snaps, domain_radii, r_max: float = G_R_MAX, n_bins: int = G_R_BINS) -> tuple[float, float]:
+    """First peak of g(r) of exact centres (R) and its block-jackknife error, the truth for the measured peak.
+
+    g(r_k) = sum over frames of the pairs at distance in bin k, divided by
+    the sum of the ideal-gas count N (N - 1) / 2 [F(r_k+1) - F(r_k)] of the
+    same number of uniform points in the disc of radius ``domain_radii``
+    (R_conf - 1 per frame; F = :func:`ideal_pair_cdf`): a global
+    normalisation, unlike the measurement's per-berry edge correction
+    (:func:`models.aggregation.pair_correlation`), sharing only the bins and
+    the peak's parabola (:func:`~pipeline.kinds.cluster.measure.first_peak`).
+    The error is the delete-one-block jackknife over blocks of round(sqrt(K))
+    consecutive frames (K frames; consecutive frames are correlated).
+    """
+    edges = np.linspace(0.0, r_max, n_bins + 1)
+    counts = np.array([np.histogram(pdist(x), edges)[0] for x in snaps], float)
+    ideal = np.array([len(x) * (len(x) - 1) / 2.0 * np.diff(ideal_pair_cdf(edges, float(a)))
+                      for x, a in zip(snaps, domain_radii)])
+    r = 0.5 * (edges[1:] + edges[:-1])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        peak = first_peak(r, counts.sum(axis=0) / ideal.sum(axis=0))
+        k = len(counts)
+        block = max(1, int(round(math.sqrt(k))))
+        starts = range(0, k, block)
+        if len(starts) < 2:
+            return peak, 0.0
+        leave_out = np.array([first_peak(r, (counts.sum(axis=0) - counts[s:s + block].sum(axis=0))
+                                         / (ideal.sum(axis=0) - ideal[s:s + block].sum(axis=0))) for s in starts])
+    b = len(leave_out)
+    return peak, float(math.sqrt((b - 1) / b * np.sum((leave_out - leave_out.mean()) ** 2)))
 
 
 def _water(spec: ClusterSpec, rng: np.random.Generator) -> np.ndarray:
@@ -147,7 +191,7 @@ def render_cluster(folder: str | Path, spec: ClusterSpec, media_name: str = "clu
     positions = pd.DataFrame(rows, columns=["frame", "t_s", "id", "x_px", "y_px", "r_px", "boom_radius_px"])
     write_csv(folder / TRUTH_POSITIONS, positions)
     r_conf = np.asarray(boom.at(t_s / spec.tau_s), float)
-    _, _, _, peak, peak_err = g_of_r(list(snaps), r_conf - 1.0)
+    peak, peak_err = true_g_r_peak(snaps, r_conf - 1.0)
     truth = {
         "kind": "cluster",
         "n_berries": n,
