@@ -3,8 +3,7 @@
 import numpy as np
 import pytest
 
-from pipeline._shared.numerics import (huber_line, line_errors, robust_sigma, theil_sen_line, weighted_line,
-                                       zero_center)
+from pipeline._shared.numerics import huber_line, line_errors, robust_sigma, theil_sen_line, weighted_line
 
 
 def _noisy_line(n=40, seed=1):
@@ -49,5 +48,5 @@ def test_huber_and_theil_sen_resist_outliers():
 
 def test_robust_sigma_about_zero():
     x = np.random.default_rng(2).normal(0.3, 1.0, 201)
-    assert robust_sigma(x, center=zero_center) == pytest.approx(1.4826 * np.median(np.abs(x)), rel=1e-5)
+    assert robust_sigma(x, center=0.0) == pytest.approx(1.4826 * np.median(np.abs(x)), rel=1e-5)
     assert robust_sigma(x) == pytest.approx(1.4826 * np.median(np.abs(x - np.median(x))), rel=1e-5)

@@ -13,21 +13,16 @@ import numpy as np
 from scipy import stats
 
 
-def robust_sigma(x, axis=None, center=None) -> np.ndarray | float:
-    """Gaussian-consistent robust scale: 1.4826 median |x - median x| (NaNs propagate).
+def robust_sigma(x, axis=None, center: float | None = None) -> np.ndarray | float:
+    """Gaussian-consistent robust scale: 1.4826 median |x - c| (NaNs propagate).
 
-    :func:`scipy.stats.median_abs_deviation` with ``scale="normal"``;
-    ``center``: a callable ``(x, axis)`` giving the centre instead of the
-    median (e.g. :func:`zero_center` for residuals whose centre is 0 by
-    construction).
+    c is the median of x by default, or ``center`` (0 for residuals about a
+    fit, whose scale is their spread about zero).
+    :func:`scipy.stats.median_abs_deviation` with ``scale="normal"``.
     """
-    s = stats.median_abs_deviation(x, axis=axis, center=center, scale="normal")
+    about = np.median if center is None else (lambda v, axis: center)
+    s = stats.median_abs_deviation(x, axis=axis, center=about, scale="normal")
     return float(s) if np.ndim(s) == 0 else s
-
-
-def zero_center(x, axis=None) -> np.ndarray:
-    """The centre 0 for :func:`robust_sigma`: 1.4826 median |x| (deviations from zero, not from the median)."""
-    return np.zeros(()) if axis is None else np.zeros(np.delete(np.shape(x), axis))
 
 
 def redness(y, cr, cb) -> np.ndarray:
@@ -127,6 +122,32 @@ def circle_fit(x: np.ndarray, y: np.ndarray, start: tuple[float, float, float] |
     return Circle(float(cx), float(cy), float(r), cov, res)
 
 
+def robust_circle_fit(x: np.ndarray, y: np.ndarray, min_points: int = 8, floor: float = 0.05,
+                      rounds: int = 3) -> tuple[Circle, np.ndarray]:
+    """:func:`circle_fit` rejecting points beyond 3 robust sigma of the residuals; (circle, inlier mask).
+
+    Up to ``rounds`` times: fit the inliers, then keep the points with
+    |res| < 3 s, s = :func:`robust_sigma` of the inliers' orthogonal
+    residuals about zero + ``floor`` (the units of x, y; the floor keeps
+    nearly exact points from rejecting each other), stopping when the
+    inliers do not change or fewer than ``min_points`` would remain. The
+    circle returned is the fit of the final inliers. Non-finite points are never inliers;
+    fewer than ``min_points`` finite points raise ValueError.
+    """
+    keep = np.isfinite(x) & np.isfinite(y)
+    if keep.sum() < min_points:
+        raise ValueError("too few points for a circle")
+    for _ in range(rounds):
+        c = circle_fit(x[keep], y[keep])
+        res = np.hypot(x - c.cx, y - c.cy) - c.r
+        scale = robust_sigma(res[keep], center=0.0) + floor
+        new = np.isfinite(res) & (np.abs(res) < 3 * scale)
+        if new.sum() < min_points or np.array_equal(new, keep):
+            break
+        keep = new
+    return circle_fit(x[keep], y[keep]), keep
+
+
 #: Huber's tuning constant (95 % efficiency for Gaussian residuals), in robust sigma
 HUBER_K = 1.345
 
@@ -218,11 +239,11 @@ def theil_sen_line(x: np.ndarray, y: np.ndarray, cut: float = 3.0, pad: float = 
     median(y - s x) (:func:`scipy.stats.theilslopes`, ``method="joint"``:
     with the points in two groups median(y) - s median(x) can fall between
     them); sigma = 1.4826 median |r| of its residuals (about 0:
-    :func:`zero_center`); ``pad`` (y units) keeps a noiseless set's near
+    ``robust_sigma(r, center=0.0)``); ``pad`` (y units) keeps a noiseless set's near
     points. The inliers' fit
     and errors are :func:`weighted_line`'s with 0/1 weights.
     """
     s, i, *_ = stats.theilslopes(y, x, method="joint")
     res = y - (i + s * x)
-    good = np.abs(res) < cut * robust_sigma(res, center=zero_center) + pad
+    good = np.abs(res) < cut * robust_sigma(res, center=0.0) + pad
     return weighted_line(x, y, good.astype(float), floor)

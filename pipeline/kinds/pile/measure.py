@@ -61,7 +61,7 @@ import numpy as np
 from scipy import ndimage, optimize, signal
 
 from pipeline._shared.numerics import (Line, correlation_length, huber_line, line_errors, robust_sigma,
-                                       weighted_line, zero_center)
+                                       weighted_line)
 
 TOE, APEX, CORE = 0.15, 0.15, 0.4
 WINDOW = 0.4
@@ -129,7 +129,7 @@ def berry_tops(u: np.ndarray, h: np.ndarray, height: float, apex_u: float) -> tu
     if band.sum() < 4:
         return np.zeros(0, int), math.nan
     a, b = quantile_line(u[band], h[band])
-    noise = robust_sigma(np.diff(h, 2), center=zero_center) / math.sqrt(6) if h.size > 2 else 0.0
+    noise = robust_sigma(np.diff(h, 2), center=0.0) / math.sqrt(6) if h.size > 2 else 0.0
     tops, _ = signal.find_peaks(ndimage.uniform_filter1d(h - (a + b * u), 3),
                                 prominence=max(TOP_PROMINENCE_PX, 4 * noise))
     return tops, b
