@@ -8,7 +8,8 @@ fewer than half the frames (a busy or reddish backdrop whose redness varies
 more than the berry's contrast), the static backdrop (a low per-pixel
 percentile of the redness over sampled frames) is subtracted and the video
 tracked again. Output columns:
-``frame, t_s, found, x_px, y_px, r_px, r_area_px, contrast, edge``.
+``frame, t_s, found, x_px, y_px, r_px, r_area_px, contrast, edge, r_edge_px`` (the silhouette
+radius of :mod:`pipeline.kinds.rise.edge`, on the contact-sheet frames; NaN elsewhere).
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from tqdm import tqdm
 
 from pipeline._shared.numerics import redness
 from pipeline.kinds.rise.blob import find_blob
+from pipeline.kinds.rise.edge import edge_radius
 from pipeline.core.detections import Detections
 from pipeline.core.errors import CranberryError
 from pipeline.core.media import Media
@@ -95,6 +97,7 @@ def _track(scene: Scene, media: Media, background: np.ndarray | None, progress: 
     last: list[tuple[float, float, float]] = []  # (t, x, y) in plane pixels
     radius = None
     crops = []  # for the contact sheet
+    r_edge: dict[int, float] = {}  # silhouette radius (px) of the contact-sheet frames, at full resolution
     n_total = media.info.n_frames or None
     sheet_every = max(1, (n_total or 240) // 12)
     step = 1
@@ -130,7 +133,10 @@ def _track(scene: Scene, media: Media, background: np.ndarray | None, progress: 
                      blob.r_area * step, blob.contrast, bool(at_edge)))
         if frame.index % sheet_every == 0 and len(crops) < 12:
             crops.append(_crop(frame.rgb(), rows[-1]))
+            c = crops[-1]
+            r_edge[frame.index] = edge_radius(c["image"], c["x"], c["y"], c["r"])
     table = pd.DataFrame(rows, columns=["frame", "t_s", "found", "x_px", "y_px", "r_px", "r_area_px", "contrast", "edge"])
+    table["r_edge_px"] = table["frame"].map(r_edge).astype(float)
     table.attrs["chroma_step"] = step
     return table, crops
 

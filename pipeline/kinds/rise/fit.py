@@ -53,6 +53,11 @@ PLAUSIBLE_RADIUS_M = (2e-3, 20e-3)
 PLAUSIBLE_DENSITY_RATIO = (0.3, 0.98)
 PLAUSIBLE_CD = (0.1, 1.5)
 #: typing slips of the scale and their factors (the measured size is this many times too large)
+#: silhouette radii needed for the edge radius, and the edge location's systematic uncertainty (px)
+MIN_EDGE_FRAMES = 3
+EDGE_SYST_PX = 0.3
+#: relative difference allowed between a berry's silhouette radius and its caliper radius (shape)
+RADIUS_SHAPE_REL = 0.03
 SCALE_SLIPS = {"pixels per cm typed as px_per_m": 100.0, "pixels per mm typed as px_per_m": 1000.0,
                "px_per_m 100 times too large (per m typed as per cm?)": 0.01}
 
@@ -61,6 +66,55 @@ def z_model(t, z0, t0, v_T, tau):
     """Height (m) of a berry released from rest at t0: z0 + v_T tau ln cosh(max(t - t0, 0) / tau)."""
     s = np.clip(np.asarray(t) - t0, 0.0, None)
     return z0 + v_T * tau * np.asarray(rise.log_cosh(s / tau))
+
+
+def measured_radius(track, r_moment_m: np.ndarray, scene: Scene) -> tuple[float, float, str, float]:
+    """(radius, standard error, "edge" or "moment", median moment radius) in metres.
+
+    The silhouette radius (:mod:`pipeline.kinds.rise.edge`) is the median of
+    the frames that have one (at least MIN_EDGE_FRAMES), its error the
+    frames' spread / sqrt(n) with EDGE_SYST_PX of edge location and the
+    scale's own uncertainty; otherwise the moment radius of the fitted frames
+    (spread / sqrt(n) and half a pixel).
+    """
+    s = scene.px_per_m
+    moment = float(np.median(r_moment_m))
+    edges = track.edge_radii_px
+    if edges.size >= MIN_EDGE_FRAMES:
+        radius = float(np.median(edges)) / s
+        err = math.hypot(float(np.std(edges)) / math.sqrt(edges.size), EDGE_SYST_PX) / s
+        source = "edge"
+    else:
+        radius, source = moment, "moment"
+        err = math.hypot(float(np.std(r_moment_m)) / math.sqrt(r_moment_m.size), 0.5 / s)
+    return radius, math.hypot(err, radius * scene.scale_rel_err), source, moment
+
+
+def berry_scale_check(v_t: float, v_err: float, measured: float, measured_err: float,
+                      caliper: float) -> tuple[dict, list[str]]:
+    """The berry as its own ruler: v_T on the scale R_px / R_caliper, and a warning when the scales disagree.
+
+    v_T scales as 1 / (px per m), so on the berry's own scale
+    v_T' = v_T R_caliper / R_measured. The two scales disagree when
+    |R_measured / R_caliper - 1| exceeds 2 standard uncertainties, those of
+    the measured radius and RADIUS_SHAPE_REL (a berry is not a perfect
+    sphere: its silhouette radius and its caliper reading differ by a few
+    per cent).
+    """
+    ratio = measured / caliper
+    sigma = math.hypot(measured_err / caliper, RADIUS_SHAPE_REL)
+    v_b = v_t / ratio
+    fields = {"radius_measured_m": measured, "radius_measured_m_err": measured_err,
+              "scale_ratio_berry_over_given": ratio, "scale_ratio_berry_over_given_err": sigma,
+              "v_T_berry_scale_m_s": v_b, "v_T_berry_scale_m_s_err": abs(v_b) * math.hypot(v_err / v_t, sigma)}
+    warnings = []
+    if abs(ratio - 1.0) > 2.0 * sigma:
+        warnings.append(f"the measured radius ({measured * 1e3:.2f} +- {measured_err * 1e3:.2f} mm) differs from "
+                        f"cranberry.radius_m ({caliper * 1e3:.2f} mm) by {100 * (ratio - 1):+.1f} %: the scale is "
+                        "probably not in the berry's plane (a ruler on the front glass, or at another depth?); on "
+                        f"the berry's own scale v_T = {v_b:.4g} m/s (v_T_berry_scale_m_s); give 'optics' in "
+                        "scene.yaml to correct the ruler's scale")
+    return fields, warnings
 
 
 def plausibility_warnings(v_t: float, radius_m: float, radius_given: bool) -> list[str]:
@@ -148,13 +202,12 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
     in_view = math.tanh(max(t[0] - t0, 0.0) / tau) < IN_VIEW_FRACTION
     out: dict = {}
 
-    # radius: given, or measured (spread of the per-frame radii plus half a pixel of edge position)
+    # radius: given (a caliper), or measured on the silhouette (the moment radius where too few edges)
+    measured, measured_err, radius_source, moment = measured_radius(track, fit["r_m"].to_numpy(), scene)
     if scene.cranberry.radius_m is not None:
         radius, radius_err = scene.cranberry.radius_m, 0.0
     else:
-        r_all = fit["r_m"].to_numpy()
-        radius = float(np.median(r_all))
-        radius_err = math.hypot(float(np.std(r_all)) / math.sqrt(r_all.size), 0.5 / scene.px_per_m)
+        radius, radius_err = measured, measured_err
 
     # the paper's linear fit on the terminal window
     term = t - t0 > TERMINAL_WINDOW_TAUS * tau
@@ -163,7 +216,7 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
         # the window's speed is still below v_T by up to 0.5 %: the same line through the fitted
         # model measures that bias, which goes into the uncertainty (the value stays the paper's)
         bias = _linear_fit(t[term], result.eval(t=t[term]))[0] - v_t
-        out.update(v_T_linear_m_s=v_lin, v_T_linear_m_s_err=math.hypot(v_lin_err, bias),
+        out.update(v_T_linear_m_s=v_lin, v_T_linear_m_s_err=math.hypot(v_lin_err, bias, v_lin * scene.scale_rel_err),
                    v_T_linear_bias_m_s=bias)
     else:
         warnings.append(f"fewer than 5 frames in the terminal window (t - t0 > {TERMINAL_WINDOW_TAUS:g} tau_s): no linear fit")
@@ -178,6 +231,7 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
         jack = block_jackknife(t, z, result)
         scale = np.sqrt(np.maximum(np.diag(jack) / np.diag(cov), 1.0))
         cov = cov * np.outer(scale, scale)
+        cov[0, 0] += (v_t * scene.scale_rel_err) ** 2  # the scale's own uncertainty (v_T in m/s scales as 1/s)
         v_err, tau_err = float(np.sqrt(cov[0, 0])), float(np.sqrt(cov[1, 1]))
         k = rise.STANDARD_GRAVITY * tau / v_t
         if rho_known is None and k <= rise.ADDED_MASS_COEFFICIENT:
@@ -191,6 +245,7 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
     else:
         # terminal from the first frame: v_T from a line, tau_s from the model
         v_t, v_err, z_at_0, _ = _linear_fit(t, z)
+        v_err = math.hypot(v_err, v_t * scene.scale_rel_err)
         curve = Polynomial([z_at_0, v_t])
         if rho_known is not None:
             rho, rho_err = rho_known, 0.0
@@ -212,10 +267,17 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
         warnings.append("the berry is already at terminal velocity in the first frame: tau_s is inferred "
                         "from the model, not measured")
     warnings.extend(plausibility_warnings(v_t, radius, scene.cranberry.radius_m is not None))
+    if scene.cranberry.radius_m is not None:
+        check, notes = berry_scale_check(v_t, v_err, measured, measured_err, scene.cranberry.radius_m)
+        out.update(check)
+        warnings.extend(notes)
     out = {
         "v_T_m_s": v_t, "v_T_m_s_err": v_err,
         "tau_s_s": tau, "tau_s_s_err": tau_err, "tau_s_source": tau_source,
         "radius_m": radius, "radius_m_err": radius_err,
+        "radius_source": "given" if scene.cranberry.radius_m is not None else radius_source,
+        "radius_moment_m": moment,
+        "scale_rel_err": scene.scale_rel_err, "scale_correction": scene.scale_correction,
         "density_ratio": rho, "density_ratio_err": rho_err,
         "drag_coefficient": cd, "drag_coefficient_err": cd_err,
         "release_time_s": t0,

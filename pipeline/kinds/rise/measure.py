@@ -35,7 +35,8 @@ class RiseTrack:
     """The berry's track (SI units) and the slice of it that follows the rise model."""
 
     table: pd.DataFrame          # t_s, x_m, z_m, r_m, usable, in_fit
-    radius_px: float
+    radius_px: float             # median moment radius of the usable detections
+    edge_radii_px: np.ndarray    # silhouette radii of the usable detections that have one (edge.py)
     arrived: bool                # came to rest at the surface inside the video
     t_arrival_s: float | None
 
@@ -100,4 +101,6 @@ def measure(scene: Scene, detections: Detections) -> RiseTrack:
     table["in_fit"] = in_fit
     if in_fit.sum() < MIN_FIT_POINTS:
         raise CranberryError(f"only {int(in_fit.sum())} frames of rise before the surface (need {MIN_FIT_POINTS})", scene.media)
-    return RiseTrack(table=table, radius_px=radius_px, arrived=at_rest, t_arrival_s=t_arrival)
+    edge = d["r_edge_px"].to_numpy()[ok] if "r_edge_px" in d else np.empty(0)
+    return RiseTrack(table=table, radius_px=radius_px, edge_radii_px=edge[np.isfinite(edge)], arrived=at_rest,
+                     t_arrival_s=t_arrival)
