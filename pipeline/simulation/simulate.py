@@ -8,6 +8,9 @@ parameters), ``observables.csv`` (the time series of
 shape (frames, N, 2)). ``--engine lammps`` writes the same run as a LAMMPS
 deck in ``DIR/lammps/`` and runs it (see :mod:`pipeline.simulation.lammps`).
 ``--collect RUN_JSON... --out sweep.csv`` gathers run.json files into a table.
+``--options-file FILE`` reads options from a file (a cluster scene's
+``sim/args.txt``, written by its track step); options after it on the
+command line override its values.
 """
 
 from __future__ import annotations
@@ -15,6 +18,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shlex
 import sys
 from pathlib import Path
 
@@ -51,6 +55,20 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     p.add_argument("--collect", nargs="+", type=Path, metavar="RUN_JSON",
                    help="instead of simulating, gather these run.json files into the CSV --out")
+    p.add_argument("--options-file", type=Path, metavar="FILE", action=_OptionsFile,
+                   help="read options from FILE (shell-style words, e.g. a cluster scene's sim/args.txt)")
+
+
+class _OptionsFile(argparse.Action):
+    """``--options-file FILE``: FILE's options parsed in place, as if written on the command line there."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        try:
+            words = shlex.split(Path(values).read_text())
+        except (OSError, ValueError) as exc:
+            parser.error(f"{option_string} {values}: {exc}")
+        setattr(namespace, self.dest, values)
+        parser.parse_args(words, namespace)
 
 
 def run(args: argparse.Namespace) -> int:
