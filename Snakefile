@@ -3,13 +3,29 @@
 Each rule is a thin `shell:` call of the `cranberry` CLI, with a log and a
 benchmark. Scenes are discovered from videos/*/scene.yaml; the kind registry
 (pipeline/kinds/) says which rules a kind needs, so a scene's DAG holds
-only those (`snakemake -n` shows it).
+only those (`snakemake -n` shows it). The settings (config/config.yaml and
+config/sweep.yaml) are validated against config/schema.yaml, which documents
+them. Parsing imports only the light kind registry: no stage module.
 """
 
+from snakemake.utils import validate
+
+
 configfile: "config/config.yaml"
+configfile: "config/sweep.yaml"
+
+
+validate(config, "config/schema.yaml")
 
 
 include: "rules/common.smk"
+
+
+# cheap steps: on a cluster they run beside Snakemake, not as batch jobs (also figures_<kind>, cluster_sweep,
+# sweep_collect, in their rules)
+localrules:
+    summary,
+    report,
 
 
 rule all:
@@ -38,6 +54,9 @@ include: "rules/cluster.smk"
 
 
 rule track:
+    # the kinds whose entry lists `track`: all but cluster (track_cluster, below)
+    wildcard_constraints:
+        scene=one_of(name for name, kind in KNOWN.items() if "track" in KINDS[kind].rules),
     conda:
         ENV
     input:
@@ -54,6 +73,17 @@ rule track:
         f"{RESULTS}/bench/rules/track/{{scene}}.tsv"
     shell:
         "cranberry track {params.folder:q} --out {params.out:q} --quiet > {log:q} 2>&1"
+
+
+use rule track as track_cluster with:
+    # cluster scenes: `track` with the model sweep's start as extra outputs (rules/cluster.smk)
+    wildcard_constraints:
+        scene=one_of(name for name, kind in KNOWN.items() if "track_cluster" in KINDS[kind].rules),
+    output:
+        csv=f"{RESULTS}/{{scene}}/detections.csv",
+        meta=f"{RESULTS}/{{scene}}/detections.json",
+        init=f"{RESULTS}/{{scene}}/{SIM_DIR}/init.csv",
+        options=f"{RESULTS}/{{scene}}/{SIM_DIR}/args.txt",
 
 
 rule analyze:
@@ -99,6 +129,7 @@ for _kind in sorted(KINDS):
     rule:
         name:
             f"figures_{_kind}"
+        localrule: True
         conda:
             ENV
         input:

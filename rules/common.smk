@@ -1,4 +1,4 @@
-"""Shared by the Snakefile and rules/*.smk: scene discovery and input functions."""
+"""Shared by the Snakefile and rules/*.smk: scene discovery, the cluster sweep's points and input functions."""
 
 import os
 import re
@@ -8,6 +8,7 @@ import yaml
 
 from pipeline.simulation.figures import FIGURE_FILES
 from pipeline.kinds import KINDS
+from pipeline.kinds.cluster import SIM_DIR, SWEEP_DIR
 
 
 SCENES_DIR = config["scenes_dir"]
@@ -32,8 +33,13 @@ SCENES = discover_scenes(SCENES_DIR)
 KNOWN = {name: kind for name, kind in SCENES.items() if kind in KINDS}
 
 
+def one_of(names):
+    """A wildcard constraint matching exactly the given names (none: a pattern that matches nothing)."""
+    return "|".join(re.escape(name) for name in names) or "(?!)"
+
+
 wildcard_constraints:
-    scene="|".join(re.escape(name) for name in KNOWN) or "no-scenes",
+    scene=one_of(KNOWN),
 
 
 def scene_inputs(wildcards):
@@ -50,12 +56,19 @@ def figure_targets():
     return [f"{RESULTS}/figures/{f}" for kind in sorted(set(KNOWN.values())) for f in KINDS[kind].figure_files]
 
 
+#: the cluster scenes' model sweep (rules/cluster.smk): point folder name (e.g. A0.5335_Bo3) -> (A, Bo)
+_GRID = config["cluster"]["sweep"]
+CLUSTER_POINTS = {f"A{a:g}_Bo{b:g}": (a, b) for a in _GRID["A"] for b in _GRID["bond"]}
+if len(CLUSTER_POINTS) < len(_GRID["A"]) * len(_GRID["bond"]):
+    raise ValueError(f"config cluster: sweep: two (A, bond) points share a folder name ({', '.join(CLUSTER_POINTS)})")
+
+
 def kind_extras(wildcards):
-    """What `analyze` needs beyond the detections, by kind (cluster: the model sweep)."""
-    rules = KINDS[KNOWN[wildcards.scene]].rules
-    return [f"{RESULTS}/{wildcards.scene}/sweep/sweep.csv"] if "cluster_sweep" in rules else []
-
-
+    """What `analyze` reads beyond the detections, by kind (cluster: the sweep's table and its points' trajectories)."""
+    if "cluster_sweep" not in KINDS[KNOWN[wildcards.scene]].rules:
+        return []
+    sweep = f"{RESULTS}/{wildcards.scene}/{SWEEP_DIR}"
+    return [f"{sweep}/sweep.csv", *(f"{sweep}/{p}/trajectory.npz" for p in CLUSTER_POINTS)]
 
 
 def aggregation_figures():

@@ -1,9 +1,9 @@
 """Parameter sweeps of the aggregation model: one `cranberry simulate` per point, then one table.
 
-Included from the main Snakefile (which defines RESULTS); the points are
-every combination of config/sweep.yaml's `sweep:` lists, named like
-`n150_A1_Bo10_fixed15`. `sweep_collect` gathers their run.json files into
-{RESULTS}/sweeps/sweep.csv.
+Included from the main Snakefile (which defines RESULTS and loads and
+validates config/sweep.yaml); the points are every combination of its
+`sweep:` lists, named like `n150_A1_Bo10_fixed15`. `sweep_collect` gathers
+their run.json files into {RESULTS}/sweeps/sweep.csv.
 """
 
 import os
@@ -11,14 +11,15 @@ import os
 from pipeline.simulation.simulate import sweep_points
 
 
-configfile: "config/sweep.yaml"
-
-
 SWEEP_POINTS = sweep_points(config["sweep"])
 
 
 wildcard_constraints:
-    point="|".join(SWEEP_POINTS) or "no-points",
+    point=one_of(SWEEP_POINTS),
+
+
+localrules:
+    sweep_collect,
 
 
 rule sweep_point:

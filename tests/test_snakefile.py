@@ -1,15 +1,32 @@
-"""The Snakefile: lint-clean, and a scene's DAG holds only its kind's rules."""
+"""The Snakefile: lint-clean, a validated config, every file a rule reads declared as a rule's output,
+a parse that imports no stage module, and a scene's DAG holding only its kind's rules."""
 
 import re
 import shutil
 import subprocess
 import sys
 
+import pytest
+import yaml
+
 from tests.conftest import ROOT
 
+#: modules the kinds' stages import; parsing the Snakefile (every snakemake call) must not pay for them
+HEAVY = ("lmfit", "numba", "cv2", "matplotlib", "pandas", "trackpy", "av")
 
-def snakemake(*args, cwd=ROOT):
-    return subprocess.run([sys.executable, "-m", "snakemake", *args], cwd=cwd, capture_output=True, text=True, timeout=300)
+
+def snakemake(*args, cwd=ROOT, python_args=()):
+    return subprocess.run([sys.executable, *python_args, "-m", "snakemake", *args], cwd=cwd, capture_output=True,
+                          text=True, timeout=300)
+
+
+def rule_blocks(text: str, rule: str) -> list[dict[str, str]]:
+    """The ``input:``/``output:``/shell lines of every job of ``rule`` in a dry run's listing."""
+    blocks = []
+    for m in re.finditer(rf"^rule {rule}:\n((?:    .*\n)+)(Shell command: .*)?", text, re.M):
+        fields = dict(re.findall(r"^    (\w+): (.*)$", m.group(1), re.M))
+        blocks.append({**fields, "shell": m.group(2) or ""})
+    return blocks
 
 
 def job_counts(text: str) -> dict[str, int]:
@@ -32,3 +49,100 @@ def test_rise_dag_has_only_rise_rules(rise_scenes, tmp_path):
     assert proc.returncode == 0, proc.stdout + proc.stderr
     jobs = job_counts(proc.stdout)
     assert jobs == {"track": 1, "analyze": 1, "summary": 1, "figures_rise": 1, "report": 1, "all": 1}
+
+
+def shipped_config() -> dict:
+    """config/config.yaml and config/sweep.yaml merged, as the Snakefile loads them."""
+    return {k: v for name in ("config.yaml", "sweep.yaml")
+            for k, v in yaml.safe_load((ROOT / "config" / name).read_text()).items()}
+
+
+def test_the_snakefile_refuses_a_bad_config_naming_the_key(tmp_path):
+    (tmp_path / "bad.yaml").write_text("cluster: {sweep: {A: [-1.0, 1.0], bond: [3.0]}}\n")
+    proc = snakemake("-n", "--configfile", str(tmp_path / "bad.yaml"))
+    text = proc.stdout + proc.stderr
+    assert proc.returncode != 0
+    assert "Error validating config file" in text and "-1.0 is less than or equal to the minimum of 0" in text
+    assert "On instance['cluster']['sweep']['A'][0]" in text
+
+
+@pytest.mark.parametrize("change, message", [
+    (lambda c: c.update(results_dri="x"), "'results_dri' was unexpected"),
+    (lambda c: c.update(results_dir=3), "3 is not of type 'string'"),
+    (lambda c: c["cluster"]["sweep"].pop("bond"), "'bond' is a required property"),
+    (lambda c: c["cluster"]["sweep"].update(A=[]), "should be non-empty"),
+    (lambda c: c["cluster"]["sweep"].update(A=[1.0, 1.0]), "has non-unique elements"),
+    (lambda c: c["sweep"]["boom"].append({"name": "half", "radius": 30.0, "final": 15.0}), "'shrink_time' is a dependency"),
+], ids=("unknown key", "wrong type", "missing key", "empty grid", "repeated point", "half a shrink"))
+def test_the_schema_refuses(change, message):
+    from snakemake.exceptions import WorkflowError
+    from snakemake.utils import validate
+
+    validate(shipped_config(), str(ROOT / "config" / "schema.yaml"))  # the shipped settings pass
+    config = shipped_config()
+    change(config)
+    with pytest.raises(WorkflowError, match=re.escape(message)):
+        validate(config, str(ROOT / "config" / "schema.yaml"))
+
+
+@pytest.fixture(scope="module")
+def cluster_dry_run(tmp_path_factory):
+    """A dry run of the default target on the cluster sample alone, with the interpreter's import times."""
+    tmp = tmp_path_factory.mktemp("cluster_dag")
+    shutil.copytree(ROOT / "videos" / "cluster-sample", tmp / "scenes" / "cluster-sample")
+    proc = snakemake("-n", "--cores", "1", "--config", f"scenes_dir={tmp / 'scenes'}", f"results_dir={tmp / 'res'}",
+                     python_args=("-X", "importtime"))
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    return proc, tmp / "res" / "cluster-sample"
+
+
+def test_cluster_dag_runs_the_config_grid_from_declared_files(cluster_dry_run):
+    proc, res = cluster_dry_run
+    grid = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["cluster"]["sweep"]
+    jobs = job_counts(proc.stdout)
+    assert jobs == {"track_cluster": 1, "cluster_simulate": len(grid["A"]) * len(grid["bond"]), "cluster_sweep": 1,
+                    "analyze": 1, "summary": 1, "figures_cluster": 1, "figures_aggregation": 1, "report": 1, "all": 1}
+    sim = [f"{res}/sim/init.csv", f"{res}/sim/args.txt"]
+    (track,) = rule_blocks(proc.stdout, "track_cluster")
+    assert all(f in track["output"].split(", ") for f in sim)
+    points = rule_blocks(proc.stdout, "cluster_simulate")
+    for job in points:  # the track step's files are the runs' declared inputs, passed as such
+        assert job["input"].split(", ") == sim
+        assert "$(" not in job["shell"] and f"--options-file {res}/sim/args.txt" in job["shell"]
+    ran = {tuple(float(v) for v in re.search(r"--A (\S+) --bond (\S+)", job["shell"]).groups()) for job in points}
+    assert ran == {(a, b) for a in grid["A"] for b in grid["bond"]}
+    (analyze,) = rule_blocks(proc.stdout, "analyze")  # it reads the sweep's table and every trajectory
+    assert f"{res}/sweep/sweep.csv" in analyze["input"] and analyze["input"].count("/trajectory.npz") == len(points)
+
+
+def test_parsing_the_snakefile_imports_no_stage_module(cluster_dry_run):
+    proc, _ = cluster_dry_run
+    imported = {line.rsplit("|", 1)[1].strip() for line in proc.stderr.splitlines() if line.startswith("import time:")}
+    heavy = sorted(m for m in imported if m.split(".")[0] in HEAVY)
+    assert not heavy, heavy
+
+
+def test_the_config_grid_is_the_grid_of_a_standalone_analyze():
+    from pipeline.kinds.cluster.fit import DEFAULT_SWEEP_A, DEFAULT_SWEEP_BOND
+
+    grid = shipped_config()["cluster"]["sweep"]
+    assert (tuple(grid["A"]), tuple(grid["bond"])) == (DEFAULT_SWEEP_A, DEFAULT_SWEEP_BOND)
+
+
+def test_the_fit_takes_its_grid_from_the_collected_sweep(tmp_path):
+    from pipeline.kinds.cluster.fit import DEFAULT_SWEEP_A, DEFAULT_SWEEP_BOND, sweep_grid
+
+    assert sweep_grid(tmp_path) == [(a, b, None) for a in DEFAULT_SWEEP_A for b in DEFAULT_SWEEP_BOND]
+    (tmp_path / "sweep").mkdir()
+    (tmp_path / "sweep" / "sweep.csv").write_text("point,n,A,bond\nA0.1_Bo2,5,0.1,2.0\nA0.5335_Bo3,5,0.5335,3.0\n")
+    assert sweep_grid(tmp_path) == [(0.1, 2.0, tmp_path / "sweep" / "A0.1_Bo2" / "trajectory.npz"),
+                                    (0.5335, 3.0, tmp_path / "sweep" / "A0.5335_Bo3" / "trajectory.npz")]
+
+
+def test_simulate_reads_the_track_steps_options_file(tmp_path):
+    from pipeline.cli import build_parser
+
+    (tmp_path / "args.txt").write_text("--boom-radius 12.5 --t-end 3.0 --B 10.0 --no-progress\n")
+    args = build_parser("simulate").parse_args(
+        ["simulate", "--options-file", str(tmp_path / "args.txt"), "--A", "0.5335", "--t-end", "1.5"])
+    assert (args.boom_radius, args.t_end, args.B, args.no_progress, args.A) == (12.5, 1.5, 10.0, True, 0.5335)

@@ -10,5 +10,7 @@ latency-wait: 5
 set-resources:
   track:
     mem_mb: 1000
+  track_cluster:
+    mem_mb: 1000
   analyze:
     mem_mb: 1000

@@ -17,9 +17,13 @@ default-resources:
   cpus_per_task: 1
 # Per rule: memory (MB), wall-time limit (minutes) and threads. Tracking streams the video (peak memory
 # is bounded, see benchmarks/bench_memory.py) and is the long step; the simulation rules of cluster
-# scenes use several cores.
+# scenes use several cores. The cheap steps (summary, report, figures_<kind>, cluster_sweep) are local
+# rules: Snakemake runs them itself, not as SLURM jobs.
 set-resources:
   track:
+    mem_mb: 1500
+    runtime: 60
+  track_cluster:
     mem_mb: 1500
     runtime: 60
   analyze:
@@ -29,10 +33,6 @@ set-resources:
     mem_mb: 2000
     runtime: 60
     cpus_per_task: 4
-  cluster_sweep:
-    mem_mb: 2000
-    runtime: 120
-    cpus_per_task: 4
   summary:
     mem_mb: 500
     runtime: 10
@@ -41,6 +41,6 @@ set-resources:
     runtime: 10
 set-threads:
   track: 1
+  track_cluster: 1
   analyze: 1
   cluster_simulate: 4
-  cluster_sweep: 4

@@ -10,6 +10,11 @@ from __future__ import annotations
 
 from pipeline.core.kind import Kind, Stages
 
+#: folders in a scene's results folder: the model sweep's start, written by the track step
+#: (``sim/init.csv``, ``sim/args.txt``: :func:`~pipeline.kinds.cluster.fit.setup_outputs`), and the sweep's
+#: points (``sweep/<point>/``) with their table ``sweep/sweep.csv`` (rules/cluster.smk)
+SIM_DIR, SWEEP_DIR = "sim", "sweep"
+
 
 def stages() -> Stages:
     """The cluster stage functions (imports the stage modules: call only to run a cluster scene)."""
@@ -24,5 +29,5 @@ KIND = Kind(
     stages=stages,
     quantities=("g_r_peak_r_over_R", "n_berries", "boom_radius_px", "A", "bond", "tau_s"),
     figure_files=("fig5_g_r.png", "fig5_fit_parameters.png"),
-    rules=("track", "cluster_simulate", "cluster_sweep", "analyze"),
+    rules=("track_cluster", "cluster_simulate", "cluster_sweep", "analyze"),
 )

@@ -19,14 +19,16 @@ identities; the simulated g(r) and cluster
 statistics are compared with the video's side by side. The fit has two
 steps:
 
-1. a sweep over a grid of (A, Bo) (:data:`SWEEP_A` x :data:`SWEEP_BOND`),
-   one simulation per point run to (t_end - t_0) / tau_min with dense
-   snapshots, so that C can be evaluated for every tau of
-   :data:`TAU_GRID_S` by interpolation in time; the landscape is
-   min over tau of C. The sweep's simulations are either run here or come
-   from the Snakemake jobs of ``rules/cluster.smk`` (``cranberry simulate``
-   into ``<out>/sweep/A<A>_Bo<Bo>/``), which read the same setup
-   (``<out>/sim/init.csv``, ``<out>/sim/args.txt``) that the track stage writes.
+1. a sweep over a grid of (A, Bo), one simulation per point run to
+   (t_end - t_0) / tau_min with dense snapshots, so that C can be evaluated
+   for every tau of :data:`TAU_GRID_S` by interpolation in time; the
+   landscape is min over tau of C. The sweep's simulations come from the
+   Snakemake jobs of ``rules/cluster.smk`` (``cranberry simulate`` into
+   ``<out>/sweep/<point>/``, from the setup ``<out>/sim/init.csv``,
+   ``<out>/sim/args.txt`` that the track stage writes), whose grid is
+   config/config.yaml's and is read from their table ``<out>/sweep/sweep.csv``;
+   without that table (a standalone ``cranberry analyze``) the grid
+   :data:`DEFAULT_SWEEP_A` x :data:`DEFAULT_SWEEP_BOND` is simulated here.
    With a shrinking boom the shrink time in model units depends on tau; the
    sweep then uses tau at the middle of the grid, and step 2 is exact.
 2. robust least squares (lmfit's least_squares with the same soft-L1 loss
@@ -64,6 +66,7 @@ away; the area fraction N / r0^2 carries 2 r0_err / r0 of it.
 
 from __future__ import annotations
 
+import csv
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -81,13 +84,15 @@ from pipeline.core.errors import CranberryError
 from pipeline.kinds.cluster.measure import (ClusterMeasurement, boom_schedule, frame_observables, g_of_r, given_boom,
                                       measure)
 from pipeline.core.scene import Scene
+from pipeline.kinds.cluster import SIM_DIR, SWEEP_DIR
 
-SWEEP_A = tuple(float(a) for a in np.geomspace(0.3, 3.0, 5).round(4))
-SWEEP_BOND = tuple(float(b) for b in np.geomspace(3.0, 30.0, 5).round(4))
+#: the (A, Bo) grid of a fit without a Snakemake sweep (no ``sweep/sweep.csv``); config/config.yaml's
+#: ``cluster: sweep:`` holds the same values, so both ways of running give the same numbers
+DEFAULT_SWEEP_A = tuple(float(a) for a in np.geomspace(0.3, 3.0, 5).round(4))
+DEFAULT_SWEEP_BOND = tuple(float(b) for b in np.geomspace(3.0, 30.0, 5).round(4))
 TAU_GRID_S = tuple(float(t) for t in np.geomspace(0.1, 3.0, 41))
 BOOM_B = 10.0                   # boom strength (model default; not fitted)
 SNAPSHOTS_PER_FRAME = 2         # sweep snapshots per frame interval at the largest tau
-SIM_DIR, SWEEP_DIR = "sim", "sweep"
 SHORT_FRACTION = 1 / 3          # of the frames, for the first stage of the least squares
 X0_REFITS = 6                   # refits from perturbed first-frame centres (the first frame's error)
 ROBUST_SCALE = 0.1              # R: distances beyond this (a lost or misplaced berry) count linearly
@@ -201,37 +206,45 @@ def run_model(setup: SimSetup, A: float, bond: float, tau: float, t_end: float |
                     save_every=every, observe_every=0)
 
 
-def sweep_landscape(setup: SimSetup, video: np.ndarray, out_dir: Path) -> pd.DataFrame:
-    """Cost of every (A, Bo) grid point, minimised over tau: columns A, bond, tau_s, cost.
+def sweep_grid(out_dir: Path) -> list[tuple[float, float, Path | None]]:
+    """The sweep's (A, Bo, trajectory file) points, in grid order.
 
-    A point's trajectory comes from ``<out>/sweep/A<A>_Bo<Bo>/trajectory.npz``
-    when the Snakemake sweep wrote it, else it is simulated here.
+    The rows (``point``, ``A``, ``bond``) of ``<out>/sweep/sweep.csv`` when
+    the Snakemake sweep collected it, with ``<out>/sweep/<point>/trajectory.npz``;
+    else :data:`DEFAULT_SWEEP_A` x :data:`DEFAULT_SWEEP_BOND` with no file
+    (simulated here).
+    """
+    table = Path(out_dir) / SWEEP_DIR / "sweep.csv"
+    if not table.is_file():
+        return [(a, b, None) for a in DEFAULT_SWEEP_A for b in DEFAULT_SWEEP_BOND]
+    with open(table, newline="") as f:  # float() of the text: A, bond exactly as the runs had them
+        return [(float(row["A"]), float(row["bond"]), table.parent / row["point"] / "trajectory.npz")
+                for row in csv.DictReader(f)]
+
+
+def sweep_landscape(setup: SimSetup, video: np.ndarray, out_dir: Path) -> pd.DataFrame:
+    """Cost of every (A, Bo) point of :func:`sweep_grid`, minimised over tau: columns A, bond, tau_s, cost.
+
+    A point's trajectory is read from its file when there is one, else it is simulated here.
     """
     rows = []
     t_end, every = setup.sweep_run()
     taus = np.array(TAU_GRID_S) if setup.r1 is None else np.array([setup.sweep_tau()])
-    for a in SWEEP_A:
-        for b in SWEEP_BOND:
-            path = Path(out_dir) / SWEEP_DIR / sweep_name(a, b) / "trajectory.npz"
-            if path.is_file():
-                with np.load(path) as z:
-                    sim_t, sim_x = z["t"], z["x"]
-            else:
-                try:
-                    res = run_model(setup, a, b, 1.0, t_end, every)
-                except SimulationError:
-                    rows.append({"A": a, "bond": b, "tau_s": np.nan, "cost": np.inf})
-                    continue
-                sim_t, sim_x = res.snapshot_t, res.snapshots
-            costs = [trajectory_cost(sim_t, sim_x, video, setup.t_s, tau) for tau in taus]
-            k = int(np.argmin(costs))
-            rows.append({"A": a, "bond": b, "tau_s": float(taus[k]), "cost": float(costs[k])})
+    for a, b, path in sweep_grid(out_dir):
+        if path is not None and path.is_file():
+            with np.load(path) as z:
+                sim_t, sim_x = z["t"], z["x"]
+        else:
+            try:
+                res = run_model(setup, a, b, 1.0, t_end, every)
+            except SimulationError:
+                rows.append({"A": a, "bond": b, "tau_s": np.nan, "cost": np.inf})
+                continue
+            sim_t, sim_x = res.snapshot_t, res.snapshots
+        costs = [trajectory_cost(sim_t, sim_x, video, setup.t_s, tau) for tau in taus]
+        k = int(np.argmin(costs))
+        rows.append({"A": a, "bond": b, "tau_s": float(taus[k]), "cost": float(costs[k])})
     return pd.DataFrame(rows)
-
-
-def sweep_name(A: float, bond: float) -> str:
-    """Folder name of one sweep point (the Snakemake rule's wildcards)."""
-    return f"A{A:g}_Bo{bond:g}"
 
 
 def fit_parameters(setup: SimSetup, video: np.ndarray, start: dict, boom_err: float = 0.0) -> dict:
