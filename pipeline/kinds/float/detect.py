@@ -101,6 +101,21 @@ RAY_HALF, RAY_STEP = 7.0, 0.25
 MIN_POINTS = 8
 #: a berry whose R is known to worse than this relative error gets a warning
 R_WARN_REL = 0.05
+#: the submerged-berry level: columns within this many R of the centre, the smallest band (px) it
+#: must interrupt the red by, and the least redness contrast of the submerged berry over the band
+SUBMERGED_COLUMNS_R = 0.5
+MIN_LEVEL_GAP_PX = 2.0
+MIN_SUBMERGED_CONTRAST = 20.0
+#: the submerged bottom: columns within this many R of the centre; a berry's vertical semi-axis is used for
+#: h/R when its bottom is seen and the semi-axis differs from the circle's R by more than OBLONG_REL
+BOTTOM_COLUMNS_R = 0.25
+OBLONG_REL = 0.02
+#: beyond this relative difference the "bottom" found is not the berry's (hidden by the water, or another object)
+OBLONG_MAX = 0.12
+#: central columns' bottoms may spread this much (px) beyond the circle's own curvature
+BOTTOM_SPREAD_PX = 1.0
+#: uncertainty of the submerged bottom (px): half a pixel of edge and the wall's 1-2 % magnification
+BOTTOM_ERR_PX = 0.75
 #: a longer video is measured on this many frames, evenly spaced (berries at rest: more adds nothing)
 MAX_VIDEO_FRAMES = 30
 #: largest tilt of 'up' from the image vertical that the waterline fit absorbs (degrees)
@@ -429,6 +444,102 @@ class BerryFit:
     rms_px: float
     cut_by_edge: bool
     thin_cap: bool
+    level_gap_px: float     # the berry's level below the surface line (0: the line itself), see submerged_level
+    radius_vertical_px: float  # half the berry's vertical extent where its submerged bottom is seen (else NaN)
+
+
+def submerged_level(img: np.ndarray, cx: float, cy: float, r: float, y_line: float) -> tuple[float, float] | None:
+    """Where the berry's submerged part begins below the surface line: (y px, its error px), or None.
+
+    Through clear or translucent water the part of the berry below the level
+    is seen too. Where a band hides the berry between the surface line and
+    the level (the meniscus climbing the front glass seen from the camera's
+    height, the surface seen at a grazing angle, total internal reflection
+    seen from below), the level at the berry is the top of that submerged
+    part, not the line: in the columns within SUBMERGED_COLUMNS_R of the
+    centre the redness (:func:`pipeline._shared.numerics.redness`) is
+    scanned down from the line, and the first half-way crossing between the
+    band's level and the submerged berry's (median over the circle's lower
+    interior) is the level in that column (sub-pixel). Returned only when the
+    berry's red is interrupted below the line (a band at least
+    MIN_LEVEL_GAP_PX tall in most columns) and found again in most columns;
+    the error is the columns' robust spread / sqrt(n) and half a pixel.
+    """
+    h, w = img.shape[:2]
+    x0, x1 = max(int(cx - SUBMERGED_COLUMNS_R * r), 0), min(int(cx + SUBMERGED_COLUMNS_R * r) + 1, w)
+    y0, y1 = max(int(math.floor(y_line)) - 1, 0), min(int(cy + 0.8 * r) + 1, h)
+    if x1 - x0 < 3 or y1 - y0 < MIN_LEVEL_GAP_PX + 4:
+        return None
+    ycc = cv2.cvtColor(np.clip(img[y0:y1, x0:x1], 0, 255).astype(np.float32), cv2.COLOR_RGB2YCrCb)
+    q = redness(ycc[..., 0], ycc[..., 1], ycc[..., 2])
+    rows = np.arange(y0, y1, dtype=float)
+    lower = (rows >= cy + 0.3 * r) & (rows <= cy + 0.7 * r)
+    top = (rows >= y_line + 1.0) & (rows <= y_line + 1.0 + MIN_LEVEL_GAP_PX)
+    if lower.sum() < 2 or top.sum() < 1:
+        return None
+    red_below = np.median(q[lower], axis=0)        # per column: the submerged berry
+    band = np.median(q[top], axis=0)               # per column: just below the line
+    contrast = red_below - band
+    levels = []
+    for j in np.flatnonzero(contrast > MIN_SUBMERGED_CONTRAST):
+        a = (q[:, j] - band[j]) / contrast[j]
+        start = int(np.searchsorted(rows, y_line + 1.0))
+        above = np.flatnonzero(a[start:] >= 0.5)
+        if above.size == 0:
+            continue
+        k = start + int(above[0])
+        if k == 0 or rows[k] > cy + 0.3 * r:
+            continue
+        levels.append(rows[k - 1] + (0.5 - a[k - 1]) / (a[k] - a[k - 1]))
+    if len(levels) < 0.5 * (x1 - x0):
+        return None
+    levels = np.asarray(levels)
+    level = float(np.median(levels))
+    if level - y_line < MIN_LEVEL_GAP_PX:
+        return None
+    return level, math.hypot(robust_sigma(levels) / math.sqrt(levels.size), 0.5)
+
+
+def submerged_bottom(img: np.ndarray, cx: float, cy: float, r: float) -> float | None:
+    """The lowest point of the berry seen through the water (y px), or None where the water hides it.
+
+    In the columns within BOTTOM_COLUMNS_R of the centre the colour is
+    scanned from 0.3 R to 1.6 R below the centre: each sample is projected on
+    the line from the submerged berry's colour (median over 0.3-0.7 R below
+    the centre) to the water's (median over 1.35-1.6 R below), a = 0 berry,
+    1 water (a shaded, darker bottom projects below 0 and stays berry), and
+    the last downward half-way crossing is the bottom in that column
+    (sub-pixel); the lowest over the columns is returned when most columns
+    have one. The refraction of the flat front wall magnifies the submerged
+    part by 1-2 % about the optical axis, which is left in (BOTTOM_ERR_PX).
+    """
+    h, w = img.shape[:2]
+    x0, x1 = max(int(cx - BOTTOM_COLUMNS_R * r), 0), min(int(cx + BOTTOM_COLUMNS_R * r) + 1, w)
+    y0, y1 = max(int(cy + 0.3 * r), 0), int(cy + 1.6 * r) + 1
+    if y1 > h or x1 - x0 < 3:
+        return None
+    strip = img[y0:y1, x0:x1].astype(np.float32)           # rows x columns x 3
+    rows = np.arange(y0, y1, dtype=float)
+    inner = rows <= cy + 0.7 * r
+    outer = rows >= cy + 1.35 * r
+    berry, water = np.median(strip[inner], axis=0), np.median(strip[outer], axis=0)   # columns x 3
+    d = water - berry
+    norm2 = np.einsum("ij,ij->i", d, d)
+    bottoms = []
+    for j in np.flatnonzero(norm2 > MIN_SUBMERGED_CONTRAST**2):
+        a = (strip[:, j] - berry[j]) @ d[j] / norm2[j]
+        berry_rows = np.flatnonzero(a < 0.5)
+        if berry_rows.size == 0 or berry_rows[-1] >= rows.size - 1:
+            continue
+        k = int(berry_rows[-1])   # last berry row going down: the crossing lies between k and k + 1
+        bottoms.append(rows[k] + (0.5 - a[k]) / (a[k + 1] - a[k]))
+    if len(bottoms) < 0.5 * (x1 - x0):
+        return None
+    bottoms = np.asarray(bottoms)
+    # the outline is nearly flat over the central columns: a spread beyond BOTTOM_SPREAD_PX is no outline
+    if float(np.max(bottoms) - np.median(bottoms)) > BOTTOM_SPREAD_PX + (1 - math.cos(math.asin(BOTTOM_COLUMNS_R))) * r:
+        return None
+    return float(np.max(bottoms))
 
 
 def fit_berry(img, region: np.ndarray, line: Waterline, noise: float, ell_px: float) -> BerryFit | str:
@@ -487,18 +598,34 @@ def fit_berry(img, region: np.ndarray, line: Waterline, noise: float, ell_px: fl
     cov = fit.cov * inflate**2
     cosb = 1.0 / math.sqrt(1 + line.c1**2)
     y_line = float(line.y(cx))
+    wl_err = line.err(cx)
+    gap = 0.0
+    below = submerged_level(img, cx, cy, r, y_line)
+    if below is not None:  # a band hides the contact line: the level is where the submerged berry begins
+        gap = below[0] - y_line
+        y_line, wl_err = below[0], below[1]
     dist = (cy - y_line) * cosb           # centre below the level (px)
     h_px = r - dist
     hr = h_px / r
     # d(h/R)/d(cx, cy, R) and d/d(y_line)
     g = np.array([line.c1 * cosb / r, -cosb / r, dist / r**2])
-    wl_err = line.err(cx)
     var = float(g @ cov @ g) + (cosb * wl_err / r) ** 2
+    r_vert = math.nan
+    bottom = submerged_bottom(img, cx, cy, r) if below is not None or gap == 0.0 else None
+    if bottom is not None:
+        r_vert = 0.5 * (bottom - (cy - r))   # half the vertical extent, top of the fitted arc to the bottom
+        r_vert_err = 0.5 * math.hypot(BOTTOM_ERR_PX, math.sqrt(max(cov[1, 1] + cov[2, 2], 0.0)))
+        # an oblong berry (beyond OBLONG_REL and 3 standard errors of the difference): h/R in its vertical semi-axis
+        if OBLONG_MAX * r > abs(r_vert - r) > max(OBLONG_REL * r,
+                                                  3.0 * math.hypot(r_vert_err, math.sqrt(max(cov[2, 2], 0.0)))):
+            hr = h_px / r_vert
+            h_err2 = var * r**2                       # the variance of h itself
+            var = h_err2 / r_vert**2 + (hr * BOTTOM_ERR_PX / r_vert) ** 2
     angles = np.sort(np.degrees(np.arctan2(ey[use] - cy, ex[use] - cx)))
     arc = 360.0 - float(np.max(np.diff(np.concatenate([angles, angles[:1] + 360.0]))))
     r_err = float(math.sqrt(max(cov[2, 2], 0.0)))
     return BerryFit(cx, cy, r, r_err, h_px, hr, math.sqrt(var), y_line, wl_err, int(use.sum()), arc, band,
-                    float(np.sqrt(np.mean(res**2))), cut, bool(r_err > R_WARN_REL * r))
+                    float(np.sqrt(np.mean(res**2))), cut, bool(r_err > R_WARN_REL * r), gap, r_vert)
 
 
 def measure_frame(img: np.ndarray, ell_px: float, where) -> tuple[Waterline, list[BerryFit | str]]:
@@ -524,7 +651,7 @@ def measure_frame(img: np.ndarray, ell_px: float, where) -> tuple[Waterline, lis
 
 COLUMNS = ["frame", "t_s", "berry", "x_px", "y_px", "radius_px", "radius_err_px", "h_px", "h_over_R",
            "h_over_R_err", "waterline_y_px", "waterline_err_px", "waterline_slope", "n_points", "arc_deg",
-           "band_px", "rms_px", "cut_by_edge", "thin_cap"]
+           "band_px", "rms_px", "cut_by_edge", "thin_cap", "level_gap_px", "radius_vertical_px"]
 
 
 def detect(scene: Scene, progress: bool = False) -> Detections:
@@ -562,7 +689,8 @@ def detect(scene: Scene, progress: bool = False) -> Detections:
                     continue
             rows.append((frame.index, frame.t_s, berry, x, fit.y_px + y_off, fit.radius_px, fit.radius_err_px,
                          fit.h_px, fit.h_over_R, fit.h_over_R_err, fit.waterline_y_px + y_off, fit.waterline_err_px,
-                         line.c1, fit.n_points, fit.arc_deg, fit.band_px, fit.rms_px, fit.cut_by_edge, fit.thin_cap))
+                         line.c1, fit.n_points, fit.arc_deg, fit.band_px, fit.rms_px, fit.cut_by_edge, fit.thin_cap,
+                         fit.level_gap_px, fit.radius_vertical_px))
     table = pd.DataFrame(rows, columns=COLUMNS)
     if table.empty:
         raise CranberryError("no berry could be measured: " + "; ".join(warnings[-3:]), scene.media)

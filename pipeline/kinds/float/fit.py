@@ -37,6 +37,7 @@ from pipeline.core.kind import Analysis
 from pipeline.core.media import Media
 from pipeline.core.scene import Scene
 from pipeline.kinds.float.figures import plot_annotated
+from pipeline.kinds.float.detect import OBLONG_REL
 from pipeline.kinds.float.measure import measure
 
 #: a circle fit with a larger rms distance (px) than this gets a warning: not round, or touching berries
@@ -83,6 +84,15 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
         if b["thin_cap"]:
             notes.append(f"R poorly constrained by the thin cap (R = {b['radius_px']:.1f} +- {b['radius_px_err']:.1f} px); "
                          "h/R depends little on R there")
+        rv = b["radius_vertical_px"]
+        if math.isfinite(rv) and abs(rv / b["radius_px"] - 1) > OBLONG_REL:
+            notes.append(f"oblong: its vertical semi-axis ({rv:.1f} px, top to the bottom seen through the water) "
+                         f"differs from the cap's circle ({b['radius_px']:.1f} px) by {100 * (rv / b['radius_px'] - 1):+.0f} %; "
+                         "h/R is in the vertical semi-axis")
+        if b["level_gap_px"] > 0:
+            notes.append(f"a band hides where the water meets the berry: its level is taken where its submerged "
+                         f"part begins, {b['level_gap_px']:.1f} px below the surface line (a meniscus on the "
+                         "glass, or the surface seen at an angle; film with the camera level with the surface)")
         if b["rms_px"] > POOR_FIT_RMS_PX:
             notes.append(f"poor circle fit (rms {b['rms_px']:.2f} px over {b['n_points']} outline points): "
                          "not round, or touching another berry?")
@@ -111,6 +121,7 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
             "waterline_y_px": b["waterline_y_px"], "waterline_slope": b["waterline_slope"],
             "n_frames": b["n_frames"], "n_points": b["n_points"], "arc_deg": b["arc_deg"],
             "band_px": b["band_px"], "rms_px": b["rms_px"], "cut_by_edge": b["cut_by_edge"],
+            "level_gap_px": b["level_gap_px"], "radius_vertical_px": b["radius_vertical_px"],
             "warnings": notes,
         })
     whole = [b for b in out_berries if not b["cut_by_edge"]]
