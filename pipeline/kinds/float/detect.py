@@ -101,6 +101,8 @@ RAY_HALF, RAY_STEP = 7.0, 0.25
 MIN_POINTS = 8
 #: a berry whose R is known to worse than this relative error gets a warning
 R_WARN_REL = 0.05
+#: level uncertainty, as a fraction of the surface band's height, when the camera is above or below the surface
+OFF_LEVEL_ERR_BAND = 0.25
 #: the submerged-berry level: columns within this many R of the centre, the smallest band (px) it
 #: must interrupt the red by, and the least redness contrast of the submerged berry over the band
 SUBMERGED_COLUMNS_R = 0.5
@@ -132,6 +134,7 @@ class Waterline:
     n_columns: int
     air_rgb: np.ndarray      # per image column (W x 3): light is uneven along the surface
     water_rgb: np.ndarray
+    surface_band_px: float   # median height of the band between air and water in the clean columns
 
     def y(self, x):
         return self.c0 + self.c1 * np.asarray(x, dtype=float)
@@ -232,8 +235,9 @@ def _above_floor(m: np.ndarray, ref_rows: slice) -> tuple[np.ndarray, np.ndarray
 
 
 def _column_edges(img_band: np.ndarray, air: np.ndarray, wat: np.ndarray, air_rows: slice,
-                  water_rows: slice) -> np.ndarray:
-    """Sub-pixel undisturbed water level per column of an RGB band of rows around it; NaN where none.
+                  water_rows: slice) -> tuple[np.ndarray, np.ndarray]:
+    """Sub-pixel undisturbed water level per column of an RGB band of rows around it (NaN where none), and
+    the thickness e_water - e_air of the band between air and water per column (px).
 
     ``air`` and ``wat`` are per-column colours (W x 3; light is uneven), taken
     from the band's rows ``air_rows`` and ``water_rows``. With
@@ -258,9 +262,9 @@ def _column_edges(img_band: np.ndarray, air: np.ndarray, wat: np.ndarray, air_ro
     e_water = _step_edges(m_water, from_top=False, threshold=np.maximum(0.25, STEP_SIGMAS * s_water))
     both = np.isfinite(e_air) & np.isfinite(e_water)
     if not both.any():
-        return np.full(img_band.shape[1], np.nan)
+        return np.full(img_band.shape[1], np.nan), np.full(img_band.shape[1], np.nan)
     thickness = float(np.median(e_water[both] - e_air[both]))
-    return 0.5 * (e_air + e_water) if thickness <= THIN_LINE_PX else e_water
+    return (0.5 * (e_air + e_water) if thickness <= THIN_LINE_PX else e_water), e_water - e_air
 
 
 def _robust_line(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -327,7 +331,8 @@ def find_waterline(img: np.ndarray, exclude: np.ndarray | None, where) -> tuple[
     air_rows, water_rows = slice(0, max(y0 - gap - y_lo, 1)), slice(min(y0 + gap, y_hi - 1) - y_lo, None)
     col_air = _column_colours(img[y_lo:y_hi][air_rows], clean)
     col_wat = _column_colours(img[y_lo:y_hi][water_rows], clean)
-    edges = _column_edges(img[y_lo:y_hi], col_air, col_wat, air_rows, water_rows) + y_lo
+    edges, thickness = _column_edges(img[y_lo:y_hi], col_air, col_wat, air_rows, water_rows)
+    edges = edges + y_lo
     x = np.arange(w, dtype=float)
     use = clean & np.isfinite(edges)
     if use.sum() < 10:
@@ -335,7 +340,9 @@ def find_waterline(img: np.ndarray, exclude: np.ndarray | None, where) -> tuple[
                              "away from the berries and walls", where)
     coef, cov, keep = _robust_line(x[use], edges[use])
     # neighbouring columns share the 5-column smoothing: inflate for it
-    line = Waterline(float(coef[0]), float(coef[1]), cov * 5.0, int(keep.sum()), col_air, col_wat)
+    band = thickness[use & np.isfinite(thickness)]
+    line = Waterline(float(coef[0]), float(coef[1]), cov * 5.0, int(keep.sum()), col_air, col_wat,
+                     float(np.median(band)) if band.size else 0.0)
     return line, edges
 
 
@@ -446,6 +453,19 @@ class BerryFit:
     thin_cap: bool
     level_gap_px: float     # the berry's level below the surface line (0: the line itself), see submerged_level
     radius_vertical_px: float  # half the berry's vertical extent where its submerged bottom is seen (else NaN)
+
+
+def camera_off_level(line: Waterline, ell_px: float) -> bool:
+    """True when the band between air and water is taller than any wall meniscus: the camera is above or below the surface.
+
+    Water climbs a vertical wall by at most sqrt(2) capillary lengths (a
+    perfectly wetting wall, Young-Laplace); a taller band is the surface
+    itself seen from above (its front and back edges) or from below (total
+    internal reflection). The level at a berry behind the front glass then
+    lies somewhere inside the band, not at its lower edge: its uncertainty
+    becomes OFF_LEVEL_ERR_BAND of the band's height.
+    """
+    return line.surface_band_px > math.sqrt(2.0) * ell_px
 
 
 def submerged_level(img: np.ndarray, cx: float, cy: float, r: float, y_line: float) -> tuple[float, float] | None:
@@ -586,6 +606,8 @@ def fit_berry(img, region: np.ndarray, line: Waterline, noise: float, ell_px: fl
         params = fit[:3]
         if not np.all(np.isfinite(params)) or fit.r <= 0:
             return "circle fit failed"
+        if fit.r > max(img.shape[:2]) or not (-fit.r <= fit.cx <= w + fit.r and -fit.r <= fit.cy <= img.shape[0] + fit.r):
+            return f"not a berry: its outline fits a circle of R {fit.r:.0f} px centred outside the picture"
         moved = max(abs(a - b) for a, b in zip(params, circle))
         circle = params
         if moved < 0.01:
@@ -599,6 +621,8 @@ def fit_berry(img, region: np.ndarray, line: Waterline, noise: float, ell_px: fl
     cosb = 1.0 / math.sqrt(1 + line.c1**2)
     y_line = float(line.y(cx))
     wl_err = line.err(cx)
+    if camera_off_level(line, ell_px):  # the level at the berry lies somewhere in the surface band
+        wl_err = math.hypot(wl_err, OFF_LEVEL_ERR_BAND * line.surface_band_px)
     gap = 0.0
     below = submerged_level(img, cx, cy, r, y_line)
     if below is not None:  # a band hides the contact line: the level is where the submerged berry begins
@@ -651,7 +675,8 @@ def measure_frame(img: np.ndarray, ell_px: float, where) -> tuple[Waterline, lis
 
 COLUMNS = ["frame", "t_s", "berry", "x_px", "y_px", "radius_px", "radius_err_px", "h_px", "h_over_R",
            "h_over_R_err", "waterline_y_px", "waterline_err_px", "waterline_slope", "n_points", "arc_deg",
-           "band_px", "rms_px", "cut_by_edge", "thin_cap", "level_gap_px", "radius_vertical_px"]
+           "band_px", "rms_px", "cut_by_edge", "thin_cap", "level_gap_px", "radius_vertical_px",
+           "surface_band_px"]
 
 
 def detect(scene: Scene, progress: bool = False) -> Detections:
@@ -690,7 +715,7 @@ def detect(scene: Scene, progress: bool = False) -> Detections:
             rows.append((frame.index, frame.t_s, berry, x, fit.y_px + y_off, fit.radius_px, fit.radius_err_px,
                          fit.h_px, fit.h_over_R, fit.h_over_R_err, fit.waterline_y_px + y_off, fit.waterline_err_px,
                          line.c1, fit.n_points, fit.arc_deg, fit.band_px, fit.rms_px, fit.cut_by_edge, fit.thin_cap,
-                         fit.level_gap_px, fit.radius_vertical_px))
+                         fit.level_gap_px, fit.radius_vertical_px, line.surface_band_px))
     table = pd.DataFrame(rows, columns=COLUMNS)
     if table.empty:
         raise CranberryError("no berry could be measured: " + "; ".join(warnings[-3:]), scene.media)

@@ -37,7 +37,7 @@ from pipeline.core.kind import Analysis
 from pipeline.core.media import Media
 from pipeline.core.scene import Scene
 from pipeline.kinds.float.figures import plot_annotated
-from pipeline.kinds.float.detect import OBLONG_REL
+from pipeline.kinds.float.detect import OBLONG_REL, OFF_LEVEL_ERR_BAND
 from pipeline.kinds.float.measure import measure
 
 #: a circle fit with a larger rms distance (px) than this gets a warning: not round, or touching berries
@@ -95,7 +95,7 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
                          "glass, or the surface seen at an angle; film with the camera level with the surface)")
         if b["rms_px"] > POOR_FIT_RMS_PX:
             notes.append(f"poor circle fit (rms {b['rms_px']:.2f} px over {b['n_points']} outline points): "
-                         "not round, or touching another berry?")
+                         "not round, or touching another berry? Left out of h_over_R_mean")
         rho = rho_err = rho_st = rho_st_err = None
         if 0.0 <= hr <= 2.0:
             rho = float(floating.density_ratio_from_cap(hr))
@@ -124,13 +124,23 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
             "level_gap_px": b["level_gap_px"], "radius_vertical_px": b["radius_vertical_px"],
             "warnings": notes,
         })
-    whole = [b for b in out_berries if not b["cut_by_edge"]]
+    band = float(detections.table["surface_band_px"].median()) if "surface_band_px" in detections.table else 0.0
+    ell_px = float(detections.meta.get("capillary_length_px", math.inf))
+    if band > math.sqrt(2.0) * ell_px:
+        warnings.append(f"the water surface is seen as a band {band:.0f} px tall, taller than any meniscus on the "
+                        f"glass ({math.sqrt(2.0) * ell_px:.0f} px): the camera is above or below the surface, so the "
+                        f"level at each berry is uncertain by {OFF_LEVEL_ERR_BAND * band:.0f} px (in the h/R errors); "
+                        "film with the camera level with the water surface")
+    # the mean is of the berries measured as floating spheres: whole, h/R in [0, 2], a good circle fit
+    whole = [b for b in out_berries if not b["cut_by_edge"] and 0.0 <= b["h_over_R"] <= 2.0
+             and b["rms_px"] <= POOR_FIT_RMS_PX]
     if whole:
         hr_mean = float(np.mean([b["h_over_R"] for b in whole]))
         hr_mean_err = math.sqrt(sum(b["h_over_R_err"] ** 2 for b in whole)) / len(whole)
     else:
         hr_mean = hr_mean_err = None
-        warnings.append("every berry is cut by the image edge: no h_over_R_mean")
+        warnings.append("no berry is measured whole as a floating sphere (cut by the image edge, h/R outside "
+                        "[0, 2] or a poor circle fit): no h_over_R_mean")
     table = pd.DataFrame([{k: v for k, v in b.items() if k != "warnings"} for b in out_berries])
     return Analysis(fields={
         "berries": out_berries,
