@@ -3,8 +3,9 @@
 1. Throughput (aggregation_throughput.csv/.md), particle-steps per second
    at N = 150, 1e4, 1e5, 1e6 of the native engine, a plain NumPy O(N^2)
    right-hand side integrated by scipy's solve_ivp (RK45, only where it
-   finishes in reasonable time), and LAMMPS through ``pipeline.simulation.lammps`` (same system, initial positions, dt and
-   cut-off; when installed), all in one run, with the native/LAMMPS ratio and
+   finishes in reasonable time), and LAMMPS through ``pipeline.simulation.lammps``
+   (same system, initial positions, dt and cut-off; when installed), all in
+   one run, with the native/LAMMPS ratio and
    the largest difference of final positions.
 2. Agreement with LAMMPS against dt (aggregation_lammps_agreement.csv/.md):
    final-position error of both engines against a fine native reference at
@@ -24,7 +25,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -35,10 +35,8 @@ from scipy.integrate import solve_ivp
 
 os.environ.setdefault("OMP_WAIT_POLICY", "passive")  # as `cranberry simulate` does (shared machines)
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
 
-from models.aggregation import (Boom, ForceField, Model, SimulationError, pair_correlation,  # noqa: E402
-                                place_berries, simulate)
+from models.aggregation import Boom, ForceField, Model, SimulationError, pair_correlation, place_berries, simulate  # noqa: E402
 from pipeline.simulation import lammps  # noqa: E402
 
 OUT = ROOT / "results" / "bench"
@@ -210,7 +208,8 @@ def work_precision(sizes, quick):
         r_g, g_ref = pair_correlation(ref, radius - 1.0, 8.0, 80)
         cases = [(name, "dt", dt) for name in ("exp-verlet", "baoab")
                  for dt in ((0.02, 0.01, 0.005, 0.0025) if quick else (0.04, 0.02, 0.01, 0.005, 0.0025, 0.00125))]
-        cases += [("adaptive", "tol", tol) for tol in ((1e-3, 1e-5, 1e-7) if quick else (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8))]
+        cases += [("adaptive", "tol", tol)
+                  for tol in ((1e-3, 1e-5, 1e-7) if quick else (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8))]
         for name, kind, value in cases:
             kw = {"dt": value} if kind == "dt" else {"tol": value, "dt": 0.01}
             try:

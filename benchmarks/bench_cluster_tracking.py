@@ -20,9 +20,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from pipeline.kinds.cluster.detect import detect
 from pipeline.core.media import Media
 from pipeline.core.scene import load_scene
+from pipeline.kinds.cluster.detect import detect
 from pipeline.kinds.cluster.synth import match_to_truth, render_preset
 
 OUT = Path(__file__).resolve().parents[1] / "results" / "bench"

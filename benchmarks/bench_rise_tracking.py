@@ -18,8 +18,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from pipeline.kinds.rise.detect import detect
 from pipeline.core.scene import load_scene
+from pipeline.kinds.rise.detect import detect
 from pipeline.kinds.rise.synth import RiseSpec, render_rise
 
 OUT = Path(__file__).resolve().parents[1] / "results" / "bench"

@@ -1,28 +1,88 @@
-"""Shared fixtures: synthetic scenes rendered once per session."""
+"""Shared fixtures: synthetic scenes rendered once per session, and ``cranberry`` run in this process."""
 
 from __future__ import annotations
 
-import os
-import subprocess
 import sys
+import warnings
+from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+
+@dataclass
+class CliResult:
+    """What a ``cranberry`` run left: exit status and captured output (as ``subprocess.CompletedProcess``)."""
+
+    returncode: int
+    stdout: str
+    stderr: str
 
 
-def run_cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
-    """Run ``python -m pipeline.cli ARGS`` and capture its output."""
-    env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    return subprocess.run([sys.executable, "-m", "pipeline.cli", *args], cwd=cwd or ROOT, env=env,
-                          capture_output=True, text=True, timeout=600)
+def _warning_to_stderr(message, category, filename, lineno, file=None, line=None):
+    sys.stderr.write(warnings.formatwarning(message, category, filename, lineno, line))
+
+
+@pytest.fixture
+def cranberry(capfd, monkeypatch):
+    """``cranberry(*args, cwd=None) -> CliResult``: ``pipeline.cli.main(args)`` in this process.
+
+    Output is captured at the file-descriptor level (capfd), so it holds what a separate process would
+    print, libraries' C code included. Warnings reach stderr under the interpreter's default filters, as
+    in a fresh process (pytest would otherwise record them). ``main``'s global warning format is undone
+    at teardown. An argparse error (``SystemExit``) becomes its exit status.
+    """
+    from pipeline.cli import main
+
+    monkeypatch.setattr(warnings, "formatwarning", warnings.formatwarning)
+
+    def run(*args, cwd: Path | None = None) -> CliResult:
+        if cwd is not None:
+            monkeypatch.chdir(cwd)
+        capfd.readouterr()  # only this run's output
+        with warnings.catch_warnings():
+            warnings.resetwarnings()
+            warnings.simplefilter("default")
+            for category in (DeprecationWarning, PendingDeprecationWarning, ImportWarning, ResourceWarning):
+                warnings.simplefilter("ignore", category)
+            warnings.showwarning = _warning_to_stderr
+            try:
+                code = main([str(a) for a in args])
+            except SystemExit as exc:
+                code = exc.code if isinstance(exc.code, int) else 1
+        out, err = capfd.readouterr()
+        return CliResult(code, out, err)
+
+    return run
+
+
+class _RiseScenes(Mapping):
+    """Preset name -> scene folder, each rendered (seed 100 + its index in PRESETS) when first asked for."""
+
+    def __init__(self, root: Path):
+        from pipeline.kinds.rise.synth import PRESETS
+
+        self._root, self._presets, self._folders = root, list(PRESETS), {}
+
+    def __getitem__(self, name: str) -> Path:
+        from pipeline.kinds.rise.synth import render_preset
+
+        if name not in self._presets:
+            raise KeyError(name)
+        if name not in self._folders:
+            seed = 100 + self._presets.index(name)
+            self._folders[name] = render_preset(self._root / name, seed=seed, preset=name)
+        return self._folders[name]
+
+    def __iter__(self):
+        return iter(self._presets)
+
+    def __len__(self) -> int:
+        return len(self._presets)
 
 
 @pytest.fixture(scope="session")
 def rise_scenes(tmp_path_factory):
-    """Every rise preset rendered once (seeded), keyed by preset name."""
-    from pipeline.kinds.rise.synth import PRESETS, render_preset
-
-    root = tmp_path_factory.mktemp("rise")
-    return {name: render_preset(root / name, seed=100 + i, preset=name) for i, name in enumerate(PRESETS)}
+    """Every rise preset rendered once (seeded), keyed by preset name; a test asking for one renders only that."""
+    return _RiseScenes(tmp_path_factory.mktemp("rise"))

@@ -29,6 +29,10 @@ What differs from the project's renderer:
   not overlap.
 
 Units: pixels in the picture, degrees for angles, SI elsewhere.
+
+Run from the checkout's root to render a batch, analyse every scene and tabulate the errors::
+
+    python -m tests.foreign_pile_cluster pile --seeds 0 24 --out /tmp/foreign
 """
 
 from __future__ import annotations
@@ -41,7 +45,8 @@ from pathlib import Path
 
 import cv2
 import numpy as np
-from foreign_scenes import (
+
+from tests.foreign_scenes import (
     write_folder,  # the scene-folder contract, shared with the rise/float generator
 )
 
@@ -89,7 +94,8 @@ def draw_berry(img: np.ndarray, cx: float, cy: float, r: float, rgb: np.ndarray,
     half = light + np.array([0, 0, 1.0])
     half /= np.linalg.norm(half)
     ndoth = np.clip(dx * half[0] + dy * half[1] + nz * half[2], 0, 1)
-    colour = rgb[None, None, :] * (ambient + (1 - ambient) * ndotl)[..., None] + specular * 255 * (ndoth**shininess)[..., None]
+    colour = (rgb[None, None, :] * (ambient + (1 - ambient) * ndotl)[..., None]
+              + specular * 255 * (ndoth**shininess)[..., None])
     patch = img[y0:y1, x0:x1]
     patch += alpha * (colour - patch)
 
@@ -100,7 +106,8 @@ def berry_colour(rng: np.random.Generator) -> np.ndarray:
 
 
 def write_video(path: Path, frames: list[np.ndarray], fps: float, codec: str, bit_rate: int) -> None:
-    """Encode uint8 RGB frames with PyAV: ``libx264``/``libx265`` at ``bit_rate`` b/s (yuv420p), ``mjpeg`` in yuvj420p."""
+    """Encode uint8 RGB frames with PyAV: ``libx264``/``libx265`` at ``bit_rate`` b/s (yuv420p), ``mjpeg`` in
+    yuvj420p."""
     import av
 
     with av.open(str(path), "w") as box:
@@ -357,7 +364,8 @@ def _ring(img: np.ndarray, cx: float, cy: float, r_in: float, width: float, rgb:
 
 
 def render_cluster(folder: str | Path, c: ForeignCluster) -> Path:
-    """Render ``c`` into ``folder``; truth: n_berries, boom_center_px, boom_radius_px (inner edge), g(r) peak, A, Bo, tau."""
+    """Render ``c`` into ``folder``; truth: n_berries, boom_center_px, boom_radius_px (inner edge), g(r) peak, A, Bo,
+    tau."""
     rng = np.random.default_rng(c.seed)
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
@@ -498,9 +506,7 @@ def summarise(rows: list[dict], kind: str) -> str:
 
 if __name__ == "__main__":
     import argparse
-    import sys
 
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # models/ and pipeline/ of this checkout
     ap = argparse.ArgumentParser(description="render foreign pile/cluster scenes, analyze them, tabulate errors")
     ap.add_argument("kind", choices=("pile", "cluster"))
     ap.add_argument("--seeds", type=int, nargs=2, default=(0, 24), metavar=("FIRST", "STOP"))

@@ -35,8 +35,8 @@ Physics of the truth (SI units):
 Run as a script to render a batch, analyse every scene with ``cranberry analyze`` and
 tabulate the errors::
 
-    python tests/foreign_scenes.py rise --n 30 --out /tmp/foreign
-    python tests/foreign_scenes.py float --n 30 --out /tmp/foreign
+    python -m tests.foreign_scenes rise --n 30 --out /tmp/foreign
+    python -m tests.foreign_scenes float --n 30 --out /tmp/foreign
 """
 
 from __future__ import annotations
@@ -395,7 +395,7 @@ def render_float(folder: str | Path, spec: FloatScene) -> Path:
     wat = _backdrop(h, w, spec.look, True, rng)
     wb = np.array([1 + spec.look.white_balance, 1, 1 - spec.look.white_balance], np.float32)
     berries = []
-    for i, (x, r, hr) in enumerate(zip(xs, spec.radii_px, spec.h_over_R)):
+    for x, r, hr in zip(xs, spec.radii_px, spec.h_over_R):
         y_w = spec.waterline_y_px + slope * (x - w / 2)
         cx, cy = x + (hr - 1) * r * sa, y_w - (hr - 1) * r * ca
         color = np.asarray(spec.look.berry_rgb, np.float32) * rng.uniform(0.85, 1.1)
@@ -451,7 +451,8 @@ def random_encoding(rng: np.random.Generator, pixels: int, fps: float) -> Encodi
     pix = {"h264": ["yuv420p", "yuvj420p", "yuv420p10le"], "hevc": ["yuv420p", "yuv420p10le"],
            "vp9": ["yuv420p"], "mjpeg": ["yuvj420p", "yuvj422p"]}[codec]
     low = rng.random() < 0.4   # low bit rate: about 0.05 bit per pixel and frame
-    return Encoding(codec=codec, pix_fmt=str(rng.choice(pix)), bit_rate=int(0.05 * pixels * fps) if low and codec != "mjpeg" else 0,
+    return Encoding(codec=codec, pix_fmt=str(rng.choice(pix)),
+                    bit_rate=int(0.05 * pixels * fps) if low and codec != "mjpeg" else 0,
                     crf=int(rng.integers(20, 34)), time_base=int(rng.choice([600, 1000, 90000])))
 
 
@@ -494,7 +495,8 @@ def random_float(seed: int) -> FloatScene:
     xs = tuple(float(rng.uniform(a + 1.3 * r + 6, b - 1.3 * r - 6)) for a, b, r in zip(slots[:-1], slots[1:], radii))
     media = str(rng.choice(["float.jpg", "float.png", "float.mp4", "float.avi"]))
     spec = FloatScene(seed=seed, width=w, height=h, px_per_m=float(rng.uniform(2000, 8000)),
-                      radii_px=tuple(float(r) for r in radii), h_over_R=tuple(float(x) for x in rng.uniform(0.25, 1.6, n)),
+                      radii_px=tuple(float(r) for r in radii),
+                      h_over_R=tuple(float(x) for x in rng.uniform(0.25, 1.6, n)),
                       x_px=xs, waterline_y_px=float(rng.uniform(0.4, 0.7) * h), tilt_deg=float(rng.uniform(-1.5, 1.5)),
                       underwater=float(rng.choice([0.0, 0.3, 0.6])), look=random_look(rng), media=media,
                       jpeg_quality=int(rng.integers(55, 95)), n_frames=int(rng.integers(2, 6)))
@@ -562,7 +564,8 @@ def run_batch(kind: str, seeds, root: Path) -> list[dict]:
                 if b is not None and abs(b["x_px"] - tb["x_px"]) < tb["radius_px"]:
                     row["R_px"] = tb["radius_px"]
                     # the flat level y = y_c + slope (x - W/2), at the berry's fitted centre
-                    row["wl_err_px"] = b["waterline_y_px"] - (truth["waterline_y_px_at_center"] + truth["waterline_slope"]
+                    row["wl_err_px"] = b["waterline_y_px"] - (truth["waterline_y_px_at_center"]
+                                                              + truth["waterline_slope"]
                                                               * (b["x_px"] - truth["spec"]["width"] / 2))
                     row["hR_err"] = b["h_over_R"] - tb["h_over_R"]
                     row["hR_z"] = row["hR_err"] / b["h_over_R_err"]
@@ -595,7 +598,8 @@ def main(argv=None) -> None:
         v = ok[col].dropna().to_numpy(float)
         if v.size:
             print(f"{col:>18}: median |.| {np.median(np.abs(v)):.4f}  max |.| {np.max(np.abs(v)):.4f}  "
-                  f"rms {np.sqrt(np.mean(v ** 2)):.4f}" + (f"  frac |z|>3 {np.mean(np.abs(v) > 3):.2f}" if col.endswith("_z") else ""))
+                  f"rms {np.sqrt(np.mean(v ** 2)):.4f}"
+                  + (f"  frac |z|>3 {np.mean(np.abs(v) > 3):.2f}" if col.endswith("_z") else ""))
     table.to_csv(args.out / f"{args.kind}-table.csv", index=False)
 
 

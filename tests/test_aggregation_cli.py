@@ -1,25 +1,23 @@
 """`cranberry simulate` end to end, in a temporary folder."""
 
 import json
-import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+from tests.helpers import ROOT, run_process
 
 
-def cranberry(*args, cwd):
-    return subprocess.run([sys.executable, "-m", "pipeline.cli", "simulate", *map(str, args), "--no-progress"],
-                          cwd=cwd, capture_output=True, text=True,
-                          env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"})
+@pytest.fixture
+def simulate(cranberry, monkeypatch):
+    """``simulate(*args, cwd=...)``: ``cranberry simulate ARGS --no-progress`` in this process, PATH bare."""
+    monkeypatch.setenv("PATH", "/usr/bin:/bin")
+    return lambda *args, cwd: cranberry("simulate", *args, "--no-progress", cwd=cwd)
 
 
-def test_simulate_writes_the_contract_files(tmp_path):
-    proc = cranberry("--n", 20, "--boom-radius", 8, "--t-end", 0.5, "--seed", 3, "--dt", 0.01, "--save-every", 0.25,
+def test_simulate_writes_the_contract_files(simulate, tmp_path):
+    proc = simulate("--n", 20, "--boom-radius", 8, "--t-end", 0.5, "--seed", 3, "--dt", 0.01, "--save-every", 0.25,
                      "--out", "run", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     final = pd.read_csv(tmp_path / "run" / "final.csv")
@@ -35,10 +33,10 @@ def test_simulate_writes_the_contract_files(tmp_path):
     assert np.allclose(traj["x"][-1], final[["x", "y"]].to_numpy())
 
 
-def test_init_file_keeps_the_berry_order_and_shrinking_boom(tmp_path):
+def test_init_file_keeps_the_berry_order_and_shrinking_boom(simulate, tmp_path):
     x0 = np.array([[-3.0, 0.0], [3.0, 0.0], [0.0, 4.0]])
     pd.DataFrame({"x": x0[:, 0], "y": x0[:, 1]}).to_csv(tmp_path / "init.csv", index=False)
-    proc = cranberry("--init", "init.csv", "--boom-radius", 10, "--boom-final", 8, "--shrink-time", 1,
+    proc = simulate("--init", "init.csv", "--boom-radius", 10, "--boom-final", 8, "--shrink-time", 1,
                      "--t-end", 1, "--dt", 0.01, "--out", "run", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     final = pd.read_csv(tmp_path / "run" / "final.csv").to_numpy()
@@ -50,9 +48,9 @@ def test_init_file_keeps_the_berry_order_and_shrinking_boom(tmp_path):
                                             ("x,y\n1,2\n1,nan\n", "non-finite"),
                                             ("x,y\n1,2\n1,2\n", "same place"),
                                             ("x,y\n", "no berries")])
-def test_bad_init_file_exits_2_with_one_line(tmp_path, content, needle):
+def test_bad_init_file_exits_2_with_one_line(simulate, tmp_path, content, needle):
     (tmp_path / "bad.csv").write_text(content)
-    proc = cranberry("--init", "bad.csv", "--boom-radius", 10, "--t-end", 1, "--out", "run", cwd=tmp_path)
+    proc = simulate("--init", "bad.csv", "--boom-radius", 10, "--t-end", 1, "--out", "run", cwd=tmp_path)
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and "bad.csv" in lines[0] and needle in lines[0]
@@ -60,23 +58,25 @@ def test_bad_init_file_exits_2_with_one_line(tmp_path, content, needle):
 
 
 def test_too_many_berries_is_a_clear_error(tmp_path):
-    proc = cranberry("--n", 300, "--boom-radius", 15, "--t-end", 1, "--out", "run", cwd=tmp_path)
+    """The real process: exit status 2 and one line on its stderr."""
+    proc = run_process("simulate", "--n", 300, "--boom-radius", 15, "--t-end", 1, "--out", "run", "--no-progress",
+                       cwd=tmp_path)
     assert proc.returncode == 2
     assert "cannot fit" in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
     assert not (tmp_path / "run").exists()
 
 
-def test_collect_gathers_runs(tmp_path):
+def test_collect_gathers_runs(simulate, tmp_path):
     for name, n in [("a", 5), ("b", 7)]:
-        assert cranberry("--n", n, "--boom-radius", 6, "--t-end", 0.1, "--out", name, cwd=tmp_path).returncode == 0
-    proc = cranberry("--collect", "a/run.json", "b/run.json", "--out", "sweep.csv", cwd=tmp_path)
+        assert simulate("--n", n, "--boom-radius", 6, "--t-end", 0.1, "--out", name, cwd=tmp_path).returncode == 0
+    proc = simulate("--collect", "a/run.json", "b/run.json", "--out", "sweep.csv", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     table = pd.read_csv(tmp_path / "sweep.csv")
     assert list(table["point"]) == ["a", "b"] and list(table["n"]) == [5, 7]
 
 
-def test_lammps_deck_only_needs_no_lammps(tmp_path):
-    proc = cranberry("--n", 12, "--boom-radius", 6, "--t-end", 0.2, "--dt", 0.01, "--engine", "lammps",
+def test_lammps_deck_only_needs_no_lammps(simulate, tmp_path):
+    proc = simulate("--n", 12, "--boom-radius", 6, "--t-end", 0.2, "--dt", 0.01, "--engine", "lammps",
                      "--deck-only", "--out", "run", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     deck = (tmp_path / "run" / "lammps" / "in.lmp").read_text()
@@ -97,11 +97,11 @@ def test_sweep_points_cover_the_grid():
     assert "--boom-final" not in points["n150_A1_Bo10_fixed15"]
 
 
-def test_a_failed_placement_leaves_no_earlier_results(tmp_path):
-    ok = cranberry("--n", 20, "--boom-radius", 8, "--t-end", 0.1, "--out", "run", cwd=tmp_path)
+def test_a_failed_placement_leaves_no_earlier_results(simulate, tmp_path):
+    ok = simulate("--n", 20, "--boom-radius", 8, "--t-end", 0.1, "--out", "run", cwd=tmp_path)
     assert ok.returncode == 0, ok.stderr
     assert (tmp_path / "run" / "final.csv").exists()
-    bad = cranberry("--n", 500, "--boom-radius", 8, "--t-end", 0.1, "--out", "run", cwd=tmp_path)
+    bad = simulate("--n", 500, "--boom-radius", 8, "--t-end", 0.1, "--out", "run", cwd=tmp_path)
     assert bad.returncode != 0
     assert "cannot fit" in bad.stderr and len(bad.stderr.strip().splitlines()) == 1
     assert not any((tmp_path / "run" / name).exists()

@@ -5,8 +5,18 @@ import numpy as np
 import pytest
 from numba import njit
 
-from models.aggregation import (Boom, Dynamics, ForceField, Model, all_pairs_forces, cutoff_radius, morse_derivative,
-                                place_berries, simulate, tail_force_bound)
+from models.aggregation import (
+    Boom,
+    Dynamics,
+    ForceField,
+    Model,
+    all_pairs_forces,
+    cutoff_radius,
+    morse_derivative,
+    place_berries,
+    simulate,
+    tail_force_bound,
+)
 from models.aggregation.forces import EXP_RANGE, fast_exp
 
 
@@ -109,7 +119,8 @@ def test_stable_dt_shrinks_with_stiffness():
     assert Model().stable_dt(r_min=1.5) < Model().stable_dt()
 
 
-@pytest.mark.parametrize("n,radius", [(1, 3.0), (150, 15.0), (122, 13.0), (1330, 40.0)])
+@pytest.mark.parametrize("n,radius", [(1, 3.0), (150, 15.0), (122, 13.0),
+                                      pytest.param(1330, 40.0, marks=pytest.mark.slow)])
 def test_placement_is_dense_and_overlap_free(n, radius):
     # 122 / 12^2 = 0.85 and 1330 / 39^2 = 0.87 of the disc available to centres
     x = place_berries(n, radius, seed=2)
@@ -121,6 +132,7 @@ def test_placement_is_dense_and_overlap_free(n, radius):
         assert cKDTree(x).query(x, 2)[0][:, 1].min() >= 2.0
 
 
+@pytest.mark.slow
 def test_large_placement_is_overlap_free_and_independent_of_threads():
     from scipy.spatial import cKDTree
 

@@ -4,8 +4,14 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from models.aggregation import (area_fraction, cluster_size_distribution, clusters, disc_overlap_area,
-                                pair_correlation, psi6)
+from models.aggregation import (
+    area_fraction,
+    cluster_size_distribution,
+    clusters,
+    disc_overlap_area,
+    pair_correlation,
+    psi6,
+)
 
 
 def _arc_integral(r, d, R):

@@ -4,8 +4,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from models.aggregation import (Boom, Model, SimulationError, boom_derivative, morse_derivative,
-                                place_berries, simulate)
+from models.aggregation import Boom, Model, SimulationError, boom_derivative, morse_derivative, place_berries, simulate
 
 
 def _pair_ode(model, boom_radius, r0, t_end):
@@ -71,6 +70,7 @@ def test_one_berry_thrown_at_the_boom_matches_the_1d_ode_and_stays_inside():
     assert r[-1] < r.max() - 1.0  # and sent it back
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("bond", [0.1, 1.0, 100.0, 1000.0])
 def test_pair_relaxes_for_any_bond_number(bond):
     model = Model(bond=bond)

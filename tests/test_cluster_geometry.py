@@ -55,6 +55,7 @@ def test_g_of_r_of_uniform_points_is_one_within_its_errors():
     assert np.all(np.abs(g[2:] - 1.0) < 4 * g_err[2:] + 0.02)
 
 
+@pytest.mark.slow
 def test_g_of_r_bootstrap_error_covers_frame_to_frame_scatter():
     frames = [place_berries(120, 13.0, seed=s) for s in range(10)]
     r, g, g_err, peak, peak_err = g_of_r(frames, np.full(10, 12.0))

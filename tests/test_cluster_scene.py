@@ -3,17 +3,17 @@
 from __future__ import annotations
 
 import json
+
 import numpy as np
 import pandas as pd
 import pytest
 from scipy.spatial import cKDTree
 
-from pipeline.kinds.cluster.detect import detect
 from pipeline.core.errors import CranberryError
-from pipeline.kinds.cluster.measure import g_of_r, link_tracks, measure
 from pipeline.core.scene import load_scene
+from pipeline.kinds.cluster.detect import detect
+from pipeline.kinds.cluster.measure import g_of_r, link_tracks, measure
 from pipeline.kinds.cluster.synth import PRESETS, ClusterSpec, match_to_truth, render_cluster
-from tests.conftest import run_cli
 
 #: small scenes: (spec overrides); N = 50-300, sparse to dense rafts, few frames
 SCENES = {
@@ -38,6 +38,7 @@ def scenes(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", list(SCENES))
 def test_every_berry_found_with_subpixel_centres(scenes, name):
     scene, det, truth, pos = scenes[name]
@@ -48,6 +49,7 @@ def test_every_berry_found_with_subpixel_centres(scenes, name):
     assert np.all(np.abs(err.mean(axis=0)) < 0.15), f"{name}: centre bias {err.mean(axis=0)}"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("preset", ["default", "raft"])
 def test_overlapping_berries_are_separated_in_every_frame(tmp_path, preset):
     # seed 3: where three or four berries overlap (up to ~0.3 R) the distance-transform peak lies between
@@ -66,6 +68,7 @@ def test_overlapping_berries_are_separated_in_every_frame(tmp_path, preset):
     assert float(np.sqrt(np.mean(np.sum(err**2, axis=1)))) < 0.5
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", list(SCENES))
 def test_boom_fit(scenes, name):
     scene, det, truth, pos = scenes[name]
@@ -75,6 +78,7 @@ def test_boom_fit(scenes, name):
     assert np.allclose(per_frame["boom_r_px"].to_numpy(), true_r, atol=0.6)   # 0.4 % of R_conf
 
 
+@pytest.mark.slow
 def test_shrinking_boom_is_followed(tmp_path):
     spec = ClusterSpec(seed=7, n=40, area_fraction=0.3, boom_final_fraction=0.85, shrink_time_s=0.8, fps=10.0,
                        duration_s=1.2, width=420, height=420, radius_px=10.0)
@@ -92,6 +96,7 @@ def test_shrinking_boom_is_followed(tmp_path):
     assert r1 == pytest.approx(true_r[-1] / spec.radius_px, abs=0.05)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["sparse", "raft"])
 def test_g_r_from_the_video_matches_the_truth(scenes, name):
     scene, det, truth, pos = scenes[name]
@@ -108,6 +113,7 @@ def test_g_r_from_the_video_matches_the_truth(scenes, name):
     assert 1.9 < m.peak < 2.1
 
 
+@pytest.mark.slow
 def test_linking_keeps_identities_and_bridges_a_missed_frame(scenes):
     scene, det, truth, pos = scenes["sparse"]
     table = det.table
@@ -128,13 +134,14 @@ def test_linking_keeps_identities_and_bridges_a_missed_frame(scenes):
     assert gapped["particle"].nunique() == truth["n_berries"]
 
 
-def test_analyze_fits_A_and_bond_within_10_percent(tmp_path):
+@pytest.mark.slow
+def test_analyze_fits_A_and_bond_within_10_percent(cranberry, tmp_path):
     from pipeline.kinds.cluster.synth import render_preset
 
     folder = render_preset(tmp_path / "fit", seed=3, preset="default")   # 60 berries, 24 frames, R = 14 px
     truth = json.loads((folder / "truth.json").read_text())
     out = tmp_path / "out"
-    proc = run_cli("analyze", str(folder), "--out", str(out), "--quiet")
+    proc = cranberry("analyze", str(folder), "--out", str(out), "--quiet")
     assert proc.returncode == 0, proc.stderr
     m = json.loads((out / "measurement.json").read_text())
     for key in ("n_berries", "boom_center_px", "boom_radius_px", "tracks_csv", "g_r_csv", "g_r_peak_r_over_R",
@@ -151,7 +158,7 @@ def test_analyze_fits_A_and_bond_within_10_percent(tmp_path):
         assert (out / name).stat().st_size > 10_000
 
 
-def test_no_berries_is_a_one_line_error(tmp_path):
+def test_no_berries_is_a_one_line_error(cranberry, tmp_path):
     import cv2
 
     folder = tmp_path / "empty"
@@ -162,12 +169,13 @@ def test_no_berries_is_a_one_line_error(tmp_path):
     (folder / "scene.yaml").write_text("kind: cluster\nmedia: water.png\npx_per_m: 1000\n")
     with pytest.raises(CranberryError):
         detect(load_scene(folder))
-    proc = run_cli("analyze", str(folder), "--out", str(tmp_path / "out"), "--quiet")
+    proc = cranberry("analyze", str(folder), "--out", str(tmp_path / "out"), "--quiet")
     assert proc.returncode == 2
     assert len(proc.stderr.strip().splitlines()) == 1 and "water.png" in proc.stderr
     assert not (tmp_path / "out" / "measurement.json").exists()
 
 
+@pytest.mark.slow
 def test_boom_radius_from_scene_yaml_is_used_and_checked(scenes, tmp_path):
     import shutil
 

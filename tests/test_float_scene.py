@@ -8,12 +8,12 @@ import cv2
 import numpy as np
 import pytest
 
-from pipeline.core.analysis import analyze
 from pipeline.cli import main
-from pipeline.kinds.float.detect import detect
+from pipeline.core.analysis import analyze
 from pipeline.core.errors import CranberryError
-from pipeline.kinds.float.measure import measure
 from pipeline.core.scene import load_scene
+from pipeline.kinds.float.detect import detect
+from pipeline.kinds.float.measure import measure
 from pipeline.kinds.float.synth import FloatSpec, render_float, render_preset
 
 TOLERANCE = 0.02
@@ -32,6 +32,7 @@ def _check_berries(measured: list[dict], truth: dict) -> list[float]:
     return errors
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("preset, seed", [("default", 3), ("thin", 0), ("thin", 1), ("jpg", 1), ("video", 2),
                                           ("tilted", 4), ("crowded", 5), ("dim", 6), ("line", 8), ("wallband", 9),
                                           ("dark", 10)])
@@ -62,6 +63,7 @@ def test_shipped_scenes_within_tolerance(folder):
     assert sum(f.stat().st_size for f in folder.iterdir()) < 1_000_000
 
 
+@pytest.mark.slow
 def test_analyze_writes_the_contract(tmp_path):
     folder = render_preset(tmp_path / "scene", 7, "jpg")
     out = tmp_path / "out"
@@ -114,6 +116,7 @@ def test_unreadable_image_is_a_one_line_error(tmp_path, capsys):
     _fails_cleanly(folder, tmp_path / "out", capsys, "float.png")
 
 
+@pytest.mark.slow
 def test_berry_cut_by_the_image_edge_is_flagged(tmp_path):
     spec = FloatSpec(seed=2, x_px=(15.0, 420.0, 760.0), radii_m=(0.007, 0.006, 0.008), h_over_R=(1.0, 0.6, 1.3),
                      contact_angles_deg=(90.0, 85.0, 100.0))
@@ -129,6 +132,7 @@ def test_berry_cut_by_the_image_edge_is_flagged(tmp_path):
     assert m["h_over_R_mean"] == pytest.approx(np.mean([b["h_over_R"] for b in whole]))
 
 
+@pytest.mark.slow
 def test_thin_cap_radius_uncertainty_is_reported(tmp_path):
     # berries barely above the water: h/R from the cap's curvature; R uncertain, h/R still right
     spec = FloatSpec(seed=4, radii_m=(0.006,), h_over_R=(0.08,), contact_angles_deg=(95.0,), width=400)
@@ -152,6 +156,7 @@ def test_rotated_up_is_refused(tmp_path):
         detect(load_scene(folder))
 
 
+@pytest.mark.slow
 def test_crosscheck_rise_against_float(tmp_path, monkeypatch, capsys):
     import yaml
 

@@ -44,6 +44,7 @@ def test_cap_height_extremes_match_mpmath(rho):
         assert 2 - x == pytest.approx(math.sqrt(4 * rho / 3), rel=1e-3)
 
 
+@pytest.mark.slow
 @settings(max_examples=200, deadline=None)
 @given(st.floats(min_value=1e-15, max_value=1 - 1e-15))
 def test_cap_height_random_points_match_mpmath(rho):
@@ -145,6 +146,7 @@ def test_zero_surface_tension_reduces_to_the_cubic():
     assert dev[2] < 1e-3
 
 
+@pytest.mark.slow
 @settings(max_examples=12, deadline=None)
 @given(st.floats(0.2, 0.95), st.floats(60.0, 120.0), st.floats(0.004, 0.010))
 def test_surface_tension_round_trip(rho, theta, radius):
@@ -153,6 +155,7 @@ def test_surface_tension_round_trip(rho, theta, radius):
     assert floating.density_ratio_surface_tension(x, radius, theta) == pytest.approx(rho, abs=1e-9)
 
 
+@pytest.mark.slow
 @settings(max_examples=8, deadline=None)
 @given(st.floats(0.1, 0.9), st.floats(50.0, 130.0))
 def test_upside_down_symmetry(rho, theta):

@@ -19,6 +19,8 @@ import pytest
 from pipeline.core.analysis import analyze
 from tests.foreign_pile_cluster import random_cluster, random_pile, render_cluster, render_pile
 
+pytestmark = pytest.mark.slow
+
 
 @pytest.mark.parametrize("seed", [12, 16, 19, 2])
 def test_foreign_pile_angle(seed, tmp_path):

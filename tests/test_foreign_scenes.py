@@ -8,9 +8,11 @@ import json
 
 import pytest
 
-from foreign_scenes import Encoding, Look, RiseScene, random_float, render_float, render_rise
 from pipeline.core.analysis import analyze
 from pipeline.core.errors import CranberryError
+from tests.foreign_scenes import Encoding, Look, RiseScene, random_float, render_float, render_rise
+
+pytestmark = pytest.mark.slow
 
 RISE_CASES = {
     # the berry comes to rest partly above the top edge of the picture (cut by it)
@@ -75,7 +77,8 @@ def test_rise_transient_time(rise_results, case):
 FLOAT_CASES = {
     3: "white backdrop, maroon R 9 px, JPEG: waterline 27 px low (h/R off by 2.9)",
     8: "dark backdrop, MJPEG portrait, R 7/9 px: waterline 137-144 px low (h/R off by 19-26)",
-    10: "white backdrop, pink berries, portrait JPEG: waterline 33-82 px low (h/R off by 0.9-3.3), one berry unmeasured",
+    10: "white backdrop, pink berries, portrait JPEG: waterline 33-82 px low (h/R off by 0.9-3.3), "
+        "one berry unmeasured",
     16: "dark backdrop and water (about 10 levels apart), three large berries: 'no waterline found'",
 }
 FLOAT_TOLERANCE = 0.05

@@ -7,10 +7,15 @@ import json
 import pandas as pd
 import pytest
 
-from pipeline.classroom.grading import grade_rows, grade_value, measurement_reference, merged_tolerances, read_submissions, \
-    unit_of
+from pipeline.classroom.grading import (
+    grade_rows,
+    grade_value,
+    measurement_reference,
+    merged_tolerances,
+    read_submissions,
+    unit_of,
+)
 from pipeline.kinds import KINDS
-from tests.conftest import run_cli
 
 
 def quantities(kind):
@@ -91,13 +96,14 @@ def test_tolerance_override_file(tmp_path):
         merged_tolerances(write(tmp_path / "bad.yaml", "v_T_m_s: lots\n"))
 
 
-def test_cli_grades_csv_and_scene_yaml_student(tmp_path, results):
+def test_cli_grades_csv_and_scene_yaml_student(cranberry, tmp_path, results):
     scenes = tmp_path / "videos"
     (scenes / "tank 1").mkdir(parents=True)
     (scenes / "tank 1" / "rise.mp4").write_bytes(b"\0")
     write(scenes / "tank 1" / "scene.yaml", "kind: rise\nmedia: rise.mp4\npx_per_m: 2000\nstudent: {v_T_m_s: 0.2}\n")
     subs = write(tmp_path / "subs.csv", "student,scene,quantity,value\nZoë Ünal,tank 1,v_T_m_s,0.249\nZoë Ünal,x,y,z\n")
-    proc = run_cli("grade", str(subs), "--results", str(results), "--scenes", str(scenes), "--out", str(tmp_path / "g"))
+    proc = cranberry("grade", str(subs), "--results", str(results), "--scenes", str(scenes),
+                     "--out", str(tmp_path / "g"))
     assert proc.returncode == 0, proc.stderr
     assert "row 3: unknown scene 'x'" in proc.stdout
     g = pd.read_csv(tmp_path / "g" / "grades.csv")
@@ -109,6 +115,7 @@ def test_cli_grades_csv_and_scene_yaml_student(tmp_path, results):
     assert "Zoë Ünal" in html and 'src="data:image/png;base64,' in html and "unknown scene" in html
 
 
+@pytest.mark.slow
 def test_practice_set_hidden_truth_and_grading(tmp_path):
     from pipeline.classroom.practice import grade_practice, make_practice_set, student_seed
 
@@ -157,12 +164,12 @@ def test_practice_set_for_another_kind(tmp_path):
     assert "must be submitted in deg" in g["message"][1] and "28.6479 deg" in g["message"][1]
 
 
-def test_practice_cli_with_roster_file(tmp_path):
+def test_practice_cli_with_roster_file(cranberry, tmp_path):
     roster = write(tmp_path / "roster.csv", "student,email\nAnn,a@x\nBo Li,b@x\n")
-    proc = run_cli("practice", "pile", "--students", str(roster), "--out", str(tmp_path / "set"), "--secret", "s")
+    proc = cranberry("practice", "pile", "--students", str(roster), "--out", str(tmp_path / "set"), "--secret", "s")
     assert proc.returncode == 0, proc.stderr
     assert pd.read_csv(tmp_path / "set" / "roster.csv")["student"].tolist() == ["Ann", "Bo Li"]
-    again = run_cli("practice", "pile", "--students", "Ann,Ann", "--out", str(tmp_path / "other"))
+    again = cranberry("practice", "pile", "--students", "Ann,Ann", "--out", str(tmp_path / "other"))
     assert again.returncode == 2 and "student ids appear twice: Ann" in again.stderr
-    bad = run_cli("practice", "pile", "--students", "Ann", "--out", str(tmp_path / "x"), "--preset", "nope")
+    bad = cranberry("practice", "pile", "--students", "Ann", "--out", str(tmp_path / "x"), "--preset", "nope")
     assert bad.returncode == 2 and "unknown preset 'nope'" in bad.stderr

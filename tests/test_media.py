@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from pipeline.core.media import Media
 from pipeline._shared.camera import VideoWriter
+from pipeline.core.media import Media
 
 
 def _marker_frames(h=64, w=96):

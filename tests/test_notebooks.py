@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.conftest import ROOT, run_cli
+from tests.helpers import ROOT
 
 nbformat = pytest.importorskip("nbformat")
 nbclient = pytest.importorskip("nbclient")
@@ -35,8 +35,9 @@ def test_one_notebook_per_registered_problem():
     assert "rise" in names and names <= set(KINDS)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
-def test_notebook_and_student_version_run(path, tmp_path):
+def test_notebook_and_student_version_run(cranberry, path, tmp_path):
     from pipeline.classroom.exercise import is_solution
     from pipeline.kinds import KINDS
 
@@ -46,7 +47,7 @@ def test_notebook_and_student_version_run(path, tmp_path):
     assert "from pipeline" in "".join(c.source for c in source.cells)  # it calls the package
 
     student = tmp_path / f"{path.stem}.student.ipynb"
-    proc = run_cli("exercise", str(path), "--out", str(student))
+    proc = cranberry("exercise", str(path), "--out", str(student))
     assert proc.returncode == 0, proc.stderr
     assert f"{len(solutions)} solution cells emptied" in proc.stdout
     nb = nbformat.read(student, as_version=4)
@@ -65,11 +66,11 @@ def test_notebook_and_student_version_run(path, tmp_path):
         assert name in out
 
 
-def test_exercise_refuses_notebook_without_solutions(tmp_path):
+def test_exercise_refuses_notebook_without_solutions(cranberry, tmp_path):
     nb = nbformat.v4.new_notebook()
     nb.cells.append(nbformat.v4.new_code_cell("x = 1"))
     path = tmp_path / "plain.ipynb"
     nbformat.write(nb, path)
-    proc = run_cli("exercise", str(path))
+    proc = cranberry("exercise", str(path))
     assert proc.returncode == 2 and "no cells tagged 'solution'" in proc.stderr
     assert len(proc.stderr.strip().splitlines()) == 1

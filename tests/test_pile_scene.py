@@ -10,7 +10,7 @@ import pytest
 from models import pile
 from pipeline.core.analysis import analyze
 from pipeline.kinds.pile.synth import PileSpec, render_pile, render_preset
-from tests.conftest import ROOT, run_cli
+from tests.helpers import ROOT
 
 #: freshly rendered photos: angle 20-40 deg, size spread up to 25 %, camera roll up to 2.5 deg
 FRESH = {
@@ -41,6 +41,7 @@ def pile_video(tmp_path_factory):
     return analyze(folder, out), json.loads((folder / "truth.json").read_text()), out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", list(FRESH) + list(PRESET_SCENES))
 def test_angles_within_one_degree(pile_photos, name):
     m, truth, out = pile_photos[name]
@@ -51,6 +52,7 @@ def test_angles_within_one_degree(pile_photos, name):
     assert (out / "measurement.json").is_file() and (out / "annotated.png").is_file()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", list(FRESH))
 def test_camera_roll_is_measured(pile_photos, name):
     m, truth, _ = pile_photos[name]
@@ -58,6 +60,7 @@ def test_camera_roll_is_measured(pile_photos, name):
     assert m["roll_deg"] == pytest.approx(truth["roll_deg"], abs=0.2)
 
 
+@pytest.mark.slow
 def test_measurement_reports_estimators_and_models(pile_photos):
     m, truth, _ = pile_photos["a30"]
     assert set(m["estimators"]) == {"tangent", "envelope", "whole", "lower", "window", "height"}
@@ -72,6 +75,7 @@ def test_measurement_reports_estimators_and_models(pile_photos):
         np.degrees(np.arctan(2 * m["height_px"] / m["base_diameter_px"])))
 
 
+@pytest.mark.slow
 def test_growing_heap_video(pile_video):
     m, truth, out = pile_video
     assert abs(m["angle_deg"] - truth["angle_deg"]) < 1.0
@@ -93,7 +97,8 @@ def test_growing_heap_video(pile_video):
     assert (out / "angle_vs_time.png").is_file()
 
 
-@pytest.mark.parametrize("sample", SAMPLES)
+@pytest.mark.parametrize("sample", [pytest.param(s, marks=pytest.mark.slow) if s.endswith("video") else s
+                                    for s in SAMPLES])
 def test_shipped_samples(sample, tmp_path):
     folder = ROOT / "videos" / sample
     m = analyze(folder, tmp_path / sample)
@@ -111,18 +116,19 @@ def test_two_samples_shipped():
 
 @pytest.mark.parametrize("preset, needle", [("empty", "no pile found"), ("two_piles", "two piles found"),
                                             ("cut", "cut by the left edge")])
-def test_bad_scenes_fail_cleanly(preset, needle, tmp_path):
+def test_bad_scenes_fail_cleanly(cranberry, preset, needle, tmp_path):
     folder = tmp_path / preset
-    proc = run_cli("render", "pile", "--out", str(folder), "--seed", "3", "--preset", preset)
+    proc = cranberry("render", "pile", "--out", str(folder), "--seed", "3", "--preset", preset)
     assert proc.returncode == 0, proc.stderr
     out = tmp_path / "out"
-    proc = run_cli("analyze", str(folder), "--out", str(out), "--quiet")
+    proc = cranberry("analyze", str(folder), "--out", str(out), "--quiet")
     assert proc.returncode == 2, proc.stderr
     lines = [ln for ln in proc.stderr.strip().splitlines() if ln.strip()]
     assert len(lines) == 1 and needle in lines[0] and "pile.jpg" in lines[0], proc.stderr
     assert not (out / "measurement.json").exists()
 
 
+@pytest.mark.slow
 def test_fig6c(pile_photos, tmp_path):
     from pipeline.core.atomic import write_outputs
     from pipeline.kinds.pile.figures import paper_figures
@@ -131,7 +137,7 @@ def test_fig6c(pile_photos, tmp_path):
     assert [p.name for p in paths] == ["fig6c_angle_of_repose.png"] and paths[0].stat().st_size > 10_000
 
 
-def test_scene_up_and_roi(tmp_path):
+def test_scene_up_and_roi(cranberry, tmp_path):
     """A picture stored turned a quarter, with ``up`` saying so, measures the same; a tight roi cuts the pile."""
     import shutil
 
@@ -147,6 +153,6 @@ def test_scene_up_and_roi(tmp_path):
     assert abs(m["angle_deg"] - truth["angle_deg"]) < 1.0
     assert m["roll_deg"] == pytest.approx(truth["roll_deg"], abs=0.2)
     (folder / "scene.yaml").write_text("kind: pile\nmedia: pile.jpg\npx_per_m: 1100\nroi: [0, 0, 300, 400]\n")
-    proc = run_cli("analyze", str(folder), "--out", str(tmp_path / "out2"), "--quiet")
+    proc = cranberry("analyze", str(folder), "--out", str(tmp_path / "out2"), "--quiet")
     assert proc.returncode == 2 and "cut by the right edge" in proc.stderr
     assert not (tmp_path / "out2" / "measurement.json").exists()

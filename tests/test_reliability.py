@@ -14,13 +14,12 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from pipeline.core.errors import CranberryError
 from pipeline.core.scene import load_scene
-from tests.conftest import ROOT, run_cli
+from tests.helpers import ROOT, run_process
 
 SAMPLE = ROOT / "videos" / "rise-120fps"
 
@@ -79,6 +78,7 @@ def check_no_corrupt_files(results: Path) -> None:
             pd.read_csv(path)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL], ids=["sigint", "kill"])
 def test_interrupted_run_resumes_to_identical_results(workdir, reference, sig):
     proc = subprocess.Popen(snakemake_cmd(workdir, "res"), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
@@ -107,6 +107,7 @@ def test_interrupted_run_resumes_to_identical_results(workdir, reference, sig):
     check_no_corrupt_files(workdir / "res")
 
 
+@pytest.mark.slow
 def test_two_runs_on_one_results_folder(reference):
     codes, outs = reference["codes"], reference["outs"]
     assert 0 in codes, outs
@@ -146,7 +147,7 @@ HUGE = "1" + "0" * 400
     (f"kind: rise\nmedia: rise.mp4\npx_per_m: {HUGE}\n", "'px_per_m'.*outside"),          # int beyond float
     ("kind: rise\nmedia: rise.mp4\npx_per_m: 1e400\n", "'px_per_m' must be a number"),  # YAML 1.1: a string
     ("kind: rise\nmedia: rise.mp4\npx_per_m: !!float 1e999x\n", "invalid YAML"),      # the constructor fails
-    ("[" * 30000, "invalid YAML"),                                                       # deep nesting
+    pytest.param("[" * 30000, "invalid YAML", marks=pytest.mark.slow),  # deep nesting
     (f"kind: rise\nmedia: rise.mp4\npx_per_m: 2000\nroi: [0, 0, {HUGE}, 10]\n", "roi"),
     (f"kind: rise\nmedia: rise.mp4\npx_per_m: 2000\nstudent: {{v_T_m_s: {HUGE}}}\n", "student.v_T_m_s"),
     ("kind: rise\nmedia: /etc/passwd\npx_per_m: 2000\n", "inside the scene folder"),
@@ -171,6 +172,7 @@ def test_media_symlink_leaving_the_folder_is_refused(scene, tmp_path):
     refused(scene, "kind: rise\nmedia: link.mp4\npx_per_m: 2000\n", "leaves the scene folder")
 
 
+@pytest.mark.slow
 def test_unicode_and_spaces_in_names_work_end_to_end(tmp_path):
     folder = tmp_path / "bóg 🍒 scène 1"
     folder.mkdir()
@@ -178,12 +180,13 @@ def test_unicode_and_spaces_in_names_work_end_to_end(tmp_path):
     (folder / "scene.yaml").write_text("kind: rise\nmedia: vidéo de la baie.mp4\npx_per_m: 2000.0\n"
                                        "cranberry: {id: \"baie n°7 🍒\"}\n", encoding="utf-8")
     out = tmp_path / "résultats" / folder.name
-    proc = run_cli("analyze", str(folder), "--out", str(out), "--quiet")
+    proc = run_process("analyze", str(folder), "--out", str(out), "--quiet")  # the names pass through argv
     assert proc.returncode == 0, proc.stderr
     m = json.loads((out / "measurement.json").read_text(encoding="utf-8"))
     assert m["scene"] == "bóg 🍒 scène 1" and m["v_T_m_s"] > 0
 
 
+@pytest.mark.slow
 @settings(max_examples=200, deadline=None)
 @given(text=st.one_of(
     st.text(max_size=200),

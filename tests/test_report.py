@@ -10,12 +10,12 @@ import subprocess
 import pytest
 
 from pipeline.classroom.html import markdown
-from tests.conftest import run_cli
 
 
 @pytest.fixture(scope="module")
 def section(tmp_path_factory):
     """A synthetic rise scene analysed, a failed scene, paper figures and a benchmark note."""
+    from pipeline.cli import main
     from pipeline.core.analysis import analyze
     from pipeline.kinds.rise.synth import render_preset
 
@@ -28,15 +28,15 @@ def section(tmp_path_factory):
     (results / "logs" / "analyze").mkdir(parents=True)
     (results / "logs" / "analyze" / "broken.log").write_text("cranberry analyze: error: missing required key 'media'\n")
     m = json.loads((results / "rise ünï" / "measurement.json").read_text())
-    assert run_cli("figures", "rise", "--out", str(results / "figures"),
-                   "--measurements", str(results / "rise ünï" / "measurement.json")).returncode == 0
+    assert main(["figures", "rise", "--out", str(results / "figures"),
+                 "--measurements", str(results / "rise ünï" / "measurement.json")]) == 0
     (results / "bench").mkdir()
     (results / "bench" / "demo.md").write_text("# Demo bench\n\nSome `text`.\n\n| a | b |\n|--:|:--|\n| 1 | <x> |\n")
-    proc = run_cli("report", "--results", str(results), "--scenes", str(scenes))
-    assert proc.returncode == 0, proc.stderr
+    assert main(["report", "--results", str(results), "--scenes", str(scenes)]) == 0
     return {"html": (results / "report.html").read_text(), "m": m, "path": results / "report.html"}
 
 
+@pytest.mark.slow
 def test_report_holds_every_piece(section):
     html, m = section["html"], section["m"]
     assert "rise ünï" in html
@@ -49,6 +49,7 @@ def test_report_holds_every_piece(section):
     assert "<h3>Demo bench</h3>" in html and "<td>&lt;x&gt;</td>" in html   # benchmark table, escaped
 
 
+@pytest.mark.slow
 def test_report_is_self_contained(section):
     html = section["html"]
     sources = re.findall(r'(?:src|href)="([^"]+)"', html)
@@ -66,6 +67,7 @@ def test_markdown_tables_and_lists():
                                 "<tbody><tr><td>1</td><td>2</td></tr></tbody></table>"]
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(shutil.which("chromium") is None, reason="Debian's chromium is not installed")
 def test_report_renders_in_headless_chromium(section, tmp_path):
     """The page loads offline in a real browser and its DOM holds the scene tables and images."""

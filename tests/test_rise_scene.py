@@ -16,6 +16,7 @@ def rise_results(rise_scenes, tmp_path_factory):
             for name, folder in rise_scenes.items()}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("preset", list(PRESETS))
 def test_terminal_velocity_within_one_percent(rise_results, preset):
     m, truth, _ = rise_results[preset]
@@ -24,6 +25,7 @@ def test_terminal_velocity_within_one_percent(rise_results, preset):
     assert abs(m["v_T_m_s"] - truth["v_T_m_s"]) < max(5 * m["v_T_m_s_err"], 0.003 * truth["v_T_m_s"])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("preset", [p for p in PRESETS if p != "terminal"])
 def test_transient_time_within_fifteen_percent(rise_results, preset):
     m, truth, _ = rise_results[preset]
@@ -32,6 +34,7 @@ def test_transient_time_within_fifteen_percent(rise_results, preset):
     assert m["density_ratio"] == pytest.approx(truth["density_ratio"], abs=0.03)
 
 
+@pytest.mark.slow
 def test_terminal_start_is_flagged(rise_results):
     m, truth, _ = rise_results["terminal"]
     assert not m["transient_in_view"]
@@ -39,12 +42,14 @@ def test_terminal_start_is_flagged(rise_results):
     assert any("terminal velocity in the first frame" in w for w in m["warnings"])
 
 
+@pytest.mark.slow
 def test_variable_frame_rate_is_warned_and_timed_by_timestamps(rise_results):
     m, _, _ = rise_results["dropped"]
     assert any("variable frame rate" in w for w in m["warnings"])
     assert any("dropped frames" in w for w in m["warnings"])
 
 
+@pytest.mark.slow
 def test_outputs_and_track_csv(rise_results):
     m, truth, out = rise_results["default"]
     track = pd.read_csv(out / m["track_csv"])
@@ -57,6 +62,7 @@ def test_outputs_and_track_csv(rise_results):
     assert m["radius_m"] == pytest.approx(truth["radius_m"], rel=0.05)
 
 
+@pytest.mark.slow
 def test_known_density_ratio_gives_drag_coefficient(rise_scenes, tmp_path):
     import shutil
 
@@ -72,6 +78,7 @@ def test_known_density_ratio_gives_drag_coefficient(rise_scenes, tmp_path):
     assert m["drag_coefficient"] == pytest.approx(truth["drag_coefficient"], rel=0.03)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("variant", [
     {"water_rgb": (215, 215, 205), "berry_rgb": (110, 10, 45)},      # white tank, maroon berry
     {"water_rgb": (60, 110, 70), "fps": 30.0},                          # green tank, 30 fps phone
@@ -119,6 +126,7 @@ def _paint_backdrop(src, dst, seed=0):
             out.mux(packet)
 
 
+@pytest.mark.slow
 def test_busy_static_backdrop_is_subtracted(rise_scenes, tmp_path):
     import shutil
 

@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 
 from pipeline.core.errors import CranberryError
 from pipeline.core.scene import load_scene
-from tests.conftest import run_cli
+from tests.helpers import run_process
 
 
 @pytest.fixture
@@ -23,9 +23,10 @@ def write_yaml(folder, text):
     (folder / "scene.yaml").write_text(text)
 
 
-def assert_cli_error(folder, tmp_path, *needles):
+def assert_cli_error(cranberry, folder, tmp_path, *needles):
+    """``cranberry analyze`` (the fixture, or run_process) exits 2 with one line naming ``needles``."""
     out = tmp_path / "out"
-    proc = run_cli("analyze", str(folder), "--out", str(out), "--quiet")
+    proc = cranberry("analyze", str(folder), "--out", str(out), "--quiet")
     assert proc.returncode == 2, proc.stderr
     lines = [ln for ln in proc.stderr.strip().splitlines() if ln.strip()]
     assert len(lines) == 1, proc.stderr
@@ -35,25 +36,25 @@ def assert_cli_error(folder, tmp_path, *needles):
     return lines[0]
 
 
-def test_good_scene_runs(scene, tmp_path):
-    proc = run_cli("analyze", str(scene), "--out", str(tmp_path / "out"), "--quiet")
+def test_good_scene_runs(cranberry, scene, tmp_path):
+    proc = cranberry("analyze", str(scene), "--out", str(tmp_path / "out"), "--quiet")
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "out" / "measurement.json").exists()
 
 
-def test_unknown_key(scene, tmp_path):
+def test_unknown_key(cranberry, scene, tmp_path):
     write_yaml(scene, "kind: rise\nmedia: rise.mp4\npx_per_m: 2000\nspeed: 3\n")
-    assert_cli_error(scene, tmp_path, "scene.yaml", "unknown key 'speed'")
+    assert_cli_error(cranberry, scene, tmp_path, "scene.yaml", "unknown key 'speed'")
 
 
-def test_unknown_nested_key(scene, tmp_path):
+def test_unknown_nested_key(cranberry, scene, tmp_path):
     write_yaml(scene, "kind: rise\nmedia: rise.mp4\npx_per_m: 2000\ncranberry: {colour: red}\n")
-    assert_cli_error(scene, tmp_path, "unknown key 'cranberry.colour'")
+    assert_cli_error(cranberry, scene, tmp_path, "unknown key 'cranberry.colour'")
 
 
 def test_missing_calibration(scene, tmp_path):
     write_yaml(scene, "kind: rise\nmedia: rise.mp4\n")
-    assert_cli_error(scene, tmp_path, "scene.yaml", "missing calibration")
+    assert_cli_error(run_process, scene, tmp_path, "scene.yaml", "missing calibration")  # the real process
 
 
 def test_reference_calibration_is_accepted(scene):
@@ -61,23 +62,23 @@ def test_reference_calibration_is_accepted(scene):
     assert load_scene(scene).px_per_m == pytest.approx(2000.0)
 
 
-def test_text_file_named_mp4(scene, tmp_path):
+def test_text_file_named_mp4(cranberry, scene, tmp_path):
     (scene / "rise.mp4").write_text("this is not a video\n" * 50)
-    assert_cli_error(scene, tmp_path, "rise.mp4", "not a readable video")
+    assert_cli_error(cranberry, scene, tmp_path, "rise.mp4", "not a readable video")
 
 
-def test_empty_video(scene, tmp_path):
+def test_empty_video(cranberry, scene, tmp_path):
     (scene / "rise.mp4").write_bytes(b"")
-    assert_cli_error(scene, tmp_path, "rise.mp4", "empty")
+    assert_cli_error(cranberry, scene, tmp_path, "rise.mp4", "empty")
 
 
-def test_truncated_video(scene, tmp_path):
+def test_truncated_video(cranberry, scene, tmp_path):
     data = (scene / "rise.mp4").read_bytes()
     (scene / "rise.mp4").write_bytes(data[: len(data) // 2])
-    assert_cli_error(scene, tmp_path, "rise.mp4")
+    assert_cli_error(cranberry, scene, tmp_path, "rise.mp4")
 
 
-def test_no_berry_in_view(scene, tmp_path):
+def test_no_berry_in_view(cranberry, scene, tmp_path):
     import numpy as np
 
     from pipeline._shared.camera import VideoWriter
@@ -85,42 +86,42 @@ def test_no_berry_in_view(scene, tmp_path):
     with VideoWriter(scene / "rise.mp4", 30) as w:
         for i in range(20):
             w.write(np.full((120, 80, 3), (70, 125, 150), np.uint8), i / 30)
-    assert_cli_error(scene, tmp_path, "rise.mp4", "no berry found")
+    assert_cli_error(cranberry, scene, tmp_path, "rise.mp4", "no berry found")
 
 
-def test_berry_leaving_the_frame(tmp_path):
+def test_berry_leaving_the_frame(cranberry, tmp_path):
     from pipeline.kinds.rise.synth import RiseSpec, render_rise
 
     # the waterline lies above the picture: the berry leaves through the top edge
     folder = render_rise(tmp_path / "leaves", RiseSpec(seed=3, fps=60, height=400, surface_y_px=-200.0))
-    assert_cli_error(folder, tmp_path, "leaves the frame")
+    assert_cli_error(cranberry, folder, tmp_path, "leaves the frame")
 
 
-def test_missing_media_and_escaping_path(scene, tmp_path):
+def test_missing_media_and_escaping_path(cranberry, scene, tmp_path):
     write_yaml(scene, "kind: rise\nmedia: gone.mp4\npx_per_m: 2000\n")
-    assert_cli_error(scene, tmp_path, "does not exist")
+    assert_cli_error(cranberry, scene, tmp_path, "does not exist")
     write_yaml(scene, "kind: rise\nmedia: ../../etc/passwd\npx_per_m: 2000\n")
-    assert_cli_error(scene, tmp_path, "inside the scene folder")
+    assert_cli_error(cranberry, scene, tmp_path, "inside the scene folder")
 
 
-def test_yaml_tags_are_refused(scene, tmp_path):
+def test_yaml_tags_are_refused(cranberry, scene, tmp_path):
     write_yaml(scene, "kind: !!python/object/apply:os.system ['echo hi']\nmedia: rise.mp4\npx_per_m: 2000\n")
-    assert_cli_error(scene, tmp_path, "invalid YAML")
+    assert_cli_error(cranberry, scene, tmp_path, "invalid YAML")
 
 
-def test_bad_numbers(scene, tmp_path):
+def test_bad_numbers(cranberry, scene, tmp_path):
     write_yaml(scene, "kind: rise\nmedia: rise.mp4\npx_per_m: .inf\n")
-    assert_cli_error(scene, tmp_path, "px_per_m")
+    assert_cli_error(cranberry, scene, tmp_path, "px_per_m")
     write_yaml(scene, "kind: rise\nmedia: rise.mp4\npx_per_m: -5\n")
-    assert_cli_error(scene, tmp_path, "px_per_m")
+    assert_cli_error(cranberry, scene, tmp_path, "px_per_m")
 
 
-def test_stale_measurement_is_removed_on_failure(scene, tmp_path):
+def test_stale_measurement_is_removed_on_failure(cranberry, scene, tmp_path):
     out = tmp_path / "out"
     out.mkdir()
     (out / "measurement.json").write_text("{}")
     write_yaml(scene, "kind: rise\nmedia: rise.mp4\n")
-    assert run_cli("analyze", str(scene), "--out", str(out), "--quiet").returncode == 2
+    assert cranberry("analyze", str(scene), "--out", str(out), "--quiet").returncode == 2
     assert not (out / "measurement.json").exists()
 
 
@@ -129,6 +130,7 @@ _values = st.recursive(st.none() | st.booleans() | st.integers() | st.floats() |
                        max_leaves=10)
 
 
+@pytest.mark.slow
 @settings(max_examples=150, deadline=None)
 @given(data=st.dictionaries(st.sampled_from(["kind", "media", "px_per_m", "reference", "up", "roi", "cranberry",
                                              "water", "frame_rate", "student", "boom_radius_m", "other"]),
@@ -145,14 +147,14 @@ def test_loader_fuzz_only_raises_cranberry_error(tmp_path_factory, data):
         assert "\n" not in str(exc)
 
 
-def test_duplicate_key(scene, tmp_path):
+def test_duplicate_key(cranberry, scene, tmp_path):
     write_yaml(scene, "kind: rise\nmedia: rise.mp4\npx_per_m: 2000\npx_per_m: 3000\n")
-    assert_cli_error(scene, tmp_path, "scene.yaml", "duplicate key 'px_per_m'")
+    assert_cli_error(cranberry, scene, tmp_path, "scene.yaml", "duplicate key 'px_per_m'")
 
 
-def test_roi_outside_the_picture(scene, tmp_path):
+def test_roi_outside_the_picture(cranberry, scene, tmp_path):
     write_yaml(scene, "kind: rise\nmedia: rise.mp4\npx_per_m: 2000\nroi: [5000, 5000, 6000, 6000]\n")
-    assert_cli_error(scene, tmp_path, "scene.yaml", "'roi'", "outside")
+    assert_cli_error(cranberry, scene, tmp_path, "scene.yaml", "'roi'", "outside")
 
 
 def test_roi_restricts_the_search(scene, tmp_path):
