@@ -9,7 +9,9 @@ import sys
 import pytest
 import yaml
 
-from tests.conftest import ROOT
+from tests.helpers import ROOT
+
+pytestmark = pytest.mark.slow
 
 #: modules the kinds' stages import; parsing the Snakefile (every snakemake call) must not pay for them
 HEAVY = ("lmfit", "numba", "cv2", "matplotlib", "pandas", "trackpy", "av")
