@@ -169,19 +169,19 @@ def test_roi_restricts_the_search(scene, tmp_path):
     assert m["v_T_m_s"] == pytest.approx(truth["v_T_m_s"], rel=0.01)
 
 
-def test_density_ratio_of_a_sinking_berry_is_refused(scene, tmp_path):
+def test_density_ratio_of_a_sinking_berry_is_refused(cranberry, scene, tmp_path):
     write_yaml(scene, "kind: rise\nmedia: rise.mp4\npx_per_m: 2000\ncranberry: {density_ratio: 2.0}\n")
-    assert_cli_error(scene, tmp_path, "scene.yaml", "density_ratio", "does not rise")
+    assert_cli_error(cranberry, scene, tmp_path, "scene.yaml", "density_ratio", "does not rise")
 
 
-def test_frame_rate_eight_times_too_high_is_an_impossible_rise(scene, tmp_path):
+def test_frame_rate_eight_times_too_high_is_an_impossible_rise(cranberry, scene, tmp_path):
     """frame_rate: 960 on a clip filmed at 120 fps compresses time 8x: g tau_s / v_T falls below 1/2."""
     text = (scene / "scene.yaml").read_text()
     write_yaml(scene, text + "frame_rate: 960\n")
-    assert_cli_error(scene, tmp_path, "scene.yaml", "impossible for a berry lighter than water", "frame_rate")
+    assert_cli_error(cranberry, scene, tmp_path, "scene.yaml", "impossible for a berry lighter than water", "frame_rate")
 
 
-def test_implausible_scale_is_warned_about(scene, tmp_path):
+def test_implausible_scale_is_warned_about(cranberry, scene, tmp_path):
     """A scale 10 times too small gives a 6-7 cm berry: measured, with a warning naming the scale."""
     import json
 
@@ -189,7 +189,7 @@ def test_implausible_scale_is_warned_about(scene, tmp_path):
     assert "px_per_m: 2000" in text
     write_yaml(scene, text.replace("px_per_m: 2000.0", "px_per_m: 200.0").replace("px_per_m: 2000\n", "px_per_m: 200\n"))
     out = tmp_path / "out"
-    proc = run_cli("analyze", str(scene), "--out", str(out), "--quiet")
+    proc = cranberry("analyze", str(scene), "--out", str(out), "--quiet")
     assert proc.returncode == 0, proc.stderr
     m = json.loads((out / "measurement.json").read_text())
     assert m["radius_m"] > 0.02
