@@ -286,17 +286,17 @@ def make_rise(folder: Path, seed: int, ruler_at: str = "plane", distance_m: floa
     margin = int(math.ceil(k1 * math.hypot(width, height) / 2)) + 3
     cam = Camera(location=(xb, y_cam, -distance_m), width=width, height=height, f_px=f_px, k1=k1, margin=margin)
     # ruler 3.5 cm beside the berry's path: in its plane (in the water) or taped on the front glass
-    x_r = xb - 0.035
-    y_a, y_b = round(z0 + 0.005, 2), round(z0 + 0.005, 2) + 0.15
-    if ruler_at == "plane":
-        z_r, layers_r = zb, _water_layers(plane_depth)
-        ruler_pov = ruler(x_r, z0 - 0.02, -0.004, zb, tick_origin=0.0)  # tick face in the berry's centre plane
-    elif ruler_at == "glass":
-        ruler_pov = ruler(x_r, z0 - 0.02, 0.02, -0.0011, tick_origin=0.0)
-        z_r, layers_r = -0.0011, []
-    else:
+    # two rulers, both in every render: one in the berry's plane (in the water, tick face in the plane of
+    # the berry's centre, 3.5 cm left of its path), one taped on the front glass 3.5 cm right of it;
+    # ``ruler_at`` picks the one scene.yaml's reference reads (the other is in truth.json's references)
+    if ruler_at not in ("plane", "glass"):
         raise ValueError(f"ruler_at must be 'plane' or 'glass', got {ruler_at!r}")
-    ref, ref_u = _reference(cam, x_r, y_a, y_b, z_r, layers_r)
+    y_a, y_b = round(z0 + 0.005, 2), round(z0 + 0.005, 2) + 0.15
+    rulers = {"plane": (xb - 0.035, zb, _water_layers(plane_depth)), "glass": (xb + 0.035, -0.0011, [])}
+    ruler_pov = (ruler(rulers["plane"][0], z0 - 0.02, -0.004, zb)
+                 + ruler(rulers["glass"][0], z0 - 0.02, 0.02, -0.0011))
+    refs = {k: _reference(cam, x, y_a, y_b, z, lay) for k, (x, z, lay) in rulers.items()}
+    ref, ref_u = refs[ruler_at]
     # sub-frame times (exposure centred on the frame time) and positions
     times = np.arange(n_frames) / fps
     offs = (np.arange(sub_frames) + 0.5) / sub_frames * exposure - exposure / 2 if sub_frames > 1 else np.zeros(1)
@@ -346,6 +346,7 @@ def make_rise(folder: Path, seed: int, ruler_at: str = "plane", distance_m: floa
         "px_per_m_reference": px_per_m_ref, "px_per_m_berry_plane": px_per_m_plane,
         "scale_ratio_plane_over_reference": px_per_m_plane / px_per_m_ref,
         "reference_undistorted": ref_u,
+        "references": {k: {"reference": r, "undistorted": u} for k, (r, u) in refs.items()},
         "track_px": [{"frame": i, "t_s": float(times[i]), "x_px": float(track_d[i][0]), "y_px": float(track_d[i][1])}
                      for i in range(n_frames)],
         "spec": {"seed": seed, "generator": "validation.povray_scenes.make_rise", "ruler_at": ruler_at,
@@ -415,17 +416,17 @@ def make_float(folder: Path, seed: int, camera_height_m: float = 0.001, distance
     margin = int(math.ceil(k1 * math.hypot(width, height) / 2)) + 3
     cam = Camera(location=loc, width=width, height=height, f_px=f_px, forward=fwd, up=up, k1=k1, margin=margin)
     # ruler hanging in the berries' plane above the water (or taped on the front glass), at the left edge
-    x_r = loc[0] - field_m / 2 + 0.006
-    y_a, y_b = 0.01, 0.02
-    if ruler_at == "plane":
-        ruler_pov = ruler(x_r, 0.006, 0.05, zb, width=0.008)
-        z_r, layers_r = zb, [(GLASS_M, N_GLASS), (plane_depth, 1.0)]
-    elif ruler_at == "glass":
-        ruler_pov = ruler(x_r, 0.006, 0.05, -0.0011, width=0.008)
-        z_r, layers_r = -0.0011, []
-    else:
+    # two rulers hanging above the water at the picture's edges: left in the berries' plane, right
+    # taped on the front glass; ``ruler_at`` picks the one scene.yaml reads
+    if ruler_at not in ("plane", "glass"):
         raise ValueError(f"ruler_at must be 'plane' or 'glass', got {ruler_at!r}")
-    ref, ref_u = _reference(cam, x_r, y_a, y_b, z_r, layers_r)
+    y_a, y_b = 0.01, 0.02
+    rulers = {"plane": (loc[0] - field_m / 2 + 0.006, zb, [(GLASS_M, N_GLASS), (plane_depth, 1.0)]),
+              "glass": (loc[0] + field_m / 2 - 0.006, -0.0011, [])}
+    ruler_pov = (ruler(rulers["plane"][0], 0.006, 0.05, zb, width=0.008)
+                 + ruler(rulers["glass"][0], 0.006, 0.05, -0.0011, width=0.008))
+    refs = {k: _reference(cam, x, y_a, y_b, z, lay) for k, (x, z, lay) in rulers.items()}
+    ref, ref_u = refs[ruler_at]
     pov = header(cam, dyed) + tank(-0.14, 0.14, -0.12, GLASS_M, GLASS_M + 0.10, 0.05) + ruler_pov
     pov += "".join(berry(b["centre"], b["radius_m"], b["yaw_deg"], spin=(rng.uniform(0, 360), 0, rng.uniform(0, 360)))
                    for b in berries)
@@ -457,6 +458,7 @@ def make_float(folder: Path, seed: int, camera_height_m: float = 0.001, distance
                          "R = its vertical semi-axis; berries are 5 % longer along a horizontal axis; "
                          "no meniscus is modelled around the berries (the wall meniscus is)",
         "reference_undistorted": ref_u,
+        "references": {k: {"reference": r, "undistorted": u} for k, (r, u) in refs.items()},
         "spec": {"seed": seed, "generator": "validation.povray_scenes.make_float", "ruler_at": ruler_at,
                  "camera_distance_m": distance_m, "camera_height_m": camera_height_m, "dyed": dyed,
                  "width": width, "height": height, "k1": k1, "f_px": f_px, "berry_plane_depth_m": plane_depth,
@@ -666,6 +668,27 @@ def make_cluster(folder: Path, seed: int, camera_height_m: float = 0.7, n_berrie
                  "total_s": time.perf_counter() - t_start},
     }
     return _finish(folder, scene, truth, pov)
+
+
+def with_reference(src: Path, dst: Path, ruler_at: str) -> Path:
+    """A copy of scene folder ``src`` (media hard-linked) whose scene.yaml reads the ``ruler_at`` ruler."""
+    src, dst = Path(src), Path(dst)
+    truth = json.loads((src / "truth.json").read_text())
+    scene = yaml.safe_load((src / "scene.yaml").read_text())
+    dst.mkdir(parents=True, exist_ok=True)
+    media = dst / scene["media"]
+    if media.exists():
+        media.unlink()
+    try:
+        media.hardlink_to(src / scene["media"])
+    except OSError:
+        shutil.copy2(src / scene["media"], media)
+    scene["reference"] = truth["references"][ruler_at]["reference"]
+    truth["reference_undistorted"] = truth["references"][ruler_at]["undistorted"]
+    truth["spec"] = dict(truth["spec"], ruler_at=ruler_at)
+    (dst / "scene.yaml").write_text(yaml.safe_dump(scene, sort_keys=False))
+    (dst / "truth.json").write_text(json.dumps(truth, indent=2))
+    return dst
 
 
 # ------------------------------------------------------------------------------------------------
