@@ -46,7 +46,6 @@ OUT_CSV = ROOT / "results" / "bench" / "validation.csv"
 SCENES = [
     ("rise-s1-d060", "rise", 1, {"distance_m": 0.6}),
     ("rise-s2-d100-dyed", "rise", 2, {"distance_m": 1.0, "dyed": True}),
-    ("rise-s3-d045", "rise", 3, {"distance_m": 0.45}),
     ("float-s1-level", "float", 1, {"camera_height_m": 0.001}),
     ("float-s2-above", "float", 2, {"camera_height_m": 0.02}),
     ("float-s3-below", "float", 3, {"camera_height_m": -0.01}),
@@ -57,6 +56,8 @@ SCENES = [
     ("cluster-s1-h070", "cluster", 1, {"camera_height_m": 0.7}),
     ("cluster-s2-h110", "cluster", 2, {"camera_height_m": 1.1}),
 ]
+#: rendered only with --extra (a rise takes 6-14 min on 2 busy cores; not run for the table in validation/README.md)
+EXTRA = [("rise-s3-d045", "rise", 3, {"distance_m": 0.45})]
 GLASS_TWINS = ["rise-s1-d060", "rise-s2-d100-dyed", "rise-s3-d045", "float-s1-level", "float-s2-above"]
 
 RISE_Q = ("v_T_m_s", "tau_s_s", "radius_m", "v_T_linear_m_s", "density_ratio")
@@ -143,9 +144,10 @@ def main(argv=None) -> pd.DataFrame:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--only", nargs="*", help="kinds to run (default: all)")
     ap.add_argument("--rerender", action="store_true")
+    ap.add_argument("--extra", action="store_true", help="also the scenes of EXTRA")
     a = ap.parse_args(argv)
     rows = []
-    todo = [s for s in SCENES if not a.only or s[1] in a.only]
+    todo = [s for s in SCENES + (EXTRA if a.extra else []) if not a.only or s[1] in a.only]
     for name, kind, seed, kwargs in todo:
         folder, rs = render(name, kind, seed, kwargs, a.rerender)
         if rs is not None:

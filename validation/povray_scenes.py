@@ -685,6 +685,10 @@ def with_reference(src: Path, dst: Path, ruler_at: str) -> Path:
         shutil.copy2(src / scene["media"], media)
     scene["reference"] = truth["references"][ruler_at]["reference"]
     truth["reference_undistorted"] = truth["references"][ruler_at]["undistorted"]
+    if "px_per_m_reference" in truth:
+        ref = scene["reference"]
+        truth["px_per_m_reference"] = math.dist(ref["a"], ref["b"]) / ref["length_m"]
+        truth["scale_ratio_plane_over_reference"] = truth["px_per_m_berry_plane"] / truth["px_per_m_reference"]
     truth["spec"] = dict(truth["spec"], ruler_at=ruler_at)
     (dst / "scene.yaml").write_text(yaml.safe_dump(scene, sort_keys=False))
     (dst / "truth.json").write_text(json.dumps(truth, indent=2))
