@@ -112,9 +112,10 @@ def tank(x0, x1, y_bottom, z0, z1, y_top, water: bool = True) -> str:
     out += f"box {{ <-0.8,{y_bottom - g - 0.03:.5f},-0.4>, <0.8,{y_bottom - g:.5f},0.9> pigment {{ rgb <0.62,0.60,0.55> }} finish {{ diffuse 0.7 specular 0.1 }} }}\n"
     if not water:
         return out
-    # a 2 um air film between glass and water: no coincident surfaces, and POV-Ray applies the water's
-    # interior (its fade) only to rays that leave the glass before entering the water (it ignores an overlap)
-    e = -0.000002
+    # the water overlaps the glass by 0.05 mm: no coincident surfaces. (A 2 um air film instead made
+    # POV-Ray 3.7.0.10 refract at the water as if its index were ~1.0-1.1: ruler ticks in the water came
+    # out up to 2.5 px from their projection; with the overlap they lie within 0.2 px of it.)
+    e = 0.00005
     prof = meniscus_profile()
     w, dz = x1 - x0, z1 - z0
     parts = [f"box {{ {v3((x0 - e, y_bottom - e, z0 - e))}, {v3((x1 + e, 0.0, z1 + e))} }}\n"]
