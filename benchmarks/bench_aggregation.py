@@ -55,7 +55,7 @@ def numpy_rhs(model: Model, radius: float):
 
     def rhs(t, y):
         n = y.size // 4
-        x, v = y[:2 * n].reshape(n, 2), y[2 * n:].reshape(n, 2)
+        x, v = y[: 2 * n].reshape(n, 2), y[2 * n :].reshape(n, 2)
         d = x[:, None, :] - x[None, :, :]
         r = np.sqrt((d**2).sum(-1))
         np.fill_diagonal(r, np.inf)
@@ -72,11 +72,12 @@ def numpy_rhs(model: Model, radius: float):
 def run_numpy(x0, radius, model, t_end):
     rhs = numpy_rhs(model, radius)
     start = time.perf_counter()
-    sol = solve_ivp(rhs, (0, t_end), np.concatenate([x0.ravel(), np.zeros(x0.size)]), method="RK45",
-                    rtol=1e-6, atol=1e-9)
+    sol = solve_ivp(
+        rhs, (0, t_end), np.concatenate([x0.ravel(), np.zeros(x0.size)]), method="RK45", rtol=1e-6, atol=1e-9
+    )
     wall = time.perf_counter() - start
     steps = len(sol.t) - 1
-    return {"wall_s": wall, "steps": steps, "nfev": sol.nfev, "x": sol.y[:x0.size, -1].reshape(-1, 2)}
+    return {"wall_s": wall, "steps": steps, "nfev": sol.nfev, "x": sol.y[: x0.size, -1].reshape(-1, 2)}
 
 
 def run_native(x0, radius, model, dt, steps):
@@ -85,8 +86,17 @@ def run_native(x0, radius, model, dt, steps):
 
 def run_lammps(x0, radius, model, dt, steps, np_):
     with tempfile.TemporaryDirectory() as tmp:
-        spec = lammps.LammpsRun(positions=x0, t_end=dt * steps, dt=dt, A=model.A, bond=model.bond, B=model.B,
-                                r_cut=model.r_cut, skin=0.5, boom_radius=radius)
+        spec = lammps.LammpsRun(
+            positions=x0,
+            t_end=dt * steps,
+            dt=dt,
+            A=model.A,
+            bond=model.bond,
+            B=model.B,
+            r_cut=model.r_cut,
+            skin=0.5,
+            boom_radius=radius,
+        )
         return lammps.run_deck(lammps.write_deck(spec, Path(tmp)), mpirun=np_)
 
 
@@ -112,22 +122,37 @@ def throughput(sizes, repeat, np_, numpy_max):
         dt = model.stable_dt()
         steps = int(np.clip(3e7 / n, 40, 4000))
         nat, lmp = interleaved(x0, radius, model, dt, steps, repeat, np_, have_lammps)
-        row = {"n": n, "boom_radius": radius, "dt": dt, "steps": steps,
-               "native_particle_steps_per_s": nat.particle_steps_per_s, "native_wall_s": nat.wall_s,
-               "native_ns_per_particle_step": 1e9 * nat.wall_s / (n * nat.steps),
-               "native_neighbor_builds": nat.neighbor_builds}
+        row = {
+            "n": n,
+            "boom_radius": radius,
+            "dt": dt,
+            "steps": steps,
+            "native_particle_steps_per_s": nat.particle_steps_per_s,
+            "native_wall_s": nat.wall_s,
+            "native_ns_per_particle_step": 1e9 * nat.wall_s / (n * nat.steps),
+            "native_neighbor_builds": nat.neighbor_builds,
+        }
         if n <= numpy_max:
             t_np = min(steps * dt, 2.0)
             got = run_numpy(x0, radius, model, t_np)
             ref = simulate(x0, t_np, Boom(radius), model, dt=1e-4, observe_every=0).positions
-            row.update(numpy_particle_steps_per_s=n * got["steps"] / got["wall_s"], numpy_wall_s=got["wall_s"],
-                       numpy_steps=got["steps"], numpy_nfev=got["nfev"], numpy_t=t_np,
-                       numpy_sim_time_per_s=t_np / got["wall_s"], native_sim_time_per_s=steps * dt / nat.wall_s,
-                       numpy_max_dx_vs_native_fine=float(np.abs(got["x"] - ref).max()))
+            row.update(
+                numpy_particle_steps_per_s=n * got["steps"] / got["wall_s"],
+                numpy_wall_s=got["wall_s"],
+                numpy_steps=got["steps"],
+                numpy_nfev=got["nfev"],
+                numpy_t=t_np,
+                numpy_sim_time_per_s=t_np / got["wall_s"],
+                native_sim_time_per_s=steps * dt / nat.wall_s,
+                numpy_max_dx_vs_native_fine=float(np.abs(got["x"] - ref).max()),
+            )
         if have_lammps:
-            row.update(lammps_particle_steps_per_s=n * steps / lmp["loop_s"], lammps_loop_s=lmp["loop_s"],
-                       native_over_lammps=(n * steps / nat.wall_s) / (n * steps / lmp["loop_s"]),
-                       max_dx_native_vs_lammps=float(np.abs(lmp["positions"] - nat.positions).max()))
+            row.update(
+                lammps_particle_steps_per_s=n * steps / lmp["loop_s"],
+                lammps_loop_s=lmp["loop_s"],
+                native_over_lammps=(n * steps / nat.wall_s) / (n * steps / lmp["loop_s"]),
+                max_dx_native_vs_lammps=float(np.abs(lmp["positions"] - nat.positions).max()),
+            )
             # agreement at a step where LAMMPS's first-order drag error is small (see `agreement`)
             t_ag = AGREEMENT_T if n <= 100_000 else 0.1
             a = simulate(x0, t_ag, Boom(radius), model, dt=1e-3, observe_every=0).positions
@@ -139,8 +164,11 @@ def throughput(sizes, repeat, np_, numpy_max):
     table.to_csv(OUT / "aggregation_throughput.csv", index=False)
     notes_load = f"load average (1, 5, 15 min) at the end: {os.getloadavg()} on {os.cpu_count()} cores"
     skipped = [n for n in sizes if n > numpy_max]
-    notes = [f"NumPy O(N^2) + solve_ivp skipped at N = {', '.join(map(str, skipped))} (O(N^2) memory/time)"
-             if skipped else ""]
+    notes = [
+        f"NumPy O(N^2) + solve_ivp skipped at N = {', '.join(map(str, skipped))} (O(N^2) memory/time)"
+        if skipped
+        else ""
+    ]
     if not have_lammps:
         notes.append("LAMMPS not installed: no LAMMPS column")
     notes.append(notes_load)
@@ -168,17 +196,26 @@ def agreement(n, t_end, dts, np_):
     for dt in dts:
         nat = simulate(x0, t_end, Boom(radius), model, dt=dt, observe_every=0).positions
         lmp = run_lammps(x0, radius, model, dt, round(t_end / dt), np_)["positions"]
-        rows.append({"n": n, "t_end": t_end, "dt": dt, "native_max_error": float(np.abs(nat - ref).max()),
-                     "lammps_max_error": float(np.abs(lmp - ref).max()),
-                     "max_dx_native_vs_lammps": float(np.abs(nat - lmp).max())})
+        rows.append(
+            {
+                "n": n,
+                "t_end": t_end,
+                "dt": dt,
+                "native_max_error": float(np.abs(nat - ref).max()),
+                "lammps_max_error": float(np.abs(lmp - ref).max()),
+                "max_dx_native_vs_lammps": float(np.abs(nat - lmp).max()),
+            }
+        )
         print(rows[-1], flush=True)
     table = pd.DataFrame(rows)
     for col in ("native_max_error", "lammps_max_error"):  # observed order between successive dt
         table[col.replace("max_error", "order")] = np.log2(table[col].shift(1) / table[col]) / np.log2(
-            table.dt.shift(1) / table.dt)
+            table.dt.shift(1) / table.dt
+        )
     table.to_csv(OUT / "aggregation_lammps_agreement.csv", index=False)
     (OUT / "aggregation_lammps_agreement.md").write_text(
-        _markdown(table) + f"\n\nreference: native exp-verlet at dt = {min(dts) / 16:g}\n")
+        _markdown(table) + f"\n\nreference: native exp-verlet at dt = {min(dts) / 16:g}\n"
+    )
     return table
 
 
@@ -189,13 +226,14 @@ def reference(x0, radius, model, t_end):
     n = len(x0)
 
     def rhs(t, y):
-        f, _ = ff.compute(y[:2 * n].reshape(n, 2), radius)
-        return np.concatenate([y[2 * n:], f.ravel() - y[2 * n:]])
+        f, _ = ff.compute(y[: 2 * n].reshape(n, 2), radius)
+        return np.concatenate([y[2 * n :], f.ravel() - y[2 * n :]])
 
     start = time.perf_counter()
-    sol = solve_ivp(rhs, (0, t_end), np.concatenate([x0.ravel(), np.zeros(2 * n)]), method="DOP853",
-                    rtol=1e-12, atol=1e-12)
-    return sol.y[:2 * n, -1].reshape(n, 2), time.perf_counter() - start
+    sol = solve_ivp(
+        rhs, (0, t_end), np.concatenate([x0.ravel(), np.zeros(2 * n)]), method="DOP853", rtol=1e-12, atol=1e-12
+    )
+    return sol.y[: 2 * n, -1].reshape(n, 2), time.perf_counter() - start
 
 
 def work_precision(sizes, quick):
@@ -206,24 +244,54 @@ def work_precision(sizes, quick):
         t_end = 1.0 if n <= 1000 else 0.5
         ref, ref_wall = reference(x0, radius, model, t_end)
         r_g, g_ref = pair_correlation(ref, radius - 1.0, 8.0, 80)
-        cases = [(name, "dt", dt) for name in ("exp-verlet", "baoab")
-                 for dt in ((0.02, 0.01, 0.005, 0.0025) if quick else (0.04, 0.02, 0.01, 0.005, 0.0025, 0.00125))]
-        cases += [("adaptive", "tol", tol)
-                  for tol in ((1e-3, 1e-5, 1e-7) if quick else (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8))]
+        cases = [
+            (name, "dt", dt)
+            for name in ("exp-verlet", "baoab")
+            for dt in ((0.02, 0.01, 0.005, 0.0025) if quick else (0.04, 0.02, 0.01, 0.005, 0.0025, 0.00125))
+        ]
+        cases += [
+            ("adaptive", "tol", tol) for tol in ((1e-3, 1e-5, 1e-7) if quick else (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8))
+        ]
         for name, kind, value in cases:
             kw = {"dt": value} if kind == "dt" else {"tol": value, "dt": 0.01}
             try:
                 res = simulate(x0, t_end, Boom(radius), model, integrator=name, observe_every=0, **kw)
                 err = float(np.abs(res.positions - ref).max())
                 g_err = float(np.nanmax(np.abs(pair_correlation(res.positions, radius - 1.0, 8.0, 80)[1] - g_ref)))
-                rows.append({"n": n, "integrator": name, kind: value, "wall_s": res.wall_s, "steps": res.steps,
-                             "max_position_error": err, "max_g_error": g_err})
+                rows.append(
+                    {
+                        "n": n,
+                        "integrator": name,
+                        kind: value,
+                        "wall_s": res.wall_s,
+                        "steps": res.steps,
+                        "max_position_error": err,
+                        "max_g_error": g_err,
+                    }
+                )
             except SimulationError as exc:
-                rows.append({"n": n, "integrator": name, kind: value, "wall_s": np.nan, "steps": np.nan,
-                             "max_position_error": np.inf, "max_g_error": np.inf, "note": str(exc)[:60]})
+                rows.append(
+                    {
+                        "n": n,
+                        "integrator": name,
+                        kind: value,
+                        "wall_s": np.nan,
+                        "steps": np.nan,
+                        "max_position_error": np.inf,
+                        "max_g_error": np.inf,
+                        "note": str(exc)[:60],
+                    }
+                )
             print(rows[-1], flush=True)
-        rows.append({"n": n, "integrator": "reference DOP853 1e-12", "wall_s": ref_wall, "max_position_error": 0.0,
-                     "max_g_error": 0.0})
+        rows.append(
+            {
+                "n": n,
+                "integrator": "reference DOP853 1e-12",
+                "wall_s": ref_wall,
+                "max_position_error": 0.0,
+                "max_g_error": 0.0,
+            }
+        )
     table = pd.DataFrame(rows)
     table.to_csv(OUT / "aggregation_work_precision.csv", index=False)
     (OUT / "aggregation_work_precision.md").write_text(_markdown(table) + "\n")
@@ -277,8 +345,9 @@ def main(argv=None):
         sizes = [150, 10_000] if args.quick else [150, 10_000, 100_000, 1_000_000]
         print(throughput(sizes, repeat, args.mpirun, numpy_max=1000).to_string())
     if args.only in (None, "agreement") and lammps.find_lammps() is not None:
-        print(agreement(2000 if args.quick else 10_000, 1.0, (0.005, 0.0025, 0.00125, 0.000625), args.mpirun)
-              .to_string())
+        print(
+            agreement(2000 if args.quick else 10_000, 1.0, (0.005, 0.0025, 0.00125, 0.000625), args.mpirun).to_string()
+        )
     if args.only in (None, "precision"):
         print(work_precision([150, 10_000], args.quick).to_string())
 

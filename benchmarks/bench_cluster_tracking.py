@@ -47,15 +47,26 @@ def main() -> None:
         t_track = time.perf_counter() - t0
         misses, false, err = match_to_truth(det.table, truth, 20.0)
         rms = float(np.sqrt(np.mean(np.sum(err**2, axis=1))))
-        rows.append({"repeat": rep, "frames": n, "berries": int(truth["id"].nunique()),
-                     "decode_rgb_fps": n / t_decode, "tracking_fps": n / t_track,
-                     "misses": misses, "false": false, "centre_rms_px": rms})
+        rows.append(
+            {
+                "repeat": rep,
+                "frames": n,
+                "berries": int(truth["id"].nunique()),
+                "decode_rgb_fps": n / t_decode,
+                "tracking_fps": n / t_track,
+                "misses": misses,
+                "false": false,
+                "centre_rms_px": rms,
+            }
+        )
     table = pd.DataFrame(rows)
     OUT.mkdir(parents=True, exist_ok=True)
     table.to_csv(OUT / "cluster_tracking.csv", index=False)
     best = table["tracking_fps"].max()
-    md = (f"# Cluster tracking, 300 berries, 1920x1080 H.264\n\n{table.to_markdown(index=False)}\n\n"
-          f"best tracking rate {best:.1f} frames/s (goal >= 10); median {table['tracking_fps'].median():.1f}\n")
+    md = (
+        f"# Cluster tracking, 300 berries, 1920x1080 H.264\n\n{table.to_markdown(index=False)}\n\n"
+        f"best tracking rate {best:.1f} frames/s (goal >= 10); median {table['tracking_fps'].median():.1f}\n"
+    )
     (OUT / "cluster_tracking.md").write_text(md)
     print(md)
 

@@ -47,8 +47,20 @@ def make_video(folder: Path, minutes: float, fps: float, clip_s: float) -> Path:
     if stamp.is_file() and json.loads(stamp.read_text()) == spec:
         return folder
     clip = folder.with_name(folder.name + "-clip")
-    render_rise(clip, RiseSpec(seed=7, duration_s=clip_s, fps=fps, width=1920, height=1080, px_per_m=1500.0,
-                               surface_y_px=80.0, radius_m=0.007, density_ratio=0.75))
+    render_rise(
+        clip,
+        RiseSpec(
+            seed=7,
+            duration_s=clip_s,
+            fps=fps,
+            width=1920,
+            height=1080,
+            px_per_m=1500.0,
+            surface_y_px=80.0,
+            radius_m=0.007,
+            density_ratio=0.75,
+        ),
+    )
     folder.mkdir(parents=True, exist_ok=True)
     with atomic_path(folder / "rise.mp4") as tmp:
         with av.open(str(clip / "rise.mp4")) as src, av.open(str(tmp), "w") as dst:
@@ -116,13 +128,20 @@ def main() -> None:
 
     info = Media(folder / "rise.mp4").info
     result = OUT / "rise-10min-1080p-result"
-    rss, wall, output = peak_rss_mb([sys.executable, "-m", "pipeline.cli", "analyze", str(folder), "--out",
-                                     str(result), "--quiet"])
+    rss, wall, output = peak_rss_mb(
+        [sys.executable, "-m", "pipeline.cli", "analyze", str(folder), "--out", str(result), "--quiet"]
+    )
     m = json.loads((result / "measurement.json").read_text())
     truth = json.loads((folder / "truth.json").read_text())
-    row = {"video": f"{info.width}x{info.height} H.264", "frames": info.n_frames,
-           "duration_s": info.n_frames / args.fps, "peak_rss_mb": rss, "wall_s": wall,
-           "v_T_m_s": m["v_T_m_s"], "v_T_truth_m_s": truth["v_T_m_s"]}
+    row = {
+        "video": f"{info.width}x{info.height} H.264",
+        "frames": info.n_frames,
+        "duration_s": info.n_frames / args.fps,
+        "peak_rss_mb": rss,
+        "wall_s": wall,
+        "v_T_m_s": m["v_T_m_s"],
+        "v_T_truth_m_s": truth["v_T_m_s"],
+    }
     table = pd.DataFrame([row])
     OUT.mkdir(parents=True, exist_ok=True)
     table.to_csv(OUT / "memory.csv", index=False)
@@ -130,7 +149,8 @@ def main() -> None:
         f"# Peak memory of `cranberry analyze` on a {row['duration_s'] / 60:.3g}-minute 1080p rise video\n\n"
         + table.to_markdown(index=False, floatfmt=".4g")
         + f"\n\nPeak RSS {rss:.0f} MB ({'under' if rss < 1024 else 'OVER'} the 1 GB goal), "
-          f"{info.n_frames / wall:.0f} frames/s end to end.\n")
+        f"{info.n_frames / wall:.0f} frames/s end to end.\n"
+    )
     print(table.to_string(index=False))
     print(output.strip())
 

@@ -48,14 +48,20 @@ def main() -> None:
     tols = [1e-3, 1e-6, 1e-9] if args.quick else [1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12]
     repeats = 2 if args.quick else 5
     t = np.linspace(0.0, 2.0, 201)
-    rows = [{"case": label, **measure(m, tol, repeats, t, r, rho)}
-            for label, r, rho in CASES for m in METHODS for tol in tols]
+    rows = [
+        {"case": label, **measure(m, tol, repeats, t, r, rho)}
+        for label, r, rho in CASES
+        for m in METHODS
+        for tol in tols
+    ]
     table = pd.DataFrame(rows)
     OUT.mkdir(parents=True, exist_ok=True)
     table.to_csv(OUT / "rise_ode_work_precision.csv", index=False)
     (OUT / "rise_ode_work_precision.md").write_text(
         "# Rise ODE work-precision (constant c_D, rho = 0.75, t = 0-2 s)\n\n"
-        + table.to_markdown(index=False, floatfmt=".3g") + "\n")
+        + table.to_markdown(index=False, floatfmt=".3g")
+        + "\n"
+    )
 
     import matplotlib
 

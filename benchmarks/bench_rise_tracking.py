@@ -43,8 +43,12 @@ def main() -> None:
     args = ap.parse_args()
     folder = OUT / "rise-1080p"
     if not (folder / "scene.yaml").exists():
-        render_rise(folder, RiseSpec(seed=42, width=1920, height=1080, px_per_m=3600.0, fps=120.0,
-                                     surface_y_px=80.0, drift_px_s=30.0, crf=18))
+        render_rise(
+            folder,
+            RiseSpec(
+                seed=42, width=1920, height=1080, px_per_m=3600.0, fps=120.0, surface_y_px=80.0, drift_px_s=30.0, crf=18
+            ),
+        )
     scene = load_scene(folder)
     rows = []
     for rep in range(args.repeats):
@@ -54,16 +58,25 @@ def main() -> None:
         start = time.perf_counter()
         det = detect(scene)
         t_trk = time.perf_counter() - start
-        rows.append({"repeat": rep, "frames": n, "decode_fps": n / t_dec, "tracking_fps": len(det.table) / t_trk,
-                     "ratio": (len(det.table) / t_trk) / (n / t_dec)})
+        rows.append(
+            {
+                "repeat": rep,
+                "frames": n,
+                "decode_fps": n / t_dec,
+                "tracking_fps": len(det.table) / t_trk,
+                "ratio": (len(det.table) / t_trk) / (n / t_dec),
+            }
+        )
     table = pd.DataFrame(rows)
     OUT.mkdir(parents=True, exist_ok=True)
     table.to_csv(OUT / "rise_tracking.csv", index=False)
     med = table.median(numeric_only=True)
     (OUT / "rise_tracking.md").write_text(
-        "# Rise tracking vs decode-only, 1920x1080 H.264, one run\n\n" + table.to_markdown(index=False, floatfmt=".3g")
+        "# Rise tracking vs decode-only, 1920x1080 H.264, one run\n\n"
+        + table.to_markdown(index=False, floatfmt=".3g")
         + f"\n\nmedian: decode {med['decode_fps']:.1f} fps, tracking {med['tracking_fps']:.1f} fps, "
-          f"ratio {med['ratio']:.2f}\n")
+        f"ratio {med['ratio']:.2f}\n"
+    )
     print(table.to_string(index=False))
     print(f"median ratio tracking/decode = {med['ratio']:.2f}")
 

@@ -76,20 +76,39 @@ def render(name, kind, seed, kwargs, rerender=False) -> tuple[Path, float | None
 def analyze(folder: Path, out: Path) -> tuple[dict | None, str, float]:
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     t = time.perf_counter()
-    proc = subprocess.run([sys.executable, "-m", "pipeline.cli", "analyze", str(folder), "--out", str(out)],
-                          capture_output=True, text=True, env=env, cwd=ROOT)
+    proc = subprocess.run(
+        [sys.executable, "-m", "pipeline.cli", "analyze", str(folder), "--out", str(out)],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=ROOT,
+    )
     wall = time.perf_counter() - t
     if proc.returncode != 0:
-        lines = [ln for ln in proc.stderr.strip().splitlines() if "error" in ln.lower()] or proc.stderr.strip().splitlines()[-1:]
+        lines = [
+            ln for ln in proc.stderr.strip().splitlines() if "error" in ln.lower()
+        ] or proc.stderr.strip().splitlines()[-1:]
         return None, lines[-1] if lines else f"exit {proc.returncode}", wall
     return json.loads((out / "measurement.json").read_text()), "", wall
 
 
 def _row(scene, q, truth, measured, err, runtime, split, note=""):
-    z = (measured - truth) / err if (err and err > 0 and truth is not None and measured is not None
-                                      and math.isfinite(measured)) else math.nan
-    return {"scene": scene, "quantity": q, "truth": truth, "measured": measured, "quoted_err": err, "z": z,
-            "runtime_s": runtime, "split": split, "note": note}
+    z = (
+        (measured - truth) / err
+        if (err and err > 0 and truth is not None and measured is not None and math.isfinite(measured))
+        else math.nan
+    )
+    return {
+        "scene": scene,
+        "quantity": q,
+        "truth": truth,
+        "measured": measured,
+        "quoted_err": err,
+        "z": z,
+        "runtime_s": runtime,
+        "split": split,
+        "note": note,
+    }
 
 
 def rows_for(scene: str, kind: str, m: dict, truth: dict, folder: Path, out: Path, split: str) -> list[dict]:
@@ -100,14 +119,34 @@ def rows_for(scene: str, kind: str, m: dict, truth: dict, folder: Path, out: Pat
         for q in RISE_Q:
             if q in m and q in truth:
                 rows.append(_row(scene, q, truth[q], m[q], m.get(f"{q}_err"), rt, split))
-        rows.append(_row(scene, "scale_ratio(plane/ref)", 1.0, truth["scale_ratio_plane_over_reference"], None, rt,
-                         split, "optics: px/m at the berry path over the reference's px/m"))
+        rows.append(
+            _row(
+                scene,
+                "scale_ratio(plane/ref)",
+                1.0,
+                truth["scale_ratio_plane_over_reference"],
+                None,
+                rt,
+                split,
+                "optics: px/m at the berry path over the reference's px/m",
+            )
+        )
     elif kind == "pile":
         for q in PILE_Q:
             rows.append(_row(scene, q, truth[q], m.get(q), m.get(f"{q}_err"), rt, split))
         img = 0.5 * (truth["image_left_deg"] + truth["image_right_deg"])
-        rows.append(_row(scene, "angle_deg(vs image silhouette)", img, m.get("angle_deg"), m.get("angle_deg_err"), rt,
-                         split, "truth = the tangent cone's silhouette angle in the delivered picture"))
+        rows.append(
+            _row(
+                scene,
+                "angle_deg(vs image silhouette)",
+                img,
+                m.get("angle_deg"),
+                m.get("angle_deg_err"),
+                rt,
+                split,
+                "truth = the tangent cone's silhouette angle in the delivered picture",
+            )
+        )
     elif kind == "float":
         tb = truth["berries"]
         for i, b in enumerate(tb):
@@ -119,12 +158,31 @@ def rows_for(scene: str, kind: str, m: dict, truth: dict, folder: Path, out: Pat
                 rows.append(_row(scene, f"h_over_R[{i}]", b["h_over_R"], None, None, rt, split, "berry not measured"))
         # the mean over the berries the pipeline measured, against the truth mean of the same berries
         meas = [b for b in m.get("berries", []) if b.get("h_over_R") is not None and math.isfinite(b["h_over_R"])]
-        rows.append(_row(scene, "h_over_R_mean", truth["h_over_R_mean"], m.get("h_over_R_mean"),
-                         m.get("h_over_R_mean_err"), rt, split, f"{len(meas)} of {len(tb)} berries measured; {warn}"))
+        rows.append(
+            _row(
+                scene,
+                "h_over_R_mean",
+                truth["h_over_R_mean"],
+                m.get("h_over_R_mean"),
+                m.get("h_over_R_mean_err"),
+                rt,
+                split,
+                f"{len(meas)} of {len(tb)} berries measured; {warn}",
+            )
+        )
     elif kind == "cluster":
         rows.append(_row(scene, "n_berries", truth["n_berries"], m.get("n_berries"), m.get("n_berries_err"), rt, split))
-        rows.append(_row(scene, "boom_radius_px", truth["boom_radius_px"], m.get("boom_radius_px"),
-                         m.get("boom_radius_px_err"), rt, split))
+        rows.append(
+            _row(
+                scene,
+                "boom_radius_px",
+                truth["boom_radius_px"],
+                m.get("boom_radius_px"),
+                m.get("boom_radius_px_err"),
+                rt,
+                split,
+            )
+        )
         tp = pd.read_csv(folder / truth["positions_csv"])
         tr = pd.read_csv(out / m["tracks_csv"])
         d = []
@@ -135,8 +193,18 @@ def rows_for(scene: str, kind: str, m: dict, truth: dict, folder: Path, out: Pat
                 if dd.min() < truth["radius_px"]:
                     d.append(dd.min())
         rms = float(np.sqrt(np.mean(np.square(d)))) if d else math.nan
-        rows.append(_row(scene, "position_rms_px", 0.0, rms, None, rt, split,
-                         f"{len(d)} detections matched within R of a true centre, over {tp['frame'].nunique()} frames"))
+        rows.append(
+            _row(
+                scene,
+                "position_rms_px",
+                0.0,
+                rms,
+                None,
+                rt,
+                split,
+                f"{len(d)} detections matched within R of a true centre, over {tp['frame'].nunique()} frames",
+            )
+        )
     return rows
 
 
@@ -167,8 +235,9 @@ def main(argv=None) -> pd.DataFrame:
             else:
                 rows.extend(rows_for(scene, kind, m, truth, f, out, split))
             print(f"analyzed {scene}: {'ok' if m else err}", flush=True)
-    df = pd.DataFrame(rows, columns=["scene", "quantity", "truth", "measured", "quoted_err", "z", "runtime_s",
-                                     "split", "note"])
+    df = pd.DataFrame(
+        rows, columns=["scene", "quantity", "truth", "measured", "quoted_err", "z", "runtime_s", "split", "note"]
+    )
     OUT_CSV.parent.mkdir(parents=True, exist_ok=True)
     if a.only and OUT_CSV.is_file():  # keep the other kinds' rows
         old = pd.read_csv(OUT_CSV)

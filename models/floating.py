@@ -78,8 +78,8 @@ from scipy.optimize import brentq
 from scipy.special import k0e, k1e
 
 from models import water
-from models.constants import STANDARD_GRAVITY
 from models._validate import positive, scalar_or_array
+from models.constants import STANDARD_GRAVITY
 
 #: inclination at which the far-field linear solution hands over to the nonlinear ODE
 _PHI_FAR = 1e-8
@@ -123,12 +123,14 @@ def cap_height_derivative(density_ratio):
 
 # -- surface tension ---------------------------------------------------------------
 
+
 def bond_number(radius_m, temperature_c=20.0, g=STANDARD_GRAVITY):
     """Bo = rho_f g R^2 / sigma for water at ``temperature_c`` (:mod:`models.water`)."""
     r = positive("radius_m", radius_m)
     gg = positive("g", g)
-    return scalar_or_array(np.asarray(water.density(temperature_c)) * gg * r**2
-                           / np.asarray(water.surface_tension(temperature_c)))
+    return scalar_or_array(
+        np.asarray(water.density(temperature_c)) * gg * r**2 / np.asarray(water.surface_tension(temperature_c))
+    )
 
 
 @numba.njit(cache=True)
@@ -168,6 +170,7 @@ def _meniscus_solution(contact_radius: float, psi: float) -> tuple[np.ndarray, n
     The end radius grows with the far-field radius about one for one, so
     secant steps converge in a few shots; bisection is the fallback.
     """
+
     def miss(r_far):
         return _shoot(r_far, psi)[0][-1] - contact_radius
 
@@ -257,13 +260,13 @@ def contact_line_balance(alpha, bond, contact_angle_deg):
     sin_a, one_minus_cos = math.sin(a), 2.0 * math.sin(a / 2.0) ** 2
     sq = math.sqrt(bo)
     z_cl = float(meniscus_height(sq * sin_a, psi)) / sq if psi != 0.0 else 0.0
-    rho = (one_minus_cos**2 * (3.0 - one_minus_cos) / 4.0 - 0.75 * sin_a**2 * z_cl
-           + 1.5 / bo * sin_a * math.sin(psi))
+    rho = one_minus_cos**2 * (3.0 - one_minus_cos) / 4.0 - 0.75 * sin_a**2 * z_cl + 1.5 / bo * sin_a * math.sin(psi)
     return rho, 2.0 - one_minus_cos + z_cl, z_cl
 
 
 def _solve_alpha(target, index: int, bond: float, theta_deg: float, name: str) -> float:
     """The contact-line angle at which ``contact_line_balance(...)[index]`` equals ``target``."""
+
     def f(a):
         return contact_line_balance(a, bond, theta_deg)[index] - target
 
@@ -271,8 +274,10 @@ def _solve_alpha(target, index: int, bond: float, theta_deg: float, name: str) -
     f_lo, f_hi = f(lo), f(hi)
     if f_lo * f_hi > 0:
         span = sorted((f_lo + target, f_hi + target))
-        raise ValueError(f"{name} = {target!r} has no floating equilibrium at Bo = {bond:.4g}, "
-                         f"contact angle {theta_deg:g} deg (reachable: {span[0]:.6g} to {span[1]:.6g})")
+        raise ValueError(
+            f"{name} = {target!r} has no floating equilibrium at Bo = {bond:.4g}, "
+            f"contact angle {theta_deg:g} deg (reachable: {span[0]:.6g} to {span[1]:.6g})"
+        )
     return brentq(f, lo, hi, xtol=1e-13)
 
 
@@ -288,8 +293,9 @@ def contact_line_angle(h_over_R, bond, contact_angle_deg) -> float:
     return _solve_alpha(x, 1, float(positive("bond", bond)), contact_angle_deg, "h_over_R")
 
 
-def cap_height_ratio_surface_tension(radius_m, density_ratio, contact_angle_deg, temperature_c=20.0,
-                                     g=STANDARD_GRAVITY):
+def cap_height_ratio_surface_tension(
+    radius_m, density_ratio, contact_angle_deg, temperature_c=20.0, g=STANDARD_GRAVITY
+):
     """h/R of a floating berry with buoyancy, meniscus and contact-line force (module docstring).
 
     Parameters
@@ -312,8 +318,7 @@ def cap_height_ratio_surface_tension(radius_m, density_ratio, contact_angle_deg,
     return scalar_or_array(out)
 
 
-def density_ratio_surface_tension(h_over_R, radius_m, contact_angle_deg, temperature_c=20.0,
-                                  g=STANDARD_GRAVITY):
+def density_ratio_surface_tension(h_over_R, radius_m, contact_angle_deg, temperature_c=20.0, g=STANDARD_GRAVITY):
     """rho_c/rho_f of a berry seen floating with cap height ``h_over_R`` (inverse of the above).
 
     ``h_over_R`` is the height of the top above the undisturbed far-field

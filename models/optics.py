@@ -42,14 +42,21 @@ def apparent_distance(air_m, glass_m=0.0, water_m=0.0, glass_index=GLASS_INDEX, 
     return scalar_or_array(air + glass / n_g + water / n_w)
 
 
-def plane_scale_ratio(camera_to_glass_m, glass_thickness_m, berry_depth_m, ruler_depth_m=None,
-                      glass_index=GLASS_INDEX, water_index=WATER_INDEX):
+def plane_scale_ratio(
+    camera_to_glass_m,
+    glass_thickness_m,
+    berry_depth_m,
+    ruler_depth_m=None,
+    glass_index=GLASS_INDEX,
+    water_index=WATER_INDEX,
+):
     """s_berry / s_ruler of eq. (2) for a tank: berries at ``berry_depth_m`` behind the front wall, in water.
 
     ``ruler_depth_m`` is the ruler's depth behind the inside of the wall, in
     the water; None means a ruler on the outside of the glass (at
     ``camera_to_glass_m``). Without a wall, give ``glass_thickness_m = 0``.
     """
+
     def at(depth):
         return apparent_distance(camera_to_glass_m, glass_thickness_m, depth, glass_index, water_index)
 
@@ -57,8 +64,9 @@ def plane_scale_ratio(camera_to_glass_m, glass_thickness_m, berry_depth_m, ruler
     return scalar_or_array(np.asarray(ruler) / np.asarray(at(berry_depth_m)))
 
 
-def exact_lateral_scale(camera_to_glass_m, glass_thickness_m, depth_m, field_angle_rad,
-                        glass_index=GLASS_INDEX, water_index=WATER_INDEX):
+def exact_lateral_scale(
+    camera_to_glass_m, glass_thickness_m, depth_m, field_angle_rad, glass_index=GLASS_INDEX, water_index=WATER_INDEX
+):
     """Lateral offset per tan(field angle), x / tan(a), of a ray through air, glass and water (Snell's law), m.
 
     The ray leaves the lens at ``field_angle_rad`` (0 < a < pi/2) to the
@@ -71,7 +79,9 @@ def exact_lateral_scale(camera_to_glass_m, glass_thickness_m, depth_m, field_ang
     if np.any(a >= np.pi / 2):
         raise ValueError(f"field_angle_rad must be below pi/2, got {field_angle_rad!r}")
     sin_a, tan_a = np.sin(a), np.tan(a)
-    x = (positive("camera_to_glass_m", camera_to_glass_m) * tan_a
-         + nonnegative("glass_thickness_m", glass_thickness_m) * np.tan(np.arcsin(sin_a / glass_index))
-         + nonnegative("depth_m", depth_m) * np.tan(np.arcsin(sin_a / water_index)))
+    x = (
+        positive("camera_to_glass_m", camera_to_glass_m) * tan_a
+        + nonnegative("glass_thickness_m", glass_thickness_m) * np.tan(np.arcsin(sin_a / glass_index))
+        + nonnegative("depth_m", depth_m) * np.tan(np.arcsin(sin_a / water_index))
+    )
     return scalar_or_array(x / tan_a)

@@ -70,8 +70,8 @@ from __future__ import annotations
 import numpy as np
 
 from models import water
-from models.constants import STANDARD_GRAVITY
 from models._validate import nonnegative, positive, scalar_or_array
+from models.constants import STANDARD_GRAVITY
 
 #: Gauss-Legendre nodes per smooth 120-degree panel of the orientation average
 _NODES = 48
@@ -119,8 +119,9 @@ def _sphere_limit(azimuth: np.ndarray, cohesion: float) -> np.ndarray:
         n_k = (base[k] - top) / np.linalg.norm(base[k] - top)
         m = m if m @ n_k > 0 else -m
         m = m / np.linalg.norm(m)
-        limit = np.minimum(limit, _tilt_limit(np.full(azimuth.shape, -m[2]), u @ m,
-                                              np.full(azimuth.shape, cohesion * (m @ n_k))))
+        limit = np.minimum(
+            limit, _tilt_limit(np.full(azimuth.shape, -m[2]), u @ m, np.full(azimuth.shape, cohesion * (m @ n_k)))
+        )
     return limit
 
 
@@ -179,8 +180,9 @@ def disc_angle_deg(cohesion_ratio=0.0):
     return float(np.degrees(theta))
 
 
-def capillary_cohesion_ratio(radius_m, density_kg_m3, surface_tension_n_m=None, contact_angle_deg=0.0,
-                             g=STANDARD_GRAVITY):
+def capillary_cohesion_ratio(
+    radius_m, density_kg_m3, surface_tension_n_m=None, contact_angle_deg=0.0, g=STANDARD_GRAVITY
+):
     """f = F / (m g) = 3 gamma cos(theta_w) / (2 rho_c g R^2) for F = 2 pi gamma R cos(theta_w).
 
     ``surface_tension_n_m`` defaults to water at 20 degC
@@ -188,8 +190,11 @@ def capillary_cohesion_ratio(radius_m, density_kg_m3, surface_tension_n_m=None, 
     """
     r = positive("radius_m", radius_m)
     rho = positive("density_kg_m3", density_kg_m3)
-    gamma = water.surface_tension(20.0) if surface_tension_n_m is None else positive("surface_tension_n_m",
-                                                                                     surface_tension_n_m)
+    gamma = (
+        water.surface_tension(20.0)
+        if surface_tension_n_m is None
+        else positive("surface_tension_n_m", surface_tension_n_m)
+    )
     theta = np.asarray(contact_angle_deg, dtype=float)
     if not np.all(np.isfinite(theta)) or np.any(theta < 0) or np.any(theta > 90):
         raise ValueError(f"contact_angle_deg must lie in [0, 90] degrees, got {contact_angle_deg!r}")

@@ -39,9 +39,8 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from models import water
-from models.constants import ADDED_MASS_COEFFICIENT, DRAG_COEFFICIENT, STANDARD_GRAVITY
 from models._validate import nonnegative, open_unit, positive, scalar_or_array
-
+from models.constants import ADDED_MASS_COEFFICIENT, DRAG_COEFFICIENT, STANDARD_GRAVITY
 
 _DENSITY_WHY = " (rho_c/rho_f; a berry at least as dense as water does not rise)"
 
@@ -76,8 +75,7 @@ def log_cosh(x):
     """
     a = np.abs(np.asarray(x, dtype=float))
     small = np.minimum(a, 20.0)
-    out = np.where(a < 20.0, np.log1p(2.0 * np.sinh(0.5 * small) ** 2),
-                   a + np.log1p(np.exp(-2.0 * a)) - np.log(2.0))
+    out = np.where(a < 20.0, np.log1p(2.0 * np.sinh(0.5 * small) ** 2), a + np.log1p(np.exp(-2.0 * a)) - np.log(2.0))
     return scalar_or_array(out)
 
 
@@ -129,9 +127,7 @@ def density_ratio_from_rise(terminal_velocity_m_s, transient_time_s, g=STANDARD_
     tau = positive("transient_time_s", transient_time_s)
     k = positive("g", g) * tau / v_t
     if np.any(k <= ADDED_MASS_COEFFICIENT):
-        raise ValueError(
-            f"g tau_s / v_T = {k!r} <= 1/2: no positive density ratio gives this (v_T, tau_s) pair"
-        )
+        raise ValueError(f"g tau_s / v_T = {k!r} <= 1/2: no positive density ratio gives this (v_T, tau_s) pair")
     return scalar_or_array((k - ADDED_MASS_COEFFICIENT) / (k + 1.0))
 
 
@@ -149,12 +145,21 @@ def density_ratio_from_terminal(terminal_velocity_m_s, radius_m, drag_coefficien
     r = positive("radius_m", radius_m)
     rho = 1.0 - 3.0 * positive("drag_coefficient", drag_coefficient) * v_t**2 / (8.0 * positive("g", g) * r)
     if np.any(rho <= 0):
-        raise ValueError(f"v_T = {terminal_velocity_m_s!r} m/s is too fast for R = {radius_m!r} m at c_D = {drag_coefficient!r}")
+        raise ValueError(
+            f"v_T = {terminal_velocity_m_s!r} m/s is too fast for R = {radius_m!r} m at c_D = {drag_coefficient!r}"
+        )
     return scalar_or_array(rho)
 
 
-def forces(radius_m, density_ratio, velocity_m_s, acceleration_m_s2, drag_coefficient=DRAG_COEFFICIENT,
-           fluid_density=998.2, g=STANDARD_GRAVITY):
+def forces(
+    radius_m,
+    density_ratio,
+    velocity_m_s,
+    acceleration_m_s2,
+    drag_coefficient=DRAG_COEFFICIENT,
+    fluid_density=998.2,
+    g=STANDARD_GRAVITY,
+):
     """The four forces of the paper on the berry, N, upward positive.
 
     Returns a dict with ``F_g = -rho_c V g``, ``F_B = rho_f V g``,
@@ -204,9 +209,19 @@ class RiseSolution:
     n_rhs: int
 
 
-def solve_rise(radius_m, density_ratio, t_eval_s, drag="morrison", drag_coefficient=DRAG_COEFFICIENT,
-               temperature_c=20.0, g=STANDARD_GRAVITY, method="LSODA", rtol=1e-8, atol=1e-12,
-               v0_m_s=0.0):
+def solve_rise(
+    radius_m,
+    density_ratio,
+    t_eval_s,
+    drag="morrison",
+    drag_coefficient=DRAG_COEFFICIENT,
+    temperature_c=20.0,
+    g=STANDARD_GRAVITY,
+    method="LSODA",
+    rtol=1e-8,
+    atol=1e-12,
+    v0_m_s=0.0,
+):
     """Integrate (rho + C_m) dv/dt = (1 - rho) g - 3 c_D v|v| / (8 R) numerically.
 
     Parameters
@@ -244,8 +259,9 @@ def solve_rise(radius_m, density_ratio, t_eval_s, drag="morrison", drag_coeffici
             return (y[1], (buoy - k * float(_cd_times_re(np.asarray(re))) * y[1]) / inertia)
     else:
         raise ValueError(f"drag must be 'morrison' or 'constant', got {drag!r}")
-    sol = solve_ivp(rhs, (0.0, float(t_eval[-1])), [0.0, float(v0_m_s)], method=method,
-                    t_eval=t_eval, rtol=rtol, atol=atol)
+    sol = solve_ivp(
+        rhs, (0.0, float(t_eval[-1])), [0.0, float(v0_m_s)], method=method, t_eval=t_eval, rtol=rtol, atol=atol
+    )
     if not sol.success:
         raise RuntimeError(f"rise ODE failed: {sol.message}")
     return RiseSolution(t_s=sol.t, z_m=sol.y[0], v_m_s=sol.y[1], n_rhs=int(sol.nfev))

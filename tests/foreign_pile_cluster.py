@@ -73,8 +73,17 @@ def expose(img: np.ndarray, rng: np.random.Generator, wb: np.ndarray, well: floa
     return np.clip(counts * (255.0 / well), 0, 255).round().astype(np.uint8)
 
 
-def draw_berry(img: np.ndarray, cx: float, cy: float, r: float, rgb: np.ndarray, light: np.ndarray,
-               shininess: float, specular: float, ambient: float = 0.35) -> None:
+def draw_berry(
+    img: np.ndarray,
+    cx: float,
+    cy: float,
+    r: float,
+    rgb: np.ndarray,
+    light: np.ndarray,
+    shininess: float,
+    specular: float,
+    ambient: float = 0.35,
+) -> None:
     """Blend a shaded sphere (Lambert + ambient + Phong highlight) of radius ``r`` px into ``img`` in place.
 
     Coverage alpha = clip(r - d + 1/2, 0, 1) for the distance d of the pixel
@@ -94,8 +103,10 @@ def draw_berry(img: np.ndarray, cx: float, cy: float, r: float, rgb: np.ndarray,
     half = light + np.array([0, 0, 1.0])
     half /= np.linalg.norm(half)
     ndoth = np.clip(dx * half[0] + dy * half[1] + nz * half[2], 0, 1)
-    colour = (rgb[None, None, :] * (ambient + (1 - ambient) * ndotl)[..., None]
-              + specular * 255 * (ndoth**shininess)[..., None])
+    colour = (
+        rgb[None, None, :] * (ambient + (1 - ambient) * ndotl)[..., None]
+        + specular * 255 * (ndoth**shininess)[..., None]
+    )
     patch = img[y0:y1, x0:x1]
     patch += alpha * (colour - patch)
 
@@ -147,18 +158,18 @@ class ForeignPile:
     left_deg: float = 25.0
     right_deg: float = 25.0
     radius_px: float = 14.0
-    size_spread: float = 0.2        # radii uniform in R (1 +- spread)
-    half_base_frac: float = 0.3     # half base width / image width
+    size_spread: float = 0.2  # radii uniform in R (1 +- spread)
+    half_base_frac: float = 0.3  # half base width / image width
     base_y_frac: float = 0.7
     roll_deg: float = 0.0
-    surface: str = "plate"          # plate, wood, slate
+    surface: str = "plate"  # plate, wood, slate
     wall_rgb: tuple = (170.0, 175.0, 185.0)
     gradient: float = 0.3
     vignette: float = 0.3
     wb: tuple = (1.0, 1.0, 1.0)
     well: float = 400.0
     read_noise: float = 1.5
-    media: str = "pile.jpg"         # .jpg, .png, or a video (.mp4 H.264, .mov HEVC, .avi MJPEG) of a still heap
+    media: str = "pile.jpg"  # .jpg, .png, or a video (.mp4 H.264, .mov HEVC, .avi MJPEG) of a still heap
     quality: int = 50
     n_frames: int = 6
     bit_rate: int = 600_000
@@ -245,8 +256,16 @@ def render_pile(folder: str | Path, p: ForeignPile) -> Path:
     light = np.array([rng.uniform(-0.5, 0.5), -0.6, 0.6])
     light /= np.linalg.norm(light)
     for x, y, r, shade in _pile_layout(p, rng, 0.5 * p.width, base_y):
-        draw_berry(img, x, y, r, berry_colour(rng) * shade, light, shininess=rng.uniform(15, 60),
-                   specular=rng.uniform(0.2, 0.6))
+        draw_berry(
+            img,
+            x,
+            y,
+            r,
+            berry_colour(rng) * shade,
+            light,
+            shininess=rng.uniform(15, 60),
+            specular=rng.uniform(0.2, 0.6),
+        )
     if p.roll_deg:
         m = cv2.getRotationMatrix2D((p.width / 2, p.height / 2), p.roll_deg, 1.0)
         img = cv2.warpAffine(img, m, (p.width, p.height), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REFLECT)
@@ -257,10 +276,17 @@ def render_pile(folder: str | Path, p: ForeignPile) -> Path:
         save_photo(path, expose(img, rng, wb, p.well, p.read_noise), p.quality)
     else:
         codec = {".mp4": "libx264", ".mov": "libx265", ".avi": "mjpeg"}[path.suffix]
-        write_video(path, [expose(img, rng, wb, p.well, p.read_noise) for _ in range(p.n_frames)], 10.0, codec,
-                    p.bit_rate)
-    truth = {"kind": "pile", "left_deg": p.left_deg, "right_deg": p.right_deg,
-             "angle_deg": 0.5 * (p.left_deg + p.right_deg), "roll_deg": -p.roll_deg, "spec": asdict(p)}
+        write_video(
+            path, [expose(img, rng, wb, p.well, p.read_noise) for _ in range(p.n_frames)], 10.0, codec, p.bit_rate
+        )
+    truth = {
+        "kind": "pile",
+        "left_deg": p.left_deg,
+        "right_deg": p.right_deg,
+        "angle_deg": 0.5 * (p.left_deg + p.right_deg),
+        "roll_deg": -p.roll_deg,
+        "spec": asdict(p),
+    }
     return write_folder(folder, {"kind": "pile", "media": p.media, "px_per_m": p.px_per_m}, truth)
 
 
@@ -276,15 +302,25 @@ def random_pile(seed: int) -> ForeignPile:
     dark = rng.random() < 0.3
     wall = rng.uniform(30, 70, 3) if dark else rng.uniform(140, 215, 3)
     return ForeignPile(
-        seed=seed, width=w, height=h, left_deg=angle, right_deg=angle + float(rng.uniform(-2, 2)),
-        radius_px=float(w * rng.uniform(1 / 70, 1 / 40)), size_spread=float(rng.uniform(0.05, 0.3)),
+        seed=seed,
+        width=w,
+        height=h,
+        left_deg=angle,
+        right_deg=angle + float(rng.uniform(-2, 2)),
+        radius_px=float(w * rng.uniform(1 / 70, 1 / 40)),
+        size_spread=float(rng.uniform(0.05, 0.3)),
         half_base_frac=float(rng.uniform(0.25, 0.36)) if h < w else 0.3,
         base_y_frac=float(rng.uniform(0.62, 0.8)) if h < w else 0.6,
-        roll_deg=float(rng.uniform(-3, 3)), surface=("plate", "wood", "slate")[int(rng.integers(3))],
-        wall_rgb=tuple(float(v) for v in wall), gradient=float(rng.uniform(0.1, 0.35)),
-        vignette=float(rng.uniform(0.1, 0.45)), wb=tuple(float(v) for v in rng.uniform(0.8, 1.2, 3)),
-        well=float(rng.uniform(150, 800)), media=PILE_MEDIA[int(rng.integers(len(PILE_MEDIA)))],
-        quality=int(rng.integers(30, 76)), bit_rate=int(rng.uniform(0.05, 0.2) * w * h * 10),
+        roll_deg=float(rng.uniform(-3, 3)),
+        surface=("plate", "wood", "slate")[int(rng.integers(3))],
+        wall_rgb=tuple(float(v) for v in wall),
+        gradient=float(rng.uniform(0.1, 0.35)),
+        vignette=float(rng.uniform(0.1, 0.45)),
+        wb=tuple(float(v) for v in rng.uniform(0.8, 1.2, 3)),
+        well=float(rng.uniform(150, 800)),
+        media=PILE_MEDIA[int(rng.integers(len(PILE_MEDIA)))],
+        quality=int(rng.integers(30, 76)),
+        bit_rate=int(rng.uniform(0.05, 0.2) * w * h * 10),
     )
 
 
@@ -299,12 +335,12 @@ class ForeignCluster:
     width: int = 854
     height: int = 480
     n: int = 40
-    area_fraction: float = 0.4      # N / R_conf^2
+    area_fraction: float = 0.4  # N / R_conf^2
     radius_px: float = 11.0
     A: float = 1.0
     bond: float = 10.0
     tau_s: float = 0.5
-    warmup: float = 1.0             # model time simulated before the first frame (rafts already forming)
+    warmup: float = 1.0  # model time simulated before the first frame (rafts already forming)
     fps: float = 10.0
     n_frames: int = 24
     ring_rgb: tuple = (235.0, 235.0, 230.0)
@@ -315,7 +351,7 @@ class ForeignCluster:
     wb: tuple = (1.0, 1.0, 1.0)
     well: float = 400.0
     read_noise: float = 1.5
-    media: str = "cluster.mp4"      # .mp4 H.264, .mov HEVC, .avi MJPEG (yuvj420p)
+    media: str = "cluster.mp4"  # .mp4 H.264, .mov HEVC, .avi MJPEG (yuvj420p)
     bit_rate: int = 800_000
     radius_m: float = 0.008
 
@@ -336,8 +372,9 @@ def cluster_positions(c: ForeignCluster) -> tuple[np.ndarray, np.ndarray]:
     t_end = c.warmup + (c.n_frames - 1) * interval
     dt = interval / math.ceil(interval / model.stable_dt())
     if c.warmup > 0:
-        x0 = simulate(x0, t_end=c.warmup, boom=boom, model=model, dt=dt, save_every=c.warmup,
-                      observe_every=0).snapshots[-1]
+        x0 = simulate(
+            x0, t_end=c.warmup, boom=boom, model=model, dt=dt, save_every=c.warmup, observe_every=0
+        ).snapshots[-1]
     res = simulate(x0, t_end=t_end - c.warmup, boom=boom, model=model, dt=dt, save_every=interval, observe_every=0)
     return res.snapshot_t[: c.n_frames] * c.tau_s, res.snapshots[: c.n_frames]
 
@@ -345,8 +382,10 @@ def cluster_positions(c: ForeignCluster) -> tuple[np.ndarray, np.ndarray]:
 def _water(c: ForeignCluster, rng: np.random.Generator) -> np.ndarray:
     h, w = c.height, c.width
     ys, xs = np.mgrid[0:h, 0:w].astype(np.float32)
-    ripple = sum(np.sin(xs * math.cos(a) / lam + ys * math.sin(a) / lam + ph)
-                 for a, lam, ph in zip(rng.uniform(0, np.pi, 3), rng.uniform(5, 20, 3), rng.uniform(0, 6, 3)))
+    ripple = sum(
+        np.sin(xs * math.cos(a) / lam + ys * math.sin(a) / lam + ph)
+        for a, lam, ph in zip(rng.uniform(0, np.pi, 3), rng.uniform(5, 20, 3), rng.uniform(0, 6, 3))
+    )
     return np.asarray(c.water_rgb, np.float32) * (1 + 0.06 * ripple[..., None])
 
 
@@ -396,11 +435,21 @@ def render_cluster(folder: str | Path, c: ForeignCluster) -> Path:
     from pipeline.kinds.cluster.measure import g_of_r
 
     _, _, _, peak, peak_err = g_of_r(list(snaps), np.full(len(snaps), c.boom_radius - 1.0))
-    truth = {"kind": "cluster", "n_berries": c.n, "boom_center_px": [cx, cy], "boom_radius_px": r_in,
-             "g_r_peak_r_over_R": peak, "g_r_peak_r_over_R_err": peak_err, "radius_px": R,
-             "A": c.A, "bond": c.bond, "tau_s": c.tau_s, "t_s": [float(t) for t in t_s], "spec": asdict(c)}
-    scene = {"kind": "cluster", "media": c.media, "px_per_m": R / c.radius_m,
-             "cranberry": {"radius_m": c.radius_m}}
+    truth = {
+        "kind": "cluster",
+        "n_berries": c.n,
+        "boom_center_px": [cx, cy],
+        "boom_radius_px": r_in,
+        "g_r_peak_r_over_R": peak,
+        "g_r_peak_r_over_R_err": peak_err,
+        "radius_px": R,
+        "A": c.A,
+        "bond": c.bond,
+        "tau_s": c.tau_s,
+        "t_s": [float(t) for t in t_s],
+        "spec": asdict(c),
+    }
+    scene = {"kind": "cluster", "media": c.media, "px_per_m": R / c.radius_m, "cranberry": {"radius_m": c.radius_m}}
     return write_folder(folder, scene, truth)
 
 
@@ -419,13 +468,25 @@ def random_cluster(seed: int) -> ForeignCluster:
     ring_w = float(rng.uniform(0.4, 1.6))
     fit = (0.5 * min(w, h) * 0.94 - 8) / (math.sqrt(n / phi) + ring_w)
     return ForeignCluster(
-        seed=seed, width=w, height=h, n=n, area_fraction=phi, radius_px=float(min(rng.uniform(8, 14), fit)),
-        A=float(rng.uniform(0.6, 1.8)), bond=float(rng.uniform(6, 16)), tau_s=float(rng.uniform(0.3, 0.8)),
-        warmup=float(rng.uniform(0, 2)), ring_rgb=RING_COLOURS[int(rng.integers(len(RING_COLOURS)))],
-        ring_width_r=ring_w, water_rgb=WATER_COLOURS[int(rng.integers(len(WATER_COLOURS)))],
-        gradient=float(rng.uniform(0.1, 0.35)), vignette=float(rng.uniform(0.1, 0.4)),
-        wb=tuple(float(v) for v in rng.uniform(0.85, 1.15, 3)), well=float(rng.uniform(200, 800)),
-        media=CLUSTER_MEDIA[int(rng.integers(len(CLUSTER_MEDIA)))], bit_rate=int(rng.uniform(0.1, 0.3) * w * h * 10),
+        seed=seed,
+        width=w,
+        height=h,
+        n=n,
+        area_fraction=phi,
+        radius_px=float(min(rng.uniform(8, 14), fit)),
+        A=float(rng.uniform(0.6, 1.8)),
+        bond=float(rng.uniform(6, 16)),
+        tau_s=float(rng.uniform(0.3, 0.8)),
+        warmup=float(rng.uniform(0, 2)),
+        ring_rgb=RING_COLOURS[int(rng.integers(len(RING_COLOURS)))],
+        ring_width_r=ring_w,
+        water_rgb=WATER_COLOURS[int(rng.integers(len(WATER_COLOURS)))],
+        gradient=float(rng.uniform(0.1, 0.35)),
+        vignette=float(rng.uniform(0.1, 0.4)),
+        wb=tuple(float(v) for v in rng.uniform(0.85, 1.15, 3)),
+        well=float(rng.uniform(200, 800)),
+        media=CLUSTER_MEDIA[int(rng.integers(len(CLUSTER_MEDIA)))],
+        bit_rate=int(rng.uniform(0.1, 0.3) * w * h * 10),
     )
 
 
@@ -433,8 +494,10 @@ def random_cluster(seed: int) -> ForeignCluster:
 
 
 #: quantities compared with the truth, per kind
-QUANTITIES = {"pile": ("angle_deg", "left_deg", "right_deg"),
-              "cluster": ("n_berries", "boom_radius_px", "g_r_peak_r_over_R", "A", "bond", "tau_s")}
+QUANTITIES = {
+    "pile": ("angle_deg", "left_deg", "right_deg"),
+    "cluster": ("n_berries", "boom_radius_px", "g_r_peak_r_over_R", "A", "bond", "tau_s"),
+}
 
 
 def compare(measurement: dict, truth: dict, kind: str) -> dict:
@@ -467,8 +530,13 @@ def run_batch(kind: str, seeds, out: Path) -> list[dict]:
         folder = out / f"{kind}-{seed:03d}"
         spec = random_pile(seed) if kind == "pile" else random_cluster(seed)
         (render_pile if kind == "pile" else render_cluster)(folder, spec)
-        res = subprocess.run([sys.executable, "-m", "pipeline.cli", "analyze", str(folder), "--out",
-                              str(folder / "result")], capture_output=True, text=True, cwd=root, env=env)
+        res = subprocess.run(
+            [sys.executable, "-m", "pipeline.cli", "analyze", str(folder), "--out", str(folder / "result")],
+            capture_output=True,
+            text=True,
+            cwd=root,
+            env=env,
+        )
         row = {"seed": seed, "look": f"{spec.width}x{spec.height} {spec.media}"}
         if res.returncode:
             row["error"] = (res.stderr.strip().splitlines() or ["?"])[-1][:110]
@@ -485,8 +553,12 @@ def _format(row: dict, kind: str) -> str:
     head = f"{row['seed']:4d} {row['look']:<22}"
     if "error" in row:
         return f"{head} ERROR {row['error']}"
-    cells = [f"{q}: {row[q + '_dev']:+.3g} ({row[q + '_z']:+.1f} sd)" if row[q + "_z"] is not None
-             else f"{q}: {row[q + '_dev']:+.3g}" for q in QUANTITIES[kind]]
+    cells = [
+        f"{q}: {row[q + '_dev']:+.3g} ({row[q + '_z']:+.1f} sd)"
+        if row[q + "_z"] is not None
+        else f"{q}: {row[q + '_dev']:+.3g}"
+        for q in QUANTITIES[kind]
+    ]
     return f"{head} " + "  ".join(cells) + f"  warn {row['warnings']}"
 
 
@@ -498,9 +570,15 @@ def summarise(rows: list[dict], kind: str) -> str:
         dev = np.array([r[q + "_dev"] for r in ok], float)
         z = np.array([r[q + "_z"] for r in ok if r[q + "_z"] is not None], float)
         if dev.size:
-            lines.append(f"  {q:<20} rms err {np.sqrt(np.mean(dev**2)):.3g}  max |err| {np.abs(dev).max():.3g}"
-                         + (f"  rms z {np.sqrt(np.mean(z**2)):.2f}  max |z| {np.abs(z).max():.1f}"
-                            f"  |z|>3: {(np.abs(z) > 3).sum()}" if z.size else ""))
+            lines.append(
+                f"  {q:<20} rms err {np.sqrt(np.mean(dev**2)):.3g}  max |err| {np.abs(dev).max():.3g}"
+                + (
+                    f"  rms z {np.sqrt(np.mean(z**2)):.2f}  max |z| {np.abs(z).max():.1f}"
+                    f"  |z|>3: {(np.abs(z) > 3).sum()}"
+                    if z.size
+                    else ""
+                )
+            )
     return "\n".join(lines)
 
 

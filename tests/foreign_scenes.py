@@ -71,16 +71,16 @@ CODECS = {
 class Look:
     """How the camera and the set look: light, colour, noise (8-bit levels where named)."""
 
-    light_angle_deg: float = 30.0     # direction the light falls off towards
-    light_gradient: float = 0.4       # relative brightness change across the frame along that direction
-    vignette: float = 0.3             # relative fall-off at the corners (cos^4-like)
-    white_balance: float = 0.0        # > 0 warm (more red, less blue), < 0 cool
-    exposure: float = 1.0             # overall gain
-    flicker: float = 0.0              # relative frame-to-frame gain change (auto exposure, mains light)
-    photons_per_level: float = 4.0    # shot noise: variance = level / photons_per_level
+    light_angle_deg: float = 30.0  # direction the light falls off towards
+    light_gradient: float = 0.4  # relative brightness change across the frame along that direction
+    vignette: float = 0.3  # relative fall-off at the corners (cos^4-like)
+    white_balance: float = 0.0  # > 0 warm (more red, less blue), < 0 cool
+    exposure: float = 1.0  # overall gain
+    flicker: float = 0.0  # relative frame-to-frame gain change (auto exposure, mains light)
+    photons_per_level: float = 4.0  # shot noise: variance = level / photons_per_level
     read_noise: float = 1.0
-    salt_pepper: float = 0.0          # fraction of pixels stuck at 0 or 255
-    background: str = "water"         # water | white | dark | texture
+    salt_pepper: float = 0.0  # fraction of pixels stuck at 0 or 255
+    background: str = "water"  # water | white | dark | texture
     berry_rgb: tuple[float, float, float] = (150.0, 20.0, 35.0)
     blur_px: float = 0.6
 
@@ -92,7 +92,7 @@ def _illumination(h: int, w: int, look: Look) -> np.ndarray:
     u = ((xx - w / 2) * math.cos(a) + (yy - h / 2) * math.sin(a)) / max(h, w)
     field_ = 1.0 - look.light_gradient * u
     r2 = ((xx - w / 2) ** 2 + (yy - h / 2) ** 2) / ((w / 2) ** 2 + (h / 2) ** 2)
-    return field_ * (1.0 - look.vignette * r2 ** 2)
+    return field_ * (1.0 - look.vignette * r2**2)
 
 
 def _backdrop(h: int, w: int, look: Look, water: bool, rng: np.random.Generator) -> np.ndarray:
@@ -124,7 +124,7 @@ def _sensor(img: np.ndarray, look: Look, gain: float, rng: np.random.Generator) 
     """Expose: gain, shot noise (Gaussian approximation of Poisson), read noise, salt and pepper; uint8."""
     signal = np.clip(img * gain, 0.0, None)
     noise = rng.standard_normal(signal.shape, dtype=np.float32)
-    out = signal + noise * np.sqrt(signal / look.photons_per_level + look.read_noise ** 2)
+    out = signal + noise * np.sqrt(signal / look.photons_per_level + look.read_noise**2)
     out = np.clip(out + 0.5, 0, 255).astype(np.uint8)
     if look.salt_pepper > 0:
         hit = rng.random(out.shape[:2]) < look.salt_pepper
@@ -143,7 +143,7 @@ def _ball(h: int, w: int, cx: float, cy: float, r: float, color, light_dir=(-0.4
     cover = np.zeros(yy.shape, np.float32)
     for oy in off:
         for ox in off:
-            cover += ((xx + ox - cx) ** 2 + (yy + oy - cy) ** 2 <= r * r)
+            cover += (xx + ox - cx) ** 2 + (yy + oy - cy) ** 2 <= r * r
     cover /= sub * sub
     nx, ny = (xx - cx) / r, (yy - cy) / r
     nz = np.sqrt(np.clip(1.0 - nx * nx - ny * ny, 0.0, 1.0))
@@ -162,7 +162,7 @@ def _composite(img: np.ndarray, ball) -> None:
     x0, y0, rgb, cover = ball
     h, w = cover.shape
     a = cover[..., None]
-    img[y0:y0 + h, x0:x0 + w] += a * (rgb - img[y0:y0 + h, x0:x0 + w])
+    img[y0 : y0 + h, x0 : x0 + w] += a * (rgb - img[y0 : y0 + h, x0 : x0 + w])
 
 
 # --------------------------------------------------------------------------- encoding
@@ -170,12 +170,12 @@ def _composite(img: np.ndarray, ball) -> None:
 class Encoding:
     """Container, codec and stream quirks."""
 
-    codec: str = "h264"               # key of CODECS
-    pix_fmt: str = "yuv420p"          # yuv420p, yuvj420p, yuv420p10le, yuvj422p (mjpeg) ...
-    bit_rate: int = 0                 # bits/s; 0: crf
+    codec: str = "h264"  # key of CODECS
+    pix_fmt: str = "yuv420p"  # yuv420p, yuvj420p, yuv420p10le, yuvj422p (mjpeg) ...
+    bit_rate: int = 0  # bits/s; 0: crf
     crf: int = 23
-    time_base: int = 600              # ticks per second of the stream time base
-    rotation_deg: int = 0             # display rotation; frames are stored rotated back
+    time_base: int = 600  # ticks per second of the stream time base
+    rotation_deg: int = 0  # display rotation; frames are stored rotated back
 
 
 def write_video(path: Path, frames, times: np.ndarray, fps: float, enc: Encoding) -> np.ndarray:
@@ -260,17 +260,17 @@ class RiseScene:
     width: int = 360
     height: int = 640
     fps: float = 30.0
-    duration_s: float | None = None   # default: ``after_rest_s`` after the berry comes to rest
+    duration_s: float | None = None  # default: ``after_rest_s`` after the berry comes to rest
     after_rest_s: float = 0.4
     px_per_m: float = 2500.0
     radius_m: float = 0.007
     density_ratio: float = 0.8
     drag_coefficient: float = 0.45
-    release_s: float = 0.2            # at rest until then
-    start_y_px: float | None = None   # default: 3 R above the bottom
-    rest_y_px: float = 60.0           # centre height when at rest at the surface (may be < R: cut by the top)
+    release_s: float = 0.2  # at rest until then
+    start_y_px: float | None = None  # default: 3 R above the bottom
+    rest_y_px: float = 60.0  # centre height when at rest at the surface (may be < R: cut by the top)
     drift_px_s: float = 0.0
-    shutter: float = 0.5              # exposure fraction of the frame interval (motion blur)
+    shutter: float = 0.5  # exposure fraction of the frame interval (motion blur)
     look: Look = field(default_factory=Look)
     enc: Encoding = field(default_factory=Encoding)
 
@@ -315,8 +315,9 @@ def render_rise(folder: str | Path, spec: RiseScene) -> Path:
     times = np.arange(n) / spec.fps
     light = _illumination(h, w, spec.look)[..., None]
     back = _white_balance(_backdrop(h, w, spec.look, True, rng), spec.look.white_balance)
-    berry = np.asarray(spec.look.berry_rgb, np.float32) * np.array([1 + spec.look.white_balance, 1,
-                                                                    1 - spec.look.white_balance], np.float32)
+    berry = np.asarray(spec.look.berry_rgb, np.float32) * np.array(
+        [1 + spec.look.white_balance, 1, 1 - spec.look.white_balance], np.float32
+    )
     suffix = CODECS[spec.enc.codec][0]
     tb = float(stream_time_base(spec.enc, spec.fps))
     ticks = np.round(times / tb) * tb
@@ -344,8 +345,15 @@ def render_rise(folder: str | Path, spec: RiseScene) -> Path:
 
     stored = write_video(folder / f"rise{suffix}", frames(), times, spec.fps, spec.enc)
     scene = {"kind": "rise", "media": f"rise{suffix}", "px_per_m": float(s)}
-    truth = {"kind": "rise", "v_T_m_s": spec.v_T, "tau_s_s": spec.tau, "radius_m": spec.radius_m,
-             "density_ratio": spec.density_ratio, "n_frames": int(stored.size), "spec": asdict(spec)}
+    truth = {
+        "kind": "rise",
+        "v_T_m_s": spec.v_T,
+        "tau_s_s": spec.tau,
+        "radius_m": spec.radius_m,
+        "density_ratio": spec.density_ratio,
+        "n_frames": int(stored.size),
+        "spec": asdict(spec),
+    }
     return write_folder(folder, scene, truth)
 
 
@@ -365,12 +373,12 @@ class FloatScene:
     px_per_m: float = 5000.0
     radii_px: tuple[float, ...] = (30.0, 40.0)
     h_over_R: tuple[float, ...] = (0.6, 1.1)
-    x_px: tuple[float, ...] = ()        # default: evenly spaced
+    x_px: tuple[float, ...] = ()  # default: evenly spaced
     waterline_y_px: float = 260.0
     tilt_deg: float = 0.0
-    underwater: float = 0.5             # how much of the berry shows through the water (0: hidden)
+    underwater: float = 0.5  # how much of the berry shows through the water (0: hidden)
     look: Look = field(default_factory=Look)
-    media: str = "float.jpg"            # .png, .jpg or a video suffix
+    media: str = "float.jpg"  # .png, .jpg or a video suffix
     jpeg_quality: int = 75
     n_frames: int = 4
     fps: float = 30.0
@@ -403,11 +411,23 @@ def render_float(folder: str | Path, spec: FloatScene) -> Path:
         _composite(air, ball)
         if ball is not None and spec.underwater > 0:
             x0, y0, rgb, cover = ball
-            seen = (x0, y0, spec.underwater * rgb + (1 - spec.underwater) * wat[y0:y0 + cover.shape[0],
-                                                                                 x0:x0 + cover.shape[1]], cover)
+            seen = (
+                x0,
+                y0,
+                spec.underwater * rgb + (1 - spec.underwater) * wat[y0 : y0 + cover.shape[0], x0 : x0 + cover.shape[1]],
+                cover,
+            )
             _composite(wat, seen)
-        berries.append({"x_px": cx, "y_px": cy, "radius_px": r, "radius_m": r / spec.px_per_m,
-                        "h_over_R": hr, "density_ratio": cap_density_ratio(hr)})
+        berries.append(
+            {
+                "x_px": cx,
+                "y_px": cy,
+                "radius_px": r,
+                "radius_m": r / spec.px_per_m,
+                "h_over_R": hr,
+                "density_ratio": cap_density_ratio(hr),
+            }
+        )
     img = (air * (1 - wet) + wat * wet) * wb
     if spec.look.blur_px > 0:
         img = cv2.GaussianBlur(img, (0, 0), spec.look.blur_px)
@@ -419,41 +439,67 @@ def render_float(folder: str | Path, spec: FloatScene) -> Path:
         params = [cv2.IMWRITE_JPEG_QUALITY, spec.jpeg_quality] if suffix != ".png" else []
         cv2.imwrite(str(path), cv2.cvtColor(out, cv2.COLOR_RGB2BGR), params)
     else:
-        frames = (_sensor(img, spec.look, spec.look.exposure * (1 + spec.look.flicker * rng.uniform(-1, 1)), rng)
-                  for _ in range(spec.n_frames))
+        frames = (
+            _sensor(img, spec.look, spec.look.exposure * (1 + spec.look.flicker * rng.uniform(-1, 1)), rng)
+            for _ in range(spec.n_frames)
+        )
         write_video(path, frames, np.arange(spec.n_frames) / spec.fps, spec.fps, spec.enc)
     berries.sort(key=lambda b: b["x_px"])
     scene = {"kind": "float", "media": spec.media, "px_per_m": float(spec.px_per_m)}
-    truth = {"kind": "float", "berries": berries, "h_over_R_mean": float(np.mean(spec.h_over_R)),
-             "n_berries": n, "waterline_y_px_at_center": spec.waterline_y_px, "waterline_slope": slope,
-             "spec": asdict(spec)}
+    truth = {
+        "kind": "float",
+        "berries": berries,
+        "h_over_R_mean": float(np.mean(spec.h_over_R)),
+        "n_berries": n,
+        "waterline_y_px_at_center": spec.waterline_y_px,
+        "waterline_slope": slope,
+        "spec": asdict(spec),
+    }
     return write_folder(folder, scene, truth)
 
 
 # --------------------------------------------------------------------------- random batches
-BERRY_COLORS = {"red": (150.0, 20.0, 35.0), "maroon": (85.0, 12.0, 25.0), "pink": (215.0, 95.0, 115.0),
-                "crimson": (190.0, 25.0, 45.0)}
+BERRY_COLORS = {
+    "red": (150.0, 20.0, 35.0),
+    "maroon": (85.0, 12.0, 25.0),
+    "pink": (215.0, 95.0, 115.0),
+    "crimson": (190.0, 25.0, 45.0),
+}
 
 
 def random_look(rng: np.random.Generator) -> Look:
-    return Look(light_angle_deg=float(rng.uniform(0, 360)), light_gradient=float(rng.uniform(0.0, 0.6)),
-                vignette=float(rng.uniform(0.0, 0.5)), white_balance=float(rng.uniform(-0.15, 0.15)),
-                exposure=float(rng.uniform(0.6, 1.15)), flicker=float(rng.choice([0.0, 0.03, 0.08])),
-                photons_per_level=float(rng.uniform(0.7, 6.0)), read_noise=float(rng.uniform(0.5, 3.0)),
-                salt_pepper=float(rng.choice([0.0, 0.0, 0.001, 0.004])),
-                background=str(rng.choice(["water", "white", "dark", "texture"])),
-                berry_rgb=BERRY_COLORS[str(rng.choice(list(BERRY_COLORS)))],
-                blur_px=float(rng.uniform(0.3, 1.2)))
+    return Look(
+        light_angle_deg=float(rng.uniform(0, 360)),
+        light_gradient=float(rng.uniform(0.0, 0.6)),
+        vignette=float(rng.uniform(0.0, 0.5)),
+        white_balance=float(rng.uniform(-0.15, 0.15)),
+        exposure=float(rng.uniform(0.6, 1.15)),
+        flicker=float(rng.choice([0.0, 0.03, 0.08])),
+        photons_per_level=float(rng.uniform(0.7, 6.0)),
+        read_noise=float(rng.uniform(0.5, 3.0)),
+        salt_pepper=float(rng.choice([0.0, 0.0, 0.001, 0.004])),
+        background=str(rng.choice(["water", "white", "dark", "texture"])),
+        berry_rgb=BERRY_COLORS[str(rng.choice(list(BERRY_COLORS)))],
+        blur_px=float(rng.uniform(0.3, 1.2)),
+    )
 
 
 def random_encoding(rng: np.random.Generator, pixels: int, fps: float) -> Encoding:
     codec = str(rng.choice(["h264", "h264", "h264", "hevc", "vp9", "mjpeg"]))
-    pix = {"h264": ["yuv420p", "yuvj420p", "yuv420p10le"], "hevc": ["yuv420p", "yuv420p10le"],
-           "vp9": ["yuv420p"], "mjpeg": ["yuvj420p", "yuvj422p"]}[codec]
-    low = rng.random() < 0.4   # low bit rate: about 0.05 bit per pixel and frame
-    return Encoding(codec=codec, pix_fmt=str(rng.choice(pix)),
-                    bit_rate=int(0.05 * pixels * fps) if low and codec != "mjpeg" else 0,
-                    crf=int(rng.integers(20, 34)), time_base=int(rng.choice([600, 1000, 90000])))
+    pix = {
+        "h264": ["yuv420p", "yuvj420p", "yuv420p10le"],
+        "hevc": ["yuv420p", "yuv420p10le"],
+        "vp9": ["yuv420p"],
+        "mjpeg": ["yuvj420p", "yuvj422p"],
+    }[codec]
+    low = rng.random() < 0.4  # low bit rate: about 0.05 bit per pixel and frame
+    return Encoding(
+        codec=codec,
+        pix_fmt=str(rng.choice(pix)),
+        bit_rate=int(0.05 * pixels * fps) if low and codec != "mjpeg" else 0,
+        crf=int(rng.integers(20, 34)),
+        time_base=int(rng.choice([600, 1000, 90000])),
+    )
 
 
 RISE_SIZES = [(360, 640), (480, 854), (720, 1280), (320, 576), (1080, 1920)]
@@ -471,10 +517,21 @@ def random_rise(seed: int) -> RiseScene:
     r_px = min(r_px, w / 8)
     s = float(r_px / radius_m)
     rest_y = float(rng.choice([rng.uniform(2 * r_px, 0.2 * h), rng.uniform(0.2 * r_px, 0.8 * r_px)], p=[0.8, 0.2]))
-    spec = RiseScene(seed=seed, width=w, height=h, fps=fps, px_per_m=s, radius_m=radius_m, density_ratio=rho,
-                     drag_coefficient=float(rng.uniform(0.38, 0.55)), release_s=float(rng.uniform(0.1, 0.4)),
-                     rest_y_px=rest_y, drift_px_s=float(rng.uniform(-30, 30)), shutter=float(rng.uniform(0.1, 1.0)),
-                     look=random_look(rng))
+    spec = RiseScene(
+        seed=seed,
+        width=w,
+        height=h,
+        fps=fps,
+        px_per_m=s,
+        radius_m=radius_m,
+        density_ratio=rho,
+        drag_coefficient=float(rng.uniform(0.38, 0.55)),
+        release_s=float(rng.uniform(0.1, 0.4)),
+        rest_y_px=rest_y,
+        drift_px_s=float(rng.uniform(-30, 30)),
+        shutter=float(rng.uniform(0.1, 1.0)),
+        look=random_look(rng),
+    )
     spec.enc = random_encoding(rng, w * h, fps)
     # phones store portrait video landscape with a display matrix (MP4/MOV only)
     portrait = h > w and rng.random() < 0.5 and spec.enc.codec in ("h264", "hevc")
@@ -494,12 +551,22 @@ def random_float(seed: int) -> FloatScene:
     slots = np.linspace(0, w, n + 1)
     xs = tuple(float(rng.uniform(a + 1.3 * r + 6, b - 1.3 * r - 6)) for a, b, r in zip(slots[:-1], slots[1:], radii))
     media = str(rng.choice(["float.jpg", "float.png", "float.mp4", "float.avi"]))
-    spec = FloatScene(seed=seed, width=w, height=h, px_per_m=float(rng.uniform(2000, 8000)),
-                      radii_px=tuple(float(r) for r in radii),
-                      h_over_R=tuple(float(x) for x in rng.uniform(0.25, 1.6, n)),
-                      x_px=xs, waterline_y_px=float(rng.uniform(0.4, 0.7) * h), tilt_deg=float(rng.uniform(-1.5, 1.5)),
-                      underwater=float(rng.choice([0.0, 0.3, 0.6])), look=random_look(rng), media=media,
-                      jpeg_quality=int(rng.integers(55, 95)), n_frames=int(rng.integers(2, 6)))
+    spec = FloatScene(
+        seed=seed,
+        width=w,
+        height=h,
+        px_per_m=float(rng.uniform(2000, 8000)),
+        radii_px=tuple(float(r) for r in radii),
+        h_over_R=tuple(float(x) for x in rng.uniform(0.25, 1.6, n)),
+        x_px=xs,
+        waterline_y_px=float(rng.uniform(0.4, 0.7) * h),
+        tilt_deg=float(rng.uniform(-1.5, 1.5)),
+        underwater=float(rng.choice([0.0, 0.3, 0.6])),
+        look=random_look(rng),
+        media=media,
+        jpeg_quality=int(rng.integers(55, 95)),
+        n_frames=int(rng.integers(2, 6)),
+    )
     spec.look.flicker = min(spec.look.flicker, 0.03)
     if media == "float.avi":
         spec.enc = Encoding(codec="mjpeg", pix_fmt="yuvj420p", crf=int(rng.integers(8, 24)))
@@ -515,8 +582,13 @@ def _analyze(folder: Path, out: Path) -> tuple[dict | None, str]:
     """``cranberry analyze`` (as ``python -m pipeline.cli``, on this checkout); (measurement, '') or (None, error)."""
     root = Path(__file__).resolve().parents[1]
     env = dict(os.environ, PYTHONPATH=str(root) + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    proc = subprocess.run([sys.executable, "-m", "pipeline.cli", "analyze", str(folder), "--out", str(out)],
-                          capture_output=True, text=True, env=env, cwd=root)
+    proc = subprocess.run(
+        [sys.executable, "-m", "pipeline.cli", "analyze", str(folder), "--out", str(out)],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=root,
+    )
     if proc.returncode != 0:
         return None, (proc.stderr.strip().splitlines() or ["?"])[-1]
     return json.loads((out / "measurement.json").read_text()), ""
@@ -531,8 +603,12 @@ def _describe(spec) -> str:
     else:
         parts += [spec.media, "R" + "/".join(f"{r:.0f}" for r in spec.radii_px)]
     if enc is not None and (isinstance(spec, RiseScene) or not spec.media.endswith((".jpg", ".png"))):
-        parts += [enc.codec, enc.pix_fmt, f"br{enc.bit_rate // 1000}k" if enc.bit_rate else f"crf{enc.crf}",
-                  f"rot{enc.rotation_deg}" if enc.rotation_deg else ""]
+        parts += [
+            enc.codec,
+            enc.pix_fmt,
+            f"br{enc.bit_rate // 1000}k" if enc.bit_rate else f"crf{enc.crf}",
+            f"rot{enc.rotation_deg}" if enc.rotation_deg else "",
+        ]
     return " ".join(p for p in parts if p)
 
 
@@ -564,9 +640,10 @@ def run_batch(kind: str, seeds, root: Path) -> list[dict]:
                 if b is not None and abs(b["x_px"] - tb["x_px"]) < tb["radius_px"]:
                     row["R_px"] = tb["radius_px"]
                     # the flat level y = y_c + slope (x - W/2), at the berry's fitted centre
-                    row["wl_err_px"] = b["waterline_y_px"] - (truth["waterline_y_px_at_center"]
-                                                              + truth["waterline_slope"]
-                                                              * (b["x_px"] - truth["spec"]["width"] / 2))
+                    row["wl_err_px"] = b["waterline_y_px"] - (
+                        truth["waterline_y_px_at_center"]
+                        + truth["waterline_slope"] * (b["x_px"] - truth["spec"]["width"] / 2)
+                    )
                     row["hR_err"] = b["h_over_R"] - tb["h_over_R"]
                     row["hR_z"] = row["hR_err"] / b["h_over_R_err"]
                     if b["density_ratio"] is not None:
@@ -597,9 +674,11 @@ def main(argv=None) -> None:
     for col in [c for c in table.columns if c.endswith(("_rel", "_err", "_z")) and c in ok]:
         v = ok[col].dropna().to_numpy(float)
         if v.size:
-            print(f"{col:>18}: median |.| {np.median(np.abs(v)):.4f}  max |.| {np.max(np.abs(v)):.4f}  "
-                  f"rms {np.sqrt(np.mean(v ** 2)):.4f}"
-                  + (f"  frac |z|>3 {np.mean(np.abs(v) > 3):.2f}" if col.endswith("_z") else ""))
+            print(
+                f"{col:>18}: median |.| {np.median(np.abs(v)):.4f}  max |.| {np.max(np.abs(v)):.4f}  "
+                f"rms {np.sqrt(np.mean(v**2)):.4f}"
+                + (f"  frac |z|>3 {np.mean(np.abs(v) > 3):.2f}" if col.endswith("_z") else "")
+            )
     table.to_csv(args.out / f"{args.kind}-table.csv", index=False)
 
 

@@ -18,5 +18,11 @@ ROOT = Path(__file__).resolve().parents[1]
 def run_process(*args, cwd: Path | None = None) -> subprocess.CompletedProcess:
     """Run ``python -m pipeline.cli ARGS`` (this checkout first on ``PYTHONPATH``) and capture its output."""
     env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    return subprocess.run([sys.executable, "-m", "pipeline.cli", *map(str, args)], cwd=cwd or ROOT, env=env,
-                          capture_output=True, text=True, timeout=600)
+    return subprocess.run(
+        [sys.executable, "-m", "pipeline.cli", *map(str, args)],
+        cwd=cwd or ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )

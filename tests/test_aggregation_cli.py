@@ -17,8 +17,23 @@ def simulate(cranberry, monkeypatch):
 
 
 def test_simulate_writes_the_contract_files(simulate, tmp_path):
-    proc = simulate("--n", 20, "--boom-radius", 8, "--t-end", 0.5, "--seed", 3, "--dt", 0.01, "--save-every", 0.25,
-                     "--out", "run", cwd=tmp_path)
+    proc = simulate(
+        "--n",
+        20,
+        "--boom-radius",
+        8,
+        "--t-end",
+        0.5,
+        "--seed",
+        3,
+        "--dt",
+        0.01,
+        "--save-every",
+        0.25,
+        "--out",
+        "run",
+        cwd=tmp_path,
+    )
     assert proc.returncode == 0, proc.stderr
     final = pd.read_csv(tmp_path / "run" / "final.csv")
     assert list(final.columns) == ["x", "y"] and len(final) == 20
@@ -36,18 +51,38 @@ def test_simulate_writes_the_contract_files(simulate, tmp_path):
 def test_init_file_keeps_the_berry_order_and_shrinking_boom(simulate, tmp_path):
     x0 = np.array([[-3.0, 0.0], [3.0, 0.0], [0.0, 4.0]])
     pd.DataFrame({"x": x0[:, 0], "y": x0[:, 1]}).to_csv(tmp_path / "init.csv", index=False)
-    proc = simulate("--init", "init.csv", "--boom-radius", 10, "--boom-final", 8, "--shrink-time", 1,
-                     "--t-end", 1, "--dt", 0.01, "--out", "run", cwd=tmp_path)
+    proc = simulate(
+        "--init",
+        "init.csv",
+        "--boom-radius",
+        10,
+        "--boom-final",
+        8,
+        "--shrink-time",
+        1,
+        "--t-end",
+        1,
+        "--dt",
+        0.01,
+        "--out",
+        "run",
+        cwd=tmp_path,
+    )
     assert proc.returncode == 0, proc.stderr
     final = pd.read_csv(tmp_path / "run" / "final.csv").to_numpy()
     assert np.all(np.abs(final - x0) < 1.0)  # each row is still the same berry
     assert json.loads((tmp_path / "run" / "run.json").read_text())["boom_final"] == 8
 
 
-@pytest.mark.parametrize("content,needle", [("a,b\n1,2\n", "missing column"),
-                                            ("x,y\n1,2\n1,nan\n", "non-finite"),
-                                            ("x,y\n1,2\n1,2\n", "same place"),
-                                            ("x,y\n", "no berries")])
+@pytest.mark.parametrize(
+    "content,needle",
+    [
+        ("a,b\n1,2\n", "missing column"),
+        ("x,y\n1,2\n1,nan\n", "non-finite"),
+        ("x,y\n1,2\n1,2\n", "same place"),
+        ("x,y\n", "no berries"),
+    ],
+)
 def test_bad_init_file_exits_2_with_one_line(simulate, tmp_path, content, needle):
     (tmp_path / "bad.csv").write_text(content)
     proc = simulate("--init", "bad.csv", "--boom-radius", 10, "--t-end", 1, "--out", "run", cwd=tmp_path)
@@ -59,8 +94,9 @@ def test_bad_init_file_exits_2_with_one_line(simulate, tmp_path, content, needle
 
 def test_too_many_berries_is_a_clear_error(tmp_path):
     """The real process: exit status 2 and one line on its stderr."""
-    proc = run_process("simulate", "--n", 300, "--boom-radius", 15, "--t-end", 1, "--out", "run", "--no-progress",
-                       cwd=tmp_path)
+    proc = run_process(
+        "simulate", "--n", 300, "--boom-radius", 15, "--t-end", 1, "--out", "run", "--no-progress", cwd=tmp_path
+    )
     assert proc.returncode == 2
     assert "cannot fit" in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
     assert not (tmp_path / "run").exists()
@@ -76,8 +112,22 @@ def test_collect_gathers_runs(simulate, tmp_path):
 
 
 def test_lammps_deck_only_needs_no_lammps(simulate, tmp_path):
-    proc = simulate("--n", 12, "--boom-radius", 6, "--t-end", 0.2, "--dt", 0.01, "--engine", "lammps",
-                     "--deck-only", "--out", "run", cwd=tmp_path)
+    proc = simulate(
+        "--n",
+        12,
+        "--boom-radius",
+        6,
+        "--t-end",
+        0.2,
+        "--dt",
+        0.01,
+        "--engine",
+        "lammps",
+        "--deck-only",
+        "--out",
+        "run",
+        cwd=tmp_path,
+    )
     assert proc.returncode == 0, proc.stderr
     deck = (tmp_path / "run" / "lammps" / "in.lmp").read_text()
     assert "run 20" in deck and "12 atoms" in (tmp_path / "run" / "lammps" / "data.lmp").read_text()
@@ -104,5 +154,6 @@ def test_a_failed_placement_leaves_no_earlier_results(simulate, tmp_path):
     bad = simulate("--n", 500, "--boom-radius", 8, "--t-end", 0.1, "--out", "run", cwd=tmp_path)
     assert bad.returncode != 0
     assert "cannot fit" in bad.stderr and len(bad.stderr.strip().splitlines()) == 1
-    assert not any((tmp_path / "run" / name).exists()
-                   for name in ("final.csv", "run.json", "observables.csv", "trajectory.npz"))
+    assert not any(
+        (tmp_path / "run" / name).exists() for name in ("final.csv", "run.json", "observables.csv", "trajectory.npz")
+    )

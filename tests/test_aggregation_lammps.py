@@ -9,8 +9,9 @@ from pipeline.simulation import lammps
 
 def _spec(x, **kw):
     m = Model()
-    return lammps.LammpsRun(positions=x, t_end=0.5, dt=0.001, A=m.A, bond=m.bond, B=m.B, r_cut=m.r_cut,
-                            skin=0.5, boom_radius=10.0, **kw)
+    return lammps.LammpsRun(
+        positions=x, t_end=0.5, dt=0.001, A=m.A, bond=m.bond, B=m.B, r_cut=m.r_cut, skin=0.5, boom_radius=10.0, **kw
+    )
 
 
 def test_deck_describes_the_model(tmp_path):
@@ -19,9 +20,16 @@ def test_deck_describes_the_model(tmp_path):
     m = Model()
     assert f"pair_style morse/smooth/linear {m.r_cut:.17g}" in deck
     assert f"pair_coeff 1 1 1 {np.sqrt(10):.17g} 2.0" in deck
-    for line in ("dimension 2", "fix drag all viscous 1.0", "fix move all nve", "fix plane all enforce2d",
-                 "timestep 0.001", "run 500", "atom_style charge",
-                 f"fix boom all efield/lepton \"10*tanh({np.sqrt(10):.17g}*(sqrt(x^2+y^2+1e-300)+1-v_R))\""):
+    for line in (
+        "dimension 2",
+        "fix drag all viscous 1.0",
+        "fix move all nve",
+        "fix plane all enforce2d",
+        "timestep 0.001",
+        "run 500",
+        "atom_style charge",
+        f'fix boom all efield/lepton "10*tanh({np.sqrt(10):.17g}*(sqrt(x^2+y^2+1e-300)+1-v_R))"',
+    ):
         assert line in deck
     data = (tmp_path / "data.lmp").read_text()
     assert "10 atoms" in data and "1 1.0" in data

@@ -47,7 +47,7 @@ def test_cut_error_against_uncut_morse_is_within_the_documented_bound(packed):
     f, _ = ForceField(model).compute(packed, 15.0)
     f_true, _ = all_pairs_forces(packed, model, 15.0, cut=False)
     d = np.linalg.norm(packed[:, None] - packed[None], axis=2)
-    inside = ((d < model.r_cut).sum(axis=1) - 1)
+    inside = (d < model.r_cut).sum(axis=1) - 1
     bound = model.force_tol * inside + tail_force_bound(model.A, model.bond, model.r_cut, 150 / (np.pi * 14**2))
     err = np.linalg.norm(f - f_true, axis=1)
     assert np.all(err <= bound)
@@ -119,8 +119,9 @@ def test_stable_dt_shrinks_with_stiffness():
     assert Model().stable_dt(r_min=1.5) < Model().stable_dt()
 
 
-@pytest.mark.parametrize("n,radius", [(1, 3.0), (150, 15.0), (122, 13.0),
-                                      pytest.param(1330, 40.0, marks=pytest.mark.slow)])
+@pytest.mark.parametrize(
+    "n,radius", [(1, 3.0), (150, 15.0), (122, 13.0), pytest.param(1330, 40.0, marks=pytest.mark.slow)]
+)
 def test_placement_is_dense_and_overlap_free(n, radius):
     # 122 / 12^2 = 0.85 and 1330 / 39^2 = 0.87 of the disc available to centres
     x = place_berries(n, radius, seed=2)

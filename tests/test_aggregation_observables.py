@@ -49,8 +49,14 @@ def test_ideal_gas_has_flat_g():
     r, g = pair_correlation(x, R, 14.0, 14)
     assert np.all(np.abs(g - 1) < 0.03)  # edge-corrected out to 1.4 R
     # the uncorrected estimator (full annulus area) falls far below 1 there: the correction does the work
-    naive = g * (disc_overlap_area(r + 0.5, np.hypot(*x.T)[:, None], R)
-                 - disc_overlap_area(r - 0.5, np.hypot(*x.T)[:, None], R)).mean(axis=0) / (2 * np.pi * r)
+    naive = (
+        g
+        * (
+            disc_overlap_area(r + 0.5, np.hypot(*x.T)[:, None], R)
+            - disc_overlap_area(r - 0.5, np.hypot(*x.T)[:, None], R)
+        ).mean(axis=0)
+        / (2 * np.pi * r)
+    )
     assert naive[-1] < 0.5
 
 
@@ -64,9 +70,17 @@ def test_g_of_a_lattice_peaks_at_the_spacing():
 
 
 def test_clusters_of_a_hand_built_configuration():
-    x = np.array([[0, 0], [2.05, 0], [4.1, 0],      # a chain of three
-                  [20, 0], [22.15, 0],              # a pair 2.15 apart
-                  [-20, 5]], dtype=float)           # a loner
+    x = np.array(
+        [
+            [0, 0],
+            [2.05, 0],
+            [4.1, 0],  # a chain of three
+            [20, 0],
+            [22.15, 0],  # a pair 2.15 apart
+            [-20, 5],
+        ],
+        dtype=float,
+    )  # a loner
     labels, sizes = clusters(x, delta=0.1)
     assert list(sizes) == [3, 1, 1, 1]  # clusters numbered by their first berry
     assert labels[0] == labels[1] == labels[2] and len(set(labels[3:])) == 3

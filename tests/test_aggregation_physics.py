@@ -30,8 +30,7 @@ def _pair_separation(model, r0, t_end, **kw):
 def test_two_berries_follow_the_1d_ode_at_second_order(integrator):
     model = Model()
     exact = _pair_ode(model, 15.0, 3.0, 4.0)
-    errors = [abs(_pair_separation(model, 3.0, 4.0, dt=dt, integrator=integrator)[0] - exact)
-              for dt in (4e-3, 2e-3)]
+    errors = [abs(_pair_separation(model, 3.0, 4.0, dt=dt, integrator=integrator)[0] - exact) for dt in (4e-3, 2e-3)]
     assert errors[1] < 1e-5
     assert 3.3 < errors[0] / errors[1] < 4.7  # second order
 
@@ -61,8 +60,7 @@ def test_one_berry_thrown_at_the_boom_matches_the_1d_ode_and_stays_inside():
         return [y[1], -y[1] - boom_derivative(y[0], radius, model.B, model.bond)]
 
     hit = solve_ivp(rhs, (0, t_end), [0.0, v0], method="DOP853", rtol=1e-12, atol=1e-14, dense_output=True)
-    res = simulate([[0.0, 0.0]], t_end, Boom(radius), model, dt=1e-3, velocities=[[v0, 0.0]],
-                   save_every=0.01)
+    res = simulate([[0.0, 0.0]], t_end, Boom(radius), model, dt=1e-3, velocities=[[v0, 0.0]], save_every=0.01)
     r = res.snapshots[:, 0, 0]
     assert abs(res.positions[0, 0] - hit.y[0, -1]) < 1e-5
     assert np.max(np.abs(r - hit.sol(res.snapshot_t)[0])) < 1e-5

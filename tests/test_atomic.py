@@ -15,10 +15,10 @@ def test_csv_cells_that_a_spreadsheet_would_run_are_neutralised(tmp_path):
     write_csv(tmp_path / "g.csv", frame)
     back = pd.read_csv(tmp_path / "g.csv", keep_default_na=False)
     assert all(cell.startswith("'") for cell in back["student"][:5])
-    assert [cell[1:] for cell in back["student"][:4]] == hostile[:4]   # the text itself is kept
-    assert back["student"][5:].tolist() == ["-1.5", "ann"]              # text that is a number stays a number
-    assert back["value"].tolist() == [-1.5, 2, 3, 4, 5, -7.25, 8]     # numeric columns are never touched
-    assert frame["student"][0] == hostile[0]                            # the caller's frame is not modified
+    assert [cell[1:] for cell in back["student"][:4]] == hostile[:4]  # the text itself is kept
+    assert back["student"][5:].tolist() == ["-1.5", "ann"]  # text that is a number stays a number
+    assert back["value"].tolist() == [-1.5, 2, 3, 4, 5, -7.25, 8]  # numeric columns are never touched
+    assert frame["student"][0] == hostile[0]  # the caller's frame is not modified
 
 
 def test_private_json_is_owner_only(tmp_path):

@@ -72,7 +72,7 @@ def test_interpolation_and_robust_loss():
     assert interpolate(t, x, np.array([0.5, 1.5]))[:, 0].tolist() == [[0.5, 1.0], [2.0, 2.0]]
     d2 = np.array([1e-6, 0.01, 4.0])
     rho = robust_square(d2)
-    assert rho[0] == pytest.approx(1e-6, rel=1e-3)          # quadratic for small distances
+    assert rho[0] == pytest.approx(1e-6, rel=1e-3)  # quadratic for small distances
     assert rho[2] == pytest.approx(2 * 0.1 * 2.0, rel=0.05)  # linear (2 f d) for a lost berry
 
 

@@ -20,8 +20,18 @@ SCENES = {
     "sparse": dict(PRESETS["sparse"], n=50, fps=6.0, duration_s=1.0, width=480, height=480, radius_px=12.0),
     "dense": dict(PRESETS["dense"], fps=6.0, duration_s=0.67, width=560, height=560, radius_px=11.0),
     "raft": dict(PRESETS["raft"], fps=6.0, duration_s=0.5, width=760, height=760, radius_px=10.5),
-    "hevc-dim": dict(PRESETS["dim"], codec="libx265", crf=24, n=80, area_fraction=0.5, fps=6.0, duration_s=0.67,
-                     width=480, height=480, radius_px=12.0),
+    "hevc-dim": dict(
+        PRESETS["dim"],
+        codec="libx265",
+        crf=24,
+        n=80,
+        area_fraction=0.5,
+        fps=6.0,
+        duration_s=0.67,
+        width=480,
+        height=480,
+        radius_px=12.0,
+    ),
 }
 
 
@@ -33,8 +43,12 @@ def scenes(tmp_path_factory):
         media = "cluster.mov" if over.get("codec") == "libx265" else "cluster.mp4"
         folder = render_cluster(root / name, ClusterSpec(seed=40 + k, **over), media_name=media)
         scene = load_scene(folder)
-        out[name] = (scene, detect(scene), json.loads((folder / "truth.json").read_text()),
-                     pd.read_csv(folder / "truth_positions.csv"))
+        out[name] = (
+            scene,
+            detect(scene),
+            json.loads((folder / "truth.json").read_text()),
+            pd.read_csv(folder / "truth_positions.csv"),
+        )
     return out
 
 
@@ -75,13 +89,23 @@ def test_boom_fit(scenes, name):
     per_frame = det.table.groupby("frame").first()
     assert np.allclose(per_frame[["boom_cx_px", "boom_cy_px"]].to_numpy(), truth["boom_center_px"], atol=0.5)
     true_r = pos.groupby("frame")["boom_radius_px"].first().to_numpy()
-    assert np.allclose(per_frame["boom_r_px"].to_numpy(), true_r, atol=0.6)   # 0.4 % of R_conf
+    assert np.allclose(per_frame["boom_r_px"].to_numpy(), true_r, atol=0.6)  # 0.4 % of R_conf
 
 
 @pytest.mark.slow
 def test_shrinking_boom_is_followed(tmp_path):
-    spec = ClusterSpec(seed=7, n=40, area_fraction=0.3, boom_final_fraction=0.85, shrink_time_s=0.8, fps=10.0,
-                       duration_s=1.2, width=420, height=420, radius_px=10.0)
+    spec = ClusterSpec(
+        seed=7,
+        n=40,
+        area_fraction=0.3,
+        boom_final_fraction=0.85,
+        shrink_time_s=0.8,
+        fps=10.0,
+        duration_s=1.2,
+        width=420,
+        height=420,
+        radius_px=10.0,
+    )
     scene = load_scene(render_cluster(tmp_path / "shrink", spec))
     det = detect(scene)
     pos = pd.read_csv(tmp_path / "shrink" / "truth_positions.csv")
@@ -138,14 +162,25 @@ def test_linking_keeps_identities_and_bridges_a_missed_frame(scenes):
 def test_analyze_fits_A_and_bond_within_10_percent(cranberry, tmp_path):
     from pipeline.kinds.cluster.synth import render_preset
 
-    folder = render_preset(tmp_path / "fit", seed=3, preset="default")   # 60 berries, 24 frames, R = 14 px
+    folder = render_preset(tmp_path / "fit", seed=3, preset="default")  # 60 berries, 24 frames, R = 14 px
     truth = json.loads((folder / "truth.json").read_text())
     out = tmp_path / "out"
     proc = cranberry("analyze", str(folder), "--out", str(out), "--quiet")
     assert proc.returncode == 0, proc.stderr
     m = json.loads((out / "measurement.json").read_text())
-    for key in ("n_berries", "boom_center_px", "boom_radius_px", "tracks_csv", "g_r_csv", "g_r_peak_r_over_R",
-                "g_r_peak_r_over_R_err", "A", "A_err", "bond", "bond_err"):
+    for key in (
+        "n_berries",
+        "boom_center_px",
+        "boom_radius_px",
+        "tracks_csv",
+        "g_r_csv",
+        "g_r_peak_r_over_R",
+        "g_r_peak_r_over_R_err",
+        "A",
+        "A_err",
+        "bond",
+        "bond_err",
+    ):
         assert key in m
     assert m["n_berries"] == truth["n_berries"]
     assert m["A"] == pytest.approx(truth["A"], rel=0.1)
@@ -156,9 +191,19 @@ def test_analyze_fits_A_and_bond_within_10_percent(cranberry, tmp_path):
     assert list(g.columns[:3]) == ["r_over_R", "g", "g_err"]
     for name in m["figures"]:
         assert (out / name).stat().st_size > 10_000
-    assert {"tracks.csv", "g_r.csv", "series.csv", "cluster_sizes.csv", "cost_landscape.csv", "sim_series.csv",
-            "sim_g_r.csv", "fit.json", "cluster_frames.png", "cluster_comparison.png",
-            "cluster_cost_landscape.png"} <= {p.name for p in out.iterdir()}
+    assert {
+        "tracks.csv",
+        "g_r.csv",
+        "series.csv",
+        "cluster_sizes.csv",
+        "cost_landscape.csv",
+        "sim_series.csv",
+        "sim_g_r.csv",
+        "fit.json",
+        "cluster_frames.png",
+        "cluster_comparison.png",
+        "cluster_cost_landscape.png",
+    } <= {p.name for p in out.iterdir()}
     assert not (out / "sweep").exists()  # the sweep without Snakemake runs in memory
 
 

@@ -44,11 +44,22 @@ def test_track_analyze_summary_figures_and_report_of_one_scene(cranberry, rise_s
 def test_crosscheck_of_hand_written_measurements(cranberry, tmp_path):
     """``cranberry crosscheck --pair``: z = (rho_float - rho_rise) / hypot(errors), per berry."""
     results = tmp_path / "results"
-    for name, m in {"up": {"kind": "rise", "density_ratio": 0.75, "density_ratio_err": 0.01, "radius_m": 0.007},
-                    "afloat": {"kind": "float", "berries": [
-                        {"radius_m": 0.005, "density_ratio": 0.9, "density_ratio_err": 0.02},
-                        {"radius_m": 0.007, "density_ratio": 0.80, "density_ratio_err": 0.02,
-                         "density_ratio_surface_tension": 0.76, "density_ratio_surface_tension_err": 0.02}]}}.items():
+    for name, m in {
+        "up": {"kind": "rise", "density_ratio": 0.75, "density_ratio_err": 0.01, "radius_m": 0.007},
+        "afloat": {
+            "kind": "float",
+            "berries": [
+                {"radius_m": 0.005, "density_ratio": 0.9, "density_ratio_err": 0.02},
+                {
+                    "radius_m": 0.007,
+                    "density_ratio": 0.80,
+                    "density_ratio_err": 0.02,
+                    "density_ratio_surface_tension": 0.76,
+                    "density_ratio_surface_tension_err": 0.02,
+                },
+            ],
+        },
+    }.items():
         (results / name).mkdir(parents=True)
         (results / name / "measurement.json").write_text(json.dumps({**m, "scene": name}))
     proc = cranberry("crosscheck", "--results", results, "--scenes", tmp_path / "none", "--pair", "up", "afloat")
@@ -57,8 +68,12 @@ def test_crosscheck_of_hand_written_measurements(cranberry, tmp_path):
     assert row["berry"] == 2 and row["matched_by"] == "radius"
     assert row["discrepancy_sigma"] == pytest.approx(0.05 / np.hypot(0.02, 0.01))
     assert row["discrepancy_surface_tension_sigma"] == pytest.approx(0.01 / np.hypot(0.02, 0.01))
-    assert cranberry("crosscheck", "--results", results, "--scenes", tmp_path / "none", "--pair", "up",
-                     "afloat:3").returncode == 2
+    assert (
+        cranberry(
+            "crosscheck", "--results", results, "--scenes", tmp_path / "none", "--pair", "up", "afloat:3"
+        ).returncode
+        == 2
+    )
 
 
 def test_small_cluster_scene_is_rendered_and_found(tmp_path):
@@ -67,8 +82,9 @@ def test_small_cluster_scene_is_rendered_and_found(tmp_path):
     from pipeline.kinds.cluster.detect import detect
     from pipeline.kinds.cluster.synth import ClusterSpec, match_to_truth, render_cluster
 
-    folder = render_cluster(tmp_path / "c", ClusterSpec(seed=5, n=20, fps=6.0, duration_s=0.5, width=320, height=320,
-                                                         radius_px=12.0))
+    folder = render_cluster(
+        tmp_path / "c", ClusterSpec(seed=5, n=20, fps=6.0, duration_s=0.5, width=320, height=320, radius_px=12.0)
+    )
     truth = json.loads((folder / "truth.json").read_text())
     positions = pd.read_csv(folder / "truth_positions.csv")
     assert truth["n_berries"] == 20 and positions.groupby("frame")["id"].nunique().eq(20).all()

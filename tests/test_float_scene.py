@@ -33,9 +33,22 @@ def _check_berries(measured: list[dict], truth: dict) -> list[float]:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("preset, seed", [("default", 3), ("thin", 0), ("thin", 1), ("jpg", 1), ("video", 2),
-                                          ("tilted", 4), ("crowded", 5), ("dim", 6), ("line", 8), ("wallband", 9),
-                                          ("dark", 10)])
+@pytest.mark.parametrize(
+    "preset, seed",
+    [
+        ("default", 3),
+        ("thin", 0),
+        ("thin", 1),
+        ("jpg", 1),
+        ("video", 2),
+        ("tilted", 4),
+        ("crowded", 5),
+        ("dim", 6),
+        ("line", 8),
+        ("wallband", 9),
+        ("dark", 10),
+    ],
+)
 def test_h_over_R_within_tolerance_of_truth(tmp_path, preset, seed):
     folder = render_preset(tmp_path / preset, seed, preset)
     scene = load_scene(folder)
@@ -75,8 +88,18 @@ def test_analyze_writes_the_contract(tmp_path):
     xs = [b["x_px"] for b in m["berries"]]
     assert xs == sorted(xs)
     for b, t in zip(m["berries"], truth["berries"]):
-        for key in ("x_px", "radius_px", "h_over_R", "h_over_R_err", "density_ratio", "density_ratio_err",
-                    "radius_m", "density_ratio_surface_tension", "density_ratio_surface_tension_err", "warnings"):
+        for key in (
+            "x_px",
+            "radius_px",
+            "h_over_R",
+            "h_over_R_err",
+            "density_ratio",
+            "density_ratio_err",
+            "radius_m",
+            "density_ratio_surface_tension",
+            "density_ratio_surface_tension_err",
+            "warnings",
+        ):
             assert key in b
         assert 0 < b["h_over_R_err"] < 0.02
         # the surface-tension density is the truth's within its error (the contact-angle range covers the truth's)
@@ -118,8 +141,13 @@ def test_unreadable_image_is_a_one_line_error(tmp_path, capsys):
 
 @pytest.mark.slow
 def test_berry_cut_by_the_image_edge_is_flagged(tmp_path):
-    spec = FloatSpec(seed=2, x_px=(15.0, 420.0, 760.0), radii_m=(0.007, 0.006, 0.008), h_over_R=(1.0, 0.6, 1.3),
-                     contact_angles_deg=(90.0, 85.0, 100.0))
+    spec = FloatSpec(
+        seed=2,
+        x_px=(15.0, 420.0, 760.0),
+        radii_m=(0.007, 0.006, 0.008),
+        h_over_R=(1.0, 0.6, 1.3),
+        contact_angles_deg=(90.0, 85.0, 100.0),
+    )
     folder = render_float(tmp_path / "cut", spec)
     m = analyze(folder, tmp_path / "out")
     truth = json.loads((folder / "truth.json").read_text())
@@ -167,8 +195,9 @@ def test_crosscheck_rise_against_float(tmp_path, monkeypatch, capsys):
     render_rise(videos / "up", RiseSpec(seed=1, radius_m=0.007, density_ratio=0.75, fps=60.0))
     # the same berry floating (next to a smaller one), at the height the surface-tension balance gives
     x = cap_height_ratio_surface_tension(0.007, 0.75, 90.0)
-    folder = render_float(videos / "afloat", FloatSpec(seed=1, radii_m=(0.005, 0.007), h_over_R=(0.8, x),
-                                                       contact_angles_deg=(90.0, 90.0)))
+    folder = render_float(
+        videos / "afloat", FloatSpec(seed=1, radii_m=(0.005, 0.007), h_over_R=(0.8, x), contact_angles_deg=(90.0, 90.0))
+    )
     scene = yaml.safe_load((folder / "scene.yaml").read_text())
     scene["cranberry"] = {"id": yaml.safe_load((videos / "up" / "scene.yaml").read_text())["cranberry"]["id"]}
     (folder / "scene.yaml").write_text(yaml.safe_dump(scene))
@@ -212,8 +241,11 @@ def test_scene_drawn_in_another_style(tmp_path):
         draw_sphere(img, x, level - (hr - 1) * r, r)
     folder = tmp_path / "foreign"
     folder.mkdir()
-    cv2.imwrite(str(folder / "tank.jpg"), cv2.cvtColor(to_uint8(img, rng, 3.0), cv2.COLOR_RGB2BGR),
-                [cv2.IMWRITE_JPEG_QUALITY, 90])
+    cv2.imwrite(
+        str(folder / "tank.jpg"),
+        cv2.cvtColor(to_uint8(img, rng, 3.0), cv2.COLOR_RGB2BGR),
+        [cv2.IMWRITE_JPEG_QUALITY, 90],
+    )
     (folder / "scene.yaml").write_text(yaml.safe_dump({"kind": "float", "media": "tank.jpg", "px_per_m": 6000}))
     scene = load_scene(folder)
     truth = {"berries": [{"x_px": x, "radius_px": r, "h_over_R": hr} for x, r, hr in berries]}

@@ -63,8 +63,9 @@ def test_density_and_derivatives_match_mpmath(x):
     # inverse-function rule: d(h/R)/d rho = 1 / (d rho / d(h/R))
     r = floating.density_ratio_from_cap(x)
     if 1e-6 < r < 1 - 1e-6:
-        assert floating.cap_height_derivative(r) * floating.density_ratio_derivative(floating.cap_height_ratio(r)) \
-            == pytest.approx(1.0, rel=1e-9)
+        assert floating.cap_height_derivative(r) * floating.density_ratio_derivative(
+            floating.cap_height_ratio(r)
+        ) == pytest.approx(1.0, rel=1e-9)
 
 
 def test_round_trip_and_vectorised():
@@ -75,22 +76,26 @@ def test_round_trip_and_vectorised():
     assert floating.cap_height_ratio(0.0) == pytest.approx(2.0) and floating.cap_height_ratio(1.0) == 0.0
 
 
-@pytest.mark.parametrize("call", [
-    lambda: floating.cap_height_ratio(1.2),
-    lambda: floating.cap_height_ratio(-0.1),
-    lambda: floating.density_ratio_from_cap(2.5),
-    lambda: floating.cap_height_ratio_surface_tension(-0.007, 0.7, 90.0),
-    lambda: floating.cap_height_ratio_surface_tension(0.007, 0.7, 180.0),
-    lambda: floating.density_ratio_surface_tension(0.5, 0.007, 90.0, temperature_c=120.0),
-    lambda: floating.meniscus_height(0.0, 0.3),
-    lambda: floating.meniscus_height(1.0, 4.0),
-])
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda: floating.cap_height_ratio(1.2),
+        lambda: floating.cap_height_ratio(-0.1),
+        lambda: floating.density_ratio_from_cap(2.5),
+        lambda: floating.cap_height_ratio_surface_tension(-0.007, 0.7, 90.0),
+        lambda: floating.cap_height_ratio_surface_tension(0.007, 0.7, 180.0),
+        lambda: floating.density_ratio_surface_tension(0.5, 0.007, 90.0, temperature_c=120.0),
+        lambda: floating.meniscus_height(0.0, 0.3),
+        lambda: floating.meniscus_height(1.0, 4.0),
+    ],
+)
 def test_out_of_domain_raises_value_error(call):
     with pytest.raises(ValueError):
         call()
 
 
 # -- meniscus ----------------------------------------------------------------
+
 
 @pytest.mark.parametrize("rc", [0.2, 1.0, 5.0])
 def test_small_slope_meniscus_is_linear_theory(rc):
@@ -121,9 +126,10 @@ def test_meniscus_weight_is_carried_by_the_contact_line(rc, psi):
 
 # -- force balance with surface tension --------------------------------------
 
+
 @pytest.mark.parametrize("theta", [60.0, 90.0, 125.0])
 def test_flat_meniscus_gives_the_cubic_at_any_bond_number(theta):
-    alpha = math.pi - math.radians(theta)          # psi = 0: no meniscus, no vertical contact-line force
+    alpha = math.pi - math.radians(theta)  # psi = 0: no meniscus, no vertical contact-line force
     for bond in (0.3, 6.6, 50.0):
         rho, hr, z_cl = floating.contact_line_balance(alpha, bond, theta)
         assert z_cl == 0.0

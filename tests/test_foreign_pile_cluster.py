@@ -106,6 +106,6 @@ def test_foreign_cluster_errors_honest(tmp_path):
     m = analyze(folder, tmp_path / "out")
     for key in ("A", "bond", "tau_s"):
         assert abs(m[key] - truth[key]) < 3 * m[f"{key}_err"], key
-        assert m[f"{key}_err"] < 0.25 * truth[key], key   # honest, not vacuous
+        assert m[f"{key}_err"] < 0.25 * truth[key], key  # honest, not vacuous
         for part in ("stat", "horizon", "boom", "x0"):
             assert m[f"{key}_{part}_err"] >= 0.0

@@ -16,25 +16,47 @@ pytestmark = pytest.mark.slow
 
 RISE_CASES = {
     # the berry comes to rest partly above the top edge of the picture (cut by it)
-    "rest-cut-by-top": RiseScene(seed=1, width=320, height=576, fps=30.0, px_per_m=3000.0, radius_m=0.007,
-                                 density_ratio=0.8, rest_y_px=10.0,
-                                 look=Look(background="white", berry_rgb=(190.0, 25.0, 45.0), light_gradient=0.5,
-                                           vignette=0.4, white_balance=0.1),
-                                 enc=Encoding(codec="h264", pix_fmt="yuvj420p", crf=28, time_base=600)),
+    "rest-cut-by-top": RiseScene(
+        seed=1,
+        width=320,
+        height=576,
+        fps=30.0,
+        px_per_m=3000.0,
+        radius_m=0.007,
+        density_ratio=0.8,
+        rest_y_px=10.0,
+        look=Look(
+            background="white", berry_rgb=(190.0, 25.0, 45.0), light_gradient=0.5, vignette=0.4, white_balance=0.1
+        ),
+        enc=Encoding(codec="h264", pix_fmt="yuvj420p", crf=28, time_base=600),
+    ),
     # a long video whose rest at the surface is a small fraction of it (0.15 s of 2.3 s)
-    "short-rest-hevc-10bit-portrait": RiseScene(seed=2, width=288, height=512, fps=60000 / 1001, px_per_m=1300.0,
-                                                radius_m=0.006, density_ratio=0.88, rest_y_px=40.0,
-                                                after_rest_s=0.15,
-                                                look=Look(background="dark", berry_rgb=(85.0, 12.0, 25.0),
-                                                          photons_per_level=1.5, white_balance=-0.1),
-                                                enc=Encoding(codec="hevc", pix_fmt="yuv420p10le", crf=28,
-                                                             time_base=1000, rotation_deg=90)),
+    "short-rest-hevc-10bit-portrait": RiseScene(
+        seed=2,
+        width=288,
+        height=512,
+        fps=60000 / 1001,
+        px_per_m=1300.0,
+        radius_m=0.006,
+        density_ratio=0.88,
+        rest_y_px=40.0,
+        after_rest_s=0.15,
+        look=Look(background="dark", berry_rgb=(85.0, 12.0, 25.0), photons_per_level=1.5, white_balance=-0.1),
+        enc=Encoding(codec="hevc", pix_fmt="yuv420p10le", crf=28, time_base=1000, rotation_deg=90),
+    ),
     # a small berry (R = 6 px) on a white backdrop, VP9, salt-and-pepper pixels, exposure flicker
-    "small-vp9": RiseScene(seed=3, width=320, height=576, fps=50.0, px_per_m=1000.0, radius_m=0.006,
-                           density_ratio=0.7, rest_y_px=60.0,
-                           look=Look(background="white", berry_rgb=(215.0, 95.0, 115.0), salt_pepper=0.002,
-                                     flicker=0.05),
-                           enc=Encoding(codec="vp9", crf=30)),
+    "small-vp9": RiseScene(
+        seed=3,
+        width=320,
+        height=576,
+        fps=50.0,
+        px_per_m=1000.0,
+        radius_m=0.006,
+        density_ratio=0.7,
+        rest_y_px=60.0,
+        look=Look(background="white", berry_rgb=(215.0, 95.0, 115.0), salt_pepper=0.002, flicker=0.05),
+        enc=Encoding(codec="vp9", crf=30),
+    ),
 }
 
 
@@ -78,14 +100,14 @@ FLOAT_CASES = {
     3: "white backdrop, maroon R 9 px, JPEG: waterline 27 px low (h/R off by 2.9)",
     8: "dark backdrop, MJPEG portrait, R 7/9 px: waterline 137-144 px low (h/R off by 19-26)",
     10: "white backdrop, pink berries, portrait JPEG: waterline 33-82 px low (h/R off by 0.9-3.3), "
-        "one berry unmeasured",
+    "one berry unmeasured",
     16: "dark backdrop and water (about 10 levels apart), three large berries: 'no waterline found'",
 }
 FLOAT_TOLERANCE = 0.05
 #: foreign float scenes where not every berry is measured yet, but each one measured must be right
 FLOAT_PARTIAL_CASES = {
     21: "white backdrop, pink berries, low-bitrate H.264 (1.4 Mb/s): waterline 14-15 px low (h/R off by 0.4-0.8) "
-        "before a waterline step had to persist past a thin line (one berry of four still unmeasured)",
+    "before a waterline step had to persist past a thin line (one berry of four still unmeasured)",
 }
 
 
@@ -106,7 +128,7 @@ def float_results(tmp_path_factory):
 def test_float_cap_height(float_results, seed):
     m, truth = _result(float_results, seed)
     assert len(m["berries"]) == len(truth["berries"]), m["warnings"]
-    for b, t in zip(m["berries"], truth["berries"]):   # both left to right
+    for b, t in zip(m["berries"], truth["berries"]):  # both left to right
         assert b["x_px"] == pytest.approx(t["x_px"], abs=2.0)
         err = b["h_over_R"] - t["h_over_R"]
         assert abs(err) < FLOAT_TOLERANCE, (b, t)

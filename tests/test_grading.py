@@ -26,9 +26,18 @@ def quantities(kind):
 @pytest.fixture
 def results(tmp_path):
     """A results folder with one rise measurement (values as the pipeline writes them)."""
-    m = {"kind": "rise", "scene": "tank 1", "runtime_s": 1.0, "warnings": [],
-         "v_T_m_s": 0.25, "v_T_m_s_err": 0.001, "tau_s_s": 0.2, "tau_s_s_err": 0.01,
-         "radius_m": 0.007, "radius_m_err": 0.0002}
+    m = {
+        "kind": "rise",
+        "scene": "tank 1",
+        "runtime_s": 1.0,
+        "warnings": [],
+        "v_T_m_s": 0.25,
+        "v_T_m_s_err": 0.001,
+        "tau_s_s": 0.2,
+        "tau_s_s_err": 0.01,
+        "radius_m": 0.007,
+        "radius_m_err": 0.0002,
+    }
     (tmp_path / "results" / "tank 1").mkdir(parents=True)
     (tmp_path / "results" / "tank 1" / "measurement.json").write_text(json.dumps(m))
     return tmp_path / "results"
@@ -40,40 +49,59 @@ def write(path, text):
 
 
 def test_units_from_key_names():
-    assert [unit_of(k) for k in ("v_T_m_s", "tau_s_s", "radius_m", "angle_deg", "density_ratio", "x_px")] == \
-        ["m/s", "s", "m", "deg", "1", "px"]
+    assert [unit_of(k) for k in ("v_T_m_s", "tau_s_s", "radius_m", "angle_deg", "density_ratio", "x_px")] == [
+        "m/s",
+        "s",
+        "m",
+        "deg",
+        "1",
+        "px",
+    ]
 
 
 def test_grade_value_tolerance_and_z():
-    assert grade_value("v_T_m_s", 0.26, 0.25, 0.001)["pass"]            # 4 % < 5 %
+    assert grade_value("v_T_m_s", 0.26, 0.25, 0.001)["pass"]  # 4 % < 5 %
     far = grade_value("v_T_m_s", 0.27, 0.25, 0.001)
     assert not far["pass"] and far["z"] == pytest.approx(20.0)
-    assert grade_value("v_T_m_s", 0.27, 0.25, 0.001, submitted_err=0.01)["pass"]   # z ~ 2.0 with their error
+    assert grade_value("v_T_m_s", 0.27, 0.25, 0.001, submitted_err=0.01)["pass"]  # z ~ 2.0 with their error
     assert grade_value("v_T_m_s", 0.27, 0.25, 0.001, tolerance={"default": 0.1})["pass"]
 
 
 def test_every_malformed_row_gets_its_message_and_good_rows_are_graded(tmp_path, results):
-    subs = write(tmp_path / "subs.csv", "\n".join([
-        "student,scene,quantity,value,uncertainty,unit",
-        "ann,tank 1,v_T_m_s,0.251,0.002,m/s",        # 2 good
-        "ann,tank 9,v_T_m_s,0.25,,",                 # 3 unknown scene
-        "ann,tank 1,tau_s_s,fast,,",                 # 4 non-numeric
-        "ann,tank 1,v_T_m_s,0.3,,",                  # 5 duplicate of row 2
-        "ben,tank 1,v_T_m_s,25.1,,cm/s",             # 6 wrong unit
-        "ben,tank 1,speed,1,,",                      # 7 unknown quantity
-        "ben,tank 1,radius_m,0.007,-1,",             # 8 negative uncertainty
-        "ben,tank 1,tau_s_s,0.3,,",                  # 9 graded, fails
-        "cy,tank 1,v_T_m_s,25.0,,",                  # 10 graded, fails, looks like cm/s
-        "cy,tank 1,radius_m,inf,,",                  # 11 not finite
-        "cy,tank 1,v_T_m_s,0.25,,furlong/fortnight",  # 12 unknown unit (duplicate is not reached)
-    ]) + "\n")
+    subs = write(
+        tmp_path / "subs.csv",
+        "\n".join(
+            [
+                "student,scene,quantity,value,uncertainty,unit",
+                "ann,tank 1,v_T_m_s,0.251,0.002,m/s",  # 2 good
+                "ann,tank 9,v_T_m_s,0.25,,",  # 3 unknown scene
+                "ann,tank 1,tau_s_s,fast,,",  # 4 non-numeric
+                "ann,tank 1,v_T_m_s,0.3,,",  # 5 duplicate of row 2
+                "ben,tank 1,v_T_m_s,25.1,,cm/s",  # 6 wrong unit
+                "ben,tank 1,speed,1,,",  # 7 unknown quantity
+                "ben,tank 1,radius_m,0.007,-1,",  # 8 negative uncertainty
+                "ben,tank 1,tau_s_s,0.3,,",  # 9 graded, fails
+                "cy,tank 1,v_T_m_s,25.0,,",  # 10 graded, fails, looks like cm/s
+                "cy,tank 1,radius_m,inf,,",  # 11 not finite
+                "cy,tank 1,v_T_m_s,0.25,,furlong/fortnight",  # 12 unknown unit (duplicate is not reached)
+            ]
+        )
+        + "\n",
+    )
     g = grade_rows(read_submissions(subs), measurement_reference(results), quantities)
     assert len(g) == 11
     by_row = dict(zip(range(2, 13), g.to_dict("records")))
     assert by_row[2]["status"] == "graded" and by_row[2]["pass"] and by_row[2]["reference"] == 0.25
-    expect = {3: "unknown scene 'tank 9'", 4: "value 'fast' is not a finite number", 5: "duplicate of row 2",
-              6: "not 'cm/s' (25.1 cm/s = 0.251 m/s)", 7: "unknown quantity 'speed'",
-              8: "uncertainty '-1'", 11: "value 'inf'", 12: "unknown unit 'furlong/fortnight'"}
+    expect = {
+        3: "unknown scene 'tank 9'",
+        4: "value 'fast' is not a finite number",
+        5: "duplicate of row 2",
+        6: "not 'cm/s' (25.1 cm/s = 0.251 m/s)",
+        7: "unknown quantity 'speed'",
+        8: "uncertainty '-1'",
+        11: "value 'inf'",
+        12: "unknown unit 'furlong/fortnight'",
+    }
     for row, text in expect.items():
         assert by_row[row]["status"] == "error" and text in by_row[row]["message"], (row, by_row[row]["message"])
         assert by_row[row]["message"].startswith(f"row {row}: ")
@@ -103,8 +131,9 @@ def test_cli_grades_csv_and_scene_yaml_student(cranberry, tmp_path, results):
     (scenes / "tank 1" / "rise.mp4").write_bytes(b"\0")
     write(scenes / "tank 1" / "scene.yaml", "kind: rise\nmedia: rise.mp4\npx_per_m: 2000\nstudent: {v_T_m_s: 0.2}\n")
     subs = write(tmp_path / "subs.csv", "student,scene,quantity,value\nZoë Ünal,tank 1,v_T_m_s,0.249\nZoë Ünal,x,y,z\n")
-    proc = cranberry("grade", str(subs), "--results", str(results), "--scenes", str(scenes),
-                     "--out", str(tmp_path / "g"))
+    proc = cranberry(
+        "grade", str(subs), "--results", str(results), "--scenes", str(scenes), "--out", str(tmp_path / "g")
+    )
     assert proc.returncode == 0, proc.stderr
     assert "row 3: unknown scene 'x'" in proc.stdout
     g = pd.read_csv(tmp_path / "g" / "grades.csv")
@@ -137,10 +166,13 @@ def test_practice_set_hidden_truth_and_grading(tmp_path):
     template = pd.read_csv(tmp_path / "set" / "submission_template.csv")
     assert set(template["quantity"]) >= {"v_T_m_s", "tau_s_s"}
     ann, bo = roster["scene"]
-    subs = write(tmp_path / "subs.csv", "student,scene,quantity,value,uncertainty\n"
-                 f"ann,{ann},v_T_m_s,{truths[ann]['v_T_m_s'] * 1.02},\n"
-                 f"Bo Li,{bo},v_T_m_s,{truths[bo]['v_T_m_s'] * 1.3},0.001\n"
-                 f"Bo Li,{bo}/../{ann},v_T_m_s,1,\n")
+    subs = write(
+        tmp_path / "subs.csv",
+        "student,scene,quantity,value,uncertainty\n"
+        f"ann,{ann},v_T_m_s,{truths[ann]['v_T_m_s'] * 1.02},\n"
+        f"Bo Li,{bo},v_T_m_s,{truths[bo]['v_T_m_s'] * 1.3},0.001\n"
+        f"Bo Li,{bo}/../{ann},v_T_m_s,1,\n",
+    )
     g = grade_practice(subs, tmp_path / "set")
     assert g["pass"].tolist() == [True, False, False]
     assert g["status"].tolist() == ["graded", "graded", "error"]
@@ -161,8 +193,11 @@ def test_practice_set_for_another_kind(tmp_path):
     roster = make_practice_set("pile", ["ann"], tmp_path / "set", secret="k")
     scene = roster["scene"][0]
     truth = json.loads((tmp_path / "set" / "hidden" / f"{scene}.json").read_text())
-    subs = write(tmp_path / "subs.csv", "student,scene,quantity,value,unit\n"
-                 f"ann,{scene},angle_deg,{truth['angle_deg'] + 0.5},deg\nann,{scene},angle_deg,0.5,rad\n")
+    subs = write(
+        tmp_path / "subs.csv",
+        "student,scene,quantity,value,unit\n"
+        f"ann,{scene},angle_deg,{truth['angle_deg'] + 0.5},deg\nann,{scene},angle_deg,0.5,rad\n",
+    )
     g = grade_practice(subs, tmp_path / "set")
     assert g["pass"].tolist() == [True, False]
     assert "must be submitted in deg" in g["message"][1] and "28.6479 deg" in g["message"][1]

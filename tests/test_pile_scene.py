@@ -33,8 +33,10 @@ def pile_photos(tmp_path_factory):
     out = tmp_path_factory.mktemp("pile-out")
     folders = {name: render_pile(root / name, PileSpec(**spec)) for name, spec in FRESH.items()}
     folders.update({name: render_preset(root / name, seed=seed, preset=name) for name, seed in PRESET_SCENES.items()})
-    return {name: (analyze(folder, out / name), json.loads((folder / "truth.json").read_text()), out / name)
-            for name, folder in folders.items()}
+    return {
+        name: (analyze(folder, out / name), json.loads((folder / "truth.json").read_text()), out / name)
+        for name, folder in folders.items()
+    }
 
 
 @pytest.fixture(scope="session")
@@ -75,7 +77,8 @@ def test_measurement_reports_estimators_and_models(pile_photos):
     assert m["friction_coefficient"] == pytest.approx(pile.friction_coefficient(m["angle_deg"]))
     # arctan(2H/D) from the reported height and base diameter
     assert m["estimators"]["height"]["mean_deg"] == pytest.approx(
-        np.degrees(np.arctan(2 * m["height_px"] / m["base_diameter_px"])))
+        np.degrees(np.arctan(2 * m["height_px"] / m["base_diameter_px"]))
+    )
 
 
 @pytest.mark.slow
@@ -100,8 +103,9 @@ def test_growing_heap_video(pile_video):
     assert (out / "angle_vs_time.png").is_file()
 
 
-@pytest.mark.parametrize("sample", [pytest.param(s, marks=pytest.mark.slow) if s.endswith("video") else s
-                                    for s in SAMPLES])
+@pytest.mark.parametrize(
+    "sample", [pytest.param(s, marks=pytest.mark.slow) if s.endswith("video") else s for s in SAMPLES]
+)
 def test_shipped_samples(sample, tmp_path):
     folder = ROOT / "videos" / sample
     m = analyze(folder, tmp_path / sample)
@@ -112,8 +116,7 @@ def test_shipped_samples(sample, tmp_path):
     # the analyze stage writes nothing itself: it returns the files the driver wrote
     results = tmp_path / sample
     written = sorted(p.name for p in results.iterdir())
-    result = get_kind("pile").stages().analyze(load_scene(folder), Detections.load(results / "detections.csv"),
-                                               results)
+    result = get_kind("pile").stages().analyze(load_scene(folder), Detections.load(results / "detections.csv"), results)
     assert sorted(p.name for p in results.iterdir()) == written
     video = {"angle_vs_time.csv", "angle_vs_time.png"} if "angle_csv" in m else set()
     assert set(result.outputs) == {"annotated.png"} | video and set(result.outputs) <= set(written)
@@ -121,13 +124,15 @@ def test_shipped_samples(sample, tmp_path):
 
 
 def test_two_samples_shipped():
-    kinds = {json.loads((ROOT / "videos" / s / "truth.json").read_text())["spec"]["media"].rsplit(".", 1)[1]
-             for s in SAMPLES}
+    kinds = {
+        json.loads((ROOT / "videos" / s / "truth.json").read_text())["spec"]["media"].rsplit(".", 1)[1] for s in SAMPLES
+    }
     assert len(SAMPLES) >= 2 and "mp4" in kinds and kinds & {"jpg", "png"}
 
 
-@pytest.mark.parametrize("preset, needle", [("empty", "no pile found"), ("two_piles", "two piles found"),
-                                            ("cut", "cut by the left edge")])
+@pytest.mark.parametrize(
+    "preset, needle", [("empty", "no pile found"), ("two_piles", "two piles found"), ("cut", "cut by the left edge")]
+)
 def test_bad_scenes_fail_cleanly(cranberry, preset, needle, tmp_path):
     folder = tmp_path / preset
     proc = cranberry("render", "pile", "--out", str(folder), "--seed", "3", "--preset", preset)

@@ -42,17 +42,36 @@ def reference(tmp_path_factory):
     """Two simultaneous runs on one results folder: the second is refused by Snakemake's lock and the
     first finishes cleanly; its outputs are the reference of the interrupted runs."""
     wd = make_workdir(tmp_path_factory.mktemp("clean"))
-    procs = [subprocess.Popen(snakemake_cmd(wd, "res"), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                              text=True, env=env()) for _ in range(2)]
+    procs = [
+        subprocess.Popen(
+            snakemake_cmd(wd, "res"), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env()
+        )
+        for _ in range(2)
+    ]
     outs = [p.communicate(timeout=300)[0] for p in procs]
     return {"workdir": wd, "codes": [p.returncode for p in procs], "outs": outs, "scene": wd / "res" / "tank ü"}
 
 
 def snakemake_cmd(workdir: Path, results: str) -> list[str]:
     target = f"{workdir / results}/tank ü/measurement.json"
-    return [sys.executable, "-m", "snakemake", "-s", str(ROOT / "Snakefile"), "-d", str(workdir),
-            "--profile", str(ROOT / "profiles" / "default"), "--cores", "1",
-            "--config", f"scenes_dir={workdir / 'scenes'}", f"results_dir={workdir / results}", "--", target]
+    return [
+        sys.executable,
+        "-m",
+        "snakemake",
+        "-s",
+        str(ROOT / "Snakefile"),
+        "-d",
+        str(workdir),
+        "--profile",
+        str(ROOT / "profiles" / "default"),
+        "--cores",
+        "1",
+        "--config",
+        f"scenes_dir={workdir / 'scenes'}",
+        f"results_dir={workdir / results}",
+        "--",
+        target,
+    ]
 
 
 def env():
@@ -81,8 +100,13 @@ def check_no_corrupt_files(results: Path) -> None:
 @pytest.mark.slow
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL], ids=["sigint", "kill"])
 def test_interrupted_run_resumes_to_identical_results(workdir, reference, sig):
-    proc = subprocess.Popen(snakemake_cmd(workdir, "res"), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            env=env(), start_new_session=True)
+    proc = subprocess.Popen(
+        snakemake_cmd(workdir, "res"),
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        env=env(),
+        start_new_session=True,
+    )
     log = workdir / "res" / "logs" / "track" / "tank ü.log"
     deadline = time.monotonic() + 120
     while not (log.is_file() and log.stat().st_size > 0) and time.monotonic() < deadline and proc.poll() is None:
@@ -96,14 +120,20 @@ def test_interrupted_run_resumes_to_identical_results(workdir, reference, sig):
     again = run(workdir, "res")
     if sig == signal.SIGKILL and "cannot be locked" in again.stdout + again.stderr:
         # a killed Snakemake leaves its lock: the documented recovery is --unlock, then the same command
-        assert subprocess.run(snakemake_cmd(workdir, "res")[:-2] + ["--unlock"], capture_output=True,
-                              env=env(), timeout=120).returncode == 0
+        assert (
+            subprocess.run(
+                snakemake_cmd(workdir, "res")[:-2] + ["--unlock"], capture_output=True, env=env(), timeout=120
+            ).returncode
+            == 0
+        )
         again = run(workdir, "res")
     assert again.returncode == 0, again.stderr[-3000:]
-    assert measurement(workdir / "res" / "tank ü" / "measurement.json") == \
-        measurement(reference["scene"] / "measurement.json")
-    pd.testing.assert_frame_equal(pd.read_csv(workdir / "res" / "tank ü" / "track.csv"),
-                                  pd.read_csv(reference["scene"] / "track.csv"))
+    assert measurement(workdir / "res" / "tank ü" / "measurement.json") == measurement(
+        reference["scene"] / "measurement.json"
+    )
+    pd.testing.assert_frame_equal(
+        pd.read_csv(workdir / "res" / "tank ü" / "track.csv"), pd.read_csv(reference["scene"] / "track.csv")
+    )
     check_no_corrupt_files(workdir / "res")
 
 
@@ -120,6 +150,7 @@ def test_two_runs_on_one_results_folder(reference):
 
 
 # --- hostile scene.yaml ------------------------------------------------------------------------------
+
 
 @pytest.fixture
 def scene(tmp_path):
@@ -140,31 +171,41 @@ def refused(folder: Path, text: str | bytes, match: str) -> None:
 HUGE = "1" + "0" * 400
 
 
-@pytest.mark.parametrize("text, match", [
-    ("kind: rise\nmedia: !include rise.mp4\npx_per_m: 2000\n", "invalid YAML"),           # unknown tag
-    ("kind: rise\nmedia: !!binary cmlzZS5tcDQ=\npx_per_m: 2000\n", "'media' must be a file name"),
-    ("kind: rise\nmedia: rise.mp4\npx_per_m: 2020-01-01\n", "'px_per_m' must be a number"),  # a timestamp
-    (f"kind: rise\nmedia: rise.mp4\npx_per_m: {HUGE}\n", "'px_per_m'.*outside"),          # int beyond float
-    ("kind: rise\nmedia: rise.mp4\npx_per_m: 1e400\n", "'px_per_m' = inf is outside"),  # YAML 1.2 float
-    ("kind: rise\nmedia: rise.mp4\npx_per_m: !!float 1e999x\n", "invalid YAML"),      # the constructor fails
-    pytest.param("[" * 30000, "invalid YAML", marks=pytest.mark.slow),  # deep nesting
-    (f"kind: rise\nmedia: rise.mp4\npx_per_m: 2000\nroi: [0, 0, {HUGE}, 10]\n", "roi"),
-    (f"kind: rise\nmedia: rise.mp4\npx_per_m: 2000\nstudent: {{v_T_m_s: {HUGE}}}\n", "student.v_T_m_s"),
-    ("kind: rise\nmedia: /etc/passwd\npx_per_m: 2000\n", "inside the scene folder"),
-    ("kind: rise\nmedia: sub/../../rise.mp4\npx_per_m: 2000\n", "inside the scene folder"),
-    ("kind: rise\nmedia: .\npx_per_m: 2000\n", "does not exist"),
-    ("kind: rise\nmedia: rise.mp4\npx_per_m: 2000\n" + "x: 1\n" * 20000, "larger than"),
-    ("kind: rise\nmedia: rise.mp4\npx_per_m: 2000\nstudent: &a [*a]\n", "aliases .* are not accepted"),
-    ("a: &a [x, x, x, x, x, x, x, x]\nb: &b [*a, *a, *a, *a, *a, *a, *a, *a]\nc: &c [*b, *b, *b, *b, *b, *b]\n"
-     "d: [*c, *c, *c, *c, *c, *c, *c, *c]\n", "aliases .* are not accepted"),                  # alias bomb
-    ("kind: [rise]\nmedia: rise.mp4\npx_per_m: 2000\n", "'kind' must be one of .* got \\['rise'\\]"),
-    ("kind: rise\nmedia: rise.mp4\npx_per_m: 2000\nrefrence: 1\n", "unknown key 'refrence' .did you mean 'reference'"),
-    ("kind: rise\nmedia: rise.mp4\npx_per_m: 2000\ncranberry: {radius: 0.01}\n", "did you mean 'radius_m'"),
-    ("kind: rise\nmedia: rise.mp4\npx_per_m: " + "9" * 4000 + "\n", "'px_per_m' = 9{50,60}\\.\\.\\. is outside"),
-    ("\ufeffkind: rise\nmedia: rise.mp4\npx_per_m: 2000\nwater: {temperature_c: nan}\n", "temperature_c"),
-    ("kind: rise\nmedia: rise.mp4\npx_per_m: 2000\n".encode("utf-16"), "not UTF-8|invalid YAML"),
-    (b"kind: rise\x00\nmedia: rise.mp4\n", "invalid YAML"),
-], ids=lambda v: ascii(v[:24]))
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        ("kind: rise\nmedia: !include rise.mp4\npx_per_m: 2000\n", "invalid YAML"),  # unknown tag
+        ("kind: rise\nmedia: !!binary cmlzZS5tcDQ=\npx_per_m: 2000\n", "'media' must be a file name"),
+        ("kind: rise\nmedia: rise.mp4\npx_per_m: 2020-01-01\n", "'px_per_m' must be a number"),  # a timestamp
+        (f"kind: rise\nmedia: rise.mp4\npx_per_m: {HUGE}\n", "'px_per_m'.*outside"),  # int beyond float
+        ("kind: rise\nmedia: rise.mp4\npx_per_m: 1e400\n", "'px_per_m' = inf is outside"),  # YAML 1.2 float
+        ("kind: rise\nmedia: rise.mp4\npx_per_m: !!float 1e999x\n", "invalid YAML"),  # the constructor fails
+        pytest.param("[" * 30000, "invalid YAML", marks=pytest.mark.slow),  # deep nesting
+        (f"kind: rise\nmedia: rise.mp4\npx_per_m: 2000\nroi: [0, 0, {HUGE}, 10]\n", "roi"),
+        (f"kind: rise\nmedia: rise.mp4\npx_per_m: 2000\nstudent: {{v_T_m_s: {HUGE}}}\n", "student.v_T_m_s"),
+        ("kind: rise\nmedia: /etc/passwd\npx_per_m: 2000\n", "inside the scene folder"),
+        ("kind: rise\nmedia: sub/../../rise.mp4\npx_per_m: 2000\n", "inside the scene folder"),
+        ("kind: rise\nmedia: .\npx_per_m: 2000\n", "does not exist"),
+        ("kind: rise\nmedia: rise.mp4\npx_per_m: 2000\n" + "x: 1\n" * 20000, "larger than"),
+        ("kind: rise\nmedia: rise.mp4\npx_per_m: 2000\nstudent: &a [*a]\n", "aliases .* are not accepted"),
+        (
+            "a: &a [x, x, x, x, x, x, x, x]\nb: &b [*a, *a, *a, *a, *a, *a, *a, *a]\nc: &c [*b, *b, *b, *b, *b, *b]\n"
+            "d: [*c, *c, *c, *c, *c, *c, *c, *c]\n",
+            "aliases .* are not accepted",
+        ),  # alias bomb
+        ("kind: [rise]\nmedia: rise.mp4\npx_per_m: 2000\n", "'kind' must be one of .* got \\['rise'\\]"),
+        (
+            "kind: rise\nmedia: rise.mp4\npx_per_m: 2000\nrefrence: 1\n",
+            "unknown key 'refrence' .did you mean 'reference'",
+        ),
+        ("kind: rise\nmedia: rise.mp4\npx_per_m: 2000\ncranberry: {radius: 0.01}\n", "did you mean 'radius_m'"),
+        ("kind: rise\nmedia: rise.mp4\npx_per_m: " + "9" * 4000 + "\n", "'px_per_m' = 9{50,60}\\.\\.\\. is outside"),
+        ("\ufeffkind: rise\nmedia: rise.mp4\npx_per_m: 2000\nwater: {temperature_c: nan}\n", "temperature_c"),
+        ("kind: rise\nmedia: rise.mp4\npx_per_m: 2000\n".encode("utf-16"), "not UTF-8|invalid YAML"),
+        (b"kind: rise\x00\nmedia: rise.mp4\n", "invalid YAML"),
+    ],
+    ids=lambda v: ascii(v[:24]),
+)
 def test_hostile_scene_yaml_is_refused(scene, text, match):
     refused(scene, text, match)
 
@@ -188,8 +229,9 @@ def test_unicode_and_spaces_in_names_work_end_to_end(tmp_path):
     folder = tmp_path / "bóg 🍒 scène 1"
     folder.mkdir()
     shutil.copy(SAMPLE / "rise.mp4", folder / "vidéo de la baie.mp4")
-    (folder / "scene.yaml").write_text("kind: rise\nmedia: vidéo de la baie.mp4\npx_per_m: 2000.0\n"
-                                       "cranberry: {id: \"baie n°7 🍒\"}\n", encoding="utf-8")
+    (folder / "scene.yaml").write_text(
+        'kind: rise\nmedia: vidéo de la baie.mp4\npx_per_m: 2000.0\ncranberry: {id: "baie n°7 🍒"}\n', encoding="utf-8"
+    )
     out = tmp_path / "résultats" / folder.name
     proc = run_process("analyze", str(folder), "--out", str(out), "--quiet")  # the names pass through argv
     assert proc.returncode == 0, proc.stderr
@@ -199,13 +241,39 @@ def test_unicode_and_spaces_in_names_work_end_to_end(tmp_path):
 
 @pytest.mark.slow
 @settings(max_examples=200, deadline=None)
-@given(text=st.one_of(
-    st.text(max_size=200),
-    st.lists(st.sampled_from(["kind: rise", "media: rise.mp4", "px_per_m: 2000", "px_per_m: -0", "roi: [1, 2]",
-                              "up: [0, 0]", "student: {a: 1}", "student: [1]", "- x", "? k", "&a x", "*a",
-                              "!!str 5", "!!float 1e999", "!foo bar", "{", "'", "reference: {a: [0, 0], b: [0, 0]}",
-                              "cranberry: {radius_m: 1e-300}", "water: {temperature_c: 1e18}", "kind: " + HUGE]),
-             max_size=8).map("\n".join)))
+@given(
+    text=st.one_of(
+        st.text(max_size=200),
+        st.lists(
+            st.sampled_from(
+                [
+                    "kind: rise",
+                    "media: rise.mp4",
+                    "px_per_m: 2000",
+                    "px_per_m: -0",
+                    "roi: [1, 2]",
+                    "up: [0, 0]",
+                    "student: {a: 1}",
+                    "student: [1]",
+                    "- x",
+                    "? k",
+                    "&a x",
+                    "*a",
+                    "!!str 5",
+                    "!!float 1e999",
+                    "!foo bar",
+                    "{",
+                    "'",
+                    "reference: {a: [0, 0], b: [0, 0]}",
+                    "cranberry: {radius_m: 1e-300}",
+                    "water: {temperature_c: 1e18}",
+                    "kind: " + HUGE,
+                ]
+            ),
+            max_size=8,
+        ).map("\n".join),
+    )
+)
 def test_loader_fuzz_raw_text(tmp_path_factory, text):
     """Arbitrary scene.yaml text: a Scene or a one-line CranberryError, never another exception."""
     folder = tmp_path_factory.mktemp("rawfuzz")

@@ -28,8 +28,19 @@ def section(tmp_path_factory):
     (results / "logs" / "analyze").mkdir(parents=True)
     (results / "logs" / "analyze" / "broken.log").write_text("cranberry analyze: error: missing required key 'media'\n")
     m = json.loads((results / "rise ünï" / "measurement.json").read_text())
-    assert main(["figures", "rise", "--out", str(results / "figures"),
-                 "--measurements", str(results / "rise ünï" / "measurement.json")]) == 0
+    assert (
+        main(
+            [
+                "figures",
+                "rise",
+                "--out",
+                str(results / "figures"),
+                "--measurements",
+                str(results / "rise ünï" / "measurement.json"),
+            ]
+        )
+        == 0
+    )
     (results / "bench").mkdir()
     (results / "bench" / "demo.md").write_text("# Demo bench\n\nSome `text`.\n\n| a | b |\n|--:|:--|\n| 1 | <x> |\n")
     assert main(["report", "--results", str(results), "--scenes", str(scenes)]) == 0
@@ -42,29 +53,32 @@ def test_report_holds_every_piece(section):
     assert "rise ünï" in html
     assert f"{m['v_T_m_s']:.6g}" in html and f"{m['v_T_m_s_err']:.3g}" in html
     truth = json.loads((section["path"].parents[1] / "videos" / "rise ünï" / "truth.json").read_text())
-    assert f"{truth['v_T_m_s']:.6g}" in html                      # truth beside the value
-    assert f"{m['runtime_s']:.3g}" in html                         # run time
-    assert "missing required key" in html                          # the failed scene, with its log line
+    assert f"{truth['v_T_m_s']:.6g}" in html  # truth beside the value
+    assert f"{m['runtime_s']:.3g}" in html  # run time
+    assert "missing required key" in html  # the failed scene, with its log line
     assert "fig2c_terminal_velocity.png" in html and "fit.png" in html
-    assert "<h3>Demo bench</h3>" in html and "<td>&lt;x&gt;</td>" in html   # benchmark table, escaped
+    assert "<h3>Demo bench</h3>" in html and "<td>&lt;x&gt;</td>" in html  # benchmark table, escaped
 
 
 @pytest.mark.slow
 def test_report_is_self_contained(section):
     html = section["html"]
     sources = re.findall(r'(?:src|href)="([^"]+)"', html)
-    assert sources and all(s.startswith(("data:image/png;base64,", "#")) for s in sources), \
-        [s[:40] for s in sources if not s.startswith(("data:", "#"))]
+    assert sources and all(s.startswith(("data:image/png;base64,", "#")) for s in sources), [
+        s[:40] for s in sources if not s.startswith(("data:", "#"))
+    ]
     assert "http://" not in html and "https://" not in html
     assert len(re.findall(r'<img src="data:image/png;base64,', html)) >= 4  # fit, tracking, fig2c, fig2d
 
 
 def test_markdown_tables_and_lists():
     out = markdown("## T\n\npara one\nstill one\n\n- a\n- b `c`\n\n| x | y |\n|---|---|\n| 1 | 2 |\n")
-    assert out.splitlines() == ["<h4>T</h4>", "<p>para one still one</p>",
-                                "<ul><li>a</li><li>b <code>c</code></li></ul>",
-                                "<table><thead><tr><th>x</th><th>y</th></tr></thead>"
-                                "<tbody><tr><td>1</td><td>2</td></tr></tbody></table>"]
+    assert out.splitlines() == [
+        "<h4>T</h4>",
+        "<p>para one still one</p>",
+        "<ul><li>a</li><li>b <code>c</code></li></ul>",
+        "<table><thead><tr><th>x</th><th>y</th></tr></thead><tbody><tr><td>1</td><td>2</td></tr></tbody></table>",
+    ]
 
 
 @pytest.mark.slow
@@ -72,9 +86,23 @@ def test_markdown_tables_and_lists():
 def test_report_renders_in_headless_chromium(section, tmp_path):
     """The page loads offline in a real browser and its DOM holds the scene tables and images."""
     proc = subprocess.run(
-        ["chromium", "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-         "--disable-component-update", "--disable-sync", "--no-first-run", f"--user-data-dir={tmp_path / 'profile'}",
-         "--dump-dom", section["path"].as_uri()], capture_output=True, text=True, timeout=120)
+        [
+            "chromium",
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--no-first-run",
+            f"--user-data-dir={tmp_path / 'profile'}",
+            "--dump-dom",
+            section["path"].as_uri(),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 0, proc.stderr[-2000:]
     dom = proc.stdout
     assert "rise ünï" in dom and dom.count("<img") >= 4 and "<table" in dom
@@ -84,9 +112,15 @@ def test_report_tables_per_item_results(tmp_path):
     """List-of-records fields (a float scene's berries) become a table with value ± error per item."""
     from pipeline.classroom.report import build_report
 
-    m = {"kind": "float", "scene": "two berries", "runtime_s": 1.5, "warnings": ["waterline tilted"],
-         "h_over_R_mean": 1.1, "h_over_R_mean_err": 0.01,
-         "berries": [{"x_px": 10.0, "h_over_R": 1.05, "h_over_R_err": 0.02}, {"x_px": 90.0, "h_over_R": 1.15}]}
+    m = {
+        "kind": "float",
+        "scene": "two berries",
+        "runtime_s": 1.5,
+        "warnings": ["waterline tilted"],
+        "h_over_R_mean": 1.1,
+        "h_over_R_mean_err": 0.01,
+        "berries": [{"x_px": 10.0, "h_over_R": 1.05, "h_over_R_err": 0.02}, {"x_px": 90.0, "h_over_R": 1.15}],
+    }
     (tmp_path / "two berries").mkdir()
     (tmp_path / "two berries" / "measurement.json").write_text(json.dumps(m))
     html = build_report(tmp_path, None)

@@ -51,14 +51,17 @@ def test_rise_time_inverts_height():
         assert rise.rise_time(depth, r, rho) == pytest.approx(t, rel=1e-9)
 
 
-@pytest.mark.parametrize("depth,radius,rho", [
-    (1e4, 1e-6, 0.5),          # deep water, tiny berry: exp() would overflow
-    (1e6, 1e-7, 0.999999),
-    (1e-12, 0.01, 0.5),        # shallow: arccosh(exp(x)) ~ sqrt(2x)
-    (0.5, 0.007, 1e-9),        # nearly weightless berry
-    (0.5, 0.007, 1 - 1e-12),   # nearly neutral
-    (0.5, 1.0, 0.7),           # huge berry
-])
+@pytest.mark.parametrize(
+    "depth,radius,rho",
+    [
+        (1e4, 1e-6, 0.5),  # deep water, tiny berry: exp() would overflow
+        (1e6, 1e-7, 0.999999),
+        (1e-12, 0.01, 0.5),  # shallow: arccosh(exp(x)) ~ sqrt(2x)
+        (0.5, 0.007, 1e-9),  # nearly weightless berry
+        (0.5, 0.007, 1 - 1e-12),  # nearly neutral
+        (0.5, 1.0, 0.7),  # huge berry
+    ],
+)
 def test_rise_time_extremes_against_mpmath(depth, radius, rho):
     got = rise.rise_time(depth, radius, rho)
     want = mp_rise_time(mp.mpf(depth), mp.mpf(radius), mp.mpf(rho))

@@ -12,8 +12,10 @@ from pipeline.kinds.rise.synth import PRESETS
 @pytest.fixture(scope="session")
 def rise_results(rise_scenes, tmp_path_factory):
     out = tmp_path_factory.mktemp("rise-out")
-    return {name: (analyze(folder, out / name), json.loads((folder / "truth.json").read_text()), out / name)
-            for name, folder in rise_scenes.items()}
+    return {
+        name: (analyze(folder, out / name), json.loads((folder / "truth.json").read_text()), out / name)
+        for name, folder in rise_scenes.items()
+    }
 
 
 @pytest.mark.slow
@@ -79,11 +81,15 @@ def test_known_density_ratio_gives_drag_coefficient(rise_scenes, tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("variant", [
-    {"water_rgb": (215, 215, 205), "berry_rgb": (110, 10, 45)},      # white tank, maroon berry
-    {"water_rgb": (60, 110, 70), "fps": 30.0},                          # green tank, 30 fps phone
-    {"water_rgb": (128, 128, 128), "crf": 34, "berry_rgb": (190, 60, 20), "gain": 0.5, "noise_sigma": 6.0},
-], ids=["white-tank", "green-30fps", "grey-crf34-orange-dim"])
+@pytest.mark.parametrize(
+    "variant",
+    [
+        {"water_rgb": (215, 215, 205), "berry_rgb": (110, 10, 45)},  # white tank, maroon berry
+        {"water_rgb": (60, 110, 70), "fps": 30.0},  # green tank, 30 fps phone
+        {"water_rgb": (128, 128, 128), "crf": 34, "berry_rgb": (190, 60, 20), "gain": 0.5, "noise_sigma": 6.0},
+    ],
+    ids=["white-tank", "green-30fps", "grey-crf34-orange-dim"],
+)
 def test_other_looks_than_the_samples(tmp_path, variant):
     """Colours, frame rate and compression unlike the shipped samples: v_T still within 1 %."""
     from pipeline.kinds.rise.synth import RiseSpec, render_rise

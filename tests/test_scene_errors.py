@@ -125,16 +125,37 @@ def test_stale_measurement_is_removed_on_failure(cranberry, scene, tmp_path):
     assert not (out / "measurement.json").exists()
 
 
-_values = st.recursive(st.none() | st.booleans() | st.integers() | st.floats() | st.text(max_size=20),
-                       lambda c: st.lists(c, max_size=4) | st.dictionaries(st.text(max_size=10), c, max_size=4),
-                       max_leaves=10)
+_values = st.recursive(
+    st.none() | st.booleans() | st.integers() | st.floats() | st.text(max_size=20),
+    lambda c: st.lists(c, max_size=4) | st.dictionaries(st.text(max_size=10), c, max_size=4),
+    max_leaves=10,
+)
 
 
 @pytest.mark.slow
 @settings(max_examples=150, deadline=None)
-@given(data=st.dictionaries(st.sampled_from(["kind", "media", "px_per_m", "reference", "up", "roi", "cranberry",
-                                             "water", "frame_rate", "student", "boom_radius_m", "other"]),
-                            _values, max_size=8))
+@given(
+    data=st.dictionaries(
+        st.sampled_from(
+            [
+                "kind",
+                "media",
+                "px_per_m",
+                "reference",
+                "up",
+                "roi",
+                "cranberry",
+                "water",
+                "frame_rate",
+                "student",
+                "boom_radius_m",
+                "other",
+            ]
+        ),
+        _values,
+        max_size=8,
+    )
+)
 def test_loader_fuzz_only_raises_cranberry_error(tmp_path_factory, data):
     import yaml
 
@@ -178,7 +199,9 @@ def test_frame_rate_eight_times_too_high_is_an_impossible_rise(cranberry, scene,
     """frame_rate: 960 on a clip filmed at 120 fps compresses time 8x: g tau_s / v_T falls below 1/2."""
     text = (scene / "scene.yaml").read_text()
     write_yaml(scene, text + "frame_rate: 960\n")
-    assert_cli_error(cranberry, scene, tmp_path, "scene.yaml", "impossible for a berry lighter than water", "frame_rate")
+    assert_cli_error(
+        cranberry, scene, tmp_path, "scene.yaml", "impossible for a berry lighter than water", "frame_rate"
+    )
 
 
 def test_implausible_scale_is_warned_about(cranberry, scene, tmp_path):
@@ -187,7 +210,9 @@ def test_implausible_scale_is_warned_about(cranberry, scene, tmp_path):
 
     text = (scene / "scene.yaml").read_text()
     assert "px_per_m: 2000" in text
-    write_yaml(scene, text.replace("px_per_m: 2000.0", "px_per_m: 200.0").replace("px_per_m: 2000\n", "px_per_m: 200\n"))
+    write_yaml(
+        scene, text.replace("px_per_m: 2000.0", "px_per_m: 200.0").replace("px_per_m: 2000\n", "px_per_m: 200\n")
+    )
     out = tmp_path / "out"
     proc = cranberry("analyze", str(scene), "--out", str(out), "--quiet")
     assert proc.returncode == 0, proc.stderr

@@ -18,8 +18,9 @@ HEAVY = ("lmfit", "numba", "cv2", "matplotlib", "pandas", "trackpy", "av")
 
 
 def snakemake(*args, cwd=ROOT, python_args=()):
-    return subprocess.run([sys.executable, *python_args, "-m", "snakemake", *args], cwd=cwd, capture_output=True,
-                          text=True, timeout=300)
+    return subprocess.run(
+        [sys.executable, *python_args, "-m", "snakemake", *args], cwd=cwd, capture_output=True, text=True, timeout=300
+    )
 
 
 def rule_blocks(text: str, rule: str) -> list[dict[str, str]]:
@@ -34,8 +35,9 @@ def rule_blocks(text: str, rule: str) -> list[dict[str, str]]:
 def job_counts(text: str) -> dict[str, int]:
     """Parse the 'Job stats' table of a dry run."""
     block = text.split("Job stats:")[1]
-    return {m.group(1): int(m.group(2)) for m in re.finditer(r"^(\w+)\s+(\d+)\s*$", block, re.M)
-            if m.group(1) != "total"}
+    return {
+        m.group(1): int(m.group(2)) for m in re.finditer(r"^(\w+)\s+(\d+)\s*$", block, re.M) if m.group(1) != "total"
+    }
 
 
 def test_lint_is_clean():
@@ -55,8 +57,11 @@ def test_rise_dag_has_only_rise_rules(rise_scenes, tmp_path):
 
 def shipped_config() -> dict:
     """config/config.yaml and config/sweep.yaml merged, as the Snakefile loads them."""
-    return {k: v for name in ("config.yaml", "sweep.yaml")
-            for k, v in yaml.safe_load((ROOT / "config" / name).read_text()).items()}
+    return {
+        k: v
+        for name in ("config.yaml", "sweep.yaml")
+        for k, v in yaml.safe_load((ROOT / "config" / name).read_text()).items()
+    }
 
 
 def test_the_snakefile_refuses_a_bad_config_naming_the_key(tmp_path):
@@ -68,14 +73,21 @@ def test_the_snakefile_refuses_a_bad_config_naming_the_key(tmp_path):
     assert "On instance['cluster']['sweep']['A'][0]" in text
 
 
-@pytest.mark.parametrize("change, message", [
-    (lambda c: c.update(results_dri="x"), "'results_dri' was unexpected"),
-    (lambda c: c.update(results_dir=3), "3 is not of type 'string'"),
-    (lambda c: c["cluster"]["sweep"].pop("bond"), "'bond' is a required property"),
-    (lambda c: c["cluster"]["sweep"].update(A=[]), "should be non-empty"),
-    (lambda c: c["cluster"]["sweep"].update(A=[1.0, 1.0]), "has non-unique elements"),
-    (lambda c: c["sweep"]["boom"].append({"name": "half", "radius": 30.0, "final": 15.0}), "'shrink_time' is a dependency"),
-], ids=("unknown key", "wrong type", "missing key", "empty grid", "repeated point", "half a shrink"))
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        (lambda c: c.update(results_dri="x"), "'results_dri' was unexpected"),
+        (lambda c: c.update(results_dir=3), "3 is not of type 'string'"),
+        (lambda c: c["cluster"]["sweep"].pop("bond"), "'bond' is a required property"),
+        (lambda c: c["cluster"]["sweep"].update(A=[]), "should be non-empty"),
+        (lambda c: c["cluster"]["sweep"].update(A=[1.0, 1.0]), "has non-unique elements"),
+        (
+            lambda c: c["sweep"]["boom"].append({"name": "half", "radius": 30.0, "final": 15.0}),
+            "'shrink_time' is a dependency",
+        ),
+    ],
+    ids=("unknown key", "wrong type", "missing key", "empty grid", "repeated point", "half a shrink"),
+)
 def test_the_schema_refuses(change, message):
     from snakemake.exceptions import WorkflowError
     from snakemake.utils import validate
@@ -92,8 +104,15 @@ def cluster_dry_run(tmp_path_factory):
     """A dry run of the default target on the cluster sample alone, with the interpreter's import times."""
     tmp = tmp_path_factory.mktemp("cluster_dag")
     shutil.copytree(ROOT / "videos" / "cluster-sample", tmp / "scenes" / "cluster-sample")
-    proc = snakemake("-n", "--cores", "1", "--config", f"scenes_dir={tmp / 'scenes'}", f"results_dir={tmp / 'res'}",
-                     python_args=("-X", "importtime"))
+    proc = snakemake(
+        "-n",
+        "--cores",
+        "1",
+        "--config",
+        f"scenes_dir={tmp / 'scenes'}",
+        f"results_dir={tmp / 'res'}",
+        python_args=("-X", "importtime"),
+    )
     assert proc.returncode == 0, proc.stdout + proc.stderr
     return proc, tmp / "res" / "cluster-sample"
 
@@ -102,8 +121,17 @@ def test_cluster_dag_runs_the_config_grid_from_declared_files(cluster_dry_run):
     proc, res = cluster_dry_run
     grid = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["cluster"]["sweep"]
     jobs = job_counts(proc.stdout)
-    assert jobs == {"track_cluster": 1, "cluster_simulate": len(grid["A"]) * len(grid["bond"]), "cluster_sweep": 1,
-                    "analyze": 1, "summary": 1, "figures_cluster": 1, "figures_aggregation": 1, "report": 1, "all": 1}
+    assert jobs == {
+        "track_cluster": 1,
+        "cluster_simulate": len(grid["A"]) * len(grid["bond"]),
+        "cluster_sweep": 1,
+        "analyze": 1,
+        "summary": 1,
+        "figures_cluster": 1,
+        "figures_aggregation": 1,
+        "report": 1,
+        "all": 1,
+    }
     sim = [f"{res}/sim/init.csv", f"{res}/sim/args.txt"]
     (track,) = rule_blocks(proc.stdout, "track_cluster")
     assert all(f in track["output"].split(", ") for f in sim)
@@ -137,8 +165,10 @@ def test_the_fit_takes_its_grid_from_the_collected_sweep(tmp_path):
     assert sweep_grid(tmp_path) == [(a, b, None) for a in DEFAULT_SWEEP_A for b in DEFAULT_SWEEP_BOND]
     (tmp_path / "sweep").mkdir()
     (tmp_path / "sweep" / "sweep.csv").write_text("point,n,A,bond\nA0.1_Bo2,5,0.1,2.0\nA0.5335_Bo3,5,0.5335,3.0\n")
-    assert sweep_grid(tmp_path) == [(0.1, 2.0, tmp_path / "sweep" / "A0.1_Bo2" / "trajectory.npz"),
-                                    (0.5335, 3.0, tmp_path / "sweep" / "A0.5335_Bo3" / "trajectory.npz")]
+    assert sweep_grid(tmp_path) == [
+        (0.1, 2.0, tmp_path / "sweep" / "A0.1_Bo2" / "trajectory.npz"),
+        (0.5335, 3.0, tmp_path / "sweep" / "A0.5335_Bo3" / "trajectory.npz"),
+    ]
 
 
 def test_simulate_reads_the_track_steps_options_file(tmp_path):
@@ -146,5 +176,6 @@ def test_simulate_reads_the_track_steps_options_file(tmp_path):
 
     (tmp_path / "args.txt").write_text("--boom-radius 12.5 --t-end 3.0 --B 10.0 --no-progress\n")
     args = build_parser("simulate").parse_args(
-        ["simulate", "--options-file", str(tmp_path / "args.txt"), "--A", "0.5335", "--t-end", "1.5"])
+        ["simulate", "--options-file", str(tmp_path / "args.txt"), "--A", "0.5335", "--t-end", "1.5"]
+    )
     assert (args.boom_radius, args.t_end, args.B, args.no_progress, args.A) == (12.5, 1.5, 10.0, True, 0.5335)

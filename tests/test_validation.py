@@ -19,14 +19,21 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 
-pytestmark = [pytest.mark.slow,
-              pytest.mark.skipif(shutil.which("povray") is None, reason="POV-Ray (povray) is not installed")]
+pytestmark = [
+    pytest.mark.slow,
+    pytest.mark.skipif(shutil.which("povray") is None, reason="POV-Ray (povray) is not installed"),
+]
 
 
 def _analyze(folder: Path, out: Path) -> dict:
     env = dict(os.environ, PYTHONPATH=str(ROOT))
-    proc = subprocess.run([sys.executable, "-m", "pipeline.cli", "analyze", str(folder), "--out", str(out)],
-                          capture_output=True, text=True, env=env, cwd=ROOT)
+    proc = subprocess.run(
+        [sys.executable, "-m", "pipeline.cli", "analyze", str(folder), "--out", str(out)],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=ROOT,
+    )
     assert proc.returncode == 0, proc.stderr[-500:]
     return json.loads((out / "measurement.json").read_text())
 
@@ -70,5 +77,5 @@ def test_truth_reference_points_lie_on_rendered_ticks(scenes):
         frame = next(c.decode(video=0)).to_ndarray(format="gray").astype(float)
     for key in ("a", "b"):
         x, y = scene["reference"][key]
-        col = frame[int(round(y)) - 6:int(round(y)) + 7, int(round(x)) - 1:int(round(x)) + 2].mean(axis=1)
+        col = frame[int(round(y)) - 6 : int(round(y)) + 7, int(round(x)) - 1 : int(round(x)) + 2].mean(axis=1)
         assert abs(int(np.argmin(col)) - 6) <= 1, (key, col.round())

@@ -72,8 +72,10 @@ class Camera:
         r, u, f = self.basis()
         d = self.f_px / h  # POV: up length 1, right length w/h, pixel u = w/2 + d h X/Z
         v3 = "<{:.9f},{:.9f},{:.9f}>".format
-        return (f"camera {{ perspective location {v3(*self.location)} right {v3(*(r * w / h))} "
-                f"up {v3(*u)} direction {v3(*(f * d))} }}")
+        return (
+            f"camera {{ perspective location {v3(*self.location)} right {v3(*(r * w / h))} "
+            f"up {v3(*u)} direction {v3(*(f * d))} }}"
+        )
 
     # -- pixels --------------------------------------------------------------------------------------
     def _pixel(self, d_world: np.ndarray) -> np.ndarray:
@@ -110,10 +112,15 @@ class Camera:
         """The delivered image from a render of :attr:`render_size` (OpenCV remap, bilinear)."""
         import cv2
 
-        yy, xx = np.mgrid[0:self.height, 0:self.width].astype(np.float64)
+        yy, xx = np.mgrid[0 : self.height, 0 : self.width].astype(np.float64)
         pu = self.undistort(np.stack([xx, yy], axis=-1)) + self.margin
-        return cv2.remap(rendered, pu[..., 0].astype(np.float32), pu[..., 1].astype(np.float32),
-                         interpolation=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+        return cv2.remap(
+            rendered,
+            pu[..., 0].astype(np.float32),
+            pu[..., 1].astype(np.float32),
+            interpolation=cv2.INTER_LINEAR,
+            borderMode=cv2.BORDER_REPLICATE,
+        )
 
     # -- projection through flat slabs ---------------------------------------------------------------
     def air_direction(self, p, layers=(), normal=(0.0, 0.0, 1.0)) -> np.ndarray:
@@ -135,8 +142,11 @@ class Camera:
         z_air = zc - sum(t for t, _ in layers)
 
         def miss(s):
-            return z_air * s / math.sqrt(1 - s * s) + sum(
-                t * (s / m) / math.sqrt(1 - (s / m) ** 2) for t, m in layers) - rho
+            return (
+                z_air * s / math.sqrt(1 - s * s)
+                + sum(t * (s / m) / math.sqrt(1 - (s / m) ** 2) for t, m in layers)
+                - rho
+            )
 
         s = brentq(miss, 0.0, 1 - 1e-12, xtol=1e-15)
         return n + lat / rho * (s / math.sqrt(1 - s * s))

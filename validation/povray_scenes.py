@@ -38,9 +38,9 @@ from models.rise import terminal_velocity, transient_time
 from validation.optics import N_GLASS, N_WATER, Camera
 
 GLASS_M = 0.005
-MENISCUS_M = 0.0027       # water climbs the glass this high
-CAPILLARY_M = 0.0027      # decay length of the wall meniscus
-RULER_TICK_M = 0.0008     # width of a tick line
+MENISCUS_M = 0.0027  # water climbs the glass this high
+CAPILLARY_M = 0.0027  # decay length of the wall meniscus
+RULER_TICK_M = 0.0008  # width of a tick line
 
 
 # ------------------------------------------------------------------------------------------------
@@ -85,14 +85,18 @@ plane {{ y, -1.2 pigment {{ checker rgb <0.45,0.45,0.48> rgb <0.55,0.55,0.58> sc
 
 def berry(centre, radius, yaw_deg: float, elong: float = 1.05, spin=(0.0, 0.0, 0.0)) -> str:
     """An oblong berry: radius ``radius`` across, ``elong`` x radius along a horizontal axis at ``yaw_deg``."""
-    return (f"sphere {{ 0, 1 texture {{ T_Berry rotate {v3(spin)} }} scale <{elong * radius:.7f},{radius:.7f},{radius:.7f}> "
-            f"rotate y*{yaw_deg:.3f} translate {v3(centre)} }}\n")
+    return (
+        f"sphere {{ 0, 1 texture {{ T_Berry rotate {v3(spin)} }} scale <{elong * radius:.7f},{radius:.7f},{radius:.7f}> "
+        f"rotate y*{yaw_deg:.3f} translate {v3(centre)} }}\n"
+    )
 
 
 def _prism(profile, length, matrix) -> str:
     pts = ", ".join(f"<{u:.7f},{v:.7f}>" for u, v in profile)
-    return (f"prism {{ linear_sweep linear_spline {-length / 2:.6f}, {length / 2:.6f}, {len(profile)}, {pts} "
-            f"matrix <{', '.join(f'{m:.7f}' for m in matrix)}> }}\n")
+    return (
+        f"prism {{ linear_sweep linear_spline {-length / 2:.6f}, {length / 2:.6f}, {len(profile)}, {pts} "
+        f"matrix <{', '.join(f'{m:.7f}' for m in matrix)}> }}\n"
+    )
 
 
 def meniscus_profile(n: int = 90) -> list[tuple[float, float]]:
@@ -106,8 +110,10 @@ def meniscus_profile(n: int = 90) -> list[tuple[float, float]]:
 def tank(x0, x1, y_bottom, z0, z1, y_top, water: bool = True) -> str:
     """Glass tank (inner box x0..x1, y_bottom.., z0..z1; 5 mm walls) with water up to y = 0 and its wall meniscus."""
     g = GLASS_M
-    out = (f"difference {{ box {{ {v3((x0 - g, y_bottom - g, z0 - g))}, {v3((x1 + g, y_top, z1 + g))} }} "
-           f"box {{ {v3((x0, y_bottom, z0))}, {v3((x1, y_top + 0.1, z1))} }} material {{ M_Glass }} }}\n")
+    out = (
+        f"difference {{ box {{ {v3((x0 - g, y_bottom - g, z0 - g))}, {v3((x1 + g, y_top, z1 + g))} }} "
+        f"box {{ {v3((x0, y_bottom, z0))}, {v3((x1, y_top + 0.1, z1))} }} material {{ M_Glass }} }}\n"
+    )
     # the table under the tank
     out += f"box {{ <-0.8,{y_bottom - g - 0.03:.5f},-0.4>, <0.8,{y_bottom - g:.5f},0.9> pigment {{ rgb <0.62,0.60,0.55> }} finish {{ diffuse 0.7 specular 0.1 }} }}\n"
     if not water:
@@ -120,9 +126,9 @@ def tank(x0, x1, y_bottom, z0, z1, y_top, water: bool = True) -> str:
     w, dz = x1 - x0, z1 - z0
     parts = [f"box {{ {v3((x0 - e, y_bottom - e, z0 - e))}, {v3((x1 + e, 0.0, z1 + e))} }}\n"]
     # prism points (u, v) = (distance from the wall, height); swept along its own y (the wall's length)
-    parts.append(_prism(prof, w + 2 * e, (0, 0, 1, 1, 0, 0, 0, 1, 0, 0, 0, z0 - e)))          # front wall
-    parts.append(_prism(prof, w + 2 * e, (0, 0, -1, 1, 0, 0, 0, 1, 0, 0, 0, z1 + e)))         # back wall
-    parts.append(_prism(prof, dz + 2 * e, (1, 0, 0, 0, 0, 1, 0, 1, 0, x0 - e, 0, (z0 + z1) / 2)))   # left
+    parts.append(_prism(prof, w + 2 * e, (0, 0, 1, 1, 0, 0, 0, 1, 0, 0, 0, z0 - e)))  # front wall
+    parts.append(_prism(prof, w + 2 * e, (0, 0, -1, 1, 0, 0, 0, 1, 0, 0, 0, z1 + e)))  # back wall
+    parts.append(_prism(prof, dz + 2 * e, (1, 0, 0, 0, 0, 1, 0, 1, 0, x0 - e, 0, (z0 + z1) / 2)))  # left
     parts.append(_prism(prof, dz + 2 * e, (-1, 0, 0, 0, 0, 1, 0, 1, 0, x1 + e, 0, (z0 + z1) / 2)))  # right
     return out + "merge {\n" + "".join(parts) + "material { M_Water } }\n"
 
@@ -144,15 +150,35 @@ def ruler(x_centre, y0, y1, z_front, width=0.02, thick=0.001, tick_origin=0.0) -
 # ------------------------------------------------------------------------------------------------
 # rendering
 # ------------------------------------------------------------------------------------------------
-def povray(pov_text: str, workdir: Path, size: tuple[int, int], frames: int | None = None,
-           antialias: float = 0.2, quality: int = 9) -> list[Path]:
+def povray(
+    pov_text: str,
+    workdir: Path,
+    size: tuple[int, int],
+    frames: int | None = None,
+    antialias: float = 0.2,
+    quality: int = 9,
+) -> list[Path]:
     """Render ``pov_text`` (``frames``: an animation over frame_number 0..frames-1); the PNG paths."""
     workdir.mkdir(parents=True, exist_ok=True)
     pov = workdir / "scene.pov"
     pov.write_text(pov_text)
     w, h = size
-    cmd = ["nice", "-n", "10", "povray", f"+I{pov.name}", "+Oimg.png", "+FN", f"+W{w}", f"+H{h}", "-D", "-V",
-           "-GA", f"+Q{quality}", "+WT2"]
+    cmd = [
+        "nice",
+        "-n",
+        "10",
+        "povray",
+        f"+I{pov.name}",
+        "+Oimg.png",
+        "+FN",
+        f"+W{w}",
+        f"+H{h}",
+        "-D",
+        "-V",
+        "-GA",
+        f"+Q{quality}",
+        "+WT2",
+    ]
     if antialias:
         cmd += [f"+A{antialias}", "+AM2", "+R2"]
     if frames:
@@ -234,8 +260,11 @@ def _reference(camera: Camera, x_r, y_a, y_b, z_r, layers, normal=(0, 0, 1)) -> 
     _, pb = camera.project((x_r, y_b, z_r), layers, normal)
     ua, _ = camera.project((x_r, y_a, z_r), layers, normal)
     ub, _ = camera.project((x_r, y_b, z_r), layers, normal)
-    return {"a": [round(float(pa[0]), 2), round(float(pa[1]), 2)], "b": [round(float(pb[0]), 2), round(float(pb[1]), 2)],
-            "length_m": round(abs(y_b - y_a), 6)}, {"a": ua.tolist(), "b": ub.tolist()}
+    return {
+        "a": [round(float(pa[0]), 2), round(float(pa[1]), 2)],
+        "b": [round(float(pb[0]), 2), round(float(pb[1]), 2)],
+        "length_m": round(abs(y_b - y_a), 6),
+    }, {"a": ua.tolist(), "b": ub.tolist()}
 
 
 def _water_layers(depth_behind_inner_glass: float):
@@ -253,10 +282,22 @@ def rise_track(t, z0, t_rel, v_t, tau, z_rest, soft):
     return z_rest - soft * np.logaddexp(0.0, (z_rest - free) / soft)
 
 
-def make_rise(folder: Path, seed: int, ruler_at: str = "plane", distance_m: float = 0.6, dyed: bool = False,
-              fps: float = 60.0, width: int = 288, height: int = 480, sub_frames: int = 2, k1: float = 0.02,
-              antialias: float = 0.2, n_frames: int | None = None, rise_m: float = 0.20,
-              noise_sigma: float = 1.5) -> Path:
+def make_rise(
+    folder: Path,
+    seed: int,
+    ruler_at: str = "plane",
+    distance_m: float = 0.6,
+    dyed: bool = False,
+    fps: float = 60.0,
+    width: int = 288,
+    height: int = 480,
+    sub_frames: int = 2,
+    k1: float = 0.02,
+    antialias: float = 0.2,
+    n_frames: int | None = None,
+    rise_m: float = 0.20,
+    noise_sigma: float = 1.5,
+) -> Path:
     """One berry rising from rest in a glass tank, filmed from ``distance_m`` in front of the glass."""
     t_start = time.perf_counter()
     rng = np.random.default_rng(seed)
@@ -268,8 +309,8 @@ def make_rise(folder: Path, seed: int, ruler_at: str = "plane", distance_m: floa
     v_t = float(terminal_velocity(radius, rho, cd))
     tau = float(transient_time(radius, rho, cd))
     h_cap = float(cap_height_ratio(rho)) * radius
-    z_rest = h_cap - radius                      # centre height floating at rest
-    z0 = z_rest - rise_m                         # release height
+    z_rest = h_cap - radius  # centre height floating at rest
+    z0 = z_rest - rise_m  # release height
     plane_depth = float(rng.uniform(0.035, 0.065))  # berry plane behind the inner face of the front glass
     zb = GLASS_M + plane_depth
     xb = float(rng.uniform(-0.01, 0.01))
@@ -294,8 +335,7 @@ def make_rise(folder: Path, seed: int, ruler_at: str = "plane", distance_m: floa
         raise ValueError(f"ruler_at must be 'plane' or 'glass', got {ruler_at!r}")
     y_a, y_b = round(z0 + 0.005, 2), round(z0 + 0.005, 2) + 0.15
     rulers = {"plane": (xb - 0.035, zb, _water_layers(plane_depth)), "glass": (xb + 0.035, -0.0011, [])}
-    ruler_pov = (ruler(rulers["plane"][0], z0 - 0.02, -0.004, zb)
-                 + ruler(rulers["glass"][0], z0 - 0.02, 0.02, -0.0011))
+    ruler_pov = ruler(rulers["plane"][0], z0 - 0.02, -0.004, zb) + ruler(rulers["glass"][0], z0 - 0.02, 0.02, -0.0011)
     refs = {k: _reference(cam, x, y_a, y_b, z, lay) for k, (x, z, lay) in rulers.items()}
     ref, ref_u = refs[ruler_at]
     # sub-frame times (exposure centred on the frame time) and positions
@@ -308,8 +348,10 @@ def make_rise(folder: Path, seed: int, ruler_at: str = "plane", distance_m: floa
     arr_s = ", ".join(f"{s:.4f}" for s in spin)
     pov = header(cam, dyed) + tank(-0.10, 0.10, -0.26, GLASS_M, GLASS_M + 0.12, 0.04) + ruler_pov
     pov += f"#declare YB = array[{len(y_sub)}] {{ {arr_y} }};\n#declare SP = array[{len(y_sub)}] {{ {arr_s} }};\n"
-    pov += (f"sphere {{ 0, 1 texture {{ T_Berry rotate x*SP[frame_number] }} scale <{1.05 * radius:.7f},{radius:.7f},{radius:.7f}> "
-            f"rotate y*{yaw:.3f} translate <{xb:.7f}, YB[frame_number], {zb:.7f}> }}\n")
+    pov += (
+        f"sphere {{ 0, 1 texture {{ T_Berry rotate x*SP[frame_number] }} scale <{1.05 * radius:.7f},{radius:.7f},{radius:.7f}> "
+        f"rotate y*{yaw:.3f} translate <{xb:.7f}, YB[frame_number], {zb:.7f}> }}\n"
+    )
     work = Path(tempfile.mkdtemp(prefix="pov-rise-"))
     try:
         t0 = time.perf_counter()
@@ -320,8 +362,10 @@ def make_rise(folder: Path, seed: int, ruler_at: str = "plane", distance_m: floa
         shutil.rmtree(work, ignore_errors=True)
     imgs = imgs.reshape(n_frames, sub_frames, *imgs.shape[1:]).mean(axis=1)
     noise = np.random.default_rng(seed + 77)
-    frames = [np.clip(cam.warp(im) + noise.normal(0, noise_sigma, (height, width, 3)) + 0.5, 0, 255).astype(np.uint8)
-              for im in imgs]
+    frames = [
+        np.clip(cam.warp(im) + noise.normal(0, noise_sigma, (height, width, 3)) + 0.5, 0, 255).astype(np.uint8)
+        for im in imgs
+    ]
     write_video(folder / "rise.mp4", frames, fps)
     # truth: physics, and the berry centre's image track (frame times; blur is symmetric about them)
     y_fr = rise_track(times, z0, t_rel, v_t, tau, z_rest, 0.2 * radius)
@@ -336,26 +380,61 @@ def make_rise(folder: Path, seed: int, ruler_at: str = "plane", distance_m: floa
     _, p_hi = cam.project((xb, y_fr[mid] + 0.01, zb), _water_layers(plane_depth))
     px_per_m_plane = float(np.linalg.norm(p_hi - p_lo) / 0.02)
     px_per_m_ref = math.dist(ref["a"], ref["b"]) / ref["length_m"]
-    scene = {"kind": "rise", "media": "rise.mp4", "reference": ref, "frame_rate": float(fps),
-             "cranberry": {"id": f"povray-rise-{seed}"}, "water": {"temperature_c": 20.0}}
+    scene = {
+        "kind": "rise",
+        "media": "rise.mp4",
+        "reference": ref,
+        "frame_rate": float(fps),
+        "cranberry": {"id": f"povray-rise-{seed}"},
+        "water": {"temperature_c": 20.0},
+    }
     truth = {
-        "kind": "rise", "v_T_m_s": v_t, "v_T_linear_m_s": v_t, "tau_s_s": tau, "radius_m": radius,
-        "density_ratio": rho, "drag_coefficient": cd, "release_s": t_rel, "arrival_s": t_arrive,
-        "transient_in_view": True, "n_frames": n_frames,
+        "kind": "rise",
+        "v_T_m_s": v_t,
+        "v_T_linear_m_s": v_t,
+        "tau_s_s": tau,
+        "radius_m": radius,
+        "density_ratio": rho,
+        "drag_coefficient": cd,
+        "release_s": t_rel,
+        "arrival_s": t_arrive,
+        "transient_in_view": True,
+        "n_frames": n_frames,
         "image": "delivered (barrel-distorted) unless a key says undistorted; pixel centres at integers",
         "radius_note": "radius_m is the berry's short semi-axis (it is 5 % longer along a horizontal axis)",
-        "px_per_m_reference": px_per_m_ref, "px_per_m_berry_plane": px_per_m_plane,
+        "px_per_m_reference": px_per_m_ref,
+        "px_per_m_berry_plane": px_per_m_plane,
         "scale_ratio_plane_over_reference": px_per_m_plane / px_per_m_ref,
         "reference_undistorted": ref_u,
         "references": {k: {"reference": r, "undistorted": u} for k, (r, u) in refs.items()},
-        "track_px": [{"frame": i, "t_s": float(times[i]), "x_px": float(track_d[i][0]), "y_px": float(track_d[i][1])}
-                     for i in range(n_frames)],
-        "spec": {"seed": seed, "generator": "validation.povray_scenes.make_rise", "ruler_at": ruler_at,
-                 "camera_distance_m": distance_m, "camera_height_m": y_cam, "dyed": dyed, "fps": fps, "noise_sigma": noise_sigma,
-                 "width": width, "height": height, "sub_frames": sub_frames, "exposure_s": exposure, "k1": k1,
-                 "f_px": f_px, "berry_plane_depth_m": plane_depth, "berry_x_m": xb, "release_height_m": z0,
-                 "rest_height_m": z_rest, "rise_m": rise_m, "antialias": antialias,
-                 "render_s": render_s, "total_s": time.perf_counter() - t_start},
+        "track_px": [
+            {"frame": i, "t_s": float(times[i]), "x_px": float(track_d[i][0]), "y_px": float(track_d[i][1])}
+            for i in range(n_frames)
+        ],
+        "spec": {
+            "seed": seed,
+            "generator": "validation.povray_scenes.make_rise",
+            "ruler_at": ruler_at,
+            "camera_distance_m": distance_m,
+            "camera_height_m": y_cam,
+            "dyed": dyed,
+            "fps": fps,
+            "noise_sigma": noise_sigma,
+            "width": width,
+            "height": height,
+            "sub_frames": sub_frames,
+            "exposure_s": exposure,
+            "k1": k1,
+            "f_px": f_px,
+            "berry_plane_depth_m": plane_depth,
+            "berry_x_m": xb,
+            "release_height_m": z0,
+            "rest_height_m": z_rest,
+            "rise_m": rise_m,
+            "antialias": antialias,
+            "render_s": render_s,
+            "total_s": time.perf_counter() - t_start,
+        },
     }
     return _finish(folder, scene, truth, pov)
 
@@ -383,9 +462,20 @@ def _render_still(pov: str, cam: Camera, antialias: float) -> tuple[np.ndarray, 
 # ------------------------------------------------------------------------------------------------
 # float
 # ------------------------------------------------------------------------------------------------
-def make_float(folder: Path, seed: int, camera_height_m: float = 0.001, distance_m: float = 0.45, dyed: bool = True,
-               ruler_at: str = "plane", n_berries: int | None = None, width: int = 640, height: int = 360,
-               k1: float = 0.02, antialias: float = 0.2, media: str = "float.png") -> Path:
+def make_float(
+    folder: Path,
+    seed: int,
+    camera_height_m: float = 0.001,
+    distance_m: float = 0.45,
+    dyed: bool = True,
+    ruler_at: str = "plane",
+    n_berries: int | None = None,
+    width: int = 640,
+    height: int = 360,
+    k1: float = 0.02,
+    antialias: float = 0.2,
+    media: str = "float.png",
+) -> Path:
     """2-4 berries floating at the cap height of their density ratio, side view through the front glass.
 
     ``camera_height_m``: the camera's height above the undisturbed water surface
@@ -402,13 +492,20 @@ def make_float(folder: Path, seed: int, camera_height_m: float = 0.001, distance
     field_m = 0.115
     slots = np.linspace(-field_m / 2, field_m / 2, n + 2)[1:-1]
     berries = []
-    for i, x in enumerate(slots):
+    for x in slots:
         r = float(rng.uniform(0.005, 0.0075))
         rho = float(rng.uniform(0.30, 0.65))
         hr = float(cap_height_ratio(rho))
-        berries.append({"x_m": float(x + rng.uniform(-0.15, 0.15) * (slots[1] - slots[0] if n > 1 else 0.02)),
-                        "radius_m": r, "density_ratio": rho, "h_over_R": hr, "yaw_deg": float(rng.uniform(0, 180)),
-                        "centre": (0.0, (hr - 1.0) * r, zb)})
+        berries.append(
+            {
+                "x_m": float(x + rng.uniform(-0.15, 0.15) * (slots[1] - slots[0] if n > 1 else 0.02)),
+                "radius_m": r,
+                "density_ratio": rho,
+                "h_over_R": hr,
+                "yaw_deg": float(rng.uniform(0, 180)),
+                "centre": (0.0, (hr - 1.0) * r, zb),
+            }
+        )
         berries[-1]["centre"] = (berries[-1]["x_m"], (hr - 1.0) * r, zb)
     loc = (float(rng.uniform(-0.005, 0.005)), camera_height_m, -distance_m)
     fwd, up = _aim(loc, (loc[0], 0.0, zb))
@@ -422,15 +519,20 @@ def make_float(folder: Path, seed: int, camera_height_m: float = 0.001, distance
     if ruler_at not in ("plane", "glass"):
         raise ValueError(f"ruler_at must be 'plane' or 'glass', got {ruler_at!r}")
     y_a, y_b = 0.01, 0.02
-    rulers = {"plane": (loc[0] - field_m / 2 + 0.006, zb, [(GLASS_M, N_GLASS), (plane_depth, 1.0)]),
-              "glass": (loc[0] + field_m / 2 - 0.006, -0.0011, [])}
-    ruler_pov = (ruler(rulers["plane"][0], 0.006, 0.05, zb, width=0.008)
-                 + ruler(rulers["glass"][0], 0.006, 0.05, -0.0011, width=0.008))
+    rulers = {
+        "plane": (loc[0] - field_m / 2 + 0.006, zb, [(GLASS_M, N_GLASS), (plane_depth, 1.0)]),
+        "glass": (loc[0] + field_m / 2 - 0.006, -0.0011, []),
+    }
+    ruler_pov = ruler(rulers["plane"][0], 0.006, 0.05, zb, width=0.008) + ruler(
+        rulers["glass"][0], 0.006, 0.05, -0.0011, width=0.008
+    )
     refs = {k: _reference(cam, x, y_a, y_b, z, lay) for k, (x, z, lay) in rulers.items()}
     ref, ref_u = refs[ruler_at]
     pov = header(cam, dyed) + tank(-0.14, 0.14, -0.12, GLASS_M, GLASS_M + 0.10, 0.05) + ruler_pov
-    pov += "".join(berry(b["centre"], b["radius_m"], b["yaw_deg"], spin=(rng.uniform(0, 360), 0, rng.uniform(0, 360)))
-                   for b in berries)
+    pov += "".join(
+        berry(b["centre"], b["radius_m"], b["yaw_deg"], spin=(rng.uniform(0, 360), 0, rng.uniform(0, 360)))
+        for b in berries
+    )
     img, render_s = _render_still(pov, cam, antialias)
     write_image(folder / media, img)
     # truth in the image: the berry's outline as seen above water through the glass (air behind it)
@@ -442,28 +544,57 @@ def make_float(folder: Path, seed: int, camera_height_m: float = 0.001, distance
         top_u, top_d = cam.project(c + [0, b["radius_m"], 0], air)
         side_u, side_d = cam.project(c + [b["radius_m"], 0, 0], air)
         wl_u, wl_d = cam.project((c[0], 0.0, zb), air)
-        rows.append({"x_px": float(pc_d[0]), "y_px": float(pc_d[1]),
-                     "radius_px": float(np.linalg.norm(top_d - pc_d)), "radius_m": b["radius_m"],
-                     "h_over_R": b["h_over_R"], "density_ratio": b["density_ratio"],
-                     "density_ratio_buoyancy_only": b["density_ratio"],
-                     "waterline_y_px_at_berry": float(wl_d[1]), "yaw_deg": b["yaw_deg"],
-                     "x_px_undistorted": float(pc_u[0]), "y_px_undistorted": float(pc_u[1])})
+        rows.append(
+            {
+                "x_px": float(pc_d[0]),
+                "y_px": float(pc_d[1]),
+                "radius_px": float(np.linalg.norm(top_d - pc_d)),
+                "radius_m": b["radius_m"],
+                "h_over_R": b["h_over_R"],
+                "density_ratio": b["density_ratio"],
+                "density_ratio_buoyancy_only": b["density_ratio"],
+                "waterline_y_px_at_berry": float(wl_d[1]),
+                "yaw_deg": b["yaw_deg"],
+                "x_px_undistorted": float(pc_u[0]),
+                "y_px_undistorted": float(pc_u[1]),
+            }
+        )
     _, wl_c = cam.project((loc[0], 0.0, zb), air)
-    scene = {"kind": "float", "media": media, "reference": ref,
-             "cranberry": {"id": f"povray-float-{seed}"}, "water": {"temperature_c": 20.0}}
+    scene = {
+        "kind": "float",
+        "media": media,
+        "reference": ref,
+        "cranberry": {"id": f"povray-float-{seed}"},
+        "water": {"temperature_c": 20.0},
+    }
     truth = {
-        "kind": "float", "berries": rows, "h_over_R_mean": float(np.mean([b["h_over_R"] for b in berries])),
-        "n_berries": n, "waterline_y_px_at_center": float(wl_c[1]),
+        "kind": "float",
+        "berries": rows,
+        "h_over_R_mean": float(np.mean([b["h_over_R"] for b in berries])),
+        "n_berries": n,
+        "waterline_y_px_at_center": float(wl_c[1]),
         "image": "delivered (barrel-distorted) unless a key says undistorted; pixel centres at integers",
         "h_over_R_note": "h = height of the berry's top above the undisturbed water level (far from walls and berries); "
-                         "R = its vertical semi-axis; berries are 5 % longer along a horizontal axis; "
-                         "no meniscus is modelled around the berries (the wall meniscus is)",
+        "R = its vertical semi-axis; berries are 5 % longer along a horizontal axis; "
+        "no meniscus is modelled around the berries (the wall meniscus is)",
         "reference_undistorted": ref_u,
         "references": {k: {"reference": r, "undistorted": u} for k, (r, u) in refs.items()},
-        "spec": {"seed": seed, "generator": "validation.povray_scenes.make_float", "ruler_at": ruler_at,
-                 "camera_distance_m": distance_m, "camera_height_m": camera_height_m, "dyed": dyed,
-                 "width": width, "height": height, "k1": k1, "f_px": f_px, "berry_plane_depth_m": plane_depth,
-                 "antialias": antialias, "render_s": render_s, "total_s": time.perf_counter() - t_start},
+        "spec": {
+            "seed": seed,
+            "generator": "validation.povray_scenes.make_float",
+            "ruler_at": ruler_at,
+            "camera_distance_m": distance_m,
+            "camera_height_m": camera_height_m,
+            "dyed": dyed,
+            "width": width,
+            "height": height,
+            "k1": k1,
+            "f_px": f_px,
+            "berry_plane_depth_m": plane_depth,
+            "antialias": antialias,
+            "render_s": render_s,
+            "total_s": time.perf_counter() - t_start,
+        },
     }
     return _finish(folder, scene, truth, pov)
 
@@ -476,9 +607,18 @@ def _support(n, u, r, elong):
     return math.sqrt(r * r + (elong**2 - 1) * r * r * float(n @ u) ** 2)
 
 
-def make_pile(folder: Path, seed: int, distance_m: float = 0.8, camera_height_m: float | None = None,
-              width: int = 640, height: int = 400, k1: float = 0.02, antialias: float = 0.2,
-              angle_deg: float | None = None, media: str = "pile.png") -> Path:
+def make_pile(
+    folder: Path,
+    seed: int,
+    distance_m: float = 0.8,
+    camera_height_m: float | None = None,
+    width: int = 640,
+    height: int = 400,
+    k1: float = 0.02,
+    antialias: float = 0.2,
+    angle_deg: float | None = None,
+    media: str = "pile.png",
+) -> Path:
     """A conical heap of oblong berries whose tops touch a cone of known slope, side view on a plate."""
     t_start = time.perf_counter()
     rng = np.random.default_rng(2000 + seed)
@@ -512,11 +652,12 @@ def make_pile(folder: Path, seed: int, distance_m: float = 0.8, camera_height_m:
         centres.append(c)
         axes.append(math.degrees(yaw))
     # toe ring: berries resting on the plate around the base, tangent to the cone too
-    c_arr = np.asarray(centres)
     core_drop = 1.6 * R / cs
     pov_b = "".join(berry(tuple(c), R, a, elong, spin=tuple(rng.uniform(0, 360, 3))) for c, a in zip(centres, axes))
-    core = (f"cone {{ <0,{plate_top:.6f},0>, {max(rb - core_drop / math.tan(theta), 0.01):.6f}, "
-            f"<0,{H - core_drop:.6f},0>, 0.0 texture {{ T_Berry scale 0.5 }} }}\n")
+    core = (
+        f"cone {{ <0,{plate_top:.6f},0>, {max(rb - core_drop / math.tan(theta), 0.01):.6f}, "
+        f"<0,{H - core_drop:.6f},0>, 0.0 texture {{ T_Berry scale 0.5 }} }}\n"
+    )
     if camera_height_m is None:
         camera_height_m = float(rng.uniform(0.3, 0.7)) * H
     loc = (float(rng.uniform(-0.01, 0.01)), camera_height_m, -distance_m)
@@ -525,11 +666,15 @@ def make_pile(folder: Path, seed: int, distance_m: float = 0.8, camera_height_m:
     f_px = width * distance_m / field_m
     margin = int(math.ceil(k1 * math.hypot(width, height) / 2)) + 3
     cam = Camera(location=loc, width=width, height=height, f_px=f_px, forward=fwd, up=up, k1=k1, margin=margin)
-    header_txt = header(cam).split("#declare M_Glass")[0] + "#declare T_Berry" + header(cam).split("#declare T_Berry")[1]
-    plate = (f"cylinder {{ <0,{plate_top - 0.006:.6f},0>, <0,{plate_top:.6f},0>, {rb + 0.05:.5f} "
-             f"pigment {{ rgb <0.93,0.93,0.90> }} finish {{ diffuse 0.8 specular 0.2 }} }}\n"
-             f"box {{ <-0.8,{plate_top - 0.036:.5f},-0.5>, <0.8,{plate_top - 0.006:.5f},0.9> "
-             f"pigment {{ rgb <0.32,0.34,0.42> }} finish {{ diffuse 0.7 specular 0.1 }} }}\n")
+    header_txt = (
+        header(cam).split("#declare M_Glass")[0] + "#declare T_Berry" + header(cam).split("#declare T_Berry")[1]
+    )
+    plate = (
+        f"cylinder {{ <0,{plate_top - 0.006:.6f},0>, <0,{plate_top:.6f},0>, {rb + 0.05:.5f} "
+        f"pigment {{ rgb <0.93,0.93,0.90> }} finish {{ diffuse 0.8 specular 0.2 }} }}\n"
+        f"box {{ <-0.8,{plate_top - 0.036:.5f},-0.5>, <0.8,{plate_top - 0.006:.5f},0.9> "
+        f"pigment {{ rgb <0.32,0.34,0.42> }} finish {{ diffuse 0.7 specular 0.1 }} }}\n"
+    )
     pov = header_txt + plate + core + pov_b
     img, render_s = _render_still(pov, cam, antialias)
     write_image(folder / media, img)
@@ -551,18 +696,40 @@ def make_pile(folder: Path, seed: int, distance_m: float = 0.8, camera_height_m:
             m = sel & (hgt > 0.2 * hmax) & (hgt < 0.8 * hmax)
             slope = np.polyfit(top[m, 0], top[m, 1], 1)[0]
             img_angles[f"image_{side}_deg{name}"] = float(math.degrees(math.atan(abs(slope))))
-    scene = {"kind": "pile", "media": media, "px_per_m": round(float(f_px / distance_m), 3),
-             "cranberry": {"id": f"povray-pile-{seed}"}}
+    scene = {
+        "kind": "pile",
+        "media": media,
+        "px_per_m": round(float(f_px / distance_m), 3),
+        "cranberry": {"id": f"povray-pile-{seed}"},
+    }
     deg = math.degrees(theta)
     truth = {
-        "kind": "pile", "left_deg": deg, "right_deg": deg, "angle_deg": deg, "roll_deg": 0.0, "radius_m": R,
-        "n_berries_rendered": len(centres), **img_angles,
+        "kind": "pile",
+        "left_deg": deg,
+        "right_deg": deg,
+        "angle_deg": deg,
+        "roll_deg": 0.0,
+        "radius_m": R,
+        "n_berries_rendered": len(centres),
+        **img_angles,
         "image": "angle_deg/left_deg/right_deg: the 3-D cone tangent to the berry tops; image_*_deg: its silhouette "
-                 "in the delivered picture (perspective + barrel, fitted between 20 % and 80 % of the height)",
-        "spec": {"seed": seed, "generator": "validation.povray_scenes.make_pile", "camera_distance_m": distance_m,
-                 "camera_height_m": camera_height_m, "width": width, "height": height, "k1": k1, "f_px": f_px,
-                 "base_radius_m": rb, "height_m": H, "elongation": elong, "antialias": antialias,
-                 "render_s": render_s, "total_s": time.perf_counter() - t_start},
+        "in the delivered picture (perspective + barrel, fitted between 20 % and 80 % of the height)",
+        "spec": {
+            "seed": seed,
+            "generator": "validation.povray_scenes.make_pile",
+            "camera_distance_m": distance_m,
+            "camera_height_m": camera_height_m,
+            "width": width,
+            "height": height,
+            "k1": k1,
+            "f_px": f_px,
+            "base_radius_m": rb,
+            "height_m": H,
+            "elongation": elong,
+            "antialias": antialias,
+            "render_s": render_s,
+            "total_s": time.perf_counter() - t_start,
+        },
     }
     return _finish(folder, scene, truth, pov)
 
@@ -570,9 +737,19 @@ def make_pile(folder: Path, seed: int, distance_m: float = 0.8, camera_height_m:
 # ------------------------------------------------------------------------------------------------
 # cluster
 # ------------------------------------------------------------------------------------------------
-def make_cluster(folder: Path, seed: int, camera_height_m: float = 0.7, n_berries: int | None = None,
-                 n_frames: int = 5, fps: float = 5.0, width: int = 480, height: int = 480, k1: float = 0.02,
-                 antialias: float = 0.2, drift_m: float = 0.0006) -> Path:
+def make_cluster(
+    folder: Path,
+    seed: int,
+    camera_height_m: float = 0.7,
+    n_berries: int | None = None,
+    n_frames: int = 5,
+    fps: float = 5.0,
+    width: int = 480,
+    height: int = 480,
+    k1: float = 0.02,
+    antialias: float = 0.2,
+    drift_m: float = 0.0006,
+) -> Path:
     """Top view of berries floating inside a floating ring (torus boom), a few frames of slow drift."""
     t_start = time.perf_counter()
     rng = np.random.default_rng(3000 + seed)
@@ -607,20 +784,25 @@ def make_cluster(folder: Path, seed: int, camera_height_m: float = 0.7, n_berrie
     field_m = 2 * (Rm + a) + 0.03
     f_px = width * (camera_height_m - y_c) / field_m
     margin = int(math.ceil(k1 * math.hypot(width, height) / 2)) + 3
-    cam = Camera(location=loc, width=width, height=height, f_px=f_px, forward=(0, -1, 0), up=(0, 0, 1),
-                 k1=k1, margin=margin)
+    cam = Camera(
+        location=loc, width=width, height=height, f_px=f_px, forward=(0, -1, 0), up=(0, 0, 1), k1=k1, margin=margin
+    )
     hdr = header(cam, dyed=False).replace("light_source { <-0.7, 1.4, -1.1>", "light_source { <-0.5, 1.6, 0.4>")
-    water = ("box { <-0.6,-0.05,-0.6>, <0.6,0.0,0.6> material { M_Water } }\n"
-             "box { <-0.7,-0.07,-0.7>, <0.7,-0.05,0.7> pigment { rgb <0.20,0.26,0.30> } finish { diffuse 0.8 } }\n"
-             "box { <-0.5,1.9,-0.3>, <0.3,1.95,0.5> pigment { rgb 1 } finish { emission 1.2 diffuse 0 } }\n")
-    boom = (f"torus {{ {Rm:.5f}, {a:.5f} pigment {{ rgb <0.93,0.86,0.35> }} finish {{ diffuse 0.8 phong 0.4 phong_size 40 }} }}\n")
+    water = (
+        "box { <-0.6,-0.05,-0.6>, <0.6,0.0,0.6> material { M_Water } }\n"
+        "box { <-0.7,-0.07,-0.7>, <0.7,-0.05,0.7> pigment { rgb <0.20,0.26,0.30> } finish { diffuse 0.8 } }\n"
+        "box { <-0.5,1.9,-0.3>, <0.3,1.95,0.5> pigment { rgb 1 } finish { emission 1.2 diffuse 0 } }\n"
+    )
+    boom = f"torus {{ {Rm:.5f}, {a:.5f} pigment {{ rgb <0.93,0.86,0.35> }} finish {{ diffuse 0.8 phong 0.4 phong_size 40 }} }}\n"
     arr = lambda k: ", ".join(f"{traj[f, k // 2, k % 2]:.7f}" for f in range(n_frames))  # noqa: E731
     pov = hdr + water + boom
     for i in range(n):
         pov += f"#declare BX{i} = array[{n_frames}] {{ {arr(2 * i)} }};\n#declare BZ{i} = array[{n_frames}] {{ {arr(2 * i + 1)} }};\n"
         sp = rng.uniform(0, 360, 3)
-        pov += (f"sphere {{ 0, 1 texture {{ T_Berry rotate {v3(sp)} }} scale <{1.05 * R:.7f},{R:.7f},{R:.7f}> rotate y*{yaw[i]:.3f} "
-                f"translate <BX{i}[frame_number], {y_c:.7f}, BZ{i}[frame_number]> }}\n")
+        pov += (
+            f"sphere {{ 0, 1 texture {{ T_Berry rotate {v3(sp)} }} scale <{1.05 * R:.7f},{R:.7f},{R:.7f}> rotate y*{yaw[i]:.3f} "
+            f"translate <BX{i}[frame_number], {y_c:.7f}, BZ{i}[frame_number]> }}\n"
+        )
     work = Path(tempfile.mkdtemp(prefix="pov-cluster-"))
     try:
         t0 = time.perf_counter()
@@ -637,14 +819,25 @@ def make_cluster(folder: Path, seed: int, camera_height_m: float = 0.7, n_berrie
             c3 = (traj[f, i, 0], y_c, traj[f, i, 1])
             cu, ru = cam.sphere_outline_centre(c3, R)
             cd = cam.distort(cu)
-            rows.append({"frame": f, "t_s": f / fps, "id": i, "x_px": float(cd[0]), "y_px": float(cd[1]),
-                         "r_px": float(ru), "x_px_undistorted": float(cu[0]), "y_px_undistorted": float(cu[1])})
+            rows.append(
+                {
+                    "frame": f,
+                    "t_s": f / fps,
+                    "id": i,
+                    "x_px": float(cd[0]),
+                    "y_px": float(cd[1]),
+                    "r_px": float(ru),
+                    "x_px_undistorted": float(cu[0]),
+                    "y_px_undistorted": float(cu[1]),
+                }
+            )
     import pandas as pd
 
     pd.DataFrame(rows).to_csv(folder / "truth_positions.csv", index=False)
     psi, phi = np.meshgrid(np.linspace(0, np.pi / 2, 91), np.linspace(0, 2 * np.pi, 721))
-    pts = np.stack([(Rm - a * np.cos(psi)) * np.cos(phi), a * np.sin(psi), (Rm - a * np.cos(psi)) * np.sin(phi)],
-                   axis=-1).reshape(-1, 3)
+    pts = np.stack(
+        [(Rm - a * np.cos(psi)) * np.cos(phi), a * np.sin(psi), (Rm - a * np.cos(psi)) * np.sin(phi)], axis=-1
+    ).reshape(-1, 3)
     pu, pdl = cam.project(pts)
     out = {}
     for name, pix in (("", pdl), ("_undistorted", pu)):
@@ -654,19 +847,41 @@ def make_cluster(folder: Path, seed: int, camera_height_m: float = 0.7, n_berrie
         inner = np.array([rad[ang == k].min() for k in np.unique(ang)])
         out[f"boom_radius_px{name}"] = float(inner.mean())
         out[f"boom_center_px{name}"] = c0.tolist()
-    scene = {"kind": "cluster", "media": "cluster.mp4", "px_per_m": round(float(f_px / (camera_height_m - y_c)), 3),
-             "cranberry": {"id": f"povray-cluster-{seed}", "radius_m": R}}
+    scene = {
+        "kind": "cluster",
+        "media": "cluster.mp4",
+        "px_per_m": round(float(f_px / (camera_height_m - y_c)), 3),
+        "cranberry": {"id": f"povray-cluster-{seed}", "radius_m": R},
+    }
     truth = {
-        "kind": "cluster", "n_berries": n, "n_berries_err": 0.0, **out,
-        "radius_px": float(np.mean([r["r_px"] for r in rows])), "radius_m": R, "density_ratio": rho,
-        "positions_csv": "truth_positions.csv", "n_frames": n_frames,
+        "kind": "cluster",
+        "n_berries": n,
+        "n_berries_err": 0.0,
+        **out,
+        "radius_px": float(np.mean([r["r_px"] for r in rows])),
+        "radius_m": R,
+        "density_ratio": rho,
+        "positions_csv": "truth_positions.csv",
+        "n_frames": n_frames,
         "image": "delivered (barrel-distorted) unless a key says undistorted; pixel centres at integers; "
-                 "berry centres are the centres of their perspective outlines; boom radius = mean radius of the "
-                 "ring's inner silhouette about the mean of its projected points",
-        "spec": {"seed": seed, "generator": "validation.povray_scenes.make_cluster", "camera_height_m": camera_height_m,
-                 "width": width, "height": height, "k1": k1, "f_px": f_px, "boom_major_m": Rm, "boom_tube_m": a,
-                 "fps": fps, "drift_m": drift_m, "antialias": antialias, "render_s": render_s,
-                 "total_s": time.perf_counter() - t_start},
+        "berry centres are the centres of their perspective outlines; boom radius = mean radius of the "
+        "ring's inner silhouette about the mean of its projected points",
+        "spec": {
+            "seed": seed,
+            "generator": "validation.povray_scenes.make_cluster",
+            "camera_height_m": camera_height_m,
+            "width": width,
+            "height": height,
+            "k1": k1,
+            "f_px": f_px,
+            "boom_major_m": Rm,
+            "boom_tube_m": a,
+            "fps": fps,
+            "drift_m": drift_m,
+            "antialias": antialias,
+            "render_s": render_s,
+            "total_s": time.perf_counter() - t_start,
+        },
     }
     return _finish(folder, scene, truth, pov)
 

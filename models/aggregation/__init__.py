@@ -14,17 +14,61 @@ Typical use::
 from .forces import ForceField, all_pairs_forces
 from .integrators import SCHEMES, Dynamics, SimulationError
 from .neighbors import NeighborList
-from .observables import (area_fraction, closest_distance, cluster_size_distribution, clusters, disc_overlap_area,
-                          kinetic_energy, pair_correlation, psi6)
+from .observables import (
+    area_fraction,
+    closest_distance,
+    cluster_size_distribution,
+    clusters,
+    disc_overlap_area,
+    kinetic_energy,
+    pair_correlation,
+    psi6,
+)
 from .placement import max_packable, place_berries
-from .potentials import (HEX_PACKING, Boom, Model, boom_derivative, boom_energy, cutoff_radius,
-                         morse_curvature, morse_derivative, morse_energy, tail_force_bound)
+from .potentials import (
+    HEX_PACKING,
+    Boom,
+    Model,
+    boom_derivative,
+    boom_energy,
+    cutoff_radius,
+    morse_curvature,
+    morse_derivative,
+    morse_energy,
+    tail_force_bound,
+)
 from .simulation import INTEGRATORS, SERIES, SimulationResult, measure, simulate
 
 __all__ = [
-    "Boom", "Dynamics", "ForceField", "HEX_PACKING", "INTEGRATORS", "Model", "NeighborList", "SCHEMES",
-    "SERIES", "SimulationError", "SimulationResult", "all_pairs_forces", "area_fraction", "boom_derivative",
-    "boom_energy", "closest_distance", "cluster_size_distribution", "clusters", "cutoff_radius", "disc_overlap_area",
-    "kinetic_energy", "max_packable", "measure", "morse_curvature", "morse_derivative", "morse_energy",
-    "pair_correlation", "place_berries", "psi6", "simulate", "tail_force_bound",
+    "Boom",
+    "Dynamics",
+    "ForceField",
+    "HEX_PACKING",
+    "INTEGRATORS",
+    "Model",
+    "NeighborList",
+    "SCHEMES",
+    "SERIES",
+    "SimulationError",
+    "SimulationResult",
+    "all_pairs_forces",
+    "area_fraction",
+    "boom_derivative",
+    "boom_energy",
+    "closest_distance",
+    "cluster_size_distribution",
+    "clusters",
+    "cutoff_radius",
+    "disc_overlap_area",
+    "kinetic_energy",
+    "max_packable",
+    "measure",
+    "morse_curvature",
+    "morse_derivative",
+    "morse_energy",
+    "pair_correlation",
+    "place_berries",
+    "psi6",
+    "simulate",
+    "tail_force_bound",
 ]

@@ -102,7 +102,7 @@ def pair_force_on(i, x, start, count, index, A, s, r_cut, f_shift, u_shift, want
     n = count[i]
     # a run of its own from 0: indices LLVM knows non-negative, so index loads are contiguous
     # vector loads, not gathers (~1.5x faster force pass)
-    run = index[start[i]:start[i] + padded(n)]
+    run = index[start[i] : start[i] + padded(n)]
     for k in range(run.size):  # whole vectors: the padding is masked
         j = run[k]
         dx = xi - x[j, 0]

@@ -86,8 +86,9 @@ def _kick_drift_block(x, x_out, v, f, x_ref, lo, hi, kick, dt, scheme):
     c, one_minus_c = math.exp(-dt), -math.expm1(-dt)
     m = 0.0
     for i in range(lo, hi):
-        px, py, vx, vy = _drift(x[i, 0], x[i, 1], v[i, 0] + kick * f[i, 0], v[i, 1] + kick * f[i, 1], dt, c,
-                                one_minus_c, scheme)
+        px, py, vx, vy = _drift(
+            x[i, 0], x[i, 1], v[i, 0] + kick * f[i, 0], v[i, 1] + kick * f[i, 1], dt, c, one_minus_c, scheme
+        )
         x_out[i, 0], x_out[i, 1], v[i, 0], v[i, 1] = px, py, vx, vy
         m = max(m, _displacement2(px, py, x_ref, i))
     return m
@@ -99,14 +100,14 @@ def _kick_drift(x, v, f, x_ref, dt, scheme):
     n = x.shape[0]
     out = np.zeros(_CHUNKS)
     for ch in prange(_CHUNKS):
-        out[ch] = _kick_drift_block(x, x, v, f, x_ref, ch * n // _CHUNKS, (ch + 1) * n // _CHUNKS, 0.5 * dt, dt,
-                                    scheme)
+        out[ch] = _kick_drift_block(x, x, v, f, x_ref, ch * n // _CHUNKS, (ch + 1) * n // _CHUNKS, 0.5 * dt, dt, scheme)
     return out.max()
 
 
 @njit(parallel=True, fastmath=FASTMATH, cache=True)
-def _finish_and_start(x, x_next, v, f, x_ref, start, count, index, A, s, r_cut, f_shift, u_shift, B, radius,
-                      dt, scheme):
+def _finish_and_start(
+    x, x_next, v, f, x_ref, start, count, index, A, s, r_cut, f_shift, u_shift, B, radius, dt, scheme
+):
     """Finish a step at ``x`` (forces, half-kick) and start the next (half-kick, drift into ``x_next``).
 
     One pass and one thread barrier per step: forces read only ``x``, drifts
@@ -132,8 +133,30 @@ def _finish_and_start(x, x_next, v, f, x_ref, start, count, index, A, s, r_cut, 
 
 
 @njit(cache=True)
-def _advance(x, x_next, v, f, x_ref, start, count, index, A, s, r_cut, f_shift, u_shift, B,
-             r0, r1, t_shrink, t, dt, nsteps, lim2, scheme):
+def _advance(
+    x,
+    x_next,
+    v,
+    f,
+    x_ref,
+    start,
+    count,
+    index,
+    A,
+    s,
+    r_cut,
+    f_shift,
+    u_shift,
+    B,
+    r0,
+    r1,
+    t_shrink,
+    t,
+    dt,
+    nsteps,
+    lim2,
+    scheme,
+):
     """Up to ``nsteps`` steps (``x_next`` is scratch); the state ends in ``x``, ``v``, ``f``.
 
     Returns (steps completed, stale): ``stale`` means the berries drifted
@@ -153,8 +176,9 @@ def _advance(x, x_next, v, f, x_ref, start, count, index, A, s, r_cut, f_shift, 
         if k == nsteps - 1:
             cut_forces(cur, start, count, index, A, s, r_cut, f_shift, u_shift, B, radius, f, None, v, 0.5 * dt)
         else:
-            m = _finish_and_start(cur, nxt, v, f, x_ref, start, count, index, A, s, r_cut, f_shift, u_shift, B,
-                                  radius, dt, scheme)
+            m = _finish_and_start(
+                cur, nxt, v, f, x_ref, start, count, index, A, s, r_cut, f_shift, u_shift, B, radius, dt, scheme
+            )
             cur, nxt, flipped = nxt, cur, not flipped
     if flipped:
         x[:, :] = cur
@@ -196,8 +220,10 @@ class Dynamics:
     # -- state ---------------------------------------------------------------
     def _check_finite(self):
         if not (np.isfinite(self.x).all() and np.isfinite(self.v).all()):
-            raise SimulationError(f"state became non-finite at t={self.t:.6g} after {self.steps} steps "
-                                  "(time step too large for the stiffness?)")
+            raise SimulationError(
+                f"state became non-finite at t={self.t:.6g} after {self.steps} steps "
+                "(time step too large for the stiffness?)"
+            )
 
     def rebuild(self):
         """Rebuild the neighbour list at the current positions (sorting rows by cell first)."""
@@ -226,8 +252,25 @@ class Dynamics:
         nl, ff, b = self.ff.nlist, self.ff, self.boom
         lim2 = (nl.skin / 2) ** 2
         while nsteps > 0:
-            done, stale = _advance(self.x, self.scratch, self.v, self.f, nl.x_ref, nl.start, nl.count, nl.index, *ff.args,
-                                   b.radius, b.r1, b.t_shrink, self.t, dt, nsteps, lim2, self.scheme)
+            done, stale = _advance(
+                self.x,
+                self.scratch,
+                self.v,
+                self.f,
+                nl.x_ref,
+                nl.start,
+                nl.count,
+                nl.index,
+                *ff.args,
+                b.radius,
+                b.r1,
+                b.t_shrink,
+                self.t,
+                dt,
+                nsteps,
+                lim2,
+                self.scheme,
+            )
             self.t += done * dt
             self.steps += done
             nsteps -= done
@@ -281,7 +324,24 @@ class Dynamics:
 
     def _trial(self, dt, nsteps) -> bool:
         nl, ff, b = self.ff.nlist, self.ff, self.boom
-        done, stale = _advance(self.x, self.scratch, self.v, self.f, nl.x_ref, nl.start, nl.count, nl.index, *ff.args,
-                               b.radius, b.r1, b.t_shrink, self.t, dt, nsteps, (nl.skin / 2) ** 2, self.scheme)
+        done, stale = _advance(
+            self.x,
+            self.scratch,
+            self.v,
+            self.f,
+            nl.x_ref,
+            nl.start,
+            nl.count,
+            nl.index,
+            *ff.args,
+            b.radius,
+            b.r1,
+            b.t_shrink,
+            self.t,
+            dt,
+            nsteps,
+            (nl.skin / 2) ** 2,
+            self.scheme,
+        )
         self.t += done * dt
         return not stale

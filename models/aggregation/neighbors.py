@@ -137,7 +137,7 @@ def _pairs_within(x, start, count, index, r2max, n_chunks):
     for c in prange(n_chunks):
         k = 0
         for i in range(c * n // n_chunks, (c + 1) * n // n_chunks):
-            run = index[start[i]:start[i] + count[i]]
+            run = index[start[i] : start[i] + count[i]]
             for m in range(run.size):
                 k += _close_later(x, i, run[m], r2max)
         offset[c + 1] = k
@@ -147,7 +147,7 @@ def _pairs_within(x, start, count, index, r2max, n_chunks):
     for c in prange(n_chunks):
         k = offset[c]
         for i in range(c * n // n_chunks, (c + 1) * n // n_chunks):
-            run = index[start[i]:start[i] + count[i]]
+            run = index[start[i] : start[i] + count[i]]
             for m in range(run.size):
                 if _close_later(x, i, run[m], r2max):
                     out[k, 0] = i

@@ -95,8 +95,10 @@ def place_berries(n: int, boom_radius: float, seed=None, margin: float = 1e-3, m
     if not boom_radius > 1.0:
         raise ValueError(f"boom radius {boom_radius} must exceed the berry radius 1")
     if n > max_packable(boom_radius):
-        raise ValueError(f"{n} berries cannot fit in a boom of radius {boom_radius:g} "
-                         f"(at most pi/sqrt(12) R^2 = {max_packable(boom_radius):.0f})")
+        raise ValueError(
+            f"{n} berries cannot fit in a boom of radius {boom_radius:g} "
+            f"(at most pi/sqrt(12) R^2 = {max_packable(boom_radius):.0f})"
+        )
     rng = np.random.default_rng(seed)
     a = 1.0 + margin
     wall = boom_radius - a
@@ -109,8 +111,10 @@ def place_berries(n: int, boom_radius: float, seed=None, margin: float = 1e-3, m
         x = x[cell_order(x, 2.0)]
     x = _fire(x, a, wall, margin, max_iter)
     if x is None:
-        raise ValueError(f"could not place {n} berries without overlap in a boom of radius {boom_radius:g} "
-                         f"(area fraction N/(R-1)^2 = {n / (boom_radius - 1) ** 2:.3f} too dense)")
+        raise ValueError(
+            f"could not place {n} berries without overlap in a boom of radius {boom_radius:g} "
+            f"(area fraction N/(R-1)^2 = {n / (boom_radius - 1) ** 2:.3f} too dense)"
+        )
     return x
 
 

@@ -138,8 +138,10 @@ class Model:
         if not np.isfinite(self.B) or self.B < 0:
             raise ValueError(f"B={self.B} must be non-negative and finite")
         if self.s * (self.r_cut - 2.0) > 48.0:
-            raise ValueError(f"force_tol={self.force_tol} is too small for A={self.A}: the cut would lie "
-                             "beyond sqrt(Bo) (r - 2) = 48, outside the force kernel's exp range")
+            raise ValueError(
+                f"force_tol={self.force_tol} is too small for A={self.A}: the cut would lie "
+                "beyond sqrt(Bo) (r - 2) = 48, outside the force kernel's exp range"
+            )
 
     @property
     def s(self) -> float:
@@ -213,7 +215,9 @@ class Boom:
         if (self.final is None) != (self.shrink_time is None):
             raise ValueError("boom final radius and shrink time must be given together")
         if self.final is not None and not (self.final > 1.0 and self.shrink_time > 0):
-            raise ValueError(f"boom final radius={self.final} must exceed 1 and shrink time={self.shrink_time} be positive")
+            raise ValueError(
+                f"boom final radius={self.final} must exceed 1 and shrink time={self.shrink_time} be positive"
+            )
 
     @property
     def r1(self) -> float:

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import numpy as np
 
@@ -70,11 +70,23 @@ class SimulationResult:
     rejected_steps: int = 0
 
 
-def simulate(positions, t_end: float, boom: Boom, model: Model = Model(), dt: float | None = None,
-             integrator: str = "exp-verlet", tol: float = 1e-6, skin: float = 0.5,
-             cell_size: float | None = None, velocities=None, observe_every: float | None = None,
-             save_every: float | None = None, cluster_delta: float = 0.1, energy_rtol: float = 1e-9,
-             progress: Callable[[float], None] | None = None) -> SimulationResult:
+def simulate(
+    positions,
+    t_end: float,
+    boom: Boom,
+    model: Model = Model(),
+    dt: float | None = None,
+    integrator: str = "exp-verlet",
+    tol: float = 1e-6,
+    skin: float = 0.5,
+    cell_size: float | None = None,
+    velocities=None,
+    observe_every: float | None = None,
+    save_every: float | None = None,
+    cluster_delta: float = 0.1,
+    energy_rtol: float = 1e-9,
+    progress: Callable[[float], None] | None = None,
+) -> SimulationResult:
     """Integrate the aggregation model from ``positions`` to time ``t_end``.
 
     Parameters
@@ -128,12 +140,42 @@ def simulate(positions, t_end: float, boom: Boom, model: Model = Model(), dt: fl
     if not (t_end >= 0 and math.isfinite(t_end)):
         raise ValueError(f"t_end={t_end} must be finite and non-negative")
     with threads_for(len(x0)):
-        return _simulate(x0, t_end, boom, model, dt, integrator, tol, skin, cell_size, velocities,
-                         observe_every, save_every, cluster_delta, energy_rtol, progress)
+        return _simulate(
+            x0,
+            t_end,
+            boom,
+            model,
+            dt,
+            integrator,
+            tol,
+            skin,
+            cell_size,
+            velocities,
+            observe_every,
+            save_every,
+            cluster_delta,
+            energy_rtol,
+            progress,
+        )
 
 
-def _simulate(x0, t_end, boom, model, dt, integrator, tol, skin, cell_size, velocities, observe_every,
-              save_every, cluster_delta, energy_rtol, progress) -> SimulationResult:
+def _simulate(
+    x0,
+    t_end,
+    boom,
+    model,
+    dt,
+    integrator,
+    tol,
+    skin,
+    cell_size,
+    velocities,
+    observe_every,
+    save_every,
+    cluster_delta,
+    energy_rtol,
+    progress,
+) -> SimulationResult:
     n = len(x0)
     v0 = np.zeros_like(x0) if velocities is None else np.array(velocities, dtype=float)
     ff = ForceField(model, skin, cell_size)
@@ -158,9 +200,11 @@ def _simulate(x0, t_end, boom, model, dt, integrator, tol, skin, cell_size, velo
     def observe():  # on the dynamics' own (cell-sorted) rows and list: the observables do not depend on order
         row = measure(dyn.x, dyn.v, dyn.t, boom, model, cluster_delta, ff)
         if series["t"] and boom.fixed_after(series["t"][-1]) and row["energy"] > series["energy"][-1] + energy_slack:
-            raise SimulationError(f"energy rose from {series['energy'][-1]:.10g} to {row['energy']:.10g} "
-                                  f"between t={series['t'][-1]:.6g} and t={dyn.t:.6g} with a fixed boom "
-                                  "(time step too large?)")
+            raise SimulationError(
+                f"energy rose from {series['energy'][-1]:.10g} to {row['energy']:.10g} "
+                f"between t={series['t'][-1]:.6g} and t={dyn.t:.6g} with a fixed boom "
+                "(time step too large?)"
+            )
         for k in SERIES:
             series[k].append(row[k])
 
@@ -183,13 +227,21 @@ def _simulate(x0, t_end, boom, model, dt, integrator, tol, skin, cell_size, velo
     if adaptive and dyn.steps:
         dt = t_end / dyn.steps
     return SimulationResult(
-        positions=dyn.positions(), velocities=dyn.velocities(), t=dyn.t, steps=dyn.steps,
-        dt=float(dt), wall_s=wall,
+        positions=dyn.positions(),
+        velocities=dyn.velocities(),
+        t=dyn.t,
+        steps=dyn.steps,
+        dt=float(dt),
+        wall_s=wall,
         particle_steps_per_s=n * dyn.steps / wall if wall > 0 else float("nan"),
-        energy_final=series["energy"][-1], series={k: np.asarray(v) for k, v in series.items()},
-        snapshot_t=np.asarray(snaps_t), snapshots=np.asarray(snaps),
+        energy_final=series["energy"][-1],
+        series={k: np.asarray(v) for k, v in series.items()},
+        snapshot_t=np.asarray(snaps_t),
+        snapshots=np.asarray(snaps),
         cluster_sizes=clusters(dyn.positions(), cluster_delta)[1],
-        neighbor_builds=ff.nlist.builds, rejected_steps=adaptive.rejected if adaptive else 0)
+        neighbor_builds=ff.nlist.builds,
+        rejected_steps=adaptive.rejected if adaptive else 0,
+    )
 
 
 class _Adaptive:
@@ -214,12 +266,22 @@ class _Adaptive:
 
 
 #: observables recorded along a run, in column order
-SERIES = ("t", "boom_radius", "area_fraction", "kinetic", "potential", "energy", "n_clusters",
-          "largest_cluster", "psi6")
+SERIES = (
+    "t",
+    "boom_radius",
+    "area_fraction",
+    "kinetic",
+    "potential",
+    "energy",
+    "n_clusters",
+    "largest_cluster",
+    "psi6",
+)
 
 
-def measure(x, v, t, boom: Boom, model: Model, cluster_delta: float = 0.1,
-            forcefield: ForceField | None = None) -> dict:
+def measure(
+    x, v, t, boom: Boom, model: Model, cluster_delta: float = 0.1, forcefield: ForceField | None = None
+) -> dict:
     """The :data:`SERIES` observables of one state (positions x, velocities v at time t).
 
     Energies are the model's kinetic sum |v|^2 / 2 and force-shifted potential
@@ -233,9 +295,17 @@ def measure(x, v, t, boom: Boom, model: Model, cluster_delta: float = 0.1,
     contact = 2.0 + cluster_delta
     pairs = ff.nlist.pairs_within(x, contact) if contact <= ff.nlist.r_cut else close_pairs(x, contact)
     sizes = clusters(x, cluster_delta, pairs)[1]
-    return {"t": float(t), "boom_radius": radius, "area_fraction": float(area_fraction(len(x), radius)),
-            "kinetic": kin, "potential": pot, "energy": kin + pot, "n_clusters": len(sizes),
-            "largest_cluster": int(sizes.max()), "psi6": psi6(x, contact, pairs)[1]}
+    return {
+        "t": float(t),
+        "boom_radius": radius,
+        "area_fraction": float(area_fraction(len(x), radius)),
+        "kinetic": kin,
+        "potential": pot,
+        "energy": kin + pot,
+        "n_clusters": len(sizes),
+        "largest_cluster": int(sizes.max()),
+        "psi6": psi6(x, contact, pairs)[1],
+    }
 
 
 def _grid(end, every, unit=None):

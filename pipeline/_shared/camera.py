@@ -18,16 +18,27 @@ DEFAULT_LIGHT = np.array([-0.45, -0.55, 0.70]) / np.linalg.norm([-0.45, -0.55, 0
 CRANBERRY_RGB = np.array([150.0, 18.0, 30.0])
 
 
-def sphere_patch(cx: float, cy: float, r: float, x0: int, y0: int, w: int, h: int,
-                 color=CRANBERRY_RGB, light=DEFAULT_LIGHT, ambient: float = 0.35,
-                 specular: float = 0.8, shininess: float = 40.0) -> tuple[np.ndarray, np.ndarray]:
+def sphere_patch(
+    cx: float,
+    cy: float,
+    r: float,
+    x0: int,
+    y0: int,
+    w: int,
+    h: int,
+    color=CRANBERRY_RGB,
+    light=DEFAULT_LIGHT,
+    ambient: float = 0.35,
+    specular: float = 0.8,
+    shininess: float = 40.0,
+) -> tuple[np.ndarray, np.ndarray]:
     """Colour and coverage of a Lambert + Phong shaded sphere over a pixel patch.
 
     Returns ``(rgb, alpha)`` for the patch with top-left pixel ``(x0, y0)``
     and size ``w`` x ``h``: ``alpha`` is the anti-aliased disc coverage
     clip(r + 1/2 - d, 0, 1) (d: distance of the pixel centre from (cx, cy)).
     """
-    ys, xs = np.mgrid[y0:y0 + h, x0:x0 + w].astype(np.float32)
+    ys, xs = np.mgrid[y0 : y0 + h, x0 : x0 + w].astype(np.float32)
     nx, ny = (xs - cx) / r, (ys - cy) / r
     d = np.hypot(nx, ny) * r
     alpha = np.clip(r + 0.5 - d, 0.0, 1.0)
@@ -98,11 +109,16 @@ class NoiseBank:
     def sample(self) -> np.ndarray:
         i = int(self.rng.integers(len(self.fields)))
         dy, dx = (int(v) for v in self.rng.integers(0, self.margin, 2))
-        return self.fields[i, dy:dy + self.shape[0], dx:dx + self.shape[1]]
+        return self.fields[i, dy : dy + self.shape[0], dx : dx + self.shape[1]]
 
 
-def to_uint8(img: np.ndarray, rng: np.random.Generator, noise_sigma: float = 0.0, gain: float = 1.0,
-             bank: NoiseBank | None = None) -> np.ndarray:
+def to_uint8(
+    img: np.ndarray,
+    rng: np.random.Generator,
+    noise_sigma: float = 0.0,
+    gain: float = 1.0,
+    bank: NoiseBank | None = None,
+) -> np.ndarray:
     """Apply exposure gain and Gaussian sensor noise (sigma in 8-bit levels), clip to uint8.
 
     With ``bank`` the noise comes from it (fast, for videos) and ``noise_sigma`` is ignored.
@@ -131,8 +147,7 @@ class VideoWriter:
 
     TIME_BASE = Fraction(1, 90000)
 
-    def __init__(self, path: str | Path, fps: float, codec: str = "libx264", crf: int = 20,
-                 rotation_deg: int = 0):
+    def __init__(self, path: str | Path, fps: float, codec: str = "libx264", crf: int = 20, rotation_deg: int = 0):
         import av
 
         self.path = Path(path)
@@ -174,7 +189,7 @@ class VideoWriter:
         self._container.close()
         self._atomic.__exit__(None, None, None)
 
-    def __enter__(self) -> "VideoWriter":
+    def __enter__(self) -> VideoWriter:
         return self
 
     def __exit__(self, exc_type, exc, tb) -> None:

@@ -93,8 +93,9 @@ def kasa_circle(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float]:
     return float(cx), float(cy), math.sqrt(max(cx * cx + cy * cy - sol[2], 1e-12))
 
 
-def circle_fit(x: np.ndarray, y: np.ndarray, start: tuple[float, float, float] | None = None,
-               iterations: int = 20) -> Circle:
+def circle_fit(
+    x: np.ndarray, y: np.ndarray, start: tuple[float, float, float] | None = None, iterations: int = 20
+) -> Circle:
     """Geometric least-squares circle: minimises sum (hypot(x_i - cx, y_i - cy) - r)^2.
 
     Gauss-Newton from ``start`` (default: :func:`kasa_circle`), stopping when
@@ -122,8 +123,9 @@ def circle_fit(x: np.ndarray, y: np.ndarray, start: tuple[float, float, float] |
     return Circle(float(cx), float(cy), float(r), cov, res)
 
 
-def robust_circle_fit(x: np.ndarray, y: np.ndarray, min_points: int = 8, floor: float = 0.05,
-                      rounds: int = 3) -> tuple[Circle, np.ndarray]:
+def robust_circle_fit(
+    x: np.ndarray, y: np.ndarray, min_points: int = 8, floor: float = 0.05, rounds: int = 3
+) -> tuple[Circle, np.ndarray]:
     """:func:`circle_fit` rejecting points beyond 3 robust sigma of the residuals; (circle, inlier mask).
 
     Up to ``rounds`` times: fit the inliers, then keep the points with
@@ -171,8 +173,9 @@ class Line(NamedTuple):
         return math.sqrt(float(self.cov[1, 1]))
 
 
-def line_errors(x: np.ndarray, y: np.ndarray, intercept: float, slope: float, weights: np.ndarray | None = None,
-                floor: float = 0.0) -> Line:
+def line_errors(
+    x: np.ndarray, y: np.ndarray, intercept: float, slope: float, weights: np.ndarray | None = None, floor: float = 0.0
+) -> Line:
     """The :class:`Line` of a given line y = a + b x with per-point weights w (default 1).
 
     The covariance of (a, b) is the weighted least-squares one,
@@ -224,8 +227,9 @@ def huber_line(x: np.ndarray, y: np.ndarray, k: float = HUBER_K, iterations: int
         scale = robust_sigma(line.residuals) + 1e-6
         w = np.minimum(1.0, k * scale / np.maximum(np.abs(line.residuals), 1e-12))
         new = weighted_line(x, y, w, floor)
-        done = (abs(new.slope - line.slope) < 1e-7 * (1 + abs(line.slope))
-                and abs(new.intercept - line.intercept) < 1e-7 * (1 + abs(line.intercept)))
+        done = abs(new.slope - line.slope) < 1e-7 * (1 + abs(line.slope)) and abs(
+            new.intercept - line.intercept
+        ) < 1e-7 * (1 + abs(line.intercept))
         line = new
         if done:
             break

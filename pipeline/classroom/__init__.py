@@ -1,2 +1,1 @@
-"""A lab section: grading, feedback pages, practice sets, notebook exercises, the report and its HTML.
-"""
+"""A lab section: grading, feedback pages, practice sets, notebook exercises, the report and its HTML."""

@@ -27,11 +27,25 @@ from pipeline.core.scene import load_scene
 
 AGREE_SIGMA = 2.0
 
-COLUMNS = ["cranberry_id", "rise_scene", "float_scene", "berry", "matched_by", "radius_rise_m", "radius_float_m",
-           "density_ratio_rise", "density_ratio_rise_err",
-           "density_ratio_float", "density_ratio_float_err", "discrepancy_sigma", "agree",
-           "density_ratio_float_surface_tension", "density_ratio_float_surface_tension_err",
-           "discrepancy_surface_tension_sigma", "agree_surface_tension"]
+COLUMNS = [
+    "cranberry_id",
+    "rise_scene",
+    "float_scene",
+    "berry",
+    "matched_by",
+    "radius_rise_m",
+    "radius_float_m",
+    "density_ratio_rise",
+    "density_ratio_rise_err",
+    "density_ratio_float",
+    "density_ratio_float_err",
+    "discrepancy_sigma",
+    "agree",
+    "density_ratio_float_surface_tension",
+    "density_ratio_float_surface_tension_err",
+    "discrepancy_surface_tension_sigma",
+    "agree_surface_tension",
+]
 
 
 @dataclass(frozen=True)
@@ -67,8 +81,9 @@ def pairs_by_id(measurements: dict[str, dict], scenes_root: Path) -> list[Pair]:
         ident = load_scene(folder).cranberry.id
         if ident is not None:
             ids.setdefault(ident, {"rise": [], "float": []})[m["kind"]].append(name)
-    return [Pair(r, f, None, ident) for ident, kinds in sorted(ids.items())
-            for r in kinds["rise"] for f in kinds["float"]]
+    return [
+        Pair(r, f, None, ident) for ident, kinds in sorted(ids.items()) for r in kinds["rise"] for f in kinds["float"]
+    ]
 
 
 def _z(a, a_err, b, b_err) -> float:
@@ -98,11 +113,19 @@ def compare(pair: Pair, rise: dict, floating: dict) -> dict:
     z = _z(b.get("density_ratio"), b.get("density_ratio_err"), rho_r, rho_r_err)
     z_st = _z(b.get("density_ratio_surface_tension"), b.get("density_ratio_surface_tension_err"), rho_r, rho_r_err)
     return {
-        "cranberry_id": pair.cranberry_id, "rise_scene": pair.rise_scene, "float_scene": pair.float_scene,
-        "berry": index + 1, "matched_by": how, "radius_rise_m": rise.get("radius_m"), "radius_float_m": b["radius_m"],
-        "density_ratio_rise": rho_r, "density_ratio_rise_err": rho_r_err,
-        "density_ratio_float": b.get("density_ratio"), "density_ratio_float_err": b.get("density_ratio_err"),
-        "discrepancy_sigma": z, "agree": bool(abs(z) <= AGREE_SIGMA) if math.isfinite(z) else None,
+        "cranberry_id": pair.cranberry_id,
+        "rise_scene": pair.rise_scene,
+        "float_scene": pair.float_scene,
+        "berry": index + 1,
+        "matched_by": how,
+        "radius_rise_m": rise.get("radius_m"),
+        "radius_float_m": b["radius_m"],
+        "density_ratio_rise": rho_r,
+        "density_ratio_rise_err": rho_r_err,
+        "density_ratio_float": b.get("density_ratio"),
+        "density_ratio_float_err": b.get("density_ratio_err"),
+        "discrepancy_sigma": z,
+        "agree": bool(abs(z) <= AGREE_SIGMA) if math.isfinite(z) else None,
         "density_ratio_float_surface_tension": b.get("density_ratio_surface_tension"),
         "density_ratio_float_surface_tension_err": b.get("density_ratio_surface_tension_err"),
         "discrepancy_surface_tension_sigma": z_st,

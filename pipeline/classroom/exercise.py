@@ -83,6 +83,8 @@ def check(name: str, namespace: dict, expected: float, rel: float = 0.05) -> boo
         print(f"check: '{name}' should be a number, got {namespace[name]!r}")
         return False
     ok = math.isfinite(value) and abs(value - expected) <= rel * abs(expected)
-    print(f"check: {name} = {value:.5g}, reference {expected:.5g}: "
-          + ("agrees" if ok else f"differs by more than {rel:.0%}"))
+    print(
+        f"check: {name} = {value:.5g}, reference {expected:.5g}: "
+        + ("agrees" if ok else f"differs by more than {rel:.0%}")
+    )
     return ok

@@ -19,9 +19,9 @@ from __future__ import annotations
 
 import json
 import math
-from functools import lru_cache
+from collections.abc import Callable
+from functools import cache
 from pathlib import Path
-from typing import Callable
 
 import pandas as pd
 
@@ -37,18 +37,50 @@ Z_PASS = 2.0
 _SUFFIX_UNITS = (("_m_s", "m/s"), ("_deg", "deg"), ("_px", "px"), ("_s", "s"), ("_m", "m"))
 #: other spellings of a unit -> (canonical unit, factor to it)
 _UNIT_ALIASES = {
-    "m/s": ("m/s", 1.0), "m s^-1": ("m/s", 1.0), "m s-1": ("m/s", 1.0), "m/sec": ("m/s", 1.0),
-    "cm/s": ("m/s", 1e-2), "mm/s": ("m/s", 1e-3), "km/h": ("m/s", 1 / 3.6),
-    "s": ("s", 1.0), "sec": ("s", 1.0), "ms": ("s", 1e-3),
-    "m": ("m", 1.0), "cm": ("m", 1e-2), "mm": ("m", 1e-3), "um": ("m", 1e-6),
-    "deg": ("deg", 1.0), "degree": ("deg", 1.0), "degrees": ("deg", 1.0), "°": ("deg", 1.0),
+    "m/s": ("m/s", 1.0),
+    "m s^-1": ("m/s", 1.0),
+    "m s-1": ("m/s", 1.0),
+    "m/sec": ("m/s", 1.0),
+    "cm/s": ("m/s", 1e-2),
+    "mm/s": ("m/s", 1e-3),
+    "km/h": ("m/s", 1 / 3.6),
+    "s": ("s", 1.0),
+    "sec": ("s", 1.0),
+    "ms": ("s", 1e-3),
+    "m": ("m", 1.0),
+    "cm": ("m", 1e-2),
+    "mm": ("m", 1e-3),
+    "um": ("m", 1e-6),
+    "deg": ("deg", 1.0),
+    "degree": ("deg", 1.0),
+    "degrees": ("deg", 1.0),
+    "°": ("deg", 1.0),
     "rad": ("deg", 180 / math.pi),
-    "px": ("px", 1.0), "pixel": ("px", 1.0), "pixels": ("px", 1.0),
-    "1": ("1", 1.0), "": ("1", 1.0), "-": ("1", 1.0), "none": ("1", 1.0),
+    "px": ("px", 1.0),
+    "pixel": ("px", 1.0),
+    "pixels": ("px", 1.0),
+    "1": ("1", 1.0),
+    "": ("1", 1.0),
+    "-": ("1", 1.0),
+    "none": ("1", 1.0),
     "dimensionless": ("1", 1.0),
 }
-GRADE_COLUMNS = ["student", "scene", "quantity", "value", "uncertainty", "unit", "reference", "reference_err",
-                 "difference", "z", "tolerance_rel", "pass", "status", "message"]
+GRADE_COLUMNS = [
+    "student",
+    "scene",
+    "quantity",
+    "value",
+    "uncertainty",
+    "unit",
+    "reference",
+    "reference_err",
+    "difference",
+    "z",
+    "tolerance_rel",
+    "pass",
+    "status",
+    "message",
+]
 
 
 def load_tolerances(path: str | Path = TOLERANCE_FILE) -> dict[str, float]:
@@ -65,7 +97,7 @@ def load_tolerances(path: str | Path = TOLERANCE_FILE) -> dict[str, float]:
     return out
 
 
-@lru_cache(maxsize=None)
+@cache
 def tolerances(path: Path = TOLERANCE_FILE) -> dict[str, float]:
     """The default tolerances (``pipeline/classroom/tolerances.yaml``), cached."""
     return load_tolerances(path)
@@ -87,26 +119,47 @@ def unit_of(key: str) -> str:
     return "1"
 
 
-def grade_value(key: str, submitted: float, measured: float | None, measured_err: float | None,
-                submitted_err: float | None = None, tolerance: dict[str, float] | None = None) -> dict:
+def grade_value(
+    key: str,
+    submitted: float,
+    measured: float | None,
+    measured_err: float | None,
+    submitted_err: float | None = None,
+    tolerance: dict[str, float] | None = None,
+) -> dict:
     """Grade one submitted value; returns value, measured, difference, z, tolerance, pass."""
     table = tolerance or tolerances()
     tol = table.get(key, table["default"])
     if measured is None or not math.isfinite(measured):
-        return {"value": submitted, "measured": None, "difference": None, "z": None,
-                "tolerance_rel": tol, "pass": False, "message": f"the scene has no measured '{key}'"}
+        return {
+            "value": submitted,
+            "measured": None,
+            "difference": None,
+            "z": None,
+            "tolerance_rel": tol,
+            "pass": False,
+            "message": f"the scene has no measured '{key}'",
+        }
     diff = submitted - measured
     combined = math.hypot(measured_err or 0.0, submitted_err or 0.0)
     z = diff / combined if combined > 0 else None
     ok = abs(diff) <= tol * abs(measured) or (z is not None and abs(z) <= Z_PASS)
-    return {"value": submitted, "measured": measured, "difference": diff, "z": z,
-            "tolerance_rel": tol, "pass": bool(ok)}
+    return {
+        "value": submitted,
+        "measured": measured,
+        "difference": diff,
+        "z": z,
+        "tolerance_rel": tol,
+        "pass": bool(ok),
+    }
 
 
 def grade_scene(student: dict[str, float], measurement: dict) -> dict:
     """Grade a scene.yaml ``student`` mapping (keys like ``v_T_m_s``) against ``measurement``."""
-    return {key: grade_value(key, value, measurement.get(key), measurement.get(f"{key}_err"))
-            for key, value in student.items()}
+    return {
+        key: grade_value(key, value, measurement.get(key), measurement.get(f"{key}_err"))
+        for key, value in student.items()
+    }
 
 
 def _number(text) -> float | None:
@@ -160,8 +213,11 @@ def read_submissions(path: str | Path) -> pd.DataFrame:
     table.columns = [str(c).strip().lower() for c in table.columns]
     missing = [c for c in ("student", "scene", "quantity", "value") if c not in table.columns]
     if missing:
-        raise CranberryError(f"submissions table lacks column(s) {', '.join(missing)} "
-                             f"(need student, scene, quantity, value; optional uncertainty, unit)", path)
+        raise CranberryError(
+            f"submissions table lacks column(s) {', '.join(missing)} "
+            f"(need student, scene, quantity, value; optional uncertainty, unit)",
+            path,
+        )
     return table
 
 
@@ -169,8 +225,12 @@ def read_submissions(path: str | Path) -> pd.DataFrame:
 ReferenceLookup = Callable[[str], "tuple[str, dict[str, tuple[float | None, float | None]]] | None"]
 
 
-def grade_rows(rows: pd.DataFrame, reference: ReferenceLookup, quantities: Callable[[str], tuple[str, ...]],
-               tolerance: dict[str, float] | None = None) -> pd.DataFrame:
+def grade_rows(
+    rows: pd.DataFrame,
+    reference: ReferenceLookup,
+    quantities: Callable[[str], tuple[str, ...]],
+    tolerance: dict[str, float] | None = None,
+) -> pd.DataFrame:
     """Grade every submission row on its own; malformed rows get ``status = error`` and a message.
 
     Parameters
@@ -189,12 +249,22 @@ def grade_rows(rows: pd.DataFrame, reference: ReferenceLookup, quantities: Calla
         unit = str(row.get("unit", "")).strip()
         value, err = _number(row.get("value")), _number(row.get("uncertainty"))
         raw_value = str(row.get("value", "")).strip()
-        rec = {"student": student, "scene": scene, "quantity": key,
-               "value": value if value is not None else raw_value, "uncertainty": err,
-               "unit": unit or unit_of(key), "reference": None, "reference_err": None, "difference": None,
-               "z": None, "tolerance_rel": table.get(key, table["default"]), "pass": False}
+        rec = {
+            "student": student,
+            "scene": scene,
+            "quantity": key,
+            "value": value if value is not None else raw_value,
+            "uncertainty": err,
+            "unit": unit or unit_of(key),
+            "reference": None,
+            "reference_err": None,
+            "difference": None,
+            "z": None,
+            "tolerance_rel": table.get(key, table["default"]),
+            "pass": False,
+        }
 
-        def fail(message: str) -> None:
+        def fail(message: str, rec=rec, line=line) -> None:
             out.append({**rec, "status": "error", "message": f"row {line}: {message}"})
 
         if not student or not scene or not key:
@@ -228,10 +298,21 @@ def grade_rows(rows: pd.DataFrame, reference: ReferenceLookup, quantities: Calla
         g = grade_value(key, value, measured, measured_err, err, table)
         message = g.get("message", "")
         if measured is not None and not g["pass"]:
-            message = f"outside tolerance ({g['tolerance_rel']:.0%} or {Z_PASS:g} sigma)" + _scale_hint(key, value, measured)
-        out.append({**rec, "reference": g["measured"], "reference_err": measured_err, "difference": g["difference"],
-                    "z": g["z"], "pass": g["pass"], "status": "graded" if measured is not None else "error",
-                    "message": message})
+            message = f"outside tolerance ({g['tolerance_rel']:.0%} or {Z_PASS:g} sigma)" + _scale_hint(
+                key, value, measured
+            )
+        out.append(
+            {
+                **rec,
+                "reference": g["measured"],
+                "reference_err": measured_err,
+                "difference": g["difference"],
+                "z": g["z"],
+                "pass": g["pass"],
+                "status": "graded" if measured is not None else "error",
+                "message": message,
+            }
+        )
     return pd.DataFrame(out, columns=GRADE_COLUMNS)
 
 
@@ -257,8 +338,10 @@ def measurement_reference(results_dir: str | Path) -> ReferenceLookup:
                     m = {}
                 kind = KINDS.get(m.get("kind"))
                 if kind is not None:
-                    cache[scene] = (kind.name, {q: (_finite(m.get(q)), _finite(m.get(f"{q}_err")))
-                                                for q in kind.quantities})
+                    cache[scene] = (
+                        kind.name,
+                        {q: (_finite(m.get(q)), _finite(m.get(f"{q}_err"))) for q in kind.quantities},
+                    )
         return cache[scene]
 
     return lookup
@@ -274,6 +357,15 @@ def scene_student_rows(scenes_dir: str | Path) -> pd.DataFrame:
             scene = load_scene(path.parent)
         except CranberryError:
             continue  # an invalid scene is reported by `cranberry analyze`, not by grading
-        rows += [{"student": "scene.yaml", "scene": scene.name, "quantity": key, "value": repr(value),
-                  "uncertainty": "", "unit": ""} for key, value in scene.student.items()]
+        rows += [
+            {
+                "student": "scene.yaml",
+                "scene": scene.name,
+                "quantity": key,
+                "value": repr(value),
+                "uncertainty": "",
+                "unit": "",
+            }
+            for key, value in scene.student.items()
+        ]
     return pd.DataFrame(rows, columns=["student", "scene", "quantity", "value", "uncertainty", "unit"])

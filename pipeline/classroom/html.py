@@ -58,8 +58,9 @@ def data_uri(path: str | Path) -> str:
     """The PNG/JPEG/SVG at ``path`` as a ``data:`` URI."""
     path = Path(path)
     mime = {".png": "image/png", ".jpg": "image/jpeg", ".jpeg": "image/jpeg", ".svg": "image/svg+xml"}
-    return f"data:{mime.get(path.suffix.lower(), 'application/octet-stream')};base64," \
-           + base64.b64encode(path.read_bytes()).decode("ascii")
+    return f"data:{mime.get(path.suffix.lower(), 'application/octet-stream')};base64," + base64.b64encode(
+        path.read_bytes()
+    ).decode("ascii")
 
 
 def figure(path: str | Path, caption: str | None = None) -> str:
@@ -118,5 +119,7 @@ def markdown(text: str) -> str:
 
 
 def page(title: str, body: str) -> str:
-    return (f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8"><title>{esc(title)}</title>'
-            f"<style>{STYLE}</style></head><body>\n{body}\n</body></html>\n")
+    return (
+        f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8"><title>{esc(title)}</title>'
+        f"<style>{STYLE}</style></head><body>\n{body}\n</body></html>\n"
+    )

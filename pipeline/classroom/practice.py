@@ -28,16 +28,16 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
+from pipeline.classroom.grading import grade_rows, read_submissions, unit_of
+from pipeline.classroom.html import safe_name
 from pipeline.core.atomic import atomic_path, write_csv, write_json
 from pipeline.core.errors import CranberryError
-from pipeline.classroom.html import safe_name
-from pipeline.classroom.grading import grade_rows, read_submissions, unit_of
 from pipeline.kinds import get_kind
 
 
 def student_seed(student: str, kind: str, secret: str) -> int:
     """A 31-bit render seed from the student id, the kind and the instructor's secret (SHA-256)."""
-    digest = hashlib.sha256(f"{secret}\0{kind}\0{student}".encode("utf-8")).digest()
+    digest = hashlib.sha256(f"{secret}\0{kind}\0{student}".encode()).digest()
     return int.from_bytes(digest[:4], "big") & 0x7FFFFFFF
 
 
@@ -48,16 +48,20 @@ def scene_name(kind: str, student: str) -> str:
 
 def gradable(kind: str, truth: dict) -> tuple[str, ...]:
     """The kind's summary quantities that the truth gives as numbers."""
-    return tuple(q for q in get_kind(kind).quantities
-                 if isinstance(truth.get(q), (int, float)) and not isinstance(truth.get(q), bool))
+    return tuple(
+        q
+        for q in get_kind(kind).quantities
+        if isinstance(truth.get(q), (int, float)) and not isinstance(truth.get(q), bool)
+    )
 
 
 def _presets(kind: str) -> tuple[str, ...]:
     return get_kind(kind).stages().presets
 
 
-def make_practice_set(kind: str, students: list[str], out_dir: str | Path, preset: str = "default",
-                      secret: str | None = None) -> pd.DataFrame:
+def make_practice_set(
+    kind: str, students: list[str], out_dir: str | Path, preset: str = "default", secret: str | None = None
+) -> pd.DataFrame:
     """Render one scene per student into ``out_dir`` (layout in the module docstring); return the roster."""
     out_dir = Path(out_dir)
     k = get_kind(kind)
@@ -87,8 +91,10 @@ def make_practice_set(kind: str, students: list[str], out_dir: str | Path, prese
         truth_file.unlink()
         _anonymise(folder / "scene.yaml", name)
         rows.append({"student": student, "scene": name, "kind": kind, "preset": preset})
-        template += [{"student": student, "scene": name, "quantity": q, "value": "", "uncertainty": "",
-                      "unit": unit_of(q)} for q in gradable(kind, truth)]
+        template += [
+            {"student": student, "scene": name, "quantity": q, "value": "", "uncertainty": "", "unit": unit_of(q)}
+            for q in gradable(kind, truth)
+        ]
     write_json(settings_path, {"kind": kind, "preset": preset, "secret": secret}, private=True)
     hidden.chmod(0o700)
     roster = pd.DataFrame(rows)
@@ -127,8 +133,9 @@ def truth_reference(practice_dir: str | Path):
     return lookup
 
 
-def grade_practice(submissions: str | Path, practice_dir: str | Path,
-                   tolerance: dict[str, float] | None = None) -> pd.DataFrame:
+def grade_practice(
+    submissions: str | Path, practice_dir: str | Path, tolerance: dict[str, float] | None = None
+) -> pd.DataFrame:
     """Grade a submissions CSV against a practice set's hidden truth (one row per submission row)."""
     lookup = truth_reference(practice_dir)
 

@@ -17,11 +17,11 @@ import json
 import math
 from pathlib import Path
 
-from pipeline.core.atomic import atomic_path
 from pipeline.classroom.grading import unit_of
 from pipeline.classroom.html import esc, figure, fmt, markdown, page, table
-from pipeline.kinds import KINDS
+from pipeline.core.atomic import atomic_path
 from pipeline.core.summary import summary_rows
+from pipeline.kinds import KINDS
 
 
 def _load(path: Path) -> dict | None:
@@ -44,8 +44,9 @@ def collect(results_dir: Path, scenes_dir: Path | None) -> list[dict]:
             truth = _load(Path(scenes_dir) / str(m.get("scene")) / "truth.json") or {}
         names = m.get("figures") or sorted(p.name for p in path.parent.glob("*.png"))
         figures = [path.parent / n for n in names if isinstance(n, str) and (path.parent / n).is_file()]
-        entries.append({"m": m, "truth": truth, "rows": summary_rows(m, truth), "figures": figures,
-                        "folder": path.parent})
+        entries.append(
+            {"m": m, "truth": truth, "rows": summary_rows(m, truth), "figures": figures, "folder": path.parent}
+        )
     return entries
 
 
@@ -59,16 +60,35 @@ def _overview(entries: list[dict]) -> str:
     for e in entries:
         m = e["m"]
         name = esc(m["scene"])
-        rows.append([f'<a href="#scene-{name}">{name}</a>', esc(m["kind"]), fmt(m.get("runtime_s"), 3),
-                     fmt(_worst(e["rows"], "rel_error"), 3), fmt(_worst(e["rows"], "z_score"), 3),
-                     str(len(m.get("warnings") or []))])
-    return table(["scene", "kind", "run time (s)", "worst |rel. error| vs truth", "worst |z| vs truth", "warnings"],
-                 rows)
+        rows.append(
+            [
+                f'<a href="#scene-{name}">{name}</a>',
+                esc(m["kind"]),
+                fmt(m.get("runtime_s"), 3),
+                fmt(_worst(e["rows"], "rel_error"), 3),
+                fmt(_worst(e["rows"], "z_score"), 3),
+                str(len(m.get("warnings") or [])),
+            ]
+        )
+    return table(
+        ["scene", "kind", "run time (s)", "worst |rel. error| vs truth", "worst |z| vs truth", "warnings"], rows
+    )
 
 
 def _quantities(e: dict) -> str:
-    rows = [[esc(r["quantity"]), esc(unit_of(r["quantity"])), fmt(r["value"], 6), fmt(r["uncertainty"], 3), fmt(r["truth"], 6),
-             fmt(r["error"], 3), fmt(r["rel_error"], 3), fmt(r["z_score"], 3)] for r in e["rows"]]
+    rows = [
+        [
+            esc(r["quantity"]),
+            esc(unit_of(r["quantity"])),
+            fmt(r["value"], 6),
+            fmt(r["uncertainty"], 3),
+            fmt(r["truth"], 6),
+            fmt(r["error"], 3),
+            fmt(r["rel_error"], 3),
+            fmt(r["z_score"], 3),
+        ]
+        for r in e["rows"]
+    ]
     return table(["quantity", "unit", "value", "uncertainty", "truth", "error", "rel. error", "z"], rows)
 
 
@@ -89,11 +109,17 @@ def _records(m: dict) -> str:
     for key, value in m.items():
         if not (isinstance(value, list) and value and all(isinstance(v, dict) for v in value)):
             continue
-        columns = [c for c in dict.fromkeys(k for v in value for k in v)
-                   if all(not isinstance(v.get(c), (dict, list)) for v in value)]
+        columns = [
+            c
+            for c in dict.fromkeys(k for v in value for k in v)
+            if all(not isinstance(v.get(c), (dict, list)) for v in value)
+        ]
         shown = [c for c in columns if not c.endswith("_err")]
-        rows = [[fmt(i + 1)] + [fmt(v.get(c), 5) + (f" ± {fmt(v[c + '_err'], 2)}" if f"{c}_err" in v else "")
-                                for c in shown] for i, v in enumerate(value)]
+        rows = [
+            [fmt(i + 1)]
+            + [fmt(v.get(c), 5) + (f" ± {fmt(v[c + '_err'], 2)}" if f"{c}_err" in v else "") for c in shown]
+            for i, v in enumerate(value)
+        ]
         parts.append(f"<h4>{esc(key)}</h4>" + table(["#"] + shown, rows))
     return "".join(parts)
 
@@ -105,18 +131,30 @@ def _grade(m: dict) -> str:
     rows = []
     for key, g in grade.items():
         ok = g.get("pass")
-        rows.append([esc(key), fmt(g.get("value"), 6), fmt(g.get("measured"), 6), fmt(g.get("z"), 3),
-                     f'<span class="{"pass" if ok else "fail"}">{"pass" if ok else "fail"}</span>'])
+        rows.append(
+            [
+                esc(key),
+                fmt(g.get("value"), 6),
+                fmt(g.get("measured"), 6),
+                fmt(g.get("z"), 3),
+                f'<span class="{"pass" if ok else "fail"}">{"pass" if ok else "fail"}</span>',
+            ]
+        )
     return "<h4>student's values (scene.yaml)</h4>" + table(["quantity", "submitted", "measured", "z", "grade"], rows)
 
 
 def _scene(e: dict) -> str:
     m = e["m"]
     warnings = m.get("warnings") or []
-    parts = [f'<div class="scene" id="scene-{esc(m["scene"])}"><h3>{esc(m["scene"])} '
-             f'<small>({esc(m["kind"])}, {fmt(m.get("runtime_s"), 3)} s'
-             f'{", synthetic" if e["truth"] else ""})</small></h3>',
-             _quantities(e), _other_values(m, {r["quantity"] for r in e["rows"]}), _records(m), _grade(m)]
+    parts = [
+        f'<div class="scene" id="scene-{esc(m["scene"])}"><h3>{esc(m["scene"])} '
+        f"<small>({esc(m['kind'])}, {fmt(m.get('runtime_s'), 3)} s"
+        f"{', synthetic' if e['truth'] else ''})</small></h3>",
+        _quantities(e),
+        _other_values(m, {r["quantity"] for r in e["rows"]}),
+        _records(m),
+        _grade(m),
+    ]
     if warnings:
         parts.append("<ul>" + "".join(f'<li class="warn">warning: {esc(w)}</li>' for w in warnings) + "</ul>")
     parts += [figure(p, f"{m['scene']}: {p.name}") for p in e["figures"]]
@@ -136,7 +174,9 @@ def _unmeasured(results_dir: Path, scenes_dir: Path | None, measured: set[str]) 
             log = Path(results_dir) / "logs" / "track" / f"{name}.log"
         tail = log.read_text(errors="replace").strip().splitlines()[-1:] if log.is_file() else ["not run"]
         rows.append([esc(name), f'<span class="fail">{esc(tail[0] if tail else "empty log")}</span>'])
-    return ("<h2 id='failed'>Scenes without a measurement</h2>" + table(["scene", "last log line"], rows)) if rows else ""
+    return (
+        ("<h2 id='failed'>Scenes without a measurement</h2>" + table(["scene", "last log line"], rows)) if rows else ""
+    )
 
 
 def paper_figures(results_dir: Path) -> list[Path]:
@@ -149,8 +189,10 @@ def paper_figures(results_dir: Path) -> list[Path]:
 
 def _benchmarks(results_dir: Path) -> str:
     bench = Path(results_dir) / "bench"
-    parts = [f'<div class="scene"><p><i>{esc(p.name)}</i></p>{markdown(p.read_text(errors="replace"))}</div>'
-             for p in sorted(bench.glob("*.md"))]
+    parts = [
+        f'<div class="scene"><p><i>{esc(p.name)}</i></p>{markdown(p.read_text(errors="replace"))}</div>'
+        for p in sorted(bench.glob("*.md"))
+    ]
     parts += [figure(p) for p in sorted(bench.glob("*.png"))]
     return "\n".join(parts) if parts else "<p>No benchmark results in results/bench/ (run benchmarks/*.py).</p>"
 
@@ -161,14 +203,17 @@ def build_report(results_dir: str | Path, scenes_dir: str | Path | None = None) 
     scenes_dir = None if scenes_dir is None else Path(scenes_dir)
     entries = collect(results_dir, scenes_dir)
     kinds = sorted({e["m"]["kind"] for e in entries})
-    body = ["<h1>cranberry-bog: results</h1>",
-            f"<p>{len(entries)} measured scenes ({', '.join(kinds) or 'none'}); values in SI units with "
-            "standard uncertainties; truth and error for synthetic scenes.</p>",
-            '<nav><a href="#overview">overview</a><a href="#scenes">scenes</a>'
-            '<a href="#paper">paper figures</a><a href="#bench">benchmarks</a></nav>',
-            "<h2 id='overview'>Overview: run time and error per scene</h2>", _overview(entries),
-            _unmeasured(results_dir, scenes_dir, {e["m"]["scene"] for e in entries}),
-            "<h2 id='scenes'>Scenes</h2>"]
+    body = [
+        "<h1>cranberry-bog: results</h1>",
+        f"<p>{len(entries)} measured scenes ({', '.join(kinds) or 'none'}); values in SI units with "
+        "standard uncertainties; truth and error for synthetic scenes.</p>",
+        '<nav><a href="#overview">overview</a><a href="#scenes">scenes</a>'
+        '<a href="#paper">paper figures</a><a href="#bench">benchmarks</a></nav>',
+        "<h2 id='overview'>Overview: run time and error per scene</h2>",
+        _overview(entries),
+        _unmeasured(results_dir, scenes_dir, {e["m"]["scene"] for e in entries}),
+        "<h2 id='scenes'>Scenes</h2>",
+    ]
     for kind in kinds:
         body.append(f"<h2>{esc(kind)} scenes</h2>")
         body += [_scene(e) for e in entries if e["m"]["kind"] == kind]

@@ -18,6 +18,8 @@ def run(args: argparse.Namespace) -> int:
 
     out = args.out or Path("results") / args.scene.resolve().name
     m = analyze(args.scene, out, args.detections, progress=not args.quiet)
-    print(f"{out / 'measurement.json'}: {m['kind']} scene {m['scene']} in {m['runtime_s']:.2f} s, "
-          f"{len(m['warnings'])} warning(s)")
+    print(
+        f"{out / 'measurement.json'}: {m['kind']} scene {m['scene']} in {m['runtime_s']:.2f} s, "
+        f"{len(m['warnings'])} warning(s)"
+    )
     return 0

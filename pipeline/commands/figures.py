@@ -12,8 +12,9 @@ from pipeline.kinds import KINDS
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("kind", choices=sorted(KINDS) + ["aggregation"], help="which paper section")
     p.add_argument("--out", type=Path, default=Path("results/figures"), help="output folder")
-    p.add_argument("--measurements", type=Path, nargs="*", default=[],
-                   help="measurement.json files to overlay on the model curves")
+    p.add_argument(
+        "--measurements", type=Path, nargs="*", default=[], help="measurement.json files to overlay on the model curves"
+    )
 
 
 def run(args: argparse.Namespace) -> int:

@@ -14,8 +14,12 @@ from pathlib import Path
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("submissions", type=Path, nargs="*",
-                   help="CSV files with columns student, scene, quantity, value[, uncertainty, unit]")
+    p.add_argument(
+        "submissions",
+        type=Path,
+        nargs="*",
+        help="CSV files with columns student, scene, quantity, value[, uncertainty, unit]",
+    )
     p.add_argument("--results", type=Path, default=Path("results"), help="results folder (measurements)")
     p.add_argument("--scenes", type=Path, default=Path("videos"), help="scene folders (their student: entries)")
     p.add_argument("--practice", type=Path, help="grade against this practice set's hidden truth")
@@ -26,11 +30,16 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     import pandas as pd
 
+    from pipeline.classroom.feedback import write_feedback
+    from pipeline.classroom.grading import (
+        grade_rows,
+        measurement_reference,
+        merged_tolerances,
+        read_submissions,
+        scene_student_rows,
+    )
     from pipeline.core.atomic import write_csv
     from pipeline.core.errors import CranberryError
-    from pipeline.classroom.feedback import write_feedback
-    from pipeline.classroom.grading import grade_rows, measurement_reference, merged_tolerances, read_submissions, \
-        scene_student_rows
     from pipeline.kinds import KINDS
 
     tolerance = merged_tolerances(args.tolerances)
@@ -49,9 +58,11 @@ def run(args: argparse.Namespace) -> int:
     write_csv(out / "grades.csv", grades)
     pages = write_feedback(grades, out / "feedback", results)
     errors = grades[grades["status"] == "error"]
-    print(f"{out / 'grades.csv'}: {len(grades)} rows, {int(grades['pass'].sum())} pass, "
-          f"{int((grades['status'] == 'graded').sum() - grades['pass'].sum())} fail, {len(errors)} not graded; "
-          f"{len(pages)} feedback pages in {out / 'feedback'}")
+    print(
+        f"{out / 'grades.csv'}: {len(grades)} rows, {int(grades['pass'].sum())} pass, "
+        f"{int((grades['status'] == 'graded').sum() - grades['pass'].sum())} fail, {len(errors)} not graded; "
+        f"{len(pages)} feedback pages in {out / 'feedback'}"
+    )
     for message in errors["message"]:
         print(f"  {message}")
     return 0

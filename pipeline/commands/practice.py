@@ -15,9 +15,11 @@ from pipeline.kinds import KINDS
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("kind", choices=sorted(KINDS), help="scene kind")
-    p.add_argument("--students", required=True,
-                   help="a file with one student id per line (or a CSV with a 'student' column), "
-                        "or a comma-separated list of ids")
+    p.add_argument(
+        "--students",
+        required=True,
+        help="a file with one student id per line (or a CSV with a 'student' column), or a comma-separated list of ids",
+    )
     p.add_argument("--out", type=Path, required=True, help="practice-set folder to write")
     p.add_argument("--preset", default="default", help="render preset (see `cranberry render KIND --list`)")
     p.add_argument("--secret", help="instructor secret mixed into the seeds (default: kept from DIR, else random)")
@@ -47,6 +49,8 @@ def run(args: argparse.Namespace) -> int:
     from pipeline.classroom.practice import make_practice_set
 
     roster = make_practice_set(args.kind, read_students(args.students), args.out, args.preset, args.secret)
-    print(f"{args.out}: {len(roster)} {args.kind} scenes in {args.out / 'scenes'}, "
-          f"truth in {args.out / 'hidden'} (keep it), template {args.out / 'submission_template.csv'}")
+    print(
+        f"{args.out}: {len(roster)} {args.kind} scenes in {args.out / 'scenes'}, "
+        f"truth in {args.out / 'hidden'} (keep it), template {args.out / 'submission_template.csv'}"
+    )
     return 0

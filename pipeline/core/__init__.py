@@ -1,2 +1,1 @@
-"""The core of every analysis: scene loading, media, detections, atomic writes, errors, the driver, the summary.
-"""
+"""The core of every analysis: scene loading, media, detections, atomic writes, errors, the driver, the summary."""

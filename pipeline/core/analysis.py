@@ -14,8 +14,8 @@ from pathlib import Path
 
 from pipeline.core.atomic import write_json, write_outputs
 from pipeline.core.detections import Detections
-from pipeline.kinds import get_kind
 from pipeline.core.scene import Scene, load_scene
+from pipeline.kinds import get_kind
 
 
 def track(scene: Scene, out_dir: Path, progress: bool = False) -> Detections:
@@ -28,8 +28,9 @@ def track(scene: Scene, out_dir: Path, progress: bool = False) -> Detections:
     return detections
 
 
-def analyze(scene_dir: str | Path, out_dir: str | Path, detections_csv: str | Path | None = None,
-            progress: bool = False) -> dict:
+def analyze(
+    scene_dir: str | Path, out_dir: str | Path, detections_csv: str | Path | None = None, progress: bool = False
+) -> dict:
     """Analyse the scene folder ``scene_dir`` into ``out_dir/measurement.json``; return its content."""
     out_dir = Path(out_dir)
     target = out_dir / "measurement.json"
@@ -48,8 +49,13 @@ def analyze(scene_dir: str | Path, out_dir: str | Path, detections_csv: str | Pa
     fit_s = time.perf_counter() - fit_start
     tracked_here = detections_csv is None
     runtime = (time.perf_counter() - start) if tracked_here else detections.runtime_s + fit_s
-    measurement = {"kind": scene.kind, "scene": scene.name, "runtime_s": runtime,
-                   "warnings": list(dict.fromkeys(detections.warnings)), **result.fields}
+    measurement = {
+        "kind": scene.kind,
+        "scene": scene.name,
+        "runtime_s": runtime,
+        "warnings": list(dict.fromkeys(detections.warnings)),
+        **result.fields,
+    }
     if scene.student:
         from pipeline.classroom.grading import grade_scene
 

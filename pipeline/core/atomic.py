@@ -11,8 +11,9 @@ import json
 import math
 import os
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any
 
 
 @contextlib.contextmanager
@@ -119,5 +120,7 @@ def write_outputs(out_dir: str | Path, outputs: dict) -> list[Path]:
     A matplotlib Figure as content is saved as it is.
     """
     out_dir = Path(out_dir)
-    return [write_output(out_dir / name, (lambda f=content: f) if hasattr(content, "savefig") else content)
-            for name, content in outputs.items()]
+    return [
+        write_output(out_dir / name, (lambda f=content: f) if hasattr(content, "savefig") else content)
+        for name, content in outputs.items()
+    ]

@@ -31,11 +31,12 @@ class Detections:
         out_dir = Path(out_dir)
         write_csv(out_dir / "detections.csv", self.table)
         write_outputs(out_dir, self.outputs)
-        write_json(out_dir / "detections.json",
-                   {"meta": self.meta, "warnings": self.warnings, "runtime_s": self.runtime_s})
+        write_json(
+            out_dir / "detections.json", {"meta": self.meta, "warnings": self.warnings, "runtime_s": self.runtime_s}
+        )
 
     @classmethod
-    def load(cls, path: str | Path) -> "Detections":
+    def load(cls, path: str | Path) -> Detections:
         """Read ``detections.csv`` (``path``) and the ``detections.json`` beside it."""
         path = Path(path)
         side = path.with_suffix(".json")
@@ -46,5 +47,9 @@ class Detections:
             raise CranberryError(f"unreadable detections ({exc})", path) from exc
         if not {"frame", "t_s"} <= set(table.columns):
             raise CranberryError("detections lack the columns frame, t_s", path)
-        return cls(table=table, meta=info.get("meta", {}), warnings=list(info.get("warnings", [])),
-                   runtime_s=float(info.get("runtime_s", 0.0)))
+        return cls(
+            table=table,
+            meta=info.get("meta", {}),
+            warnings=list(info.get("warnings", [])),
+            runtime_s=float(info.get("runtime_s", 0.0)),
+        )

@@ -30,8 +30,9 @@ figures(measurements: list[dict]) -> dict[str, Figure]
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable, NamedTuple
+from typing import Any, NamedTuple
 
 
 class Stages(NamedTuple):

@@ -13,9 +13,9 @@ video, which costs nothing to extract), ``rgb()`` a full RGB image.
 from __future__ import annotations
 
 import warnings
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Iterator
 
 import numpy as np
 
@@ -173,16 +173,23 @@ class Media:
                     elif vf.time is not None:
                         t = float(vf.time)
                     else:
-                        raise CranberryError(f"frame {index} has no timestamp; set 'frame_rate' in scene.yaml", self.path)
+                        raise CranberryError(
+                            f"frame {index} has no timestamp; set 'frame_rate' in scene.yaml", self.path
+                        )
                     if self.timestamps and t <= self.timestamps[-1]:
-                        raise CranberryError(f"timestamps not increasing at frame {index} ({t:.6f} s); set 'frame_rate' in scene.yaml", self.path)
+                        raise CranberryError(
+                            f"timestamps not increasing at frame {index} ({t:.6f} s); set 'frame_rate' in scene.yaml",
+                            self.path,
+                        )
                     self.timestamps.append(t)
                     turns = int(round((vf.rotation or 0) / 90.0)) % 4
                     yield Frame(index, t, vf, turns)
         except CranberryError:
             raise
         except Exception as exc:
-            raise CranberryError(f"video decoding failed after {index + 1} frames ({type(exc).__name__}: {exc})", self.path) from exc
+            raise CranberryError(
+                f"video decoding failed after {index + 1} frames ({type(exc).__name__}: {exc})", self.path
+            ) from exc
         n = len(self.timestamps)
         if n == 0:
             raise CranberryError("video has no decodable frames", self.path)
@@ -196,13 +203,17 @@ class Media:
         median_dt = float(np.median(np.diff(t)))
         nominal_dt = 1.0 / self.info.nominal_fps
         if abs(median_dt - nominal_dt) > RATE_TOLERANCE * nominal_dt:
-            self.warn(f"median frame interval {median_dt * 1e3:.3f} ms disagrees with the nominal "
-                      f"{self.info.nominal_fps:.3f} fps ({nominal_dt * 1e3:.3f} ms): variable frame rate; "
-                      "per-frame timestamps are used")
+            self.warn(
+                f"median frame interval {median_dt * 1e3:.3f} ms disagrees with the nominal "
+                f"{self.info.nominal_fps:.3f} fps ({nominal_dt * 1e3:.3f} ms): variable frame rate; "
+                "per-frame timestamps are used"
+            )
         gaps = np.diff(t) > 1.5 * median_dt
         if gaps.any():
-            self.warn(f"{int(gaps.sum())} gaps longer than 1.5 frame intervals (dropped frames); "
-                      "per-frame timestamps are used")
+            self.warn(
+                f"{int(gaps.sum())} gaps longer than 1.5 frame intervals (dropped frames); "
+                "per-frame timestamps are used"
+            )
 
     def warn(self, message: str) -> None:
         self.warnings.append(message)

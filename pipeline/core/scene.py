@@ -24,8 +24,20 @@ VIDEO_SUFFIXES = {".mp4", ".mov", ".avi", ".mkv", ".m4v", ".webm", ".3gp"}
 IMAGE_SUFFIXES = {".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".webp"}
 MAX_YAML_BYTES = 64 * 1024
 
-_TOP_KEYS = {"kind", "media", "px_per_m", "reference", "frame_rate", "up", "roi", "cranberry",
-             "water", "boom_radius_m", "student", "optics"}
+_TOP_KEYS = {
+    "kind",
+    "media",
+    "px_per_m",
+    "reference",
+    "frame_rate",
+    "up",
+    "roi",
+    "cranberry",
+    "water",
+    "boom_radius_m",
+    "student",
+    "optics",
+}
 _CRANBERRY_KEYS = {"id", "radius_m", "density_ratio"}
 _WATER_KEYS = {"temperature_c"}
 _REFERENCE_KEYS = {"a", "b", "length_m"}
@@ -131,7 +143,7 @@ def _point(where: str, value: Any, path: Path) -> tuple[float, float]:
 def _key(key: Any) -> str:
     """A key as echoed in a message: its text, cut to SHOW_CHARS."""
     text = str(key)
-    return text if len(text) <= SHOW_CHARS else text[:SHOW_CHARS - 3] + "..."
+    return text if len(text) <= SHOW_CHARS else text[: SHOW_CHARS - 3] + "..."
 
 
 def _did_you_mean(key: Any, allowed: set[str]) -> str:
@@ -210,11 +222,14 @@ def _optics(data: dict, path: Path) -> tuple[float, float]:
     for key in ("camera_to_glass_m", "berry_depth_m"):
         if key not in o:
             raise CranberryError(f"'optics' lacks {key} (see docs/scenes.md)", path)
-    geo = {"camera_to_glass_m": _number("optics.camera_to_glass_m", o["camera_to_glass_m"], 0.0, 1e3, path),
-           "glass_thickness_m": _nonnegative("optics.glass_thickness_m", o.get("glass_thickness_m", 0.0), 1.0, path),
-           "berry_depth_m": _nonnegative("optics.berry_depth_m", o["berry_depth_m"], 1e3, path),
-           "ruler_depth_m": None if o.get("ruler_depth_m") is None
-           else _nonnegative("optics.ruler_depth_m", o["ruler_depth_m"], 1e3, path)}
+    geo = {
+        "camera_to_glass_m": _number("optics.camera_to_glass_m", o["camera_to_glass_m"], 0.0, 1e3, path),
+        "glass_thickness_m": _nonnegative("optics.glass_thickness_m", o.get("glass_thickness_m", 0.0), 1.0, path),
+        "berry_depth_m": _nonnegative("optics.berry_depth_m", o["berry_depth_m"], 1e3, path),
+        "ruler_depth_m": None
+        if o.get("ruler_depth_m") is None
+        else _nonnegative("optics.ruler_depth_m", o["ruler_depth_m"], 1e3, path),
+    }
     err = _nonnegative("optics.distance_err_m", o.get("distance_err_m", OPTICS_DISTANCE_ERR_M), 1e3, path)
     ratio = float(optics.plane_scale_ratio(**geo))
     var = 0.0
@@ -277,13 +292,19 @@ def load_scene(folder: str | Path) -> Scene:
             raise CranberryError(f"'cranberry.id' must be a string or integer, got {show(ident)}", path)
         cranberry = Cranberry(
             id=None if ident is None else str(ident),
-            radius_m=None if c.get("radius_m") is None else _number("cranberry.radius_m", c["radius_m"], 0.0, 1.0, path),
-            density_ratio=None if c.get("density_ratio") is None
+            radius_m=None
+            if c.get("radius_m") is None
+            else _number("cranberry.radius_m", c["radius_m"], 0.0, 1.0, path),
+            density_ratio=None
+            if c.get("density_ratio") is None
             else _number("cranberry.density_ratio", c["density_ratio"], 0.0, 10.0, path),
         )
         if cranberry.density_ratio is not None and kind in FLOATING_KINDS and cranberry.density_ratio >= 1:
-            raise CranberryError(f"'cranberry.density_ratio' = {cranberry.density_ratio:g}: a berry at least as dense "
-                                 f"as water does not {'rise' if kind == 'rise' else 'float'} (give rho_c/rho_f < 1)", path)
+            raise CranberryError(
+                f"'cranberry.density_ratio' = {cranberry.density_ratio:g}: a berry at least as dense "
+                f"as water does not {'rise' if kind == 'rise' else 'float'} (give rho_c/rho_f < 1)",
+                path,
+            )
     temperature = 20.0
     if "water" in data:
         w = _mapping("water", data["water"], _WATER_KEYS, path)
@@ -302,7 +323,18 @@ def load_scene(folder: str | Path) -> Scene:
                 raise CranberryError(f"'student' key {show(key)} must be a string", path)
             student[key] = _number(f"student.{key}", value, -1e12, 1e12, path)
 
-    return Scene(folder=folder, kind=kind, media=media, px_per_m=ruler_px_per_m * correction, frame_rate=frame_rate,
-                 up=up, roi=roi, cranberry=cranberry, water_temperature_c=temperature,
-                 boom_radius_m=boom, student=student, scale_rel_err=math.hypot(reading_err, optics_err),
-                 scale_correction=correction)
+    return Scene(
+        folder=folder,
+        kind=kind,
+        media=media,
+        px_per_m=ruler_px_per_m * correction,
+        frame_rate=frame_rate,
+        up=up,
+        roi=roi,
+        cranberry=cranberry,
+        water_temperature_c=temperature,
+        boom_radius_m=boom,
+        student=student,
+        scale_rel_err=math.hypot(reading_err, optics_err),
+        scale_correction=correction,
+    )

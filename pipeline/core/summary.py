@@ -33,13 +33,20 @@ def summary_rows(measurement: dict, truth: dict) -> list[dict]:
             continue
         value, err, true = _num(measurement.get(q)), _num(measurement.get(f"{q}_err")), _num(truth.get(q))
         error = value - true
-        rows.append({
-            "scene": measurement["scene"], "kind": kind.name, "quantity": q, "value": value,
-            "uncertainty": err, "truth": true, "error": error,
-            "rel_error": error / true if true else math.nan,
-            "z_score": error / err if err and err > 0 else math.nan,
-            "runtime_s": _num(measurement.get("runtime_s")),
-        })
+        rows.append(
+            {
+                "scene": measurement["scene"],
+                "kind": kind.name,
+                "quantity": q,
+                "value": value,
+                "uncertainty": err,
+                "truth": true,
+                "error": error,
+                "rel_error": error / true if true else math.nan,
+                "z_score": error / err if err and err > 0 else math.nan,
+                "runtime_s": _num(measurement.get("runtime_s")),
+            }
+        )
     return rows
 
 

@@ -23,4 +23,6 @@ def get_kind(name: str, where=None) -> Kind:
     try:
         return KINDS[name]
     except KeyError:
-        raise CranberryError(f"scene kind {name!r} is not supported yet (supported: {', '.join(KINDS)})", where) from None
+        raise CranberryError(
+            f"scene kind {name!r} is not supported yet (supported: {', '.join(KINDS)})", where
+        ) from None

@@ -11,8 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-from pipeline.core.atomic import atomic_path
 from pipeline._shared.plot import save_figure
+from pipeline.core.atomic import atomic_path
 
 #: Fig. 5(a): berry numbers in a fixed boom of radius 15, times shown
 FIG5A_N = (50, 75, 100, 125, 150)
@@ -56,8 +56,12 @@ def _fig4c(path: Path) -> Path:
     for bond in (1.0, 3.0, 10.0, 30.0):
         ax.plot(r, morse_energy(r, 1.0, bond), label=f"Bo = {bond:g}")
     ax.axvline(2.0, color="0.6", lw=0.8, ls=":")
-    ax.set(xlabel="centre distance r / R", ylabel="U / A", ylim=(-0.05, 1.6),
-           title="Morse pair potential U = A (1 - exp(-sqrt(Bo) (r - 2)))$^2$")
+    ax.set(
+        xlabel="centre distance r / R",
+        ylabel="U / A",
+        ylim=(-0.05, 1.6),
+        title="Morse pair potential U = A (1 - exp(-sqrt(Bo) (r - 2)))$^2$",
+    )
     ax.title.set_fontsize(9)
     ax.legend()
     fig.tight_layout()
@@ -68,8 +72,19 @@ def _draw(ax, x, radius, title):
     from matplotlib.collections import EllipseCollection
     from matplotlib.patches import Circle
 
-    ax.add_collection(EllipseCollection(2.0, 2.0, 0.0, units="xy", offsets=x, offset_transform=ax.transData,
-                                        facecolors="#b3001b", edgecolors="#5c000d", linewidths=0.3))
+    ax.add_collection(
+        EllipseCollection(
+            2.0,
+            2.0,
+            0.0,
+            units="xy",
+            offsets=x,
+            offset_transform=ax.transData,
+            facecolors="#b3001b",
+            edgecolors="#5c000d",
+            linewidths=0.3,
+        )
+    )
     ax.add_patch(Circle((0, 0), radius, fill=False, color="#2b5d8a", lw=1.5))
     lim = radius * 1.05
     ax.set(xlim=(-lim, lim), ylim=(-lim, lim), aspect="equal", xticks=[], yticks=[])
@@ -103,8 +118,12 @@ def _run_fig5b(seed: int):
     from models.aggregation import Boom, place_berries, simulate
 
     p = FIG5B
-    res = simulate(place_berries(p["n"], p["radius"], seed=seed), p["shrink_time"],
-                   Boom(p["radius"], p["final"], p["shrink_time"]), save_every=1.0)
+    res = simulate(
+        place_berries(p["n"], p["radius"], seed=seed),
+        p["shrink_time"],
+        Boom(p["radius"], p["final"], p["shrink_time"]),
+        save_every=1.0,
+    )
     return res.snapshot_t, res.snapshots
 
 
@@ -120,8 +139,11 @@ def _fig5b(path: Path, snap_t, snaps) -> Path:
         radius = float(boom.at(snap_t[k]))
         _draw(ax, snaps[k], FIG5B["radius"], f"t = {snap_t[k]:.3g}, R_conf = {radius:.1f}")
         ax.patches[0].set_radius(radius)
-    fig.suptitle(f"{FIG5B['n']} berries, boom radius halving from {FIG5B['radius']:g} to {FIG5B['final']:g} "
-                 f"over t = 0-{FIG5B['shrink_time']:g}", fontsize=10)
+    fig.suptitle(
+        f"{FIG5B['n']} berries, boom radius halving from {FIG5B['radius']:g} to {FIG5B['final']:g} "
+        f"over t = 0-{FIG5B['shrink_time']:g}",
+        fontsize=10,
+    )
     fig.tight_layout()
     return save_figure(fig, path, dpi=130)
 

@@ -66,15 +66,24 @@ def write_deck(run: LammpsRun, folder: Path) -> Path:
         "cranberry-bog aggregation run (dimensionless)\n\n"
         f"{len(x)} atoms\n1 atom types\n\n"
         f"{lo[0]:.17g} {hi[0]:.17g} xlo xhi\n{lo[1]:.17g} {hi[1]:.17g} ylo yhi\n-0.5 0.5 zlo zhi\n\n"
-        f"Masses\n\n1 1.0\n\nAtoms # charge\n\n{rows}\n")
+        f"Masses\n\n1 1.0\n\nAtoms # charge\n\n{rows}\n"
+    )
     s = np.sqrt(run.bond)
     if run.boom_final is None:
         radius = f"{run.boom_radius:.17g}"
     else:
-        radius = (f"ternary(time<{run.shrink_time:.17g},{run.boom_radius:.17g}+({run.boom_final:.17g}"
-                  f"-{run.boom_radius:.17g})*time/{run.shrink_time:.17g},{run.boom_final:.17g})")
-    dump = (f"dump traj all custom {run.dump_every} traj.lammpstrj id x y vx vy\n"
-            "dump_modify traj sort id format float %.17g\n") if run.dump_every else ""
+        radius = (
+            f"ternary(time<{run.shrink_time:.17g},{run.boom_radius:.17g}+({run.boom_final:.17g}"
+            f"-{run.boom_radius:.17g})*time/{run.shrink_time:.17g},{run.boom_final:.17g})"
+        )
+    dump = (
+        (
+            f"dump traj all custom {run.dump_every} traj.lammpstrj id x y vx vy\n"
+            "dump_modify traj sort id format float %.17g\n"
+        )
+        if run.dump_every
+        else ""
+    )
     deck = f"""# cranberry-bog: x'' + x' = -grad U_s - grad U_conf (written by pipeline/simulation/lammps.py)
 units lj
 dimension 2
@@ -137,8 +146,10 @@ def run_deck(deck: Path, mpirun: int | None = None) -> dict:
     """
     exe = find_lammps()
     if exe is None:
-        raise CranberryError("LAMMPS is not installed (pip install 'lammps[mpi]'); "
-                             "the deck was written and can be run elsewhere", path=deck)
+        raise CranberryError(
+            "LAMMPS is not installed (pip install 'lammps[mpi]'); the deck was written and can be run elsewhere",
+            path=deck,
+        )
     cmd = [exe, "-in", deck.name, "-log", "log.lammps", "-screen", "none"]
     if mpirun:
         launcher = shutil.which("mpirun") or str(Path(sys.prefix) / "bin" / "mpirun")
@@ -146,22 +157,26 @@ def run_deck(deck: Path, mpirun: int | None = None) -> dict:
     start = time.perf_counter()
     proc = subprocess.run(cmd, cwd=deck.parent, env=_environment(), capture_output=True, text=True)
     wall = time.perf_counter() - start
-    log = (deck.parent / "log.lammps")
+    log = deck.parent / "log.lammps"
     text = log.read_text() if log.exists() else ""
     if proc.returncode != 0 or not (deck.parent / "final.lammpstrj").exists():
         last = next((ln for ln in reversed((text + proc.stderr + proc.stdout).splitlines()) if ln.strip()), "")
         raise CranberryError(f"LAMMPS failed (exit {proc.returncode}): {last.strip()}", path=deck)
     loop = re.findall(r"Loop time of ([0-9.eE+-]+) on", text)
     data = read_dump(deck.parent / "final.lammpstrj")
-    return {"positions": data[:, 0:2], "velocities": data[:, 2:4],
-            "loop_s": float(loop[-1]) if loop else wall, "wall_s": wall}
+    return {
+        "positions": data[:, 0:2],
+        "velocities": data[:, 2:4],
+        "loop_s": float(loop[-1]) if loop else wall,
+        "wall_s": wall,
+    }
 
 
 def read_dump(path: Path) -> np.ndarray:
     """Columns after ``id`` of the last frame of a LAMMPS custom dump, rows sorted by id."""
     lines = Path(path).read_text().splitlines()
     start = max(i for i, ln in enumerate(lines) if ln.startswith("ITEM: ATOMS"))
-    table = np.loadtxt(lines[start + 1:], ndmin=2)
+    table = np.loadtxt(lines[start + 1 :], ndmin=2)
     return table[np.argsort(table[:, 0]), 1:]
 
 
@@ -173,7 +188,7 @@ def read_trajectory(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     while i < len(lines):
         steps.append(int(lines[i + 1]))
         n = int(lines[i + 3])
-        table = np.loadtxt(lines[i + 9:i + 9 + n], ndmin=2)
+        table = np.loadtxt(lines[i + 9 : i + 9 + n], ndmin=2)
         frames.append(table[np.argsort(table[:, 0]), 1:5])
         i += 9 + n
     frames = np.asarray(frames)

@@ -54,10 +54,20 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--save-every", type=float, help="time between trajectory frames (default: start and end)")
     p.add_argument("--threads", type=int, help="numba threads (default: all cores)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
-    p.add_argument("--collect", nargs="+", type=Path, metavar="RUN_JSON",
-                   help="instead of simulating, gather these run.json files into the CSV --out")
-    p.add_argument("--options-file", type=Path, metavar="FILE", action=_OptionsFile,
-                   help="read options from FILE (shell-style words, e.g. a cluster scene's sim/args.txt)")
+    p.add_argument(
+        "--collect",
+        nargs="+",
+        type=Path,
+        metavar="RUN_JSON",
+        help="instead of simulating, gather these run.json files into the CSV --out",
+    )
+    p.add_argument(
+        "--options-file",
+        type=Path,
+        metavar="FILE",
+        action=_OptionsFile,
+        help="read options from FILE (shell-style words, e.g. a cluster scene's sim/args.txt)",
+    )
 
 
 class _OptionsFile(argparse.Action):
@@ -154,8 +164,14 @@ def _progress(t_end: float, disabled: bool):
     """A tqdm bar on stderr over simulated time, and the callback that advances it."""
     from tqdm import tqdm
 
-    bar = tqdm(total=t_end, unit="tau", file=sys.stderr, disable=disabled, desc="simulate",
-               bar_format="{l_bar}{bar}| {n:.3g}/{total:.3g} tau [{elapsed}<{remaining}]")
+    bar = tqdm(
+        total=t_end,
+        unit="tau",
+        file=sys.stderr,
+        disable=disabled,
+        desc="simulate",
+        bar_format="{l_bar}{bar}| {n:.3g}/{total:.3g} tau [{elapsed}<{remaining}]",
+    )
 
     def update(t):
         bar.update(t - bar.n)
@@ -168,16 +184,33 @@ def _run_native(args, x0, model, boom, out: Path) -> int:
 
     bar, update = _progress(args.t_end, args.no_progress)
     try:
-        result = simulate(x0, args.t_end, boom, model, dt=args.dt, integrator=args.integrator, tol=args.tol,
-                          skin=args.skin, observe_every=args.observe_every, save_every=args.save_every,
-                          progress=update)
+        result = simulate(
+            x0,
+            args.t_end,
+            boom,
+            model,
+            dt=args.dt,
+            integrator=args.integrator,
+            tol=args.tol,
+            skin=args.skin,
+            observe_every=args.observe_every,
+            save_every=args.save_every,
+            progress=update,
+        )
     except SimulationError as exc:
         raise CranberryError(str(exc), path=out) from None
     finally:
         bar.close()
-    info = {"engine": "native", "integrator": args.integrator, "steps": result.steps, "dt": result.dt,
-            "wall_s": result.wall_s, "particle_steps_per_s": result.particle_steps_per_s,
-            "neighbor_builds": result.neighbor_builds, "rejected_steps": result.rejected_steps}
+    info = {
+        "engine": "native",
+        "integrator": args.integrator,
+        "steps": result.steps,
+        "dt": result.dt,
+        "wall_s": result.wall_s,
+        "particle_steps_per_s": result.particle_steps_per_s,
+        "neighbor_builds": result.neighbor_builds,
+        "rejected_steps": result.rejected_steps,
+    }
     _write(out, args, model, boom, x0, result.positions, result.series, result.snapshot_t, result.snapshots, info)
     return 0
 
@@ -194,9 +227,20 @@ def _run_lammps(args, x0, model, boom, out: Path) -> int:
     steps = max(1, int(np.ceil(args.t_end / dt - 1e-9)))
     dt = args.t_end / steps if args.t_end > 0 else dt
     every = 0 if args.save_every is None else max(1, int(round(args.save_every / dt)))
-    spec = lammps.LammpsRun(positions=x0, t_end=args.t_end, dt=dt, A=model.A, bond=model.bond, B=model.B,
-                            r_cut=model.r_cut, skin=args.skin, boom_radius=boom.radius,
-                            boom_final=boom.final, shrink_time=boom.shrink_time, dump_every=every)
+    spec = lammps.LammpsRun(
+        positions=x0,
+        t_end=args.t_end,
+        dt=dt,
+        A=model.A,
+        bond=model.bond,
+        B=model.B,
+        r_cut=model.r_cut,
+        skin=args.skin,
+        boom_radius=boom.radius,
+        boom_final=boom.final,
+        shrink_time=boom.shrink_time,
+        dump_every=every,
+    )
     deck = lammps.write_deck(spec, out / "lammps")
     if args.deck_only:
         print(f"cranberry simulate: LAMMPS deck written to {deck}", file=sys.stderr)
@@ -212,10 +256,16 @@ def _run_lammps(args, x0, model, boom, out: Path) -> int:
     ff = ForceField(model, args.skin)
     rows = [measure(x, v, t, boom, model, 0.1, ff) for t, x, v in zip(snap_t, frames, velocities)]
     series = {k: np.array([r[k] for r in rows]) for k in SERIES}
-    info = {"engine": "lammps", "integrator": "velocity-verlet + fix viscous", "steps": spec.steps, "dt": dt,
-            "wall_s": got["loop_s"], "process_wall_s": got["wall_s"],
-            "particle_steps_per_s": len(x0) * spec.steps / got["loop_s"] if got["loop_s"] > 0 else None,
-            "mpirun": args.mpirun}
+    info = {
+        "engine": "lammps",
+        "integrator": "velocity-verlet + fix viscous",
+        "steps": spec.steps,
+        "dt": dt,
+        "wall_s": got["loop_s"],
+        "process_wall_s": got["wall_s"],
+        "particle_steps_per_s": len(x0) * spec.steps / got["loop_s"] if got["loop_s"] > 0 else None,
+        "mpirun": args.mpirun,
+    }
     _write(out, args, model, boom, x0, got["positions"], series, snap_t, frames, info)
     return 0
 
@@ -230,14 +280,27 @@ def _write(out, args, model, boom, x0, final, series, snap_t, snaps, info) -> No
         np.savez_compressed(tmp, t=np.asarray(snap_t), x=np.asarray(snaps))
     write_csv(out / "observables.csv", pd.DataFrame(series))
     write_csv(out / "final.csv", pd.DataFrame({"x": final[:, 0], "y": final[:, 1]}))
-    meta = {"n": len(x0), **info, "energy_final": float(series["energy"][-1]), "t_end": args.t_end,
-            "boom_radius": boom.radius, "boom_final": boom.final, "shrink_time": boom.shrink_time,
-            "A": model.A, "bond": model.bond, "B": model.B, "force_tol": model.force_tol, "r_cut": model.r_cut,
-            "skin": args.skin, "seed": None if args.init else args.seed,
-            "init": str(args.init) if args.init else None,
-            "area_fraction_final": float(series["area_fraction"][-1]),
-            "n_clusters_final": int(series["n_clusters"][-1]),
-            "largest_cluster_final": int(series["largest_cluster"][-1]), "psi6_final": float(series["psi6"][-1])}
+    meta = {
+        "n": len(x0),
+        **info,
+        "energy_final": float(series["energy"][-1]),
+        "t_end": args.t_end,
+        "boom_radius": boom.radius,
+        "boom_final": boom.final,
+        "shrink_time": boom.shrink_time,
+        "A": model.A,
+        "bond": model.bond,
+        "B": model.B,
+        "force_tol": model.force_tol,
+        "r_cut": model.r_cut,
+        "skin": args.skin,
+        "seed": None if args.init else args.seed,
+        "init": str(args.init) if args.init else None,
+        "area_fraction_final": float(series["area_fraction"][-1]),
+        "n_clusters_final": int(series["n_clusters"][-1]),
+        "largest_cluster_final": int(series["largest_cluster"][-1]),
+        "psi6_final": float(series["psi6"][-1]),
+    }
     write_json(out / "run.json", meta)  # last: its presence marks a complete run
 
 
@@ -252,8 +315,14 @@ def sweep_points(cfg: dict) -> dict[str, str]:
 
     points = {}
     for n, a, bond, spec in itertools.product(cfg["n"], cfg["A"], cfg["bond"], cfg["boom"]):
-        args = [f"--n {n}", f"--A {a}", f"--bond {bond}", f"--boom-radius {spec['radius']}",
-                f"--t-end {cfg['t_end']}", f"--seed {cfg['seed']}"]
+        args = [
+            f"--n {n}",
+            f"--A {a}",
+            f"--bond {bond}",
+            f"--boom-radius {spec['radius']}",
+            f"--t-end {cfg['t_end']}",
+            f"--seed {cfg['seed']}",
+        ]
         if "final" in spec:
             args += [f"--boom-final {spec['final']}", f"--shrink-time {spec['shrink_time']}"]
         points[f"n{n}_A{a:g}_Bo{bond:g}_{spec['name']}"] = " ".join(args)

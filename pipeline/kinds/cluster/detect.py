@@ -83,31 +83,31 @@ from pipeline.core.errors import CranberryError
 from pipeline.core.media import Media
 from pipeline.core.scene import Scene
 
-N_RAYS = 32                 # rays per berry for the edge fit
-EDGE_HALF_WINDOW = 3.0      # px inside / outside the edge where the two levels are read
-RAY_STEP = 0.5              # px between samples along a ray
-MIN_PEAK = 0.45             # distance-transform peaks below this fraction of R are not berries
-MIN_RAYS = 6                # fewer valid rays: keep the coarse centre
-RADIUS_PRIOR = 2.0          # weight (in rays) of the prior r ~ median radius
-WIDE_RAYS = 24              # rays of the first, wide-window pass
-REFERENCE_RAYS = 12         # berries with at least this many rays build the template
-TEMPLATE_SAMPLES = 10.0     # template grid: R / 10 px (or 1 px), about 300 samples per berry
+N_RAYS = 32  # rays per berry for the edge fit
+EDGE_HALF_WINDOW = 3.0  # px inside / outside the edge where the two levels are read
+RAY_STEP = 0.5  # px between samples along a ray
+MIN_PEAK = 0.45  # distance-transform peaks below this fraction of R are not berries
+MIN_RAYS = 6  # fewer valid rays: keep the coarse centre
+RADIUS_PRIOR = 2.0  # weight (in rays) of the prior r ~ median radius
+WIDE_RAYS = 24  # rays of the first, wide-window pass
+REFERENCE_RAYS = 12  # berries with at least this many rays build the template
+TEMPLATE_SAMPLES = 10.0  # template grid: R / 10 px (or 1 px), about 300 samples per berry
 BOOM_RAYS = 180
-MIN_WATER_RAYS = 20         # boom rays meeting water needed to leave out those meeting berries
-BAND_LEVEL_AT = 1.5         # px from the ring's inner edge where its two colour levels are read
-BAND_START = 1.5            # px outside the predicted inner edge where its search starts
-SMALL = 4                   # downscale factor of the boom's coarse search
-COARSE_HALF_FROM = 14.0     # berries at least this large (R, px) are found coarsely at half resolution
-UNEXPLAINED = 0.25          # berry-mask parts this deep (in R) outside every detected disc are missed berries
-LLOYD_REACH = 2.5           # seeds this close (in R) to a new seed are re-centred on the mask
+MIN_WATER_RAYS = 20  # boom rays meeting water needed to leave out those meeting berries
+BAND_LEVEL_AT = 1.5  # px from the ring's inner edge where its two colour levels are read
+BAND_START = 1.5  # px outside the predicted inner edge where its search starts
+SMALL = 4  # downscale factor of the boom's coarse search
+COARSE_HALF_FROM = 14.0  # berries at least this large (R, px) are found coarsely at half resolution
+UNEXPLAINED = 0.25  # berry-mask parts this deep (in R) outside every detected disc are missed berries
+LLOYD_REACH = 2.5  # seeds this close (in R) to a new seed are re-centred on the mask
 LLOYD_ITERATIONS = 6
-CROWDED = 1.4               # seeds closer than this (in R) to another are checked
-MIN_UNIQUE = 0.25           # re-centred seeds explaining less of their disc than this alone are dropped
-FIRST_FRAME_ROUNDS = 4      # at most this many refits of R on the first frame
-RADIUS_TOLERANCE = 0.1      # px: the first frame's R is refitted until it changes less than this
-MIN_CORRELATION = 0.5       # detections whose shading correlates less with the mean berry's are not berries
-GREEDY_SEEDS = 4            # at most this many new seeds per unexplained part and round
-EXPLAIN_ROUNDS = 2          # at most this many explain-away rounds per frame
+CROWDED = 1.4  # seeds closer than this (in R) to another are checked
+MIN_UNIQUE = 0.25  # re-centred seeds explaining less of their disc than this alone are dropped
+FIRST_FRAME_ROUNDS = 4  # at most this many refits of R on the first frame
+RADIUS_TOLERANCE = 0.1  # px: the first frame's R is refitted until it changes less than this
+MIN_CORRELATION = 0.5  # detections whose shading correlates less with the mean berry's are not berries
+GREEDY_SEEDS = 4  # at most this many new seeds per unexplained part and round
+EXPLAIN_ROUNDS = 2  # at most this many explain-away rounds per frame
 
 
 def _sample(img: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
@@ -122,8 +122,9 @@ def _sample(img: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
     mx = np.zeros(rows * 512, np.float32)
     my = np.zeros(rows * 512, np.float32)
     mx[:n], my[:n] = xs.reshape(-1), ys.reshape(-1)
-    out = cv2.remap(img, mx.reshape(rows, 512), my.reshape(rows, 512), cv2.INTER_LINEAR,
-                    borderMode=cv2.BORDER_REPLICATE)
+    out = cv2.remap(
+        img, mx.reshape(rows, 512), my.reshape(rows, 512), cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE
+    )
     out = out.reshape(rows * 512, *img.shape[2:])[:n]
     return out.reshape(*shape, *img.shape[2:]).astype(np.float32)
 
@@ -147,12 +148,12 @@ def _half_crossing(s: np.ndarray, start: int) -> tuple[np.ndarray, np.ndarray]:
 class ColourModel:
     """Projection of RGB orthogonal to the water colour (see the module docstring)."""
 
-    water: np.ndarray        # RGB of the water
-    basis: np.ndarray        # 2 x 3 orthonormal basis of the plane orthogonal to ``water``
-    berry_level: float       # median |P rgb| of berry pixels
+    water: np.ndarray  # RGB of the water
+    basis: np.ndarray  # 2 x 3 orthonormal basis of the plane orthogonal to ``water``
+    berry_level: float  # median |P rgb| of berry pixels
 
     @classmethod
-    def from_frame(cls, rgb: np.ndarray, where) -> "ColourModel":
+    def from_frame(cls, rgb: np.ndarray, where) -> ColourModel:
         small = cv2.resize(rgb, None, fx=1 / SMALL, fy=1 / SMALL, interpolation=cv2.INTER_AREA).astype(np.float32)
         chroma = (small[..., 0] - 0.5 * (small[..., 1] + small[..., 2])) / (small.sum(axis=2) + 48.0)
         scaled = np.clip((chroma + 1) * 127.5, 0, 255).astype(np.uint8)
@@ -186,7 +187,7 @@ class Boom:
     cy: float
     r: float
     r_outer: float
-    dr: float = 0.0          # change of r since the previous frame
+    dr: float = 0.0  # change of r since the previous frame
 
 
 def find_boom(rgb: np.ndarray, colours: ColourModel, guess: Boom | None, where) -> Boom:
@@ -224,7 +225,7 @@ def _steepest(prof: np.ndarray, guess: np.ndarray, half: int) -> np.ndarray:
     half-level crossing it does not move when the colour on either side
     varies slowly (a shaded ring, shaded berries).
     """
-    grad = np.linalg.norm(prof[:, 2:] - prof[:, :-2], axis=2)          # at samples 1 .. m-2
+    grad = np.linalg.norm(prof[:, 2:] - prof[:, :-2], axis=2)  # at samples 1 .. m-2
     rows = np.arange(len(prof))[:, None]
     idx = np.clip(np.round(guess).astype(int)[:, None] + np.arange(-half, half + 1)[None, :], 1, prof.shape[1] - 2)
     g = grad[rows, idx - 1]
@@ -269,14 +270,15 @@ def _inner_edge(rgb, colours: ColourModel, ocx, ocy, c, s, t_start, t_stop, wher
     """
     t = np.arange(t_start, t_stop, -RAY_STEP)
     px, py = ocx + c[:, None] * t[None, :], ocy + s[:, None] * t[None, :]
-    prof = _sample(rgb, px, py)                       # rays x samples x 3
+    prof = _sample(rgb, px, py)  # rays x samples x 3
     band = prof[:, :2].mean(axis=1)
     d_band = np.linalg.norm(prof - band[:, None, :], axis=2)
     top = d_band.max(axis=1)
     pos, found = _half_crossing(1.0 - d_band / np.maximum(top, 1e-6)[:, None], 1)
     ok = found & (top > 20.0)
-    pos = _two_level_crossing(prof, _steepest(prof, pos, int(round(EDGE_HALF_WINDOW / RAY_STEP))),
-                              int(round(BAND_LEVEL_AT / RAY_STEP)))
+    pos = _two_level_crossing(
+        prof, _steepest(prof, pos, int(round(EDGE_HALF_WINDOW / RAY_STEP))), int(round(BAND_LEVEL_AT / RAY_STEP))
+    )
     t_in = t_start - pos * RAY_STEP
     beyond = np.clip(np.round(pos + 2 * EDGE_HALF_WINDOW / RAY_STEP).astype(int), 0, len(t) - 1)
     inside = prof[np.arange(len(c)), beyond]
@@ -290,7 +292,9 @@ def _inner_edge(rgb, colours: ColourModel, ocx, ocy, c, s, t_start, t_stop, wher
     return edge.cx, edge.cy, edge.r
 
 
-def _outer_edge(rgb: np.ndarray, colours: ColourModel, c: np.ndarray, s: np.ndarray, where) -> tuple[float, float, float]:
+def _outer_edge(
+    rgb: np.ndarray, colours: ColourModel, c: np.ndarray, s: np.ndarray, where
+) -> tuple[float, float, float]:
     """Centre and radius of the ring's outer edge, on rays followed inward from the frame border."""
     h, w = rgb.shape[:2]
     small = cv2.resize(rgb, None, fx=1 / SMALL, fy=1 / SMALL, interpolation=cv2.INTER_AREA).astype(np.float32)
@@ -321,8 +325,9 @@ def _outer_edge(rgb: np.ndarray, colours: ColourModel, c: np.ndarray, s: np.ndar
     return edge.cx, edge.cy, edge.r
 
 
-def _coarse(p: np.ndarray, boom: Boom, x0: int, y0: int, radius: float | None,
-            scale: int = 1) -> tuple[np.ndarray, np.ndarray]:
+def _coarse(
+    p: np.ndarray, boom: Boom, x0: int, y0: int, radius: float | None, scale: int = 1
+) -> tuple[np.ndarray, np.ndarray]:
     """Distance-transform peaks of the berry mask inside the boom: centres (K x 2, image px) and DT values (px).
 
     ``p`` is the map of the crop with top-left image pixel (x0, y0), downscaled
@@ -333,8 +338,14 @@ def _coarse(p: np.ndarray, boom: Boom, x0: int, y0: int, radius: float | None,
         radius = radius / scale
     mask = (p > 0.5).astype(np.uint8)
     disc = np.zeros_like(mask)
-    cv2.circle(disc, (int(round((boom.cx - x0 - off) / scale * 16)), int(round((boom.cy - y0 - off) / scale * 16))),
-               int((boom.r - 1.0) / scale * 16), 1, -1, shift=4)
+    cv2.circle(
+        disc,
+        (int(round((boom.cx - x0 - off) / scale * 16)), int(round((boom.cy - y0 - off) / scale * 16))),
+        int((boom.r - 1.0) / scale * 16),
+        1,
+        -1,
+        shift=4,
+    )
     mask &= disc
     dt = cv2.distanceTransform(mask, cv2.DIST_L2, 5)
     if radius is None:  # first frame: radius from the 5x5 local maxima
@@ -350,8 +361,10 @@ def _coarse(p: np.ndarray, boom: Boom, x0: int, y0: int, radius: float | None,
     cents = cents[1:]
     if len(cents) == 0:
         return np.empty((0, 2)), np.empty(0), mask
-    vals = dt[np.clip(np.round(cents[:, 1]).astype(int), 0, dt.shape[0] - 1),
-              np.clip(np.round(cents[:, 0]).astype(int), 0, dt.shape[1] - 1)]
+    vals = dt[
+        np.clip(np.round(cents[:, 1]).astype(int), 0, dt.shape[0] - 1),
+        np.clip(np.round(cents[:, 0]).astype(int), 0, dt.shape[1] - 1),
+    ]
     order = np.argsort(-vals)
     cents, vals = cents[order], vals[order]
     keep = np.ones(len(cents), bool)
@@ -361,8 +374,9 @@ def _coarse(p: np.ndarray, boom: Boom, x0: int, y0: int, radius: float | None,
     return cents[keep] * scale + off + (x0, y0), vals[keep] * scale, mask
 
 
-def explain_away(mask: np.ndarray, centres: np.ndarray, radii: np.ndarray, x0: int, y0: int, scale: int,
-                 radius: float) -> np.ndarray | None:
+def explain_away(
+    mask: np.ndarray, centres: np.ndarray, radii: np.ndarray, x0: int, y0: int, scale: int, radius: float
+) -> np.ndarray | None:
     """Corrected seeds where the detections do not explain the berry mask, or None where they do.
 
     Where three berries overlap (the soft repulsion lets them overlap by up
@@ -391,15 +405,21 @@ def explain_away(mask: np.ndarray, centres: np.ndarray, radii: np.ndarray, x0: i
 
     def draw(points, radii_px):
         for (x, y), r in zip(points, radii_px):
-            cv2.circle(model, (int(round((x - x0 - off) / scale * 16)), int(round((y - y0 - off) / scale * 16))),
-                       int(round((r + 1.0) / scale * 16)), 1, -1, shift=4)
+            cv2.circle(
+                model,
+                (int(round((x - x0 - off) / scale * 16)), int(round((y - y0 - off) / scale * 16))),
+                int(round((r + 1.0) / scale * 16)),
+                1,
+                -1,
+                shift=4,
+            )
 
     draw(centres, radii)
     crowded = np.zeros(len(centres), bool)
     pairs = cKDTree(centres).query_pairs(CROWDED * radius, output_type="ndarray")
     crowded[pairs.reshape(-1)] = True
     found = []
-    for _ in range(GREEDY_SEEDS):   # a part left after one new berry's disc may hold more berries
+    for _ in range(GREEDY_SEEDS):  # a part left after one new berry's disc may hold more berries
         dt = cv2.distanceTransform(mask & (1 - model), cv2.DIST_L2, 5)
         n, labels = cv2.connectedComponents((dt > UNEXPLAINED * radius / scale).astype(np.uint8), connectivity=8)
         if n <= 1:
@@ -407,7 +427,7 @@ def explain_away(mask: np.ndarray, centres: np.ndarray, radii: np.ndarray, x0: i
         flat = labels.reshape(-1)
         inside = np.nonzero(flat > 0)[0]
         idx = inside[np.argsort(-dt.reshape(-1)[inside], kind="stable")]
-        _, first = np.unique(flat[idx], return_index=True)      # deepest pixel of each component
+        _, first = np.unique(flat[idx], return_index=True)  # deepest pixel of each component
         iy, ix = np.unravel_index(idx[first], mask.shape)
         found.append(np.column_stack([ix, iy]) * scale + off + (x0, y0))
         draw(found[-1], np.full(len(ix), radius))
@@ -470,9 +490,17 @@ def _ray_block(centres: np.ndarray, radii: np.ndarray, c: np.ndarray, s: np.ndar
     return block
 
 
-def refine(rgb: np.ndarray, centres: np.ndarray, radii: np.ndarray, boom: Boom, r_prior: float,
-           iterations: int = 2, h: float = EDGE_HALF_WINDOW, step: float = RAY_STEP,
-           n_rays: int = N_RAYS) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def refine(
+    rgb: np.ndarray,
+    centres: np.ndarray,
+    radii: np.ndarray,
+    boom: Boom,
+    r_prior: float,
+    iterations: int = 2,
+    h: float = EDGE_HALF_WINDOW,
+    step: float = RAY_STEP,
+    n_rays: int = N_RAYS,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Sub-pixel centres and radii by the half-coverage edge fit (module docstring); also the rays used.
 
     ``h`` (px) is how far inside and outside the expected edge the two levels
@@ -484,15 +512,15 @@ def refine(rgb: np.ndarray, centres: np.ndarray, radii: np.ndarray, boom: Boom, 
     n_in = 2  # samples averaged for each level
     centres, radii = centres.astype(float).copy(), radii.astype(float).copy()
     used = np.zeros(len(centres), int)
-    design = np.stack([np.ones_like(c), c, s], axis=1)             # rays x 3
+    design = np.stack([np.ones_like(c), c, s], axis=1)  # rays x 3
     outer_design = (design[:, :, None] * design[:, None, :]).reshape(len(c), 9)
     for _ in range(iterations):
         block = _ray_block(centres, radii, c, s, boom)
-        t = radii[:, None, None] + offs[None, None, :]                # berries x 1 x samples
+        t = radii[:, None, None] + offs[None, None, :]  # berries x 1 x samples
         px = centres[:, 0, None, None] + c[None, :, None] * t
         py = centres[:, 1, None, None] + s[None, :, None] * t
         n, k, m = px.shape
-        prof = _sample(rgb, px.reshape(n * k, m), py.reshape(n * k, m))        # (n k) x m x 3
+        prof = _sample(rgb, px.reshape(n * k, m), py.reshape(n * k, m))  # (n k) x m x 3
         inner = prof[:, :n_in].mean(axis=1)
         outer = prof[:, -n_in:].mean(axis=1)
         diff = inner - outer
@@ -502,8 +530,12 @@ def refine(rgb: np.ndarray, centres: np.ndarray, radii: np.ndarray, boom: Boom, 
         pos, found = _half_crossing(proj, n_in)
         contrast2 = contrast2.reshape(n, k)
         rho = radii[:, None] + offs[0] + pos.reshape(n, k) * step
-        valid = (found.reshape(n, k) & (block > radii[:, None] + h + 1.0) & (contrast2 > 15.0 ** 2)
-                 & (np.abs(rho - radii[:, None]) < h - 0.5))
+        valid = (
+            found.reshape(n, k)
+            & (block > radii[:, None] + h + 1.0)
+            & (contrast2 > 15.0**2)
+            & (np.abs(rho - radii[:, None]) < h - 0.5)
+        )
         wgt = valid.astype(float)
         mat = (wgt @ outer_design).reshape(n, 3, 3)
         vec = (wgt * rho) @ design
@@ -521,8 +553,15 @@ def refine(rgb: np.ndarray, centres: np.ndarray, radii: np.ndarray, boom: Boom, 
     return centres, radii, used
 
 
-def align_to_template(gray: np.ndarray, centres: np.ndarray, radius: float, reference: np.ndarray,
-                      targets: np.ndarray, iterations: int = 3, mask_radius: float | None = None) -> np.ndarray:
+def align_to_template(
+    gray: np.ndarray,
+    centres: np.ndarray,
+    radius: float,
+    reference: np.ndarray,
+    targets: np.ndarray,
+    iterations: int = 3,
+    mask_radius: float | None = None,
+) -> np.ndarray:
     """Centres of the ``targets`` berries by aligning their shading with the mean berry image.
 
     For berries whose edge is hidden by neighbours (inside rafts): the mean
@@ -557,8 +596,8 @@ def align_to_template(gray: np.ndarray, centres: np.ndarray, radius: float, refe
     pinv = np.linalg.pinv(design)
     out = centres.astype(float).copy()
     for _ in range(iterations):
-        img = patches(out[targets])[:, disc]                 # targets x pixels
-        coef = img @ pinv.T                                   # a, b, a dx, a dy
+        img = patches(out[targets])[:, disc]  # targets x pixels
+        coef = img @ pinv.T  # a, b, a dx, a dy
         a = np.where(np.abs(coef[:, 0]) > 1e-6, coef[:, 0], 1e-6)
         delta = np.clip(coef[:, 2:] / a[:, None], -1.5, 1.5)
         out[targets] += delta
@@ -608,8 +647,17 @@ def detect(scene: Scene, progress: bool = False) -> Detections:
         while True:
             radii = np.full(len(centres), radius)
             # a coarse pass (few rays, wide window: the coarse centres are off by up to ~2 px), then the fine one
-            centres, radii, _ = refine(rgb, centres, radii, boom, radius, 1, max(EDGE_HALF_WINDOW, 0.4 * radius),
-                                       step=2 * RAY_STEP, n_rays=WIDE_RAYS)
+            centres, radii, _ = refine(
+                rgb,
+                centres,
+                radii,
+                boom,
+                radius,
+                1,
+                max(EDGE_HALF_WINDOW, 0.4 * radius),
+                step=2 * RAY_STEP,
+                n_rays=WIDE_RAYS,
+            )
             centres, radii, used = refine(rgb, centres, radii, boom, radius, 1)
             fitted = used >= MIN_RAYS
             previous = radius
@@ -617,7 +665,7 @@ def detect(scene: Scene, progress: bool = False) -> Detections:
                 radius = float(np.median(radii[fitted]))
             if first and abs(radius - previous) > RADIUS_TOLERANCE and refits < FIRST_FRAME_ROUNDS:
                 refits += 1
-                continue   # the edge fit's radius is bounded by the prior: fit again with the new one
+                continue  # the edge fit's radius is bounded by the prior: fit again with the new one
             first = False
             reference = used >= REFERENCE_RAYS
             if reference.sum() >= 3:
@@ -639,14 +687,23 @@ def detect(scene: Scene, progress: bool = False) -> Detections:
         raise CranberryError("no berry found in any frame (are red berries inside a ring in view?)", scene.media)
     warnings = list(media.warnings)
     if warn_hidden:
-        warnings.append(f"{warn_hidden} frames had berries with hidden edges but too few free berries "
-                        "to build the shading template: their centres are coarse (about 1 px)")
-    table = pd.DataFrame(rows, columns=["frame", "t_s", "x_px", "y_px", "r_px", "n_rays",
-                                        "boom_cx_px", "boom_cy_px", "boom_r_px"])
-    meta = {"media": scene.media.name, "width": media.info.width, "height": media.info.height,
-            "codec": media.info.codec, "nominal_fps": media.info.nominal_fps,
-            "n_frames": int(len(media.timestamps)), "radius_px": radius,
-            "water_rgb": [float(v) for v in colours.water]}
+        warnings.append(
+            f"{warn_hidden} frames had berries with hidden edges but too few free berries "
+            "to build the shading template: their centres are coarse (about 1 px)"
+        )
+    table = pd.DataFrame(
+        rows, columns=["frame", "t_s", "x_px", "y_px", "r_px", "n_rays", "boom_cx_px", "boom_cy_px", "boom_r_px"]
+    )
+    meta = {
+        "media": scene.media.name,
+        "width": media.info.width,
+        "height": media.info.height,
+        "codec": media.info.codec,
+        "nominal_fps": media.info.nominal_fps,
+        "n_frames": int(len(media.timestamps)),
+        "radius_px": radius,
+        "water_rgb": [float(v) for v in colours.water],
+    }
     det = Detections(table=table, warnings=warnings, meta=meta)
     from pipeline.kinds.cluster.fit import setup_from, setup_outputs
 

@@ -12,7 +12,7 @@ import numpy as np
 
 from pipeline._shared.plot import pyplot as _plt
 
-SNAPSHOT_FRACTIONS = (0.0, 0.5, 1.0)   # where in the video the Fig. 5(a) columns are taken
+SNAPSHOT_FRACTIONS = (0.0, 0.5, 1.0)  # where in the video the Fig. 5(a) columns are taken
 
 
 def snapshot_columns(m) -> list[int]:
@@ -84,15 +84,21 @@ def plot_comparison(m, sim_series, sim_g, fit: dict, name: str, fig=None):
     ax.set_yscale("symlog", linthresh=1.0)
     ax.set_title(f"first peak {m.peak:.3f} ± {m.peak_err:.3f} R", fontsize=9)
     ax.legend(fontsize=8)
-    for ax, key, label in ((axes[0, 1], "n_clusters", "clusters"), (axes[1, 0], "largest_cluster", "largest cluster (berries)"),
-                           (axes[1, 1], "psi6", "ψ6")):
+    for ax, key, label in (
+        (axes[0, 1], "n_clusters", "clusters"),
+        (axes[1, 0], "largest_cluster", "largest cluster (berries)"),
+        (axes[1, 1], "psi6", "ψ6"),
+    ):
         ax.plot(m.series["t_s"] - m.series["t_s"].iloc[0], m.series[key], "o", ms=3, color="C3", label="video")
         ax.plot(sim_series["t_s"], sim_series[key], "k-", lw=1, label="simulation")
         ax.set_xlabel("t (s)")
         ax.set_ylabel(label)
         ax.legend(fontsize=8)
-    fig.suptitle(f"{name}: best fit A = {fit['A']:.3g} ± {fit['A_err']:.2g}, Bo = {fit['bond']:.3g} ± "
-                 f"{fit['bond_err']:.2g}, τ = {fit['tau_s']:.3g} ± {fit['tau_s_err']:.2g} s", fontsize=10)
+    fig.suptitle(
+        f"{name}: best fit A = {fit['A']:.3g} ± {fit['A_err']:.2g}, Bo = {fit['bond']:.3g} ± "
+        f"{fit['bond_err']:.2g}, τ = {fit['tau_s']:.3g} ± {fit['tau_s_err']:.2g} s",
+        fontsize=10,
+    )
     fig.tight_layout()
     return fig
 
@@ -113,8 +119,9 @@ def plot_landscape(landscape, fit: dict, name: str, truth: dict | None = None, a
         _, ax = plt.subplots(figsize=(5.6, 4.6))
     mesh = ax.pcolormesh(a, b, np.log10(np.maximum(grid, 1e-12)), shading="nearest", cmap="viridis")
     ax.figure.colorbar(mesh, ax=ax, label="log10 cost: soft-L1 <|x_video - x_sim|^2>  (R^2)")
-    ax.errorbar(fit["A"], fit["bond"], xerr=fit["A_err"], yerr=fit["bond_err"], fmt="o", color="w", mec="k",
-                label="best fit")
+    ax.errorbar(
+        fit["A"], fit["bond"], xerr=fit["A_err"], yerr=fit["bond_err"], fmt="o", color="w", mec="k", label="best fit"
+    )
     if truth:
         ax.plot(truth["A"], truth["bond"], "x", color="r", ms=8, label="truth")
     ax.set_xscale("log")
@@ -145,8 +152,15 @@ def paper_figures(measurements: list[dict]) -> dict:
     for k, m in enumerate(measurements):
         g = m.get("g_r") or {}
         if g:
-            ax.errorbar(g["r_over_R"], g["g"], yerr=g["g_err"], fmt="-", lw=1, color=f"C{k % 10}",
-                        label=f"{m['scene']} (N = {m['n_berries']})")
+            ax.errorbar(
+                g["r_over_R"],
+                g["g"],
+                yerr=g["g_err"],
+                fmt="-",
+                lw=1,
+                color=f"C{k % 10}",
+                label=f"{m['scene']} (N = {m['n_berries']})",
+            )
     ax.set_xlabel("r / R")
     ax.set_ylabel("g(r)")
     ax.set_yscale("symlog", linthresh=1.0)
@@ -157,8 +171,9 @@ def paper_figures(measurements: list[dict]) -> dict:
     figures = {"fig5_g_r.png": fig}
     fig, ax = plt.subplots(figsize=(5, 4.2))
     for k, m in enumerate(measurements):
-        ax.errorbar(m["A"], m["bond"], xerr=m["A_err"], yerr=m["bond_err"], fmt="o", color=f"C{k % 10}",
-                    label=m["scene"])
+        ax.errorbar(
+            m["A"], m["bond"], xerr=m["A_err"], yerr=m["bond_err"], fmt="o", color=f"C{k % 10}", label=m["scene"]
+        )
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("fitted A")

@@ -79,24 +79,30 @@ from scipy.spatial import cKDTree
 from models.aggregation import Boom, Model, SimulationError, simulate
 from pipeline._shared.numerics import robust_sigma
 from pipeline.core.detections import Detections
-from pipeline.core.kind import Analysis
 from pipeline.core.errors import CranberryError
+from pipeline.core.kind import Analysis
 from pipeline.core.media import Media
-from pipeline.kinds.cluster.measure import (ClusterMeasurement, boom_schedule, frame_observables, g_of_r, given_boom,
-                                      measure)
 from pipeline.core.scene import Scene
 from pipeline.kinds.cluster import SIM_DIR, SWEEP_DIR
+from pipeline.kinds.cluster.measure import (
+    ClusterMeasurement,
+    boom_schedule,
+    frame_observables,
+    g_of_r,
+    given_boom,
+    measure,
+)
 
 #: the (A, Bo) grid of a fit without a Snakemake sweep (no ``sweep/sweep.csv``); config/config.yaml's
 #: ``cluster: sweep:`` holds the same values, so both ways of running give the same numbers
 DEFAULT_SWEEP_A = tuple(float(a) for a in np.geomspace(0.3, 3.0, 5).round(4))
 DEFAULT_SWEEP_BOND = tuple(float(b) for b in np.geomspace(3.0, 30.0, 5).round(4))
 TAU_GRID_S = tuple(float(t) for t in np.geomspace(0.1, 3.0, 41))
-BOOM_B = 10.0                   # boom strength (model default; not fitted)
-SNAPSHOTS_PER_FRAME = 2         # sweep snapshots per frame interval at the largest tau
-SHORT_FRACTION = 1 / 3          # of the frames, for the first stage of the least squares
-X0_REFITS = 6                   # refits from perturbed first-frame centres (the first frame's error)
-ROBUST_SCALE = 0.1              # R: distances beyond this (a lost or misplaced berry) count linearly
+BOOM_B = 10.0  # boom strength (model default; not fitted)
+SNAPSHOTS_PER_FRAME = 2  # sweep snapshots per frame interval at the largest tau
+SHORT_FRACTION = 1 / 3  # of the frames, for the first stage of the least squares
+X0_REFITS = 6  # refits from perturbed first-frame centres (the first frame's error)
+ROBUST_SCALE = 0.1  # R: distances beyond this (a lost or misplaced berry) count linearly
 #: px: systematic uncertainty of the boom's inner edge, the same in every frame and on every ray (where an
 #: anti-aliased, shaded or outlined tube edge lies between its two colours; 0.1-0.4 px on the project's
 #: renderings, up to 0.7 px on outlined rings), added in quadrature to the frames' statistical error
@@ -107,11 +113,11 @@ BOOM_EDGE_SYST_PX = 0.5
 class SimSetup:
     """What the simulation needs from the video (model units R, times in video seconds)."""
 
-    x0: np.ndarray              # (N, 2) first-frame centres, R
-    t_s: np.ndarray             # frame times relative to the first frame, s
-    r0: float                   # boom radius at the first frame, R
-    r1: float | None            # final radius of a shrinking boom, R
-    shrink_s: float | None      # shrink duration, s
+    x0: np.ndarray  # (N, 2) first-frame centres, R
+    t_s: np.ndarray  # frame times relative to the first frame, s
+    r0: float  # boom radius at the first frame, R
+    r1: float | None  # final radius of a shrinking boom, R
+    shrink_s: float | None  # shrink duration, s
 
     def boom(self, tau: float) -> Boom:
         if self.r1 is None:
@@ -142,8 +148,9 @@ def setup_from(scene: Scene, detections: Detections) -> SimSetup:
         radius_px = float(table["r_px"].median())
     boom = table.groupby("frame", sort=True).first()
     first = table[table["frame"] == boom.index[0]]
-    x0 = np.column_stack([(first["x_px"] - first["boom_cx_px"]) / radius_px,
-                          (first["y_px"] - first["boom_cy_px"]) / radius_px])
+    x0 = np.column_stack(
+        [(first["x_px"] - first["boom_cx_px"]) / radius_px, (first["y_px"] - first["boom_cy_px"]) / radius_px]
+    )
     t = boom["t_s"].to_numpy() - float(boom["t_s"].iloc[0])
     if t.size < 3:
         raise CranberryError("fewer than 3 frames: no dynamics to compare with the model", scene.media)
@@ -159,12 +166,20 @@ def setup_outputs(setup: SimSetup) -> dict:
     ``--A``/``--bond``.
     """
     t_end, every = setup.sweep_run()
-    args = [f"--boom-radius {setup.r0!r}", f"--t-end {t_end!r}",
-            f"--save-every {every!r}", f"--B {BOOM_B!r}", "--observe-every 0", "--no-progress"]
+    args = [
+        f"--boom-radius {setup.r0!r}",
+        f"--t-end {t_end!r}",
+        f"--save-every {every!r}",
+        f"--B {BOOM_B!r}",
+        "--observe-every 0",
+        "--no-progress",
+    ]
     if setup.r1 is not None:
         args.append(f"--boom-final {setup.r1!r} --shrink-time {setup.shrink_s / setup.sweep_tau()!r}")
-    return {f"{SIM_DIR}/init.csv": pd.DataFrame(setup.x0, columns=["x", "y"]),
-            f"{SIM_DIR}/args.txt": " ".join(args) + "\n"}
+    return {
+        f"{SIM_DIR}/init.csv": pd.DataFrame(setup.x0, columns=["x", "y"]),
+        f"{SIM_DIR}/args.txt": " ".join(args) + "\n",
+    }
 
 
 def video_positions(m: ClusterMeasurement, setup: SimSetup) -> np.ndarray:
@@ -173,8 +188,9 @@ def video_positions(m: ClusterMeasurement, setup: SimSetup) -> np.ndarray:
     first = m.tracks[m.tracks["frame"] == frames[0]]
     _, idx = cKDTree(first[["x_R", "y_R"]].to_numpy()).query(setup.x0)
     ids = first["particle"].to_numpy()[idx]
-    wide = m.tracks[m.tracks["particle"].isin(ids)].pivot_table(index="frame", columns="particle",
-                                                                 values=["x_R", "y_R"])
+    wide = m.tracks[m.tracks["particle"].isin(ids)].pivot_table(
+        index="frame", columns="particle", values=["x_R", "y_R"]
+    )
     wide = wide.reindex(frames)
     return np.stack([wide["x_R"][ids].to_numpy(), wide["y_R"][ids].to_numpy()], axis=2)
 
@@ -198,13 +214,20 @@ def trajectory_cost(sim_t: np.ndarray, sim_x: np.ndarray, video: np.ndarray, t_s
     return float(np.nanmean(robust_square(np.sum(d * d, axis=2))))
 
 
-def run_model(setup: SimSetup, A: float, bond: float, tau: float, t_end: float | None = None,
-              every: float | None = None):
+def run_model(
+    setup: SimSetup, A: float, bond: float, tau: float, t_end: float | None = None, every: float | None = None
+):
     """Simulate the setup (model time ``t_end``, snapshots every ``every``; default: the video's frames)."""
     t_end = setup.t_s[-1] / tau if t_end is None else t_end
     every = float(np.min(np.diff(setup.t_s))) / tau if every is None else every
-    return simulate(setup.x0, t_end=t_end, boom=setup.boom(tau), model=Model(A=A, bond=bond, B=BOOM_B),
-                    save_every=every, observe_every=0)
+    return simulate(
+        setup.x0,
+        t_end=t_end,
+        boom=setup.boom(tau),
+        model=Model(A=A, bond=bond, B=BOOM_B),
+        save_every=every,
+        observe_every=0,
+    )
 
 
 def sweep_grid(out_dir: Path) -> list[tuple[float, float, Path | None]]:
@@ -219,8 +242,10 @@ def sweep_grid(out_dir: Path) -> list[tuple[float, float, Path | None]]:
     if not table.is_file():
         return [(a, b, None) for a in DEFAULT_SWEEP_A for b in DEFAULT_SWEEP_BOND]
     with open(table, newline="") as f:  # float() of the text: A, bond exactly as the runs had them
-        return [(float(row["A"]), float(row["bond"]), table.parent / row["point"] / "trajectory.npz")
-                for row in csv.DictReader(f)]
+        return [
+            (float(row["A"]), float(row["bond"]), table.parent / row["point"] / "trajectory.npz")
+            for row in csv.DictReader(f)
+        ]
 
 
 def sweep_landscape(setup: SimSetup, video: np.ndarray, out_dir: Path) -> pd.DataFrame:
@@ -272,15 +297,19 @@ def fit_parameters(setup: SimSetup, video: np.ndarray, start: dict, boom_err: fl
         fit = _least_squares(setup, video, start)
         short = None
     else:
-        short = _least_squares(SimSetup(setup.x0, setup.t_s[:m], setup.r0, setup.r1, setup.shrink_s), video[:m],
-                               start)
+        short = _least_squares(SimSetup(setup.x0, setup.t_s[:m], setup.r0, setup.r1, setup.shrink_s), video[:m], start)
         fit = _least_squares(setup, video, short)
     x0_sd, x0_refits = _x0_spread(setup, video, start if short is None else short, fit, m)
     boom = {}
     if boom_err > 0:
         for sign in (1.0, -1.0):
-            shifted = SimSetup(setup.x0, setup.t_s, setup.r0 + sign * boom_err,
-                               None if setup.r1 is None else setup.r1 + sign * boom_err, setup.shrink_s)
+            shifted = SimSetup(
+                setup.x0,
+                setup.t_s,
+                setup.r0 + sign * boom_err,
+                None if setup.r1 is None else setup.r1 + sign * boom_err,
+                setup.shrink_s,
+            )
             boom[sign] = _least_squares(shifted, video, fit, errors=False)
     for key in ("A", "bond", "tau_s"):
         stat = fit[f"{key}_err"]
@@ -333,8 +362,9 @@ def _x0_spread(setup: SimSetup, video: np.ndarray, start: dict, fit: dict, m: in
         full = SimSetup(x0, setup.t_s, setup.r0, setup.r1, setup.shrink_s)
         one = start
         if m < len(setup.t_s):
-            one = _least_squares(SimSetup(x0, setup.t_s[:m], setup.r0, setup.r1, setup.shrink_s), video[:m], start,
-                                 errors=False)
+            one = _least_squares(
+                SimSetup(x0, setup.t_s[:m], setup.r0, setup.r1, setup.shrink_s), video[:m], start, errors=False
+            )
         one = _least_squares(full, video, one, errors=False)
         for k in values:
             values[k].append(one[k])
@@ -357,11 +387,15 @@ def _least_squares(setup: SimSetup, video: np.ndarray, start: dict, errors: bool
     params.add("A", value=start["A"], min=0.02, max=50.0)
     params.add("bond", value=start["bond"], min=0.5, max=200.0)
     params.add("tau", value=start["tau_s"], min=0.01, max=30.0)
-    out = lmfit.minimize(residual, params, method="least_squares", diff_step=1e-3, loss="soft_l1",
-                         f_scale=ROBUST_SCALE)
+    out = lmfit.minimize(residual, params, method="least_squares", diff_step=1e-3, loss="soft_l1", f_scale=ROBUST_SCALE)
     best = np.array([out.params[k].value for k in ("A", "bond", "tau")])
-    fit = {"cost": float(np.mean(robust_square(np.sum(out.residual.reshape(-1, 2) ** 2, axis=1)))),
-           "nfev": int(out.nfev), "A": float(best[0]), "bond": float(best[1]), "tau_s": float(best[2])}
+    fit = {
+        "cost": float(np.mean(robust_square(np.sum(out.residual.reshape(-1, 2) ** 2, axis=1)))),
+        "nfev": int(out.nfev),
+        "A": float(best[0]),
+        "bond": float(best[1]),
+        "tau_s": float(best[2]),
+    }
     if not errors:
         return fit
     berry = np.repeat(np.nonzero(ok)[1], 2)  # the berry of each residual, in residual order
@@ -403,14 +437,18 @@ def _clustered_errors(residual, best: np.ndarray, cluster: np.ndarray, rel_step:
     return np.sqrt(np.clip(np.diag(cov), 0.0, None))
 
 
-def simulated_observables(setup: SimSetup, fit: dict, window: np.ndarray) -> tuple[pd.DataFrame, pd.DataFrame, np.ndarray]:
+def simulated_observables(
+    setup: SimSetup, fit: dict, window: np.ndarray
+) -> tuple[pd.DataFrame, pd.DataFrame, np.ndarray]:
     """The best-fit run at the video's frame times: observables per frame, g(r) over ``window`` frames, snapshots."""
     res = run_model(setup, fit["A"], fit["bond"], fit["tau_s"])
     x = interpolate(res.snapshot_t, res.snapshots, setup.t_s / fit["tau_s"])
     boom = setup.boom(fit["tau_s"])
     radii = np.asarray(boom.at(setup.t_s / fit["tau_s"]), float)
-    rows = [{"t_s": float(t), "boom_radius_R": float(r), **frame_observables(xk, float(r))}
-            for t, r, xk in zip(setup.t_s, radii, x)]
+    rows = [
+        {"t_s": float(t), "boom_radius_R": float(r), **frame_observables(xk, float(r))}
+        for t, r, xk in zip(setup.t_s, radii, x)
+    ]
     r, g, g_err, peak, peak_err = g_of_r([x[k] for k in window], radii[window] - 1.0)
     return pd.DataFrame(rows), pd.DataFrame({"r_over_R": r, "g": g, "g_err": g_err}), x
 
@@ -455,8 +493,14 @@ def analyze(scene: Scene, detections: Detections, results_dir: Path) -> Analysis
     truth = scene.truth() or {}
     truth = truth if "A" in truth else None  # a synthetic scene's A and bond, marked on the landscape
     outputs = {
-        "tracks.csv": m.tracks, "g_r.csv": m.g_r, "series.csv": m.series, "cluster_sizes.csv": m.sizes_final,
-        "cost_landscape.csv": landscape, "sim_series.csv": sim_series, "sim_g_r.csv": sim_g, "fit.json": fit,
+        "tracks.csv": m.tracks,
+        "g_r.csv": m.g_r,
+        "series.csv": m.series,
+        "cluster_sizes.csv": m.sizes_final,
+        "cost_landscape.csv": landscape,
+        "sim_series.csv": sim_series,
+        "sim_g_r.csv": sim_g,
+        "fit.json": fit,
         "cluster_frames.png": lambda: figures.plot_frames(images, m, setup, sim_x, scene.name),
         "cluster_comparison.png": lambda: figures.plot_comparison(m, sim_series, sim_g, fit, scene.name),
         "cluster_cost_landscape.png": lambda: figures.plot_landscape(landscape, fit, scene.name, truth).figure,
@@ -489,11 +533,17 @@ def analyze(scene: Scene, detections: Detections, results_dir: Path) -> Analysis
         "psi6_final": float(m.series["psi6"].iloc[-1]),
         "n_clusters_final": int(m.series["n_clusters"].iloc[-1]),
         "largest_cluster_final": int(m.series["largest_cluster"].iloc[-1]),
-        "A": fit["A"], "A_err": fit["A_err"],
-        "bond": fit["bond"], "bond_err": fit["bond_err"],
-        "tau_s": fit["tau_s"], "tau_s_err": fit["tau_s_err"],
-        **{f"{k}_{part}_err": fit[f"{k}_{part}_err"] for k in ("A", "bond", "tau_s")
-           for part in ("stat", "horizon", "boom", "x0")},
+        "A": fit["A"],
+        "A_err": fit["A_err"],
+        "bond": fit["bond"],
+        "bond_err": fit["bond_err"],
+        "tau_s": fit["tau_s"],
+        "tau_s_err": fit["tau_s_err"],
+        **{
+            f"{k}_{part}_err": fit[f"{k}_{part}_err"]
+            for k in ("A", "bond", "tau_s")
+            for part in ("stat", "horizon", "boom", "x0")
+        },
         "x0_localisation_R": fit["x0_localisation_R"],
         "fit_cost_R2": fit["cost"],
         "figures": [name for name in outputs if name.endswith(".png")],

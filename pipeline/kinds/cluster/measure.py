@@ -30,13 +30,13 @@ from pipeline.core.detections import Detections
 from pipeline.core.errors import CranberryError
 from pipeline.core.scene import Scene
 
-CONTACT_DELTA = 0.1        # contact network r < 2 + delta (R)
-G_R_MAX = 6.0              # R
-G_R_BINS = 50              # bin width 0.12 R: contact (2 R) lies inside a bin, not on an edge
+CONTACT_DELTA = 0.1  # contact network r < 2 + delta (R)
+G_R_MAX = 6.0  # R
+G_R_BINS = 50  # bin width 0.12 R: contact (2 R) lies inside a bin, not on an edge
 N_BOOT = 200
-PEAK_RANGE = (1.5, 3.0)    # where the first peak of g(r) is looked for (R)
-MIN_SHRINK = 0.01          # relative boom radius change that counts as shrinking
-LINK_MEMORY = 3            # frames a berry may be missed and keep its track
+PEAK_RANGE = (1.5, 3.0)  # where the first peak of g(r) is looked for (R)
+MIN_SHRINK = 0.01  # relative boom radius change that counts as shrinking
+LINK_MEMORY = 3  # frames a berry may be missed and keep its track
 
 
 def link_tracks(table: pd.DataFrame, radius_px: float, memory: int = LINK_MEMORY) -> pd.DataFrame:
@@ -49,8 +49,14 @@ def link_tracks(table: pd.DataFrame, radius_px: float, memory: int = LINK_MEMORY
     import trackpy
 
     trackpy.quiet()
-    linked = trackpy.link(table, search_range=radius_px, pos_columns=["x_px", "y_px"], t_column="frame",
-                          memory=memory, adaptive_stop=0.2 * radius_px)
+    linked = trackpy.link(
+        table,
+        search_range=radius_px,
+        pos_columns=["x_px", "y_px"],
+        t_column="frame",
+        memory=memory,
+        adaptive_stop=0.2 * radius_px,
+    )
     return linked.sort_values(["frame", "particle"]).reset_index(drop=True)
 
 
@@ -83,8 +89,14 @@ def boom_schedule(t: np.ndarray, r: np.ndarray) -> tuple[float, float | None, fl
     return r0, r1, ts, scatter
 
 
-def g_of_r(frames: list[np.ndarray], domain_radii: np.ndarray, r_max: float = G_R_MAX, n_bins: int = G_R_BINS,
-           n_boot: int = N_BOOT, seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, float]:
+def g_of_r(
+    frames: list[np.ndarray],
+    domain_radii: np.ndarray,
+    r_max: float = G_R_MAX,
+    n_bins: int = G_R_BINS,
+    n_boot: int = N_BOOT,
+    seed: int = 0,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, float]:
     """Frame-averaged g(r), its bootstrap error, and the first peak's position and error.
 
     Parameters
@@ -135,9 +147,14 @@ def first_peak(r: np.ndarray, g: np.ndarray, window: tuple[float, float] = PEAK_
 def frame_observables(x: np.ndarray, boom_radius: float, delta: float = CONTACT_DELTA) -> dict:
     """Cluster count and sizes, psi_6 and area fraction of one configuration (R units)."""
     _, sizes = clusters(x, delta)
-    return {"n_berries": len(x), "n_clusters": len(sizes), "largest_cluster": int(sizes.max()),
-            "mean_cluster_size": float(sizes.mean()), "psi6": psi6(x, 2.0 + delta)[1],
-            "area_fraction": float(area_fraction(len(x), boom_radius))}
+    return {
+        "n_berries": len(x),
+        "n_clusters": len(sizes),
+        "largest_cluster": int(sizes.max()),
+        "mean_cluster_size": float(sizes.mean()),
+        "psi6": psi6(x, 2.0 + delta)[1],
+        "area_fraction": float(area_fraction(len(x), boom_radius)),
+    }
 
 
 def given_boom(scene: Scene, detections: Detections) -> pd.DataFrame:
@@ -152,8 +169,10 @@ def given_boom(scene: Scene, detections: Detections) -> pd.DataFrame:
     given = scene.boom_radius_m * scene.px_per_m
     fitted = float(table["boom_r_px"].median())
     if abs(fitted - given) > 0.02 * given:
-        detections.warnings.append(f"the fitted boom radius {fitted:.1f} px differs from scene.yaml's boom_radius_m "
-                                   f"({given:.1f} px) by more than 2 %; the given radius is used")
+        detections.warnings.append(
+            f"the fitted boom radius {fitted:.1f} px differs from scene.yaml's boom_radius_m "
+            f"({given:.1f} px) by more than 2 %; the given radius is used"
+        )
     return table.assign(boom_r_px=given)
 
 
@@ -161,12 +180,12 @@ def given_boom(scene: Scene, detections: Detections) -> pd.DataFrame:
 class ClusterMeasurement:
     """What a cluster video shows, in the units of the module docstring."""
 
-    tracks: pd.DataFrame       # frame, t_s, particle, x_px, y_px, r_px, x_R, y_R, x_m, y_m
-    boom: pd.DataFrame         # per frame: frame, t_s, cx_px, cy_px, r_px, r_R
-    schedule: tuple            # boom_schedule of r_R against t_s: (r0, r1, ts, scatter)
+    tracks: pd.DataFrame  # frame, t_s, particle, x_px, y_px, r_px, x_R, y_R, x_m, y_m
+    boom: pd.DataFrame  # per frame: frame, t_s, cx_px, cy_px, r_px, r_R
+    schedule: tuple  # boom_schedule of r_R against t_s: (r0, r1, ts, scatter)
     radius_px: float
-    series: pd.DataFrame       # per frame: t_s and frame_observables
-    g_r: pd.DataFrame          # r_over_R, g, g_err
+    series: pd.DataFrame  # per frame: t_s and frame_observables
+    g_r: pd.DataFrame  # r_over_R, g, g_err
     peak: float
     peak_err: float
     sizes_final: pd.DataFrame  # size, count (last frame)
@@ -191,9 +210,16 @@ def measure(scene: Scene, detections: Detections, window_s: tuple[float, float] 
     else:
         radius_px = float(table["r_px"].median())
     tracks = link_tracks(table, radius_px)
-    boom = (table.groupby("frame", sort=True)
-            .agg(t_s=("t_s", "first"), cx_px=("boom_cx_px", "first"), cy_px=("boom_cy_px", "first"),
-                 r_px=("boom_r_px", "first")).reset_index())
+    boom = (
+        table.groupby("frame", sort=True)
+        .agg(
+            t_s=("t_s", "first"),
+            cx_px=("boom_cx_px", "first"),
+            cy_px=("boom_cy_px", "first"),
+            r_px=("boom_r_px", "first"),
+        )
+        .reset_index()
+    )
     boom["r_R"] = boom["r_px"] / radius_px
     centre = tracks[["frame"]].merge(boom, on="frame", how="left")
     tracks["x_R"] = (tracks["x_px"].to_numpy() - centre["cx_px"].to_numpy()) / radius_px
@@ -206,8 +232,14 @@ def measure(scene: Scene, detections: Detections, window_s: tuple[float, float] 
     rows = []
     for f, t, r_conf in boom[["frame", "t_s", "r_R"]].itertuples(index=False):
         if f in by_frame and len(by_frame[f]) >= 2:
-            rows.append({"frame": int(f), "t_s": float(t), "boom_radius_R": float(r_conf),
-                         **frame_observables(by_frame[f], r_conf)})
+            rows.append(
+                {
+                    "frame": int(f),
+                    "t_s": float(t),
+                    "boom_radius_R": float(r_conf),
+                    **frame_observables(by_frame[f], r_conf),
+                }
+            )
     if not rows:
         raise CranberryError("fewer than two berries in every frame: no g(r) or clusters", scene.media)
     series = pd.DataFrame(rows)
@@ -222,6 +254,12 @@ def measure(scene: Scene, detections: Detections, window_s: tuple[float, float] 
     s, count = cluster_size_distribution(clusters(last, CONTACT_DELTA)[1])
     return ClusterMeasurement(
         tracks=tracks[["frame", "t_s", "particle", "x_px", "y_px", "r_px", "x_R", "y_R", "x_m", "y_m"]],
-        boom=boom, schedule=schedule, radius_px=radius_px, series=series,
-        g_r=pd.DataFrame({"r_over_R": r, "g": g, "g_err": g_err}), peak=peak, peak_err=peak_err,
-        sizes_final=pd.DataFrame({"size": s, "count": count}))
+        boom=boom,
+        schedule=schedule,
+        radius_px=radius_px,
+        series=series,
+        g_r=pd.DataFrame({"r_over_R": r, "g": g, "g_err": g_err}),
+        peak=peak,
+        peak_err=peak_err,
+        sizes_final=pd.DataFrame({"size": s, "count": count}),
+    )

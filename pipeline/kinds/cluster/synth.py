@@ -26,10 +26,10 @@ from scipy.spatial import cKDTree
 from scipy.spatial.distance import pdist
 
 from models.aggregation import Boom, Model, place_berries, simulate
-from pipeline.core.atomic import write_csv
-from pipeline.kinds.cluster.measure import G_R_BINS, G_R_MAX, first_peak
 from pipeline._shared.camera import CRANBERRY_RGB, DEFAULT_LIGHT, VideoWriter, draw_sphere, lighting_field, to_uint8
 from pipeline._shared.scenefolder import video_name, write_scene_folder
+from pipeline.core.atomic import write_csv
+from pipeline.kinds.cluster.measure import G_R_BINS, G_R_MAX, first_peak
 
 TRUTH_POSITIONS = "truth_positions.csv"
 
@@ -40,21 +40,21 @@ class ClusterSpec:
 
     seed: int = 0
     n: int = 60
-    area_fraction: float = 0.45      # N / R_conf^2 at the start (sets R_conf)
+    area_fraction: float = 0.45  # N / R_conf^2 at the start (sets R_conf)
     boom_final_fraction: float | None = None  # R_final / R_conf of a shrinking boom
     shrink_time_s: float | None = None
     A: float = 1.0
     bond: float = 10.0
     B: float = 10.0
-    tau_s: float = 0.5               # video seconds per model time unit
+    tau_s: float = 0.5  # video seconds per model time unit
     fps: float = 8.0
     duration_s: float = 3.0
     width: int = 640
     height: int = 640
-    radius_px: float = 14.0          # mean berry radius R in pixels
-    size_spread: float = 0.03        # drawn radii R (1 - spread |z|), z standard normal clipped at 2.5
+    radius_px: float = 14.0  # mean berry radius R in pixels
+    size_spread: float = 0.03  # drawn radii R (1 - spread |z|), z standard normal clipped at 2.5
     radius_m: float = 0.008
-    ring_width_r: float = 0.8        # ring width in berry radii
+    ring_width_r: float = 0.8  # ring width in berry radii
     noise_sigma: float = 2.0
     uneven_light: float = 0.3
     gain: float = 1.0
@@ -80,11 +80,12 @@ def simulate_spec(spec: ClusterSpec) -> tuple[np.ndarray, np.ndarray, Boom]:
         boom = Boom(r0)
     model = Model(A=spec.A, bond=spec.bond, B=spec.B)
     x0 = place_berries(spec.n, r0, seed=spec.seed)
-    interval = 1.0 / (spec.fps * spec.tau_s)           # model time between frames
+    interval = 1.0 / (spec.fps * spec.tau_s)  # model time between frames
     dt = interval / math.ceil(interval / model.stable_dt())
     n_frames = int(round(spec.duration_s * spec.fps))
-    result = simulate(x0, t_end=(n_frames - 1) * interval, boom=boom, model=model, dt=dt,
-                      save_every=interval, observe_every=0)
+    result = simulate(
+        x0, t_end=(n_frames - 1) * interval, boom=boom, model=model, dt=dt, save_every=interval, observe_every=0
+    )
     return result.snapshot_t * spec.tau_s, result.snapshots, boom
 
 
@@ -95,8 +96,11 @@ def ideal_pair_cdf(r, a: float) -> np.ndarray:
     (F ~ u^2 for small u, 1 at u = 2 and beyond).
     """
     u = np.clip(np.asarray(r, float) / a, 0.0, 2.0)
-    return (1.0 + 2.0 / np.pi * (u * u - 1.0) * np.arccos(u / 2.0)
-            - u / np.pi * np.sqrt(1.0 - u * u / 4.0) * (1.0 + u * u / 2.0))
+    return (
+        1.0
+        + 2.0 / np.pi * (u * u - 1.0) * np.arccos(u / 2.0)
+        - u / np.pi * np.sqrt(1.0 - u * u / 4.0) * (1.0 + u * u / 2.0)
+    )
 
 
 def true_g_r_peak(snaps, domain_radii, r_max: float = G_R_MAX, n_bins: int = G_R_BINS) -> tuple[float, float]:
@@ -114,8 +118,9 @@ def true_g_r_peak(snaps, domain_radii, r_max: float = G_R_MAX, n_bins: int = G_R
     """
     edges = np.linspace(0.0, r_max, n_bins + 1)
     counts = np.array([np.histogram(pdist(x), edges)[0] for x in snaps], float)
-    ideal = np.array([len(x) * (len(x) - 1) / 2.0 * np.diff(ideal_pair_cdf(edges, float(a)))
-                      for x, a in zip(snaps, domain_radii)])
+    ideal = np.array(
+        [len(x) * (len(x) - 1) / 2.0 * np.diff(ideal_pair_cdf(edges, float(a))) for x, a in zip(snaps, domain_radii)]
+    )
     r = 0.5 * (edges[1:] + edges[:-1])
     with np.errstate(invalid="ignore", divide="ignore"):
         peak = first_peak(r, counts.sum(axis=0) / ideal.sum(axis=0))
@@ -124,8 +129,16 @@ def true_g_r_peak(snaps, domain_radii, r_max: float = G_R_MAX, n_bins: int = G_R
         starts = range(0, k, block)
         if len(starts) < 2:
             return peak, 0.0
-        leave_out = np.array([first_peak(r, (counts.sum(axis=0) - counts[s:s + block].sum(axis=0))
-                                         / (ideal.sum(axis=0) - ideal[s:s + block].sum(axis=0))) for s in starts])
+        leave_out = np.array(
+            [
+                first_peak(
+                    r,
+                    (counts.sum(axis=0) - counts[s : s + block].sum(axis=0))
+                    / (ideal.sum(axis=0) - ideal[s : s + block].sum(axis=0)),
+                )
+                for s in starts
+            ]
+        )
     b = len(leave_out)
     return peak, float(math.sqrt((b - 1) / b * np.sum((leave_out - leave_out.mean()) ** 2)))
 
@@ -148,7 +161,7 @@ def _draw_ring(img: np.ndarray, cx: float, cy: float, r_in: float, width: float,
     ys, xs = np.mgrid[0:h, 0:w].astype(np.float32)
     d = np.hypot(xs - cx, ys - cy)
     alpha = np.clip(d - r_in + 0.5, 0, 1) * np.clip(r_in + width - d + 0.5, 0, 1)
-    u = np.clip((d - r_in) / width, 0, 1)            # 0 at the inner edge, 1 at the outer
+    u = np.clip((d - r_in) / width, 0, 1)  # 0 at the inner edge, 1 at the outer
     shade = 0.6 + 0.4 * np.sin(np.pi * u)
     img += alpha[..., None] * (color[None, None, :] * shade[..., None] - img)
 
@@ -210,8 +223,12 @@ def render_cluster(folder: str | Path, spec: ClusterSpec, media_name: str = "clu
         "n_frames": int(len(t_s)),
         "spec": asdict(spec),
     }
-    scene = {"kind": "cluster", "media": media_name, "px_per_m": float(spec.px_per_m),
-             "cranberry": {"id": f"synthetic-cluster-{spec.seed}", "radius_m": spec.radius_m}}
+    scene = {
+        "kind": "cluster",
+        "media": media_name,
+        "px_per_m": float(spec.px_per_m),
+        "cranberry": {"id": f"synthetic-cluster-{spec.seed}", "radius_m": spec.radius_m},
+    }
     return write_scene_folder(folder, scene, truth)
 
 
@@ -224,16 +241,26 @@ PRESETS: dict[str, dict] = {
     "shrink": {"n": 80, "area_fraction": 0.35, "boom_final_fraction": 0.8, "shrink_time_s": 2.5},
     "dim": {"gain": 0.45, "noise_sigma": 4.0, "uneven_light": 0.5},
     "hevc": {"codec": "libx265", "crf": 24},
-    "hd": {"n": 300, "area_fraction": 0.6, "radius_px": 20.0, "width": 1920, "height": 1080,
-           "fps": 10.0, "duration_s": 2.0},
+    "hd": {
+        "n": 300,
+        "area_fraction": 0.6,
+        "radius_px": 20.0,
+        "width": 1920,
+        "height": 1080,
+        "fps": 10.0,
+        "duration_s": 2.0,
+    },
 }
 
 
 def render_preset(folder: str | Path, seed: int = 0, preset: str = "default") -> Path:
     """Render a preset; the seed also draws A in [0.5, 2], Bo in [5, 20] and tau in [0.3, 1] s (to recover)."""
     rng = np.random.default_rng(seed)
-    params = {"A": float(rng.uniform(0.5, 2.0)), "bond": float(rng.uniform(5.0, 20.0)),
-              "tau_s": float(rng.uniform(0.3, 1.0))}
+    params = {
+        "A": float(rng.uniform(0.5, 2.0)),
+        "bond": float(rng.uniform(5.0, 20.0)),
+        "tau_s": float(rng.uniform(0.3, 1.0)),
+    }
     params.update(PRESETS[preset])
     media = video_name("cluster", params.get("codec"))
     return render_cluster(folder, ClusterSpec(seed=seed, **params), media_name=media)

@@ -132,9 +132,9 @@ class Waterline:
     c1: float
     cov: np.ndarray
     n_columns: int
-    air_rgb: np.ndarray      # per image column (W x 3): light is uneven along the surface
+    air_rgb: np.ndarray  # per image column (W x 3): light is uneven along the surface
     water_rgb: np.ndarray
-    surface_band_px: float   # median height of the band between air and water in the clean columns
+    surface_band_px: float  # median height of the band between air and water in the clean columns
 
     def y(self, x):
         return self.c0 + self.c1 * np.asarray(x, dtype=float)
@@ -170,8 +170,11 @@ def _coarse_level(img: np.ndarray, where) -> int:
     i = int(np.argmax(step))
     y0 = int(ys[i])
     if step[i] < MIN_WATER_CONTRAST:
-        raise CranberryError(f"no waterline found (strongest horizontal colour step {step[i]:.1f} levels; "
-                             "is the water surface in view, seen from the side?)", where)
+        raise CranberryError(
+            f"no waterline found (strongest horizontal colour step {step[i]:.1f} levels; "
+            "is the water surface in view, seen from the side?)",
+            where,
+        )
     return y0
 
 
@@ -192,7 +195,7 @@ def _step_edges(m: np.ndarray, from_top: bool, threshold) -> np.ndarray:
     """
     m = m if from_top else m[::-1]
     n_rows, n_cols = m.shape
-    high = m >= threshold   # threshold: a number or one per column
+    high = m >= threshold  # threshold: a number or one per column
     c = np.vstack([np.zeros((1, n_cols)), np.cumsum(high, axis=0)])
     ahead = np.zeros(high.shape, bool)
     n_ahead = n_rows - PERSIST_ROWS + 1
@@ -212,7 +215,7 @@ def _step_edges(m: np.ndarray, from_top: bool, threshold) -> np.ndarray:
         l1 = np.median(m[first[cols][None, :] + 1 + np.arange(3)[:, None], cols[None, :]], axis=0)
         half = 0.5 * (l0 + l1)
         above = win >= half[None, :]
-        j = np.argmax(above, axis=0)            # first sample at or above half way
+        j = np.argmax(above, axis=0)  # first sample at or above half way
         good = (l1 - l0 > 0.5 * np.broadcast_to(threshold, (n_cols,))[cols]) & (j > 0)
         j = np.maximum(j, 1)
         lo_v = win[j - 1, np.arange(cols.size)]
@@ -234,8 +237,14 @@ def _above_floor(m: np.ndarray, ref_rows: slice) -> tuple[np.ndarray, np.ndarray
     return m - np.median(ref, axis=0)[None, :], robust_sigma(ref, axis=0)
 
 
-def _column_edges(img_band: np.ndarray, air: np.ndarray, wat: np.ndarray, air_rows: slice,
-                  water_rows: slice) -> tuple[np.ndarray, np.ndarray]:
+def _along_surface(m: np.ndarray) -> np.ndarray:
+    """A 5-column running mean along the (nearly level) surface only (float32)."""
+    return cv2.blur(m.astype(np.float32), (5, 1))
+
+
+def _column_edges(
+    img_band: np.ndarray, air: np.ndarray, wat: np.ndarray, air_rows: slice, water_rows: slice
+) -> tuple[np.ndarray, np.ndarray]:
     """Sub-pixel undisturbed water level per column of an RGB band of rows around it (NaN where none), and
     the thickness e_water - e_air of the band between air and water per column (px).
 
@@ -254,9 +263,8 @@ def _column_edges(img_band: np.ndarray, air: np.ndarray, wat: np.ndarray, air_ro
     scale = np.linalg.norm(air - wat, axis=-1)[None, :]
     d_air = np.linalg.norm(img_band - air[None], axis=-1) / scale
     d_water = np.linalg.norm(img_band - wat[None], axis=-1) / scale
-    smooth = (lambda m: cv2.blur(m.astype(np.float32), (5, 1)))  # along the (nearly level) surface only
-    m_air, s_air = _above_floor(smooth(d_air), air_rows)
-    m_water, s_water = _above_floor(smooth(d_water), water_rows)
+    m_air, s_air = _above_floor(_along_surface(d_air), air_rows)
+    m_water, s_water = _above_floor(_along_surface(d_water), water_rows)
     e_air = _step_edges(m_air, from_top=True, threshold=np.maximum(0.5, STEP_SIGMAS * s_air))
     # a band at the wall may look much like water: any clear change of colour ends the water
     e_water = _step_edges(m_water, from_top=False, threshold=np.maximum(0.25, STEP_SIGMAS * s_water))
@@ -324,8 +332,10 @@ def find_waterline(img: np.ndarray, exclude: np.ndarray | None, where) -> tuple[
     if exclude is not None:
         clean &= ~exclude
     if clean.sum() < 10:
-        raise CranberryError(f"no waterline found: only {int(clean.sum())} image columns show water "
-                             "away from the berries and walls", where)
+        raise CranberryError(
+            f"no waterline found: only {int(clean.sum())} image columns show water away from the berries and walls",
+            where,
+        )
     # per-column air and water colours from the ends of the band
     gap = band // 2
     air_rows, water_rows = slice(0, max(y0 - gap - y_lo, 1)), slice(min(y0 + gap, y_hi - 1) - y_lo, None)
@@ -336,13 +346,22 @@ def find_waterline(img: np.ndarray, exclude: np.ndarray | None, where) -> tuple[
     x = np.arange(w, dtype=float)
     use = clean & np.isfinite(edges)
     if use.sum() < 10:
-        raise CranberryError(f"no waterline found: only {int(use.sum())} image columns show level water "
-                             "away from the berries and walls", where)
+        raise CranberryError(
+            f"no waterline found: only {int(use.sum())} image columns show level water away from the berries and walls",
+            where,
+        )
     coef, cov, keep = _robust_line(x[use], edges[use])
     # neighbouring columns share the 5-column smoothing: inflate for it
     band = thickness[use & np.isfinite(thickness)]
-    line = Waterline(float(coef[0]), float(coef[1]), cov * 5.0, int(keep.sum()), col_air, col_wat,
-                     float(np.median(band)) if band.size else 0.0)
+    line = Waterline(
+        float(coef[0]),
+        float(coef[1]),
+        cov * 5.0,
+        int(keep.sum()),
+        col_air,
+        col_wat,
+        float(np.median(band)) if band.size else 0.0,
+    )
     return line, edges
 
 
@@ -384,7 +403,7 @@ def _edge_points(img, circle, line: Waterline, band_px: float, noise: float):
     phi = np.linspace(-math.pi, math.pi, n_rays, endpoint=False)
     ux, uy = np.cos(phi), np.sin(phi)
     px, py = cx + r * ux, cy + r * uy
-    up_ok = py < line.y(px) - band_px + 1.0     # candidate points above the band (final cut below)
+    up_ok = py < line.y(px) - band_px + 1.0  # candidate points above the band (final cut below)
     s = np.arange(-RAY_HALF, RAY_HALF + 1e-9, RAY_STEP)
     mx = (px[:, None] + s[None, :] * ux[:, None]).astype(np.float32)
     my = (py[:, None] + s[None, :] * uy[:, None]).astype(np.float32)
@@ -397,7 +416,7 @@ def _edge_points(img, circle, line: Waterline, band_px: float, noise: float):
     n_s = s.size
     centre = np.full(len(px), RAY_HALF)
     for _ in range(2):  # levels from fixed windows, then from windows beside the first crossing
-        c_s = (centre - RAY_HALF)[:, None]   # current edge estimate, as s along the ray
+        c_s = (centre - RAY_HALF)[:, None]  # current edge estimate, as s along the ray
         in_win = (s[None, :] >= c_s - 5.0) & (s[None, :] <= c_s - 2.0)
         out_win = (s[None, :] >= c_s + 2.0) & (s[None, :] <= c_s + 5.0)
         n_in = np.maximum(in_win.sum(1), 1)[:, None]
@@ -451,7 +470,7 @@ class BerryFit:
     rms_px: float
     cut_by_edge: bool
     thin_cap: bool
-    level_gap_px: float     # the berry's level below the surface line (0: the line itself), see submerged_level
+    level_gap_px: float  # the berry's level below the surface line (0: the line itself), see submerged_level
     radius_vertical_px: float  # half the berry's vertical extent where its submerged bottom is seen (else NaN)
 
 
@@ -497,8 +516,8 @@ def submerged_level(img: np.ndarray, cx: float, cy: float, r: float, y_line: flo
     top = (rows >= y_line + 1.0) & (rows <= y_line + 1.0 + MIN_LEVEL_GAP_PX)
     if lower.sum() < 2 or top.sum() < 1:
         return None
-    red_below = np.median(q[lower], axis=0)        # per column: the submerged berry
-    band = np.median(q[top], axis=0)               # per column: just below the line
+    red_below = np.median(q[lower], axis=0)  # per column: the submerged berry
+    band = np.median(q[top], axis=0)  # per column: just below the line
     contrast = red_below - band
     levels = []
     for j in np.flatnonzero(contrast > MIN_SUBMERGED_CONTRAST):
@@ -538,11 +557,11 @@ def submerged_bottom(img: np.ndarray, cx: float, cy: float, r: float) -> float |
     y0, y1 = max(int(cy + 0.3 * r), 0), int(cy + 1.6 * r) + 1
     if y1 > h or x1 - x0 < 3:
         return None
-    strip = img[y0:y1, x0:x1].astype(np.float32)           # rows x columns x 3
+    strip = img[y0:y1, x0:x1].astype(np.float32)  # rows x columns x 3
     rows = np.arange(y0, y1, dtype=float)
     inner = rows <= cy + 0.7 * r
     outer = rows >= cy + 1.35 * r
-    berry, water = np.median(strip[inner], axis=0), np.median(strip[outer], axis=0)   # columns x 3
+    berry, water = np.median(strip[inner], axis=0), np.median(strip[outer], axis=0)  # columns x 3
     d = water - berry
     norm2 = np.einsum("ij,ij->i", d, d)
     bottoms = []
@@ -551,7 +570,7 @@ def submerged_bottom(img: np.ndarray, cx: float, cy: float, r: float) -> float |
         berry_rows = np.flatnonzero(a < 0.5)
         if berry_rows.size == 0 or berry_rows[-1] >= rows.size - 1:
             continue
-        k = int(berry_rows[-1])   # last berry row going down: the crossing lies between k and k + 1
+        k = int(berry_rows[-1])  # last berry row going down: the crossing lies between k and k + 1
         bottoms.append(rows[k] + (0.5 - a[k]) / (a[k + 1] - a[k]))
     if len(bottoms) < 0.5 * (x1 - x0):
         return None
@@ -570,7 +589,7 @@ def fit_berry(img, region: np.ndarray, line: Waterline, noise: float, ell_px: fl
     boundary = region & ~ndimage.binary_erosion(region)
     by, bx = np.nonzero(boundary)
     half_width = (xs.max() - xs.min() + 1) / 2.0
-    sagitta = float(line.y(xs.mean())) - (ys.min() - 0.5)   # visible cap height
+    sagitta = float(line.y(xs.mean())) - (ys.min() - 0.5)  # visible cap height
     if sagitta <= 0.5:
         return "too little of it above the waterline to fit a circle"
     # first circle: the chord and sagitta of the visible cap, or (taller caps) an algebraic fit to the
@@ -606,7 +625,9 @@ def fit_berry(img, region: np.ndarray, line: Waterline, noise: float, ell_px: fl
         params = fit[:3]
         if not np.all(np.isfinite(params)) or fit.r <= 0:
             return "circle fit failed"
-        if fit.r > max(img.shape[:2]) or not (-fit.r <= fit.cx <= w + fit.r and -fit.r <= fit.cy <= img.shape[0] + fit.r):
+        if fit.r > max(img.shape[:2]) or not (
+            -fit.r <= fit.cx <= w + fit.r and -fit.r <= fit.cy <= img.shape[0] + fit.r
+        ):
             return f"not a berry: its outline fits a circle of R {fit.r:.0f} px centred outside the picture"
         moved = max(abs(a - b) for a, b in zip(params, circle))
         circle = params
@@ -628,7 +649,7 @@ def fit_berry(img, region: np.ndarray, line: Waterline, noise: float, ell_px: fl
     if below is not None:  # a band hides the contact line: the level is where the submerged berry begins
         gap = below[0] - y_line
         y_line, wl_err = below[0], below[1]
-    dist = (cy - y_line) * cosb           # centre below the level (px)
+    dist = (cy - y_line) * cosb  # centre below the level (px)
     h_px = r - dist
     hr = h_px / r
     # d(h/R)/d(cx, cy, R) and d/d(y_line)
@@ -637,19 +658,39 @@ def fit_berry(img, region: np.ndarray, line: Waterline, noise: float, ell_px: fl
     r_vert = math.nan
     bottom = submerged_bottom(img, cx, cy, r) if below is not None or gap == 0.0 else None
     if bottom is not None:
-        r_vert = 0.5 * (bottom - (cy - r))   # half the vertical extent, top of the fitted arc to the bottom
+        r_vert = 0.5 * (bottom - (cy - r))  # half the vertical extent, top of the fitted arc to the bottom
         r_vert_err = 0.5 * math.hypot(BOTTOM_ERR_PX, math.sqrt(max(cov[1, 1] + cov[2, 2], 0.0)))
         # an oblong berry (beyond OBLONG_REL and 3 standard errors of the difference): h/R in its vertical semi-axis
-        if OBLONG_MAX * r > abs(r_vert - r) > max(OBLONG_REL * r,
-                                                  3.0 * math.hypot(r_vert_err, math.sqrt(max(cov[2, 2], 0.0)))):
+        if (
+            OBLONG_MAX * r
+            > abs(r_vert - r)
+            > max(OBLONG_REL * r, 3.0 * math.hypot(r_vert_err, math.sqrt(max(cov[2, 2], 0.0))))
+        ):
             hr = h_px / r_vert
-            h_err2 = var * r**2                       # the variance of h itself
+            h_err2 = var * r**2  # the variance of h itself
             var = h_err2 / r_vert**2 + (hr * BOTTOM_ERR_PX / r_vert) ** 2
     angles = np.sort(np.degrees(np.arctan2(ey[use] - cy, ex[use] - cx)))
     arc = 360.0 - float(np.max(np.diff(np.concatenate([angles, angles[:1] + 360.0]))))
     r_err = float(math.sqrt(max(cov[2, 2], 0.0)))
-    return BerryFit(cx, cy, r, r_err, h_px, hr, math.sqrt(var), y_line, wl_err, int(use.sum()), arc, band,
-                    float(np.sqrt(np.mean(res**2))), cut, bool(r_err > R_WARN_REL * r), gap, r_vert)
+    return BerryFit(
+        cx,
+        cy,
+        r,
+        r_err,
+        h_px,
+        hr,
+        math.sqrt(var),
+        y_line,
+        wl_err,
+        int(use.sum()),
+        arc,
+        band,
+        float(np.sqrt(np.mean(res**2))),
+        cut,
+        bool(r_err > R_WARN_REL * r),
+        gap,
+        r_vert,
+    )
 
 
 def measure_frame(img: np.ndarray, ell_px: float, where) -> tuple[Waterline, list[BerryFit | str]]:
@@ -663,31 +704,54 @@ def measure_frame(img: np.ndarray, ell_px: float, where) -> tuple[Waterline, lis
     reach = MENISCUS_REACH * ell_px
     for region in regions:
         cols = np.flatnonzero(region.any(axis=0))
-        exclude[max(int(cols.min() - reach), 0):min(int(cols.max() + reach) + 1, w)] = True
-    if (~exclude).sum() < 0.1 * w:   # crowded: fall back to a shorter reach
+        exclude[max(int(cols.min() - reach), 0) : min(int(cols.max() + reach) + 1, w)] = True
+    if (~exclude).sum() < 0.1 * w:  # crowded: fall back to a shorter reach
         exclude[:] = False
         for region in regions:
             cols = np.flatnonzero(region.any(axis=0))
-            exclude[max(int(cols.min() - reach / 2), 0):min(int(cols.max() + reach / 2) + 1, w)] = True
+            exclude[max(int(cols.min() - reach / 2), 0) : min(int(cols.max() + reach / 2) + 1, w)] = True
     line, _ = find_waterline(img, exclude, where)
     return line, [fit_berry(img, region, line, noise, ell_px) for region in regions]
 
 
-COLUMNS = ["frame", "t_s", "berry", "x_px", "y_px", "radius_px", "radius_err_px", "h_px", "h_over_R",
-           "h_over_R_err", "waterline_y_px", "waterline_err_px", "waterline_slope", "n_points", "arc_deg",
-           "band_px", "rms_px", "cut_by_edge", "thin_cap", "level_gap_px", "radius_vertical_px",
-           "surface_band_px"]
+COLUMNS = [
+    "frame",
+    "t_s",
+    "berry",
+    "x_px",
+    "y_px",
+    "radius_px",
+    "radius_err_px",
+    "h_px",
+    "h_over_R",
+    "h_over_R_err",
+    "waterline_y_px",
+    "waterline_err_px",
+    "waterline_slope",
+    "n_points",
+    "arc_deg",
+    "band_px",
+    "rms_px",
+    "cut_by_edge",
+    "thin_cap",
+    "level_gap_px",
+    "radius_vertical_px",
+    "surface_band_px",
+]
 
 
 def detect(scene: Scene, progress: bool = False) -> Detections:
     ux, uy = scene.up
     if math.degrees(math.atan2(abs(ux), -uy)) > MAX_UP_TILT_DEG:
-        raise CranberryError(f"float scenes need the water surface roughly horizontal in the image ('up' = "
-                             f"[{ux:g}, {uy:g}]); rotate the media or fix 'up'", scene.yaml_path)
+        raise CranberryError(
+            f"float scenes need the water surface roughly horizontal in the image ('up' = "
+            f"[{ux:g}, {uy:g}]); rotate the media or fix 'up'",
+            scene.yaml_path,
+        )
     media = Media(scene.media, scene.frame_rate)
     ell_px = capillary_length_px(scene)
     rows, warnings = [], list(media.warnings)
-    refs: list[float] = []   # berry x positions of the first frame, for matching
+    refs: list[float] = []  # berry x positions of the first frame, for matching
     n_total = media.info.n_frames or None
     every = max(1, -(-(n_total or 1) // MAX_VIDEO_FRAMES))
     for frame in tqdm(media, total=n_total, disable=not progress, desc=f"float {scene.name}", unit="frame"):
@@ -710,16 +774,48 @@ def detect(scene: Scene, progress: bool = False) -> Detections:
                 dists = np.abs(np.asarray(refs) - x)
                 berry = int(np.argmin(dists))
                 if dists[berry] > 0.5 * fit.radius_px:
-                    warnings.append(f"frame {frame.index}: a berry at x = {x:.0f} px matches none of the first frame; left out")
+                    warnings.append(
+                        f"frame {frame.index}: a berry at x = {x:.0f} px matches none of the first frame; left out"
+                    )
                     continue
-            rows.append((frame.index, frame.t_s, berry, x, fit.y_px + y_off, fit.radius_px, fit.radius_err_px,
-                         fit.h_px, fit.h_over_R, fit.h_over_R_err, fit.waterline_y_px + y_off, fit.waterline_err_px,
-                         line.c1, fit.n_points, fit.arc_deg, fit.band_px, fit.rms_px, fit.cut_by_edge, fit.thin_cap,
-                         fit.level_gap_px, fit.radius_vertical_px, line.surface_band_px))
+            rows.append(
+                (
+                    frame.index,
+                    frame.t_s,
+                    berry,
+                    x,
+                    fit.y_px + y_off,
+                    fit.radius_px,
+                    fit.radius_err_px,
+                    fit.h_px,
+                    fit.h_over_R,
+                    fit.h_over_R_err,
+                    fit.waterline_y_px + y_off,
+                    fit.waterline_err_px,
+                    line.c1,
+                    fit.n_points,
+                    fit.arc_deg,
+                    fit.band_px,
+                    fit.rms_px,
+                    fit.cut_by_edge,
+                    fit.thin_cap,
+                    fit.level_gap_px,
+                    fit.radius_vertical_px,
+                    line.surface_band_px,
+                )
+            )
     table = pd.DataFrame(rows, columns=COLUMNS)
     if table.empty:
         raise CranberryError("no berry could be measured: " + "; ".join(warnings[-3:]), scene.media)
-    return Detections(table=table, warnings=warnings,
-                      meta={"media": scene.media.name, "width": media.info.width, "height": media.info.height,
-                            "codec": media.info.codec, "n_frames": int(table["frame"].nunique()),
-                            "capillary_length_px": ell_px})
+    return Detections(
+        table=table,
+        warnings=warnings,
+        meta={
+            "media": scene.media.name,
+            "width": media.info.width,
+            "height": media.info.height,
+            "codec": media.info.codec,
+            "n_frames": int(table["frame"].nunique()),
+            "capillary_length_px": ell_px,
+        },
+    )

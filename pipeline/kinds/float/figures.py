@@ -32,8 +32,14 @@ def plot_annotated(image: np.ndarray, berries: list[dict], title: str = "", ax=N
     xs = np.array([0.0, w - 1.0])
     if berries:
         b0 = berries[0]
-        ax.plot(xs, b0["waterline_y_px"] + b0["waterline_slope"] * (xs - b0["x_px"]), "-", color="lime", lw=1,
-                label="undisturbed waterline (fit)")
+        ax.plot(
+            xs,
+            b0["waterline_y_px"] + b0["waterline_slope"] * (xs - b0["x_px"]),
+            "-",
+            color="lime",
+            lw=1,
+            label="undisturbed waterline (fit)",
+        )
     t = np.linspace(0, 2 * np.pi, 361)
     for i, b in enumerate(berries, start=1):
         color = "orange" if b["warnings"] else "yellow"
@@ -41,9 +47,15 @@ def plot_annotated(image: np.ndarray, berries: list[dict], title: str = "", ax=N
         ax.plot([b["x_px"]], [b["y_px"]], "+", color=color, ms=6)
         band_y = b["waterline_y_px"] - b["band_px"]
         ax.plot([b["x_px"] - b["radius_px"], b["x_px"] + b["radius_px"]], [band_y, band_y], ":", color="cyan", lw=0.8)
-        ax.annotate(f"{i}: h/R = {b['h_over_R']:.3f} ± {b['h_over_R_err']:.3f}\nR = {b['radius_m'] * 1e3:.2f} mm",
-                    (b["x_px"], b["y_px"] - b["radius_px"] - 4), ha="center", va="bottom", color="white", fontsize=7,
-                    bbox={"facecolor": "black", "alpha": 0.5, "pad": 1.5, "lw": 0})
+        ax.annotate(
+            f"{i}: h/R = {b['h_over_R']:.3f} ± {b['h_over_R_err']:.3f}\nR = {b['radius_m'] * 1e3:.2f} mm",
+            (b["x_px"], b["y_px"] - b["radius_px"] - 4),
+            ha="center",
+            va="bottom",
+            color="white",
+            fontsize=7,
+            bbox={"facecolor": "black", "alpha": 0.5, "pad": 1.5, "lw": 0},
+        )
     ax.plot([], [], ":", color="cyan", label="top of the meniscus band (left out of the fit)")
     ax.plot([], [], "-", color="yellow", label="geometric circle fit")
     ax.set_xlim(0, w)
@@ -63,8 +75,10 @@ def cap_height_curves() -> tuple[np.ndarray, np.ndarray, np.ndarray, dict[float,
     rho = np.linspace(0.0, 1.0, 401)
     cubic = floating.cap_height_ratio(rho)
     grid = np.linspace(0.04, 0.96, 16)
-    st = {theta: np.array([floating.cap_height_ratio_surface_tension(CURVE_RADIUS_M, r, theta) for r in grid])
-          for theta in CURVE_CONTACT_ANGLES_DEG}
+    st = {
+        theta: np.array([floating.cap_height_ratio_surface_tension(CURVE_RADIUS_M, r, theta) for r in grid])
+        for theta in CURVE_CONTACT_ANGLES_DEG
+    }
     return rho, cubic, grid, st
 
 
@@ -81,16 +95,31 @@ def plot_cap_height(curves, measurements: list[dict], ax=None):
     styles = dict(zip(CURVE_CONTACT_ANGLES_DEG, ("C0--", "C2-.", "C1:")))
     ax.plot(rho, cubic, "k-", lw=1.5, label="buoyancy only (paper's cubic)")
     for theta, values in st.items():
-        ax.plot(grid, values, styles[theta], lw=1,
-                label=f"with surface tension, R = {CURVE_RADIUS_M * 1e3:g} mm, θ = {theta:g}°")
+        ax.plot(
+            grid,
+            values,
+            styles[theta],
+            lw=1,
+            label=f"with surface tension, R = {CURVE_RADIUS_M * 1e3:g} mm, θ = {theta:g}°",
+        )
     n_plotted = 0
     for m in measurements:
         for b in m.get("berries", []):
             x, xe = b.get("density_ratio_surface_tension"), b.get("density_ratio_surface_tension_err")
             if x is None or b.get("h_over_R") is None:
                 continue
-            ax.errorbar(x, b["h_over_R"], xerr=xe, yerr=b["h_over_R_err"], fmt="o", color="C3", ms=4,
-                        mfc="none", elinewidth=0.8, label="measured berries" if n_plotted == 0 else None)
+            ax.errorbar(
+                x,
+                b["h_over_R"],
+                xerr=xe,
+                yerr=b["h_over_R_err"],
+                fmt="o",
+                color="C3",
+                ms=4,
+                mfc="none",
+                elinewidth=0.8,
+                label="measured berries" if n_plotted == 0 else None,
+            )
             n_plotted += 1
     return ax
 

@@ -36,8 +36,8 @@ from pipeline.core.detections import Detections
 from pipeline.core.kind import Analysis
 from pipeline.core.media import Media
 from pipeline.core.scene import Scene
-from pipeline.kinds.float.figures import plot_annotated
 from pipeline.kinds.float.detect import OBLONG_REL, OFF_LEVEL_ERR_BAND
+from pipeline.kinds.float.figures import plot_annotated
 from pipeline.kinds.float.measure import measure
 
 #: a circle fit with a larger rms distance (px) than this gets a warning: not round, or touching berries
@@ -46,9 +46,11 @@ CONTACT_ANGLE_DEG = 90.0
 CONTACT_ANGLE_ERR_DEG = 20.0
 
 
-def surface_tension_density(h_over_R: float, h_err: float, radius_m: float, radius_err: float,
-                            temperature_c: float) -> tuple[float, float]:
+def surface_tension_density(
+    h_over_R: float, h_err: float, radius_m: float, radius_err: float, temperature_c: float
+) -> tuple[float, float]:
     """(rho, rho_err) from h/R with the surface-tension balance (module docstring); ValueError if none."""
+
     def rho(x, r, theta):
         return float(floating.density_ratio_surface_tension(min(max(x, 0.0), 2.0), r, theta, temperature_c))
 
@@ -56,10 +58,14 @@ def surface_tension_density(h_over_R: float, h_err: float, radius_m: float, radi
     d_h = (rho(h_over_R + h_err, radius_m, CONTACT_ANGLE_DEG) - rho(h_over_R - h_err, radius_m, CONTACT_ANGLE_DEG)) / 2
     d_r = 0.0
     if radius_err > 0:
-        d_r = (rho(h_over_R, radius_m + radius_err, CONTACT_ANGLE_DEG)
-               - rho(h_over_R, max(radius_m - radius_err, 0.5 * radius_m), CONTACT_ANGLE_DEG)) / 2
-    d_t = (rho(h_over_R, radius_m, CONTACT_ANGLE_DEG + CONTACT_ANGLE_ERR_DEG)
-           - rho(h_over_R, radius_m, CONTACT_ANGLE_DEG - CONTACT_ANGLE_ERR_DEG)) / 2
+        d_r = (
+            rho(h_over_R, radius_m + radius_err, CONTACT_ANGLE_DEG)
+            - rho(h_over_R, max(radius_m - radius_err, 0.5 * radius_m), CONTACT_ANGLE_DEG)
+        ) / 2
+    d_t = (
+        rho(h_over_R, radius_m, CONTACT_ANGLE_DEG + CONTACT_ANGLE_ERR_DEG)
+        - rho(h_over_R, radius_m, CONTACT_ANGLE_DEG - CONTACT_ANGLE_ERR_DEG)
+    ) / 2
     return centre, math.sqrt(d_h**2 + d_r**2 + d_t**2)
 
 
@@ -82,72 +88,111 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
         if b["cut_by_edge"]:
             notes.append("cut by the image edge: fitted on the visible arc only, left out of h_over_R_mean")
         if b["thin_cap"]:
-            notes.append(f"R poorly constrained by the thin cap (R = {b['radius_px']:.1f} +- {b['radius_px_err']:.1f} px); "
-                         "h/R depends little on R there")
+            notes.append(
+                f"R poorly constrained by the thin cap (R = {b['radius_px']:.1f} +- {b['radius_px_err']:.1f} px); "
+                "h/R depends little on R there"
+            )
         rv = b["radius_vertical_px"]
         if math.isfinite(rv) and abs(rv / b["radius_px"] - 1) > OBLONG_REL:
-            notes.append(f"oblong: its vertical semi-axis ({rv:.1f} px, top to the bottom seen through the water) "
-                         f"differs from the cap's circle ({b['radius_px']:.1f} px) by {100 * (rv / b['radius_px'] - 1):+.0f} %; "
-                         "h/R is in the vertical semi-axis")
+            notes.append(
+                f"oblong: its vertical semi-axis ({rv:.1f} px, top to the bottom seen through the water) "
+                f"differs from the cap's circle ({b['radius_px']:.1f} px) by {100 * (rv / b['radius_px'] - 1):+.0f} %; "
+                "h/R is in the vertical semi-axis"
+            )
         if b["level_gap_px"] > 0:
-            notes.append(f"a band hides where the water meets the berry: its level is taken where its submerged "
-                         f"part begins, {b['level_gap_px']:.1f} px below the surface line (a meniscus on the "
-                         "glass, or the surface seen at an angle; film with the camera level with the surface)")
+            notes.append(
+                f"a band hides where the water meets the berry: its level is taken where its submerged "
+                f"part begins, {b['level_gap_px']:.1f} px below the surface line (a meniscus on the "
+                "glass, or the surface seen at an angle; film with the camera level with the surface)"
+            )
         if b["rms_px"] > POOR_FIT_RMS_PX:
-            notes.append(f"poor circle fit (rms {b['rms_px']:.2f} px over {b['n_points']} outline points): "
-                         "not round, or touching another berry? Left out of h_over_R_mean")
+            notes.append(
+                f"poor circle fit (rms {b['rms_px']:.2f} px over {b['n_points']} outline points): "
+                "not round, or touching another berry? Left out of h_over_R_mean"
+            )
         rho = rho_err = rho_st = rho_st_err = None
         if 0.0 <= hr <= 2.0:
             rho = float(floating.density_ratio_from_cap(hr))
             rho_err = abs(float(floating.density_ratio_derivative(hr))) * hr_err
             try:
-                rho_st, rho_st_err = surface_tension_density(hr, hr_err, radius_m, radius_err, scene.water_temperature_c)
+                rho_st, rho_st_err = surface_tension_density(
+                    hr, hr_err, radius_m, radius_err, scene.water_temperature_c
+                )
             except ValueError as exc:
                 notes.append(f"no surface-tension equilibrium: {exc}")
             if rho_st is not None and rho_st <= 0:
-                notes.append(f"with surface tension at contact angle {CONTACT_ANGLE_DEG:g} deg this h/R needs "
-                             f"rho_c/rho_f = {rho_st:.3f} <= 0: the berry's contact angle must differ; "
-                             "density_ratio_surface_tension left out")
+                notes.append(
+                    f"with surface tension at contact angle {CONTACT_ANGLE_DEG:g} deg this h/R needs "
+                    f"rho_c/rho_f = {rho_st:.3f} <= 0: the berry's contact angle must differ; "
+                    "density_ratio_surface_tension left out"
+                )
                 rho_st = rho_st_err = None
         else:
             notes.append(f"h/R = {hr:.3f} outside [0, 2]: no density ratio (not floating as a sphere?)")
         warnings.extend(f"berry {i} (x = {b['x_px']:.0f} px): {n}" for n in notes)
-        out_berries.append({
-            "x_px": b["x_px"], "y_px": b["y_px"], "radius_px": b["radius_px"], "radius_px_err": b["radius_px_err"],
-            "radius_m": radius_m, "radius_m_err": radius_err,
-            "h_over_R": hr, "h_over_R_err": hr_err,
-            "density_ratio": rho, "density_ratio_err": rho_err,
-            "density_ratio_surface_tension": rho_st, "density_ratio_surface_tension_err": rho_st_err,
-            "waterline_y_px": b["waterline_y_px"], "waterline_slope": b["waterline_slope"],
-            "n_frames": b["n_frames"], "n_points": b["n_points"], "arc_deg": b["arc_deg"],
-            "band_px": b["band_px"], "rms_px": b["rms_px"], "cut_by_edge": b["cut_by_edge"],
-            "level_gap_px": b["level_gap_px"], "radius_vertical_px": b["radius_vertical_px"],
-            "warnings": notes,
-        })
+        out_berries.append(
+            {
+                "x_px": b["x_px"],
+                "y_px": b["y_px"],
+                "radius_px": b["radius_px"],
+                "radius_px_err": b["radius_px_err"],
+                "radius_m": radius_m,
+                "radius_m_err": radius_err,
+                "h_over_R": hr,
+                "h_over_R_err": hr_err,
+                "density_ratio": rho,
+                "density_ratio_err": rho_err,
+                "density_ratio_surface_tension": rho_st,
+                "density_ratio_surface_tension_err": rho_st_err,
+                "waterline_y_px": b["waterline_y_px"],
+                "waterline_slope": b["waterline_slope"],
+                "n_frames": b["n_frames"],
+                "n_points": b["n_points"],
+                "arc_deg": b["arc_deg"],
+                "band_px": b["band_px"],
+                "rms_px": b["rms_px"],
+                "cut_by_edge": b["cut_by_edge"],
+                "level_gap_px": b["level_gap_px"],
+                "radius_vertical_px": b["radius_vertical_px"],
+                "warnings": notes,
+            }
+        )
     band = float(detections.table["surface_band_px"].median()) if "surface_band_px" in detections.table else 0.0
     ell_px = float(detections.meta.get("capillary_length_px", math.inf))
     if band > math.sqrt(2.0) * ell_px:
-        warnings.append(f"the water surface is seen as a band {band:.0f} px tall, taller than any meniscus on the "
-                        f"glass ({math.sqrt(2.0) * ell_px:.0f} px): the camera is above or below the surface, so the "
-                        f"level at each berry is uncertain by {OFF_LEVEL_ERR_BAND * band:.0f} px (in the h/R errors); "
-                        "film with the camera level with the water surface")
+        warnings.append(
+            f"the water surface is seen as a band {band:.0f} px tall, taller than any meniscus on the "
+            f"glass ({math.sqrt(2.0) * ell_px:.0f} px): the camera is above or below the surface, so the "
+            f"level at each berry is uncertain by {OFF_LEVEL_ERR_BAND * band:.0f} px (in the h/R errors); "
+            "film with the camera level with the water surface"
+        )
     # the mean is of the berries measured as floating spheres: whole, h/R in [0, 2], a good circle fit
-    whole = [b for b in out_berries if not b["cut_by_edge"] and 0.0 <= b["h_over_R"] <= 2.0
-             and b["rms_px"] <= POOR_FIT_RMS_PX]
+    whole = [
+        b
+        for b in out_berries
+        if not b["cut_by_edge"] and 0.0 <= b["h_over_R"] <= 2.0 and b["rms_px"] <= POOR_FIT_RMS_PX
+    ]
     if whole:
         hr_mean = float(np.mean([b["h_over_R"] for b in whole]))
         hr_mean_err = math.sqrt(sum(b["h_over_R_err"] ** 2 for b in whole)) / len(whole)
     else:
         hr_mean = hr_mean_err = None
-        warnings.append("no berry is measured whole as a floating sphere (cut by the image edge, h/R outside "
-                        "[0, 2] or a poor circle fit): no h_over_R_mean")
+        warnings.append(
+            "no berry is measured whole as a floating sphere (cut by the image edge, h/R outside "
+            "[0, 2] or a poor circle fit): no h_over_R_mean"
+        )
     table = pd.DataFrame([{k: v for k, v in b.items() if k != "warnings"} for b in out_berries])
-    return Analysis(fields={
-        "berries": out_berries,
-        "n_berries": len(out_berries),
-        "h_over_R_mean": hr_mean, "h_over_R_mean_err": hr_mean_err,
-        "contact_angle_assumed_deg": CONTACT_ANGLE_DEG, "contact_angle_assumed_deg_err": CONTACT_ANGLE_ERR_DEG,
-        "water_temperature_c": scene.water_temperature_c,
-        "berries_csv": "berries.csv",
-        "figures": ["annotated.png"],
-    }, outputs={"berries.csv": table, "annotated.png": lambda: annotated_figure(scene, out_berries)})
+    return Analysis(
+        fields={
+            "berries": out_berries,
+            "n_berries": len(out_berries),
+            "h_over_R_mean": hr_mean,
+            "h_over_R_mean_err": hr_mean_err,
+            "contact_angle_assumed_deg": CONTACT_ANGLE_DEG,
+            "contact_angle_assumed_deg_err": CONTACT_ANGLE_ERR_DEG,
+            "water_temperature_c": scene.water_temperature_c,
+            "berries_csv": "berries.csv",
+            "figures": ["annotated.png"],
+        },
+        outputs={"berries.csv": table, "annotated.png": lambda: annotated_figure(scene, out_berries)},
+    )

@@ -42,18 +42,28 @@ def measure(scene: Scene, detections: Detections) -> list[dict]:
         hr, hr_err = _mean_err(rows["h_over_R"].to_numpy(float), rows["h_over_R_err"].to_numpy(float))
         r, r_err = _mean_err(rows["radius_px"].to_numpy(float), rows["radius_err_px"].to_numpy(float))
         hr_err = math.hypot(hr_err, EDGE_FLOOR_PX / r)
-        berries.append({
-            "x_px": float(rows["x_px"].mean()), "y_px": float(rows["y_px"].mean()),
-            "radius_px": r, "radius_px_err": r_err, "h_over_R": hr, "h_over_R_err": hr_err,
-            "waterline_y_px": float(rows["waterline_y_px"].mean()),
-            "waterline_slope": float(rows["waterline_slope"].mean()),
-            "n_frames": len(rows), "n_points": int(rows["n_points"].median()),
-            "arc_deg": float(rows["arc_deg"].median()), "band_px": float(rows["band_px"].median()),
-            "rms_px": float(rows["rms_px"].median()),
-            "cut_by_edge": bool(rows["cut_by_edge"].astype(bool).any()),
-            "thin_cap": bool(rows["thin_cap"].astype(bool).any()),
-            "level_gap_px": float(rows["level_gap_px"].mean()) if "level_gap_px" in rows else 0.0,
-            "radius_vertical_px": float(rows["radius_vertical_px"].mean()) if "radius_vertical_px" in rows else math.nan,
-        })
+        berries.append(
+            {
+                "x_px": float(rows["x_px"].mean()),
+                "y_px": float(rows["y_px"].mean()),
+                "radius_px": r,
+                "radius_px_err": r_err,
+                "h_over_R": hr,
+                "h_over_R_err": hr_err,
+                "waterline_y_px": float(rows["waterline_y_px"].mean()),
+                "waterline_slope": float(rows["waterline_slope"].mean()),
+                "n_frames": len(rows),
+                "n_points": int(rows["n_points"].median()),
+                "arc_deg": float(rows["arc_deg"].median()),
+                "band_px": float(rows["band_px"].median()),
+                "rms_px": float(rows["rms_px"].median()),
+                "cut_by_edge": bool(rows["cut_by_edge"].astype(bool).any()),
+                "thin_cap": bool(rows["thin_cap"].astype(bool).any()),
+                "level_gap_px": float(rows["level_gap_px"].mean()) if "level_gap_px" in rows else 0.0,
+                "radius_vertical_px": float(rows["radius_vertical_px"].mean())
+                if "radius_vertical_px" in rows
+                else math.nan,
+            }
+        )
     berries.sort(key=lambda b: b["x_px"])
     return berries

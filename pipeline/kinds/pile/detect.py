@@ -178,8 +178,11 @@ def segment(rgb: np.ndarray, where) -> tuple[np.ndarray, np.ndarray]:
             if _separated(inner):
                 levels = inner
                 continue
-            raise CranberryError(f"no pile found: nothing redder than the background stands out "
-                                 f"(contrast {berry - bg:.1f}, noise {sigma:.1f})", where)
+            raise CranberryError(
+                f"no pile found: nothing redder than the background stands out "
+                f"(contrast {berry - bg:.1f}, noise {sigma:.1f})",
+                where,
+            )
         weight = np.clip((q - bg) / (berry - bg), 0.0, 1.0)
         heap, rest = _heap_region(weight)
         if not heap.any():
@@ -192,11 +195,11 @@ def segment(rgb: np.ndarray, where) -> tuple[np.ndarray, np.ndarray]:
     if area < MIN_AREA_FRACTION * q.size:
         raise CranberryError(f"no pile found: the largest red region has only {area} px", where)
     if side is not None:
-        raise CranberryError(f"the pile is cut by the {side} edge of the image (or 'roi'): frame the whole heap",
-                             where)
+        raise CranberryError(f"the pile is cut by the {side} edge of the image (or 'roi'): frame the whole heap", where)
     if rest and rest[0] >= SECOND_PILE_FRACTION * area:
-        raise CranberryError(f"two piles found (red regions of {area} and {rest[0]} px): "
-                             "frame one heap per scene, or set 'roi'", where)
+        raise CranberryError(
+            f"two piles found (red regions of {area} and {rest[0]} px): frame one heap per scene, or set 'roi'", where
+        )
     return heap, weight
 
 
@@ -208,14 +211,15 @@ def _strips(columns: np.ndarray, width: int) -> list[np.ndarray]:
     out = []
     for run in runs:
         for k in range(0, run.size, width):
-            strip = run[k:k + width]
+            strip = run[k : k + width]
             if strip.size >= max(width // 2, 3):
                 out.append(strip)
     return out
 
 
-def _strip_edges(feature: np.ndarray, strips: list[np.ndarray], predict, wide: float,
-                 search, x_c: float = 0.0, spread: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+def _strip_edges(
+    feature: np.ndarray, strips: list[np.ndarray], predict, wide: float, search, x_c: float = 0.0, spread: float = 0.0
+) -> tuple[np.ndarray, np.ndarray]:
     """Sub-pixel rows of the strongest step of ``feature`` within ``search`` px of ``predict(x)``, one per strip.
 
     Each strip's columns are sampled along the predicted line (offsets
@@ -240,8 +244,13 @@ def _strip_edges(feature: np.ndarray, strips: list[np.ndarray], predict, wide: f
         rows = predict(x)[None, :] + d[:, None]
         if rows.min() < 0 or rows.max() > feature.shape[0] - 1:
             continue
-        prof = ndimage.map_coordinates(feature, [rows.ravel(), np.repeat(x[None, :], d.size, 0).ravel()],
-                                       order=1, mode="nearest").reshape(rows.shape).mean(axis=1)
+        prof = (
+            ndimage.map_coordinates(
+                feature, [rows.ravel(), np.repeat(x[None, :], d.size, 0).ravel()], order=1, mode="nearest"
+            )
+            .reshape(rows.shape)
+            .mean(axis=1)
+        )
         g = np.abs(np.diff(prof))
         inside = np.flatnonzero(np.abs(mid) <= search + extra)
         if inside.size < 3:
@@ -324,13 +333,18 @@ def base_line(rgb: np.ndarray, mask: np.ndarray, weight: np.ndarray) -> tuple[fl
     wide = max(0.1 * height, 6.0)
     # luma first: full resolution in every codec, whereas chroma is subsampled and coarsely quantised
     # (its edges snap to the block rows of a low-quality JPEG); luma and chroma where luma shows no edge
-    features = (np.ascontiguousarray(ycc[..., 0]),
-                ycc[..., 0] + 2.0 * (np.abs(ycc[..., 1] - 128) + np.abs(ycc[..., 2] - 128)))
+    features = (
+        np.ascontiguousarray(ycc[..., 0]),
+        ycc[..., 0] + 2.0 * (np.abs(ycc[..., 1] - 128) + np.abs(ycc[..., 2] - 128)),
+    )
     for feature in features:
         slope, icpt = support
         search, spread, passes = wide, SEARCH_SD * slope_err, 0
+        first = np.zeros(2)  # the strips re-found on each side by the first pass
         for _ in range(2):
-            xs, ys = _strip_edges(feature, strips, lambda x: icpt + slope * (x - x_c), wide, search, x_c, spread)
+            xs, ys = _strip_edges(
+                feature, strips, lambda x, a=icpt, b=slope: a + b * (x - x_c), wide, search, x_c, spread
+            )
             if (xs < x_lo).sum() < MIN_STRIPS or (xs > x_hi).sum() < MIN_STRIPS:
                 break
             line = theil_sen_line(xs - x_c, ys, pad=0.5, floor=EDGE_FLOOR_PX)
@@ -376,15 +390,18 @@ def _check_single_summit(p: Profile, where) -> None:
     h = ndimage.uniform_filter1d(p.h[order], 5)
     top = float(h.max())
     i = int(np.argmax(h))
-    for side in (h[:i], h[i + 1:][::-1]):
+    for side in (h[:i], h[i + 1 :][::-1]):
         if side.size < 3:
             continue
         j = int(np.argmax(side))
         second = float(side[j])
         valley = float(side[j:].min())
         if second >= SECOND_SUMMIT * top and valley <= VALLEY_DEPTH * second:
-            raise CranberryError(f"two piles found (summits {top:.0f} and {second:.0f} px high with a valley "
-                                 f"{valley:.0f} px between them): frame one heap per scene, or set 'roi'", where)
+            raise CranberryError(
+                f"two piles found (summits {top:.0f} and {second:.0f} px high with a valley "
+                f"{valley:.0f} px between them): frame one heap per scene, or set 'roi'",
+                where,
+            )
 
 
 def profile_of(rgb: np.ndarray, where) -> tuple[Profile, list[str]]:
@@ -432,22 +449,47 @@ def detect(scene: Scene, progress: bool = False) -> Detections:
             continue
         warnings.extend(w)
         n = p.x.size
-        rows.append(pd.DataFrame({
-            "frame": frame.index, "t_s": frame.t_s, "x_px": p.x + ox, "y_px": p.y + oy,
-            "u_px": p.u, "h_px": p.h, "roll_deg": math.degrees(p.roll),
-            "roll_deg_err": math.degrees(p.roll_err),
-            "base_x_px": p.base_x + ox, "base_y_px": p.base_y + oy, "plate_edge": p.plate_edge,
-        }, index=range(n)))
+        rows.append(
+            pd.DataFrame(
+                {
+                    "frame": frame.index,
+                    "t_s": frame.t_s,
+                    "x_px": p.x + ox,
+                    "y_px": p.y + oy,
+                    "u_px": p.u,
+                    "h_px": p.h,
+                    "roll_deg": math.degrees(p.roll),
+                    "roll_deg_err": math.degrees(p.roll_err),
+                    "base_x_px": p.base_x + ox,
+                    "base_y_px": p.base_y + oy,
+                    "plate_edge": p.plate_edge,
+                },
+                index=range(n),
+            )
+        )
     if not rows:
         reason = failures[0][1].split(": ", 1)[-1] if failures else "no frames"
         raise CranberryError(f"{reason} (in every frame)", scene.media)
     if failures:
-        warnings.append(f"{len(failures)} frames without a usable pile (first: frame {failures[0][0]}: "
-                        f"{failures[0][1].split(': ', 1)[-1]})")
-    table = pd.concat(rows, ignore_index=True).round({c: 3 for c in ("x_px", "y_px", "u_px", "h_px", "base_x_px",
-                                                                     "base_y_px")} | {"roll_deg": 5, "roll_deg_err": 5})
-    return Detections(table=table, warnings=list(media.warnings) + list(dict.fromkeys(warnings)),
-                      meta={"media": scene.media.name, "width": media.info.width, "height": media.info.height,
-                            "codec": media.info.codec, "nominal_fps": media.info.nominal_fps,
-                            "is_image": media.info.is_image, "n_frames": int(table["frame"].nunique()),
-                            "quarter_turns": _quarter_turns(scene.up), "roi": list(scene.roi) if scene.roi else None})
+        warnings.append(
+            f"{len(failures)} frames without a usable pile (first: frame {failures[0][0]}: "
+            f"{failures[0][1].split(': ', 1)[-1]})"
+        )
+    table = pd.concat(rows, ignore_index=True).round(
+        {c: 3 for c in ("x_px", "y_px", "u_px", "h_px", "base_x_px", "base_y_px")} | {"roll_deg": 5, "roll_deg_err": 5}
+    )
+    return Detections(
+        table=table,
+        warnings=list(media.warnings) + list(dict.fromkeys(warnings)),
+        meta={
+            "media": scene.media.name,
+            "width": media.info.width,
+            "height": media.info.height,
+            "codec": media.info.codec,
+            "nominal_fps": media.info.nominal_fps,
+            "is_image": media.info.is_image,
+            "n_frames": int(table["frame"].nunique()),
+            "quarter_turns": _quarter_turns(scene.up),
+            "roi": list(scene.roi) if scene.roi else None,
+        },
+    )

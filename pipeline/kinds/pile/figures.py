@@ -57,9 +57,12 @@ def plot_annotated(image: np.ndarray, rows, profile: dict, m: dict, name: str, a
     ax.set_ylim(image.shape[0], 0)
     ax.set_axis_off()
     ax.legend(loc="upper left", fontsize=8, framealpha=0.8)
-    ax.set_title(f"{name}: angle {m['angle_deg']:.2f} ± {m['angle_deg_err']:.2f}° "
-                 f"(stat {m['angle_deg_stat_err']:.2f}, syst {m['angle_deg_syst_err']:.2f}); "
-                 f"arctan(2H/D) = {m['estimators']['height']['mean_deg']:.2f}°", fontsize=9)
+    ax.set_title(
+        f"{name}: angle {m['angle_deg']:.2f} ± {m['angle_deg_err']:.2f}° "
+        f"(stat {m['angle_deg_stat_err']:.2f}, syst {m['angle_deg_syst_err']:.2f}); "
+        f"arctan(2H/D) = {m['estimators']['height']['mean_deg']:.2f}°",
+        fontsize=9,
+    )
     if own:
         ax.figure.tight_layout()
     return ax
@@ -107,12 +110,20 @@ def plot_models(ax=None):
     ax.plot(mu, pile.friction_angle_deg(mu), "k-", label="friction: θ = arctan μ_s")
     lo, hi = pile.stability_angle_deg(0.0), pile.stability_angle_deg(60.0)
     ax.axhspan(lo, hi, color="C1", alpha=0.08, label=f"one pocket, by orientation ({lo:.1f}–{hi:.1f}°)")
-    ax.axhline(pile.geometric_angle_deg(), color="C1", lw=1.5,
-               label=f"geometric, spheres: {pile.geometric_angle_deg():.1f}°")
-    ax.axhline(pile.disc_angle_deg(), color="C1", lw=1, ls="--", label=f"geometric, discs (2-D): {pile.disc_angle_deg():.1f}°")
+    ax.axhline(
+        pile.geometric_angle_deg(), color="C1", lw=1.5, label=f"geometric, spheres: {pile.geometric_angle_deg():.1f}°"
+    )
+    ax.axhline(
+        pile.disc_angle_deg(), color="C1", lw=1, ls="--", label=f"geometric, discs (2-D): {pile.disc_angle_deg():.1f}°"
+    )
     wet = pile.wet_angle_deg(WET_RADIUS_M, WET_DENSITY_KG_M3)
-    ax.axhline(wet, color="C0", lw=1, ls=":",
-               label=f"wet spheres, R = {WET_RADIUS_M * 100:g} cm, ρ_c = {WET_DENSITY_KG_M3:g} kg/m³, water: {wet:.1f}°")
+    ax.axhline(
+        wet,
+        color="C0",
+        lw=1,
+        ls=":",
+        label=f"wet spheres, R = {WET_RADIUS_M * 100:g} cm, ρ_c = {WET_DENSITY_KG_M3:g} kg/m³, water: {wet:.1f}°",
+    )
     ax.set_xlim(0, 1)
     ax.set_ylim(0, 50)
     ax.set_xlabel("static friction coefficient μ_s")
@@ -132,8 +143,16 @@ def plot_scenes(measurements: list[dict], ax=None):
         a, e = m["angle_deg"], m["angle_deg_err"]
         color = f"C{(i % 8) + 2}" if i % 8 != 1 else "C9"
         ax.axhspan(a - e, a + e, color=color, alpha=0.25)
-        ax.errorbar(pile.friction_coefficient(a), a, yerr=e, xerr=m.get("friction_coefficient_err"), fmt="o",
-                    color=color, ms=4, label=f"{m['scene']}: {a:.1f} ± {e:.1f}°")
+        ax.errorbar(
+            pile.friction_coefficient(a),
+            a,
+            yerr=e,
+            xerr=m.get("friction_coefficient_err"),
+            fmt="o",
+            color=color,
+            ms=4,
+            label=f"{m['scene']}: {a:.1f} ± {e:.1f}°",
+        )
     return ax
 
 

@@ -50,12 +50,12 @@ from scipy import ndimage
 from models import pile
 from pipeline._shared.numerics import robust_sigma
 from pipeline.core.detections import Detections
-from pipeline.core.kind import Analysis
 from pipeline.core.errors import CranberryError
+from pipeline.core.kind import Analysis
+from pipeline.core.scene import Scene
 from pipeline.kinds.pile import figures
 from pipeline.kinds.pile.detect import picture
 from pipeline.kinds.pile.measure import ESTIMATORS, SAME_LINE, measure_profile
-from pipeline.core.scene import Scene
 
 AVALANCHE_MIN_DEG = 1.0
 SETTLED_TOL_DEG, SETTLED_TOL_PX = 0.5, 1.5
@@ -83,15 +83,36 @@ def frame_angles(u: np.ndarray, h: np.ndarray) -> dict:
         f = m[side]
         stat = f[f"{reported}_err"]
         syst, total = _combine(f[reported], stat, [(f[e], f[f"{e}_err"]) for e in others])
-        out.update({f"{side}_deg": f[reported], f"{side}_deg_err": total, f"{side}_deg_stat_err": stat,
-                    f"{side}_deg_syst_err": syst})
+        out.update(
+            {
+                f"{side}_deg": f[reported],
+                f"{side}_deg_err": total,
+                f"{side}_deg_stat_err": stat,
+                f"{side}_deg_syst_err": syst,
+            }
+        )
     stat = m[f"mean_{reported}_err"]
     syst, total = _combine(m[f"mean_{reported}"], stat, [(m[f"mean_{e}"], m[f"mean_{e}_err"]) for e in others])
-    out.update({"angle_deg": m[f"mean_{reported}"], "angle_deg_err": total, "angle_deg_stat_err": stat,
-                "angle_deg_syst_err": syst, "radius_px": m["radius_px"]})
-    out["estimators"] = {e: {"left_deg": m["left"][e], "right_deg": m["right"][e], "mean_deg": m[f"mean_{e}"],
-                             "left_err": m["left"][f"{e}_err"], "right_err": m["right"][f"{e}_err"],
-                             "mean_err": m[f"mean_{e}_err"]} for e in ESTIMATORS}
+    out.update(
+        {
+            "angle_deg": m[f"mean_{reported}"],
+            "angle_deg_err": total,
+            "angle_deg_stat_err": stat,
+            "angle_deg_syst_err": syst,
+            "radius_px": m["radius_px"],
+        }
+    )
+    out["estimators"] = {
+        e: {
+            "left_deg": m["left"][e],
+            "right_deg": m["right"][e],
+            "mean_deg": m[f"mean_{e}"],
+            "left_err": m["left"][f"{e}_err"],
+            "right_err": m["right"][f"{e}_err"],
+            "mean_err": m[f"mean_{e}_err"],
+        }
+        for e in ESTIMATORS
+    }
     out["estimators"]["height"]["mean_deg"] = m["mean_height"]  # arctan(2H/D)
     out["profile"] = m
     return out
@@ -112,7 +133,7 @@ def count_avalanches(t: np.ndarray, angle: np.ndarray) -> tuple[list[float], lis
             if v > top:
                 top, top_i = v, i
             elif v < top - thr:
-                onset = top_i + int(np.flatnonzero(a[top_i:i + 1] >= top - 0.25 * thr)[-1])
+                onset = top_i + int(np.flatnonzero(a[top_i : i + 1] >= top - 0.25 * thr)[-1])
                 times.append(float(t[onset]))
                 peaks.append(float(top))
                 armed, low = False, v
@@ -149,8 +170,13 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
             warnings.append(f"frame {frame}: no flank fit ({exc})")
             continue
         roll_err = float(g["roll_deg_err"].iloc[0]) if "roll_deg_err" in g else 0.0
-        a.update(frame=int(frame), t_s=float(g["t_s"].iloc[0]), roll_deg=float(g["roll_deg"].iloc[0]),
-                 roll_deg_err=roll_err, plate_edge=bool(g["plate_edge"].iloc[0]))
+        a.update(
+            frame=int(frame),
+            t_s=float(g["t_s"].iloc[0]),
+            roll_deg=float(g["roll_deg"].iloc[0]),
+            roll_deg_err=roll_err,
+            plate_edge=bool(g["plate_edge"].iloc[0]),
+        )
         for side in ("left", "right"):  # a base line turned by d turns the flanks by +d and -d: not the mean
             a[f"{side}_deg_roll_err"] = roll_err
             a[f"{side}_deg_err"] = math.hypot(a[f"{side}_deg_err"], roll_err)
@@ -160,23 +186,49 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
     is_video = not detections.meta.get("is_image", scene.is_image)
     out: dict = {}
     if is_video and len(frames) >= 3:
-        series = pd.DataFrame([{k: f[k] for k in ("frame", "t_s", "left_deg", "right_deg", "angle_deg",
-                                                  "angle_deg_err", "H_px", "D_px", "roll_deg")} for f in frames])
+        series = pd.DataFrame(
+            [
+                {
+                    k: f[k]
+                    for k in (
+                        "frame",
+                        "t_s",
+                        "left_deg",
+                        "right_deg",
+                        "angle_deg",
+                        "angle_deg_err",
+                        "H_px",
+                        "D_px",
+                        "roll_deg",
+                    )
+                }
+                for f in frames
+            ]
+        )
         angle = series["angle_deg"].to_numpy()
         times, peaks, thr = count_avalanches(series["t_s"].to_numpy(), angle)
         settled = settled_frames(angle, series["H_px"].to_numpy())
         if settled.size < 3:
-            warnings.append(f"the heap has not settled at the end ({settled.size} still frames): "
-                            "the final angle is from the last 3 frames")
+            warnings.append(
+                f"the heap has not settled at the end ({settled.size} still frames): "
+                "the final angle is from the last 3 frames"
+            )
             settled = np.arange(max(angle.size - 3, 0), angle.size)
         median_i = int(settled[np.argsort(angle[settled])[settled.size // 2]])
         chosen = frames[median_i]
         final = {k: float(np.median([frames[i][k] for i in settled])) for k in ("left_deg", "right_deg", "angle_deg")}
-        out.update({"angle_csv": "angle_vs_time.csv", "n_avalanches": len(times), "avalanche_times_s": times,
-                    "max_angle_deg": float(np.median(peaks)) if peaks else math.nan,
-                    "avalanche_threshold_deg": thr, "n_frames_measured": len(frames),
-                    "settled_frames": [int(frames[settled[0]]["frame"]), int(frames[settled[-1]]["frame"])],
-                    "settled_from_s": float(frames[settled[0]]["t_s"])})
+        out.update(
+            {
+                "angle_csv": "angle_vs_time.csv",
+                "n_avalanches": len(times),
+                "avalanche_times_s": times,
+                "max_angle_deg": float(np.median(peaks)) if peaks else math.nan,
+                "avalanche_threshold_deg": thr,
+                "n_frames_measured": len(frames),
+                "settled_frames": [int(frames[settled[0]]["frame"]), int(frames[settled[-1]]["frame"])],
+                "settled_from_s": float(frames[settled[0]]["t_s"]),
+            }
+        )
     else:
         chosen, final, series, settled = frames[-1], {}, None, None
     angle_keys = ("left_deg", "right_deg", "angle_deg")
@@ -191,9 +243,13 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
     out = {
         **result,
         "estimators": chosen["estimators"],
-        "height_m": chosen["H_px"] / px, "base_diameter_m": chosen["D_px"] / px,
-        "height_px": chosen["H_px"], "base_diameter_px": chosen["D_px"], "radius_px": chosen["radius_px"],
-        "roll_deg": chosen["roll_deg"], "roll_deg_err": chosen["roll_deg_err"],
+        "height_m": chosen["H_px"] / px,
+        "base_diameter_m": chosen["D_px"] / px,
+        "height_px": chosen["H_px"],
+        "base_diameter_px": chosen["D_px"],
+        "radius_px": chosen["radius_px"],
+        "roll_deg": chosen["roll_deg"],
+        "roll_deg_err": chosen["roll_deg_err"],
         "plate_edge_found": chosen["plate_edge"],
         "measured_frame": chosen["frame"],
         "friction_coefficient": mu,

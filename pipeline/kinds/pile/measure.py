@@ -60,8 +60,7 @@ import math
 import numpy as np
 from scipy import ndimage, optimize, signal
 
-from pipeline._shared.numerics import (Line, correlation_length, huber_line, line_errors, robust_sigma,
-                                       weighted_line)
+from pipeline._shared.numerics import Line, correlation_length, huber_line, line_errors, robust_sigma, weighted_line
 
 TOE, APEX, CORE = 0.15, 0.15, 0.4
 WINDOW = 0.4
@@ -82,8 +81,13 @@ def quantile_line(u: np.ndarray, h: np.ndarray, tau: float = ENVELOPE_QUANTILE) 
     n = u.size
     cost = np.r_[0.0, 0.0, np.full(n, tau), np.full(n, 1.0 - tau)]
     eye = np.eye(n)
-    res = optimize.linprog(cost, A_eq=np.c_[np.ones(n), u, eye, -eye], b_eq=h,
-                           bounds=[(None, None)] * 2 + [(0, None)] * (2 * n), method="highs")
+    res = optimize.linprog(
+        cost,
+        A_eq=np.c_[np.ones(n), u, eye, -eye],
+        b_eq=h,
+        bounds=[(None, None)] * 2 + [(0, None)] * (2 * n),
+        method="highs",
+    )
     return float(res.x[0]), float(res.x[1])
 
 
@@ -130,8 +134,9 @@ def berry_tops(u: np.ndarray, h: np.ndarray, height: float, apex_u: float) -> tu
         return np.zeros(0, int), math.nan
     a, b = quantile_line(u[band], h[band])
     noise = robust_sigma(np.diff(h, 2), center=0.0) / math.sqrt(6) if h.size > 2 else 0.0
-    tops, _ = signal.find_peaks(ndimage.uniform_filter1d(h - (a + b * u), 3),
-                                prominence=max(TOP_PROMINENCE_PX, 4 * noise))
+    tops, _ = signal.find_peaks(
+        ndimage.uniform_filter1d(h - (a + b * u), 3), prominence=max(TOP_PROMINENCE_PX, 4 * noise)
+    )
     return tops, b
 
 
@@ -168,8 +173,9 @@ def tangent_line(u: np.ndarray, h: np.ndarray, tops: np.ndarray, outer: np.ndarr
     return envelope_line(u, h, outer)
 
 
-def flank(u: np.ndarray, h: np.ndarray, height: float, sign: float, apex_u: float, tops: np.ndarray,
-          radius: float) -> dict:
+def flank(
+    u: np.ndarray, h: np.ndarray, height: float, sign: float, apex_u: float, tops: np.ndarray, radius: float
+) -> dict:
     """The estimators on one flank (``sign`` +1 for the left flank, -1 for the right); u sorted."""
     out: dict = {}
     outer = _outer(u, h, apex_u, radius)
@@ -185,8 +191,12 @@ def flank(u: np.ndarray, h: np.ndarray, height: float, sign: float, apex_u: floa
     band = (u >= u[in_band].min()) & (u <= u[in_band].max()) if in_band.any() else in_band
     out["whole"], out["whole_err"] = _fit_or_nan(u[band], h[band], sign)
     out["n_points"] = int(band.sum())
-    out["fit"] = {"slope": tangent.slope, "intercept": tangent.intercept,
-                  "h_lo": 2 * radius, "h_hi": tangent.intercept + tangent.slope * (apex_u - sign * radius)}
+    out["fit"] = {
+        "slope": tangent.slope,
+        "intercept": tangent.intercept,
+        "h_lo": 2 * radius,
+        "h_hi": tangent.intercept + tangent.slope * (apex_u - sign * radius),
+    }
     lower = (h >= toe) & (h <= max(0.5 * height, toe + 0.2 * height))
     out["lower"], out["lower_err"] = _fit_or_nan(u[lower], h[lower], sign)
     span = WINDOW * (top - toe)
@@ -233,8 +243,14 @@ def measure_profile(u: np.ndarray, h: np.ndarray) -> dict:
         run = max(run, 1e-9)
         f["height"] = math.degrees(math.atan(height / run))
         f["height_err"] = math.degrees(radius / math.hypot(height, run))
-    out = {"H_px": height, "D_px": toe_r - toe_l, "apex_u_px": apex_u, "radius_px": radius,
-           "left": left, "right": right}
+    out = {
+        "H_px": height,
+        "D_px": toe_r - toe_l,
+        "apex_u_px": apex_u,
+        "radius_px": radius,
+        "left": left,
+        "right": right,
+    }
     for name in ESTIMATORS:
         out[f"mean_{name}"] = 0.5 * (left[name] + right[name])
         out[f"mean_{name}_err"] = 0.5 * math.hypot(left[f"{name}_err"], right[f"{name}_err"])

@@ -25,9 +25,16 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from pipeline.core.atomic import atomic_path
-from pipeline._shared.camera import CRANBERRY_RGB, VideoWriter, draw_blurred_sphere, draw_sphere, lighting_field, to_uint8
+from pipeline._shared.camera import (
+    CRANBERRY_RGB,
+    VideoWriter,
+    draw_blurred_sphere,
+    draw_sphere,
+    lighting_field,
+    to_uint8,
+)
 from pipeline._shared.scenefolder import write_scene_folder
+from pipeline.core.atomic import atomic_path
 
 
 @dataclass
@@ -39,16 +46,16 @@ class PileSpec:
     height: int = 400
     px_per_m: float = 1100.0
     radius_m: float = 0.0055
-    size_spread: float = 0.15       # radii uniform in R (1 +- spread)
+    size_spread: float = 0.15  # radii uniform in R (1 +- spread)
     left_deg: float = 30.0
     right_deg: float = 30.0
     height_px: float | None = None  # heap height above the plate (photo; start of a video)
-    half_base_frac: float = 0.33    # default height: the half base width as a fraction of the width
+    half_base_frac: float = 0.33  # default height: the half base width as a fraction of the width
     apex_x_frac: float = 0.5
-    base_y_frac: float = 0.72       # plate top, fraction of the height
-    roll_deg: float = 0.0           # camera roll (the picture is rotated by this)
-    surface_jitter: float = 0.1     # inward jitter of the surface berries, in radii
-    loose_berries: int = 1          # berries lying on the plate beyond each toe
+    base_y_frac: float = 0.72  # plate top, fraction of the height
+    roll_deg: float = 0.0  # camera roll (the picture is rotated by this)
+    surface_jitter: float = 0.1  # inward jitter of the surface berries, in radii
+    loose_berries: int = 1  # berries lying on the plate beyond each toe
     noise_sigma: float = 2.0
     uneven_light: float = 0.3
     gain: float = 1.0
@@ -56,19 +63,19 @@ class PileSpec:
     wall_rgb: tuple = (196.0, 202.0, 210.0)
     plate_rgb: tuple = (228.0, 228.0, 222.0)
     table_rgb: tuple = (120.0, 118.0, 128.0)
-    n_piles: int = 1                # 0: an empty plate, 2: a second heap beside the first (error cases)
-    media: str = "pile.jpg"         # .jpg/.png photo, .mp4 video of a growing heap
+    n_piles: int = 1  # 0: an empty plate, 2: a second heap beside the first (error cases)
+    media: str = "pile.jpg"  # .jpg/.png photo, .mp4 video of a growing heap
     jpeg_quality: int = 92
     # growing heap (video)
     fps: float = 15.0
     n_drops: int = 14
     drop_interval_s: float = 0.5
-    step_deg: float = 0.6           # steepening per landed berry
+    step_deg: float = 0.6  # steepening per landed berry
     max_angle_deg: float | None = None  # maximum angle of stability (default: angle + 2.4)
-    exposure_s: float = 0.004      # shutter time (motion blur of a falling berry)
+    exposure_s: float = 0.004  # shutter time (motion blur of a falling berry)
     avalanche_delay_s: float = 0.15  # the over-steep heap holds this long before it avalanches
     avalanche_s: float = 0.3
-    settle_s: float = 1.2           # still frames at the end
+    settle_s: float = 1.2  # still frames at the end
     crf: int = 23
 
     @property
@@ -88,8 +95,9 @@ def _flank_normals(left: float, right: float) -> tuple[np.ndarray, np.ndarray]:
     return np.array([np.sin(a), np.cos(a)]), np.array([-np.sin(b), np.cos(b)])
 
 
-def heap_layout(spec: PileSpec, apex_x: float, base_y: float, height: float, left: float, right: float,
-                rng: np.random.Generator) -> list[tuple[float, float, float, float]]:
+def heap_layout(
+    spec: PileSpec, apex_x: float, base_y: float, height: float, left: float, right: float, rng: np.random.Generator
+) -> list[tuple[float, float, float, float]]:
     """Berries ``(x, y, r, shade)`` of one heap, back to front, in the plate frame (px).
 
     ``rng`` should be seeded identically for every frame of a video, so the
@@ -156,7 +164,7 @@ def _canvas(spec: PileSpec, base_y: float, rng: np.random.Generator) -> np.ndarr
     x0, x1 = int(0.04 * w), int(0.96 * w)
     rows = slice(int(round(base_y)), int(round(base_y + thickness)))
     img[rows, x0:x1] = np.asarray(spec.plate_rgb, np.float32)
-    img[int(round(base_y + thickness)) - 2:int(round(base_y + thickness)), x0:x1] *= 0.7  # rim shadow
+    img[int(round(base_y + thickness)) - 2 : int(round(base_y + thickness)), x0:x1] *= 0.7  # rim shadow
     return img * lighting_field(h, w, spec.uneven_light, rng)[..., None]
 
 
@@ -188,8 +196,9 @@ def render_photo(spec: PileSpec, base_y: float, rng: np.random.Generator) -> np.
     """The photo (H x W x 3 uint8) of ``spec``'s heaps on the plate whose top edge is at ``base_y`` before the roll."""
     img = _canvas(spec, base_y, rng)
     for apex_x, seed in _heaps(spec):
-        berries = heap_layout(spec, apex_x, base_y, spec.heap_height_px, spec.left_deg, spec.right_deg,
-                              np.random.default_rng(seed))
+        berries = heap_layout(
+            spec, apex_x, base_y, spec.heap_height_px, spec.left_deg, spec.right_deg, np.random.default_rng(seed)
+        )
         _draw_heap(img, berries, spec.berry_rgb)
     return to_uint8(_roll(img, spec.roll_deg), rng, spec.noise_sigma, spec.gain)
 
@@ -225,8 +234,13 @@ def growth_history(spec: PileSpec) -> dict:
             angle[after] = theta + (repose - theta) * ramp
             events.append((t_start, t_start + spec.avalanche_s))
             theta = repose
-    return {"t_s": t, "angle_deg": angle, "area_px2": area, "avalanches": events,
-            "drops_s": [(k + 1) * spec.drop_interval_s for k in range(spec.n_drops)]}
+    return {
+        "t_s": t,
+        "angle_deg": angle,
+        "area_px2": area,
+        "avalanches": events,
+        "drops_s": [(k + 1) * spec.drop_interval_s for k in range(spec.n_drops)],
+    }
 
 
 def render_video(spec: PileSpec, base_y: float, path: Path, rng: np.random.Generator) -> dict:
@@ -241,15 +255,22 @@ def render_video(spec: PileSpec, base_y: float, path: Path, rng: np.random.Gener
         for t, theta, area in zip(history["t_s"], history["angle_deg"], history["area_px2"]):
             height = np.sqrt(area * np.tan(np.radians(theta)))
             img = bg.copy()
-            _draw_heap(img, heap_layout(spec, apex_x, base_y, height, theta, theta + delta,
-                                        np.random.default_rng(spec.seed)), spec.berry_rgb)
+            _draw_heap(
+                img,
+                heap_layout(spec, apex_x, base_y, height, theta, theta + delta, np.random.default_rng(spec.seed)),
+                spec.berry_rgb,
+            )
             # a berry in flight towards the apex
             for t_land in history["drops_s"]:
                 if t_land - fall_s <= t < t_land:
                     since = fall_s - (t_land - t) + np.linspace(0.0, spec.exposure_s, 6)
                     ys = base_y - height - spec.radius_px - 0.5 * g_px * (fall_s**2 - since**2)
-                    draw_blurred_sphere(img, np.column_stack([np.full(ys.size, apex_x), ys]), spec.radius_px,
-                                        color=np.asarray(spec.berry_rgb))
+                    draw_blurred_sphere(
+                        img,
+                        np.column_stack([np.full(ys.size, apex_x), ys]),
+                        spec.radius_px,
+                        color=np.asarray(spec.berry_rgb),
+                    )
             writer.write(to_uint8(_roll(img, spec.roll_deg), rng, spec.noise_sigma, spec.gain), float(t))
     return history
 
@@ -260,20 +281,32 @@ def render_pile(folder: str | Path, spec: PileSpec) -> Path:
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     base_y = spec.base_y_frac * spec.height
-    truth = {"kind": "pile", "left_deg": spec.left_deg, "right_deg": spec.right_deg,
-             "angle_deg": 0.5 * (spec.left_deg + spec.right_deg),
-             "roll_deg": -spec.roll_deg,  # the plate's inclination atan(dy/dx) in the picture
-             "radius_m": spec.radius_m, "size_spread": spec.size_spread}
+    truth = {
+        "kind": "pile",
+        "left_deg": spec.left_deg,
+        "right_deg": spec.right_deg,
+        "angle_deg": 0.5 * (spec.left_deg + spec.right_deg),
+        "roll_deg": -spec.roll_deg,  # the plate's inclination atan(dy/dx) in the picture
+        "radius_m": spec.radius_m,
+        "size_spread": spec.size_spread,
+    }
     if spec.media.endswith(".mp4"):
         history = render_video(spec, base_y, folder / spec.media, rng)
         final = float(history["angle_deg"][-1])
         delta = spec.right_deg - spec.left_deg
-        truth.update(left_deg=final, right_deg=final + delta, angle_deg=final + 0.5 * delta,
-                     n_avalanches=len(history["avalanches"]),
-                     avalanche_times_s=[a for a, _ in history["avalanches"]],
-                     max_angle_deg=float(history["angle_deg"].max()), n_frames=int(history["t_s"].size),
-                     angle_vs_time={"t_s": history["t_s"][::3].tolist(),
-                                    "angle_deg": (history["angle_deg"][::3] + 0.5 * delta).tolist()})
+        truth.update(
+            left_deg=final,
+            right_deg=final + delta,
+            angle_deg=final + 0.5 * delta,
+            n_avalanches=len(history["avalanches"]),
+            avalanche_times_s=[a for a, _ in history["avalanches"]],
+            max_angle_deg=float(history["angle_deg"].max()),
+            n_frames=int(history["t_s"].size),
+            angle_vs_time={
+                "t_s": history["t_s"][::3].tolist(),
+                "angle_deg": (history["angle_deg"][::3] + 0.5 * delta).tolist(),
+            },
+        )
     else:
         img = render_photo(spec, base_y, rng)
         bgr = cv2.cvtColor(img, cv2.COLOR_RGB2BGR)
@@ -282,8 +315,12 @@ def render_pile(folder: str | Path, spec: PileSpec) -> Path:
             if not cv2.imwrite(str(tmp), bgr, params):
                 raise OSError(f"could not write {tmp}")
     truth["spec"] = asdict(spec)
-    scene = {"kind": "pile", "media": spec.media, "px_per_m": float(spec.px_per_m),
-             "cranberry": {"id": f"synthetic-pile-{spec.seed}"}}
+    scene = {
+        "kind": "pile",
+        "media": spec.media,
+        "px_per_m": float(spec.px_per_m),
+        "cranberry": {"id": f"synthetic-pile-{spec.seed}"},
+    }
     return write_scene_folder(folder, scene, truth)
 
 
@@ -296,10 +333,21 @@ PRESETS: dict[str, dict] = {
     "spread": {"size_spread": 0.25},
     "rolled": {"roll_deg": 3.0},
     "dim": {"gain": 0.45, "noise_sigma": 4.0, "uneven_light": 0.5},
-    "png": {"media": "pile.png", "wall_rgb": (90.0, 110.0, 150.0), "plate_rgb": (235.0, 235.0, 235.0),
-            "table_rgb": (140.0, 104.0, 70.0)},
-    "video": {"media": "pile.mp4", "half_base_frac": 0.25, "width": 512, "height": 320, "px_per_m": 950.0,
-              "n_drops": 9, "fps": 12.0},
+    "png": {
+        "media": "pile.png",
+        "wall_rgb": (90.0, 110.0, 150.0),
+        "plate_rgb": (235.0, 235.0, 235.0),
+        "table_rgb": (140.0, 104.0, 70.0),
+    },
+    "video": {
+        "media": "pile.mp4",
+        "half_base_frac": 0.25,
+        "width": 512,
+        "height": 320,
+        "px_per_m": 950.0,
+        "n_drops": 9,
+        "fps": 12.0,
+    },
     "two_piles": {"n_piles": 2, "half_base_frac": 0.16},
     "cut": {"apex_x_frac": 0.12},
     "empty": {"n_piles": 0},
@@ -313,7 +361,11 @@ def render_preset(folder: str | Path, seed: int = 0, preset: str = "default") ->
     """
     rng = np.random.default_rng(seed)
     angle = float(rng.uniform(22.0, 38.0))
-    params = {"left_deg": angle, "right_deg": angle + float(rng.uniform(-2, 2)),
-              "roll_deg": float(rng.uniform(-2.0, 2.0)), "size_spread": float(rng.uniform(0.0, 0.25))}
+    params = {
+        "left_deg": angle,
+        "right_deg": angle + float(rng.uniform(-2, 2)),
+        "roll_deg": float(rng.uniform(-2.0, 2.0)),
+        "size_spread": float(rng.uniform(0.0, 0.25)),
+    }
     params.update(PRESETS[preset])
     return render_pile(folder, PileSpec(seed=seed, **params))

@@ -51,8 +51,9 @@ def _background(img: np.ndarray, max_samples: int = 1024) -> tuple[float, float]
     return level, robust_sigma(sample) + 0.5
 
 
-def find_blob(red: np.ndarray, luma: np.ndarray | None = None, min_area: float = 4.0,
-              guess: tuple[float, float] | None = None) -> Blob | None:
+def find_blob(
+    red: np.ndarray, luma: np.ndarray | None = None, min_area: float = 4.0, guess: tuple[float, float] | None = None
+) -> Blob | None:
     """Locate the berry in ``red`` (2-D float32 map); None when nothing stands out.
 
     With ``guess`` the candidate region nearest to it wins, else the one with
@@ -107,8 +108,12 @@ def find_blob(red: np.ndarray, luma: np.ndarray | None = None, min_area: float =
     yy, xx = np.mgrid[ys0:ys1, xs0:xs1]
     cx, cy = float((weight * xx).sum() / total), float((weight * yy).sum() / total)
     dx, dy = xx - cx, yy - cy
-    cov = np.array([[(weight * dx * dx).sum(), (weight * dx * dy).sum()],
-                    [(weight * dx * dy).sum(), (weight * dy * dy).sum()]]) / total
+    cov = (
+        np.array(
+            [[(weight * dx * dx).sum(), (weight * dx * dy).sum()], [(weight * dx * dy).sum(), (weight * dy * dy).sum()]]
+        )
+        / total
+    )
     lam_min = float(np.linalg.eigvalsh(cov)[0])
     touches = bool(x0 <= 0 or y0 <= 0 or x0 + w >= red.shape[1] or y0 + h >= red.shape[0])
     return Blob(cx, cy, 2.0 * np.sqrt(max(lam_min, 0.0)), np.sqrt(total / np.pi), interior - bg, touches)

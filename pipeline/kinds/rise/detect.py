@@ -19,12 +19,12 @@ import pandas as pd
 from tqdm import tqdm
 
 from pipeline._shared.numerics import redness
-from pipeline.kinds.rise.blob import find_blob
-from pipeline.kinds.rise.edge import edge_radius
 from pipeline.core.detections import Detections
 from pipeline.core.errors import CranberryError
 from pipeline.core.media import Media
 from pipeline.core.scene import Scene
+from pipeline.kinds.rise.blob import find_blob
+from pipeline.kinds.rise.edge import edge_radius
 
 
 def _red_map(y: np.ndarray, cb: np.ndarray, cr: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -42,14 +42,25 @@ def detect(scene: Scene, progress: bool = False) -> Detections:
             table_bg, crops_bg = _track(scene, Media(scene.media, scene.frame_rate), background, progress)
             if table_bg["found"].sum() > table["found"].sum():
                 table, crops = table_bg, crops_bg
-                warnings.append("berry found only against the static backdrop subtracted (a busy or red "
-                                "background): keep the camera still")
+                warnings.append(
+                    "berry found only against the static backdrop subtracted (a busy or red "
+                    "background): keep the camera still"
+                )
     if not table["found"].any():
         raise CranberryError("no berry found in any frame (is a red berry in view, inside 'roi'?)", scene.media)
-    det = Detections(table=table, warnings=warnings,
-                     meta={"media": scene.media.name, "width": media.info.width, "height": media.info.height,
-                           "codec": media.info.codec, "nominal_fps": media.info.nominal_fps,
-                           "n_frames": int(len(table)), "chroma_step": table.attrs["chroma_step"]})
+    det = Detections(
+        table=table,
+        warnings=warnings,
+        meta={
+            "media": scene.media.name,
+            "width": media.info.width,
+            "height": media.info.height,
+            "codec": media.info.codec,
+            "nominal_fps": media.info.nominal_fps,
+            "n_frames": int(len(table)),
+            "chroma_step": table.attrs["chroma_step"],
+        },
+    )
     if crops:
         from pipeline.kinds.rise.contact_sheet import contact_sheet
 
@@ -113,8 +124,12 @@ def _track(scene: Scene, media: Media, background: np.ndarray | None, progress: 
                 px += (last[-1][1] - last[-2][1]) * rate
                 py += (last[-1][2] - last[-2][2]) * rate
             half = int(4 * radius + 2 * abs(py - last[-1][2]) + 8)
-            window = (max(int(px) - half, x_lo), max(int(py) - half, y_lo),
-                      min(int(px) + half, x_hi), min(int(py) + half, y_hi))
+            window = (
+                max(int(px) - half, x_lo),
+                max(int(py) - half, y_lo),
+                min(int(px) + half, x_hi),
+                min(int(py) + half, y_hi),
+            )
             blob = _search(luma, cb, cr, window, (px, py), background)
         if blob is None:
             window = (x_lo, y_lo, x_hi, y_hi)
@@ -123,19 +138,36 @@ def _track(scene: Scene, media: Media, background: np.ndarray | None, progress: 
             rows.append((frame.index, frame.t_s, False, np.nan, np.nan, np.nan, np.nan, np.nan, False))
             continue
         bx, by = blob.x + window[0], blob.y + window[1]
-        at_edge = (blob.touches_edge and (bx - blob.r_area <= x_lo + 1 or by - blob.r_area <= y_lo + 1
-                   or bx + blob.r_area >= x_hi - 2 or by + blob.r_area >= y_hi - 2))
+        at_edge = blob.touches_edge and (
+            bx - blob.r_area <= x_lo + 1
+            or by - blob.r_area <= y_lo + 1
+            or bx + blob.r_area >= x_hi - 2
+            or by + blob.r_area >= y_hi - 2
+        )
         radius = blob.r
         last = (last + [(frame.t_s, bx, by)])[-2:]
         # plane pixel i covers image pixels step*i .. step*i + step - 1: centre at step*i + (step-1)/2
         off = (step - 1) / 2.0
-        rows.append((frame.index, frame.t_s, True, bx * step + off, by * step + off, blob.r * step,
-                     blob.r_area * step, blob.contrast, bool(at_edge)))
+        rows.append(
+            (
+                frame.index,
+                frame.t_s,
+                True,
+                bx * step + off,
+                by * step + off,
+                blob.r * step,
+                blob.r_area * step,
+                blob.contrast,
+                bool(at_edge),
+            )
+        )
         if frame.index % sheet_every == 0 and len(crops) < 12:
             crops.append(_crop(frame.rgb(), rows[-1]))
             c = crops[-1]
             r_edge[frame.index] = edge_radius(c["image"], c["x"], c["y"], c["r"])
-    table = pd.DataFrame(rows, columns=["frame", "t_s", "found", "x_px", "y_px", "r_px", "r_area_px", "contrast", "edge"])
+    table = pd.DataFrame(
+        rows, columns=["frame", "t_s", "found", "x_px", "y_px", "r_px", "r_area_px", "contrast", "edge"]
+    )
     table["r_edge_px"] = table["frame"].map(r_edge).astype(float)
     table.attrs["chroma_step"] = step
     return table, crops

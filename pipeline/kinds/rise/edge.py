@@ -29,7 +29,7 @@ from pipeline._shared.numerics import circle_fit, robust_sigma
 
 N_RAYS = 40
 EDGE_HALF_ANGLE_DEG = 50.0
-MIN_RAY_CONTRAST = 12.0     # RGB levels between the berry's and the background's colour on a ray
+MIN_RAY_CONTRAST = 12.0  # RGB levels between the berry's and the background's colour on a ray
 MIN_EDGE_POINTS = 10
 STEP_PX = 0.25
 
@@ -58,7 +58,7 @@ def edge_radius(rgb: np.ndarray, cx: float, cy: float, r: float) -> float:
     prof = cv2.remap(img, xs, ys, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=(np.nan,) * 3)
     inside = (s >= 0.3 * r) & (s <= 0.7 * r)
     outside = (s >= 1.5 * r) & (s <= 2.2 * r)
-    c_in = np.median(prof[:, inside], axis=1)          # rays x 3
+    c_in = np.median(prof[:, inside], axis=1)  # rays x 3
     c_out = np.median(prof[:, outside], axis=1)
     d = c_out - c_in
     norm2 = np.einsum("ij,ij->i", d, d)

@@ -40,9 +40,14 @@ def plot_track(track: pd.DataFrame, curve: Callable, m: dict, ax=None):
     t = fit["t_s"].to_numpy()
     if m["tau_s_source"] == "fit":
         tt = np.linspace(t[0], t[-1], 400)
-        ax.plot(tt, curve(tt) * 100, "k-", lw=1,
-                label=f"model: v_T = {m['v_T_m_s']:.4f} ± {m['v_T_m_s_err']:.4f} m/s, "
-                      f"τ_s = {m['tau_s_s'] * 1e3:.1f} ± {m['tau_s_s_err'] * 1e3:.1f} ms")
+        ax.plot(
+            tt,
+            curve(tt) * 100,
+            "k-",
+            lw=1,
+            label=f"model: v_T = {m['v_T_m_s']:.4f} ± {m['v_T_m_s_err']:.4f} m/s, "
+            f"τ_s = {m['tau_s_s'] * 1e3:.1f} ± {m['tau_s_s_err'] * 1e3:.1f} ms",
+        )
     else:
         ax.plot(t, curve(t) * 100, "k-", lw=1, label=f"line: v_T = {m['v_T_m_s']:.4f} m/s (terminal throughout)")
     if "v_T_linear_m_s" in m:
@@ -106,8 +111,15 @@ def plot_terminal_velocity(measurements: list[dict], ax=None):
     ax.set_ylabel("terminal velocity v_T (m/s)")
     for m in measurements:
         sv = _rescaled(m)[0]
-        ax.errorbar(m["radius_m"] * 100, m["v_T_m_s"] * sv, yerr=m["v_T_m_s_err"] * sv,
-                    xerr=m["radius_m_err"] * 100, fmt="o", color="C3", ms=4)
+        ax.errorbar(
+            m["radius_m"] * 100,
+            m["v_T_m_s"] * sv,
+            yerr=m["v_T_m_s_err"] * sv,
+            xerr=m["radius_m_err"] * 100,
+            fmt="o",
+            color="C3",
+            ms=4,
+        )
     _finish_radius_axis(ax)
     return ax
 
@@ -121,8 +133,15 @@ def plot_transient_time(measurements: list[dict], ax=None):
     for m in measurements:
         if m.get("tau_s_source") == "fit":
             st = _rescaled(m)[1]
-            ax.errorbar(m["radius_m"] * 100, m["tau_s_s"] * st * 1e3, yerr=m["tau_s_s_err"] * st * 1e3,
-                        xerr=m["radius_m_err"] * 100, fmt="s", color="C0", ms=4)
+            ax.errorbar(
+                m["radius_m"] * 100,
+                m["tau_s_s"] * st * 1e3,
+                yerr=m["tau_s_s_err"] * st * 1e3,
+                xerr=m["radius_m_err"] * 100,
+                fmt="s",
+                color="C0",
+                ms=4,
+            )
     _finish_radius_axis(ax)
     return ax
 
@@ -132,8 +151,9 @@ def plot_rise_time(depths_m=(0.25, 0.5, 1.0), ax=None):
     if ax is None:
         _, ax = pyplot().subplots(figsize=(6, 4.2))
     for depth, style in zip(depths_m, (":", "-", "--")):
-        ax.plot(RADII_M * 100, rise.rise_time(depth, RADII_M, PAPER_RHO, PAPER_CD), "k" + style,
-                label=f"depth {depth:g} m")
+        ax.plot(
+            RADII_M * 100, rise.rise_time(depth, RADII_M, PAPER_RHO, PAPER_CD), "k" + style, label=f"depth {depth:g} m"
+        )
     ax.axvspan(*PAPER_RANGE_CM, color="0.92", zorder=-1)
     ax.set_xlabel("berry radius R (cm)")
     ax.set_ylabel("rise time T_R (s)")
@@ -153,8 +173,9 @@ def paper_figures(measurements: list[dict]) -> dict:
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(10, 4.2))
     plot_terminal_velocity(measurements, ax=ax)
     plot_transient_time(measurements, ax=ax2)
-    fig.suptitle("Fig. 2(c): ρ_c/ρ_f = 0.7, c_D = 0.4 (markers rescaled with each berry's fitted density ratio)",
-                 fontsize=10)
+    fig.suptitle(
+        "Fig. 2(c): ρ_c/ρ_f = 0.7, c_D = 0.4 (markers rescaled with each berry's fitted density ratio)", fontsize=10
+    )
     fig.tight_layout()
     figures = {"fig2c_terminal_velocity.png": fig}
 

@@ -39,9 +39,9 @@ from pipeline._shared.numerics import autocorrelation_inflation
 from pipeline.core.detections import Detections
 from pipeline.core.errors import CranberryError
 from pipeline.core.kind import Analysis
+from pipeline.core.scene import Scene
 from pipeline.kinds.rise.figures import plot_fit
 from pipeline.kinds.rise.measure import measure
-from pipeline.core.scene import Scene
 
 TERMINAL_WINDOW_TAUS = 3.0
 #: the transient counts as "in view" when the first fitted frame is slower than this fraction of v_T
@@ -58,8 +58,11 @@ MIN_EDGE_FRAMES = 3
 EDGE_SYST_PX = 0.3
 #: relative difference allowed between a berry's silhouette radius and its caliper radius (shape)
 RADIUS_SHAPE_REL = 0.03
-SCALE_SLIPS = {"pixels per cm typed as px_per_m": 100.0, "pixels per mm typed as px_per_m": 1000.0,
-               "px_per_m 100 times too large (per m typed as per cm?)": 0.01}
+SCALE_SLIPS = {
+    "pixels per cm typed as px_per_m": 100.0,
+    "pixels per mm typed as px_per_m": 1000.0,
+    "px_per_m 100 times too large (per m typed as per cm?)": 0.01,
+}
 
 
 def z_model(t, z0, t0, v_T, tau):
@@ -90,8 +93,9 @@ def measured_radius(track, r_moment_m: np.ndarray, scene: Scene) -> tuple[float,
     return radius, math.hypot(err, radius * scene.scale_rel_err), source, moment
 
 
-def berry_scale_check(v_t: float, v_err: float, measured: float, measured_err: float,
-                      caliper: float) -> tuple[dict, list[str]]:
+def berry_scale_check(
+    v_t: float, v_err: float, measured: float, measured_err: float, caliper: float
+) -> tuple[dict, list[str]]:
     """The berry as its own ruler: v_T on the scale R_px / R_caliper, and a warning when the scales disagree.
 
     v_T scales as 1 / (px per m), so on the berry's own scale
@@ -104,16 +108,23 @@ def berry_scale_check(v_t: float, v_err: float, measured: float, measured_err: f
     ratio = measured / caliper
     sigma = math.hypot(measured_err / caliper, RADIUS_SHAPE_REL)
     v_b = v_t / ratio
-    fields = {"radius_measured_m": measured, "radius_measured_m_err": measured_err,
-              "scale_ratio_berry_over_given": ratio, "scale_ratio_berry_over_given_err": sigma,
-              "v_T_berry_scale_m_s": v_b, "v_T_berry_scale_m_s_err": abs(v_b) * math.hypot(v_err / v_t, sigma)}
+    fields = {
+        "radius_measured_m": measured,
+        "radius_measured_m_err": measured_err,
+        "scale_ratio_berry_over_given": ratio,
+        "scale_ratio_berry_over_given_err": sigma,
+        "v_T_berry_scale_m_s": v_b,
+        "v_T_berry_scale_m_s_err": abs(v_b) * math.hypot(v_err / v_t, sigma),
+    }
     warnings = []
     if abs(ratio - 1.0) > 2.0 * sigma:
-        warnings.append(f"the measured radius ({measured * 1e3:.2f} +- {measured_err * 1e3:.2f} mm) differs from "
-                        f"cranberry.radius_m ({caliper * 1e3:.2f} mm) by {100 * (ratio - 1):+.1f} %: the scale is "
-                        "probably not in the berry's plane (a ruler on the front glass, or at another depth?); on "
-                        f"the berry's own scale v_T = {v_b:.4g} m/s (v_T_berry_scale_m_s); give 'optics' in "
-                        "scene.yaml to correct the ruler's scale")
+        warnings.append(
+            f"the measured radius ({measured * 1e3:.2f} +- {measured_err * 1e3:.2f} mm) differs from "
+            f"cranberry.radius_m ({caliper * 1e3:.2f} mm) by {100 * (ratio - 1):+.1f} %: the scale is "
+            "probably not in the berry's plane (a ruler on the front glass, or at another depth?); on "
+            f"the berry's own scale v_T = {v_b:.4g} m/s (v_T_berry_scale_m_s); give 'optics' in "
+            "scene.yaml to correct the ruler's scale"
+        )
     return fields, warnings
 
 
@@ -127,17 +138,20 @@ def plausibility_warnings(v_t: float, radius_m: float, radius_given: bool) -> li
     out = []
     lo, hi = PLAUSIBLE_RADIUS_M
     if not radius_given and not lo <= radius_m <= hi:
-        slip = next((what for what, factor in SCALE_SLIPS.items()
-                     if lo <= radius_m / factor <= hi), None)
-        out.append(f"the berry's radius comes out {radius_m * 1e3:.3g} mm, outside the {lo * 1e3:g}-{hi * 1e3:g} mm "
-                   f"of a cranberry: check the scale" + (f" ({slip}?)" if slip else ""))
+        slip = next((what for what, factor in SCALE_SLIPS.items() if lo <= radius_m / factor <= hi), None)
+        out.append(
+            f"the berry's radius comes out {radius_m * 1e3:.3g} mm, outside the {lo * 1e3:g}-{hi * 1e3:g} mm "
+            f"of a cranberry: check the scale" + (f" ({slip}?)" if slip else "")
+        )
     v_lo = float(rise.terminal_velocity(radius_m, PLAUSIBLE_DENSITY_RATIO[1], PLAUSIBLE_CD[1]))
     v_hi = float(rise.terminal_velocity(radius_m, PLAUSIBLE_DENSITY_RATIO[0], PLAUSIBLE_CD[0]))
     if not v_lo <= v_t <= v_hi:
-        out.append(f"v_T = {v_t:.3g} m/s is outside the {v_lo:.2g}-{v_hi:.2g} m/s a berry of radius "
-                   f"{radius_m * 1e3:.3g} mm rises at (density ratio {PLAUSIBLE_DENSITY_RATIO[0]:g}-"
-                   f"{PLAUSIBLE_DENSITY_RATIO[1]:g}, c_D {PLAUSIBLE_CD[0]:g}-{PLAUSIBLE_CD[1]:g}): "
-                   "check px_per_m and frame_rate")
+        out.append(
+            f"v_T = {v_t:.3g} m/s is outside the {v_lo:.2g}-{v_hi:.2g} m/s a berry of radius "
+            f"{radius_m * 1e3:.3g} mm rises at (density ratio {PLAUSIBLE_DENSITY_RATIO[0]:g}-"
+            f"{PLAUSIBLE_DENSITY_RATIO[1]:g}, c_D {PLAUSIBLE_CD[0]:g}-{PLAUSIBLE_CD[1]:g}): "
+            "check px_per_m and frame_rate"
+        )
     return out
 
 
@@ -154,7 +168,7 @@ def _linear_fit(t: np.ndarray, z: np.ndarray) -> tuple[float, float, float, np.n
 def fit_full(t: np.ndarray, z: np.ndarray) -> lmfit.model.ModelResult:
     """Fit :func:`z_model`, from several starting points; the best chi-square wins."""
     n = t.size
-    v0, _, _, res = _linear_fit(t[n // 2:], z[n // 2:])
+    v0, _, _, res = _linear_fit(t[n // 2 :], z[n // 2 :])
     v0 = max(v0, 1e-4)
     noise = max(float(np.std(res)), 1e-7)
     moving = np.flatnonzero(z - z[0] > 5 * noise)
@@ -181,7 +195,7 @@ def block_jackknife(t: np.ndarray, z: np.ndarray, result: lmfit.model.ModelResul
     edges = np.linspace(0, t.size, blocks + 1).astype(int)
     thetas = []
     for lo, hi in zip(edges[:-1], edges[1:]):
-        keep = np.r_[0:lo, hi:t.size]
+        keep = np.r_[0:lo, hi : t.size]
         refit = result.model.fit(z[keep], result.params.copy(), t=t[keep])
         thetas.append([refit.params["v_T"].value, refit.params["tau"].value])
     thetas = np.asarray(thetas)
@@ -216,16 +230,24 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
         # the window's speed is still below v_T by up to 0.5 %: the same line through the fitted
         # model measures that bias, which goes into the uncertainty (the value stays the paper's)
         bias = _linear_fit(t[term], result.eval(t=t[term]))[0] - v_t
-        out.update(v_T_linear_m_s=v_lin, v_T_linear_m_s_err=math.hypot(v_lin_err, bias, v_lin * scene.scale_rel_err),
-                   v_T_linear_bias_m_s=bias)
+        out.update(
+            v_T_linear_m_s=v_lin,
+            v_T_linear_m_s_err=math.hypot(v_lin_err, bias, v_lin * scene.scale_rel_err),
+            v_T_linear_bias_m_s=bias,
+        )
     else:
-        warnings.append(f"fewer than 5 frames in the terminal window (t - t0 > {TERMINAL_WINDOW_TAUS:g} tau_s): no linear fit")
+        warnings.append(
+            f"fewer than 5 frames in the terminal window (t - t0 > {TERMINAL_WINDOW_TAUS:g} tau_s): no linear fit"
+        )
 
     rho_known = scene.cranberry.density_ratio
     if in_view and p["v_T"].stderr is not None and p["tau"].stderr is not None:
         v_err, tau_err = p["v_T"].stderr * inflate, p["tau"].stderr * inflate
-        cov = np.array(result.covar)[np.ix_([2, 3], [2, 3])] * inflate**2 if result.covar is not None \
+        cov = (
+            np.array(result.covar)[np.ix_([2, 3], [2, 3])] * inflate**2
+            if result.covar is not None
             else np.diag([v_err**2, tau_err**2])
+        )
         # slowly varying errors (lighting, lens) are invisible to the residual scatter: a block
         # jackknife sees them; the larger of the two estimates is kept
         jack = block_jackknife(t, z, result)
@@ -238,7 +260,9 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
             raise CranberryError(
                 f"the fitted rise (v_T = {v_t:.3g} m/s, tau_s = {tau:.3g} s, g tau_s / v_T = {k:.2g} <= 1/2) is "
                 "impossible for a berry lighter than water: check 'px_per_m' (pixels per metre) and "
-                "'frame_rate' (a slow-motion file's capture rate)", scene.yaml_path)
+                "'frame_rate' (a slow-motion file's capture rate)",
+                scene.yaml_path,
+            )
         rho, rho_err, cd, cd_err = _infer(v_t, tau, cov, radius, radius_err, rho_known)
         tau_source = "fit"
         curve = partial(z_model, **result.best_values)  # z_m of t_s, drawn in fit.png
@@ -260,26 +284,40 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
             hi = float(rise.density_ratio_from_terminal(v_t, radius, cd + cd_err))
             rho_err = abs(lo - hi) / 2
             tau = float(rise.transient_time(radius, rho, cd))
-            tau_err = abs(float(rise.transient_time(radius, lo, cd - cd_err))
-                          - float(rise.transient_time(radius, hi, cd + cd_err))) / 2
+            tau_err = (
+                abs(
+                    float(rise.transient_time(radius, lo, cd - cd_err))
+                    - float(rise.transient_time(radius, hi, cd + cd_err))
+                )
+                / 2
+            )
         t0 = math.nan
         tau_source = "model"
-        warnings.append("the berry is already at terminal velocity in the first frame: tau_s is inferred "
-                        "from the model, not measured")
+        warnings.append(
+            "the berry is already at terminal velocity in the first frame: tau_s is inferred "
+            "from the model, not measured"
+        )
     warnings.extend(plausibility_warnings(v_t, radius, scene.cranberry.radius_m is not None))
     if scene.cranberry.radius_m is not None:
         check, notes = berry_scale_check(v_t, v_err, measured, measured_err, scene.cranberry.radius_m)
         out.update(check)
         warnings.extend(notes)
     out = {
-        "v_T_m_s": v_t, "v_T_m_s_err": v_err,
-        "tau_s_s": tau, "tau_s_s_err": tau_err, "tau_s_source": tau_source,
-        "radius_m": radius, "radius_m_err": radius_err,
+        "v_T_m_s": v_t,
+        "v_T_m_s_err": v_err,
+        "tau_s_s": tau,
+        "tau_s_s_err": tau_err,
+        "tau_s_source": tau_source,
+        "radius_m": radius,
+        "radius_m_err": radius_err,
         "radius_source": "given" if scene.cranberry.radius_m is not None else radius_source,
         "radius_moment_m": moment,
-        "scale_rel_err": scene.scale_rel_err, "scale_correction": scene.scale_correction,
-        "density_ratio": rho, "density_ratio_err": rho_err,
-        "drag_coefficient": cd, "drag_coefficient_err": cd_err,
+        "scale_rel_err": scene.scale_rel_err,
+        "scale_correction": scene.scale_correction,
+        "density_ratio": rho,
+        "density_ratio_err": rho_err,
+        "drag_coefficient": cd,
+        "drag_coefficient_err": cd_err,
         "release_time_s": t0,
         "transient_in_view": bool(in_view),
         **out,
@@ -291,8 +329,9 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
         "figures": ["fit.png", "tracking.png"],
     }
     table = track.table[["t_s", "x_m", "z_m", "r_m", "usable", "in_fit"]]
-    return Analysis(fields=out, outputs={"track.csv": table,
-                                         "fit.png": partial(plot_fit, scene.name, table, curve, out)})
+    return Analysis(
+        fields=out, outputs={"track.csv": table, "fit.png": partial(plot_fit, scene.name, table, curve, out)}
+    )
 
 
 def _infer(v_t, tau, cov, radius, radius_err, rho_known, n=4000, seed=0):
@@ -301,8 +340,11 @@ def _infer(v_t, tau, cov, radius, radius_err, rho_known, n=4000, seed=0):
     samples = rng.multivariate_normal([v_t, tau], cov, n)
     r = radius + radius_err * rng.standard_normal(n)
     # keep the physical draws: v_T > 0, R > 0 and g tau_s / v_T > 1/2 (a positive density ratio)
-    ok = ((samples[:, 0] > 0) & (r > 0)
-          & (rise.STANDARD_GRAVITY * samples[:, 1] / samples[:, 0] > rise.ADDED_MASS_COEFFICIENT))
+    ok = (
+        (samples[:, 0] > 0)
+        & (r > 0)
+        & (rise.STANDARD_GRAVITY * samples[:, 1] / samples[:, 0] > rise.ADDED_MASS_COEFFICIENT)
+    )
     vs, taus, r = samples[ok, 0], samples[ok, 1], r[ok]
     if rho_known is not None:
         rho, rho_err = float(rho_known), 0.0

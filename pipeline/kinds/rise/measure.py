@@ -34,10 +34,10 @@ MIN_FIT_POINTS = 8
 class RiseTrack:
     """The berry's track (SI units) and the slice of it that follows the rise model."""
 
-    table: pd.DataFrame          # t_s, x_m, z_m, r_m, usable, in_fit
-    radius_px: float             # median moment radius of the usable detections
-    edge_radii_px: np.ndarray    # silhouette radii of the usable detections that have one (edge.py)
-    arrived: bool                # came to rest at the surface inside the video
+    table: pd.DataFrame  # t_s, x_m, z_m, r_m, usable, in_fit
+    radius_px: float  # median moment radius of the usable detections
+    edge_radii_px: np.ndarray  # silhouette radii of the usable detections that have one (edge.py)
+    arrived: bool  # came to rest at the surface inside the video
     t_arrival_s: float | None
 
     @property
@@ -50,7 +50,9 @@ def measure(scene: Scene, detections: Detections) -> RiseTrack:
     found = d["found"].astype(bool)
     usable = found & ~d["edge"].astype(bool)
     if usable.sum() < MIN_FIT_POINTS:
-        raise CranberryError(f"the berry is found in only {int(usable.sum())} frames (need {MIN_FIT_POINTS})", scene.media)
+        raise CranberryError(
+            f"the berry is found in only {int(usable.sum())} frames (need {MIN_FIT_POINTS})", scene.media
+        )
     ux, uy = scene.up
     x, y = d["x_px"].to_numpy(), d["y_px"].to_numpy()
     z_px = x * ux + y * uy
@@ -60,8 +62,7 @@ def measure(scene: Scene, detections: Detections) -> RiseTrack:
     lat_px = lat_px - lat_px[first]
     radius_px = float(np.nanmedian(d.loc[usable, "r_px"]))
     s = scene.px_per_m
-    table = pd.DataFrame({"t_s": d["t_s"], "x_m": lat_px / s, "z_m": z_px / s, "r_m": d["r_px"] / s,
-                          "usable": usable})
+    table = pd.DataFrame({"t_s": d["t_s"], "x_m": lat_px / s, "z_m": z_px / s, "r_m": d["r_px"] / s, "usable": usable})
 
     t = table["t_s"].to_numpy()
     z = table["z_m"].to_numpy()
@@ -84,8 +85,11 @@ def measure(scene: Scene, detections: Detections) -> RiseTrack:
     tail = slice(min(int(np.searchsorted(tf, tf[-1] - REST_TAIL_S)), tf.size - 3), None)
     at_rest = v_peak > 0 and float(np.median(speed[tail])) < 0.25 * v_peak
     if left_early and not at_rest:
-        raise CranberryError(f"the berry leaves the frame at t = {t[last_found]:.3f} s (frame {last_found}) "
-                             "before reaching the surface; film the whole rise or set 'roi'", scene.media)
+        raise CranberryError(
+            f"the berry leaves the frame at t = {t[last_found]:.3f} s (frame {last_found}) "
+            "before reaching the surface; film the whole rise or set 'roi'",
+            scene.media,
+        )
     top = float(zu.max())
     limit = top - SURFACE_MARGIN_R * r_m
     t_arrival = None
@@ -100,7 +104,10 @@ def measure(scene: Scene, detections: Detections) -> RiseTrack:
         in_fit &= np.arange(len(z)) < cross[0]
     table["in_fit"] = in_fit
     if in_fit.sum() < MIN_FIT_POINTS:
-        raise CranberryError(f"only {int(in_fit.sum())} frames of rise before the surface (need {MIN_FIT_POINTS})", scene.media)
+        raise CranberryError(
+            f"only {int(in_fit.sum())} frames of rise before the surface (need {MIN_FIT_POINTS})", scene.media
+        )
     edge = d["r_edge_px"].to_numpy()[ok] if "r_edge_px" in d else np.empty(0)
-    return RiseTrack(table=table, radius_px=radius_px, edge_radii_px=edge[np.isfinite(edge)], arrived=at_rest,
-                     t_arrival_s=t_arrival)
+    return RiseTrack(
+        table=table, radius_px=radius_px, edge_radii_px=edge[np.isfinite(edge)], arrived=at_rest, t_arrival_s=t_arrival
+    )

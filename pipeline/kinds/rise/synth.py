@@ -35,20 +35,20 @@ class RiseSpec:
     radius_m: float = 0.007
     density_ratio: float = 0.75
     drag_coefficient: float = 0.4
-    release_s: float = 0.1          # t0; negative: already rising when the video starts
+    release_s: float = 0.1  # t0; negative: already rising when the video starts
     start_y_px: float | None = None  # berry centre at release (default: near the bottom)
-    surface_y_px: float = 60.0      # waterline
-    drift_px_s: float = 0.0         # lateral drift
-    wobble_px: float = 0.0          # lateral oscillation amplitude
-    exposure: float = 0.5           # shutter open fraction of the frame interval (motion blur)
-    noise_sigma: float = 2.0        # sensor noise, 8-bit levels
-    gain: float = 1.0               # exposure gain (< 1: dim)
+    surface_y_px: float = 60.0  # waterline
+    drift_px_s: float = 0.0  # lateral drift
+    wobble_px: float = 0.0  # lateral oscillation amplitude
+    exposure: float = 0.5  # shutter open fraction of the frame interval (motion blur)
+    noise_sigma: float = 2.0  # sensor noise, 8-bit levels
+    gain: float = 1.0  # exposure gain (< 1: dim)
     uneven_light: float = 0.3
-    drop_fraction: float = 0.0      # fraction of frames dropped
-    vfr_jitter: float = 0.0         # relative jitter of frame intervals
+    drop_fraction: float = 0.0  # fraction of frames dropped
+    vfr_jitter: float = 0.0  # relative jitter of frame intervals
     codec: str = "libx264"
     crf: int = 20
-    rotation_deg: int = 0           # display rotation metadata
+    rotation_deg: int = 0  # display rotation metadata
     berry_rgb: tuple[float, float, float] = (150.0, 18.0, 30.0)
     water_rgb: tuple[float, float, float] = (70.0, 125.0, 150.0)
 
@@ -113,7 +113,7 @@ def _background(spec: RiseSpec, rng: np.random.Generator) -> np.ndarray:
     img[band] = (40.0, 60.0, 70.0)  # the meniscus line seen edge-on
     # tank walls: dark vertical strips at the edges
     img[:, : max(2, w // 40)] *= 0.4
-    img[:, -max(2, w // 40):] *= 0.4
+    img[:, -max(2, w // 40) :] *= 0.4
     return img * lighting_field(h, w, spec.uneven_light, rng)[..., None]
 
 
@@ -127,8 +127,9 @@ def render_rise(folder: str | Path, spec: RiseSpec, media_name: str = "rise.mp4"
     sub = np.linspace(-0.5, 0.5, 7) * spec.exposure * nominal
     folder.mkdir(parents=True, exist_ok=True)
     bank = NoiseBank(rng, bg.shape, spec.noise_sigma) if spec.noise_sigma > 0 else None
-    with VideoWriter(folder / media_name, spec.fps, codec=spec.codec, crf=spec.crf,
-                     rotation_deg=spec.rotation_deg) as writer:
+    with VideoWriter(
+        folder / media_name, spec.fps, codec=spec.codec, crf=spec.crf, rotation_deg=spec.rotation_deg
+    ) as writer:
         for ti in t:
             x, y = trajectory(spec, ti + sub)
             img = bg.copy()
@@ -137,8 +138,12 @@ def render_rise(folder: str | Path, spec: RiseSpec, media_name: str = "rise.mp4"
 
     r, rho, cd = spec.radius_m, spec.density_ratio, spec.drag_coefficient
     tau = rise.transient_time(r, rho, cd)
-    scene = {"kind": "rise", "media": media_name, "px_per_m": float(spec.px_per_m),
-             "cranberry": {"id": f"synthetic-rise-{spec.seed}"}}
+    scene = {
+        "kind": "rise",
+        "media": media_name,
+        "px_per_m": float(spec.px_per_m),
+        "cranberry": {"id": f"synthetic-rise-{spec.seed}"},
+    }
     truth = {
         "kind": "rise",
         "v_T_m_s": rise.terminal_velocity(r, rho, cd),
@@ -173,8 +178,11 @@ PRESETS: dict[str, dict] = {
 def render_preset(folder: str | Path, seed: int = 0, preset: str = "default") -> Path:
     """Render a preset with a berry drawn from the seed (R 5-9 mm, rho_c/rho_f 0.6-0.9)."""
     rng = np.random.default_rng(seed)
-    params = {"radius_m": float(rng.uniform(0.005, 0.009)), "density_ratio": float(rng.uniform(0.6, 0.9)),
-              "release_s": float(rng.uniform(0.05, 0.2))}
+    params = {
+        "radius_m": float(rng.uniform(0.005, 0.009)),
+        "density_ratio": float(rng.uniform(0.6, 0.9)),
+        "release_s": float(rng.uniform(0.05, 0.2)),
+    }
     params.update(PRESETS[preset])
     media = video_name("rise", params.get("codec"))
     return render_rise(folder, RiseSpec(seed=seed, **params), media_name=media)
