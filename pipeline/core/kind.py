@@ -45,6 +45,18 @@ class Stages(NamedTuple):
     #: preset names ``render`` accepts
     presets: tuple[str, ...]
 
+    @classmethod
+    def of(cls, detect, fit, synth, figures) -> Stages:
+        """The stages of a kind's modules: ``detect.detect``, ``fit.analyze``, ``synth.render_preset`` (and
+        ``synth.PRESETS``), ``figures.paper_figures``."""
+        return cls(
+            detect=detect.detect,
+            analyze=fit.analyze,
+            render=synth.render_preset,
+            figures=figures.paper_figures,
+            presets=tuple(synth.PRESETS),
+        )
+
 
 @dataclass
 class Analysis:

@@ -95,6 +95,16 @@ class MediaInfo:
     rotation_deg: int
     is_image: bool
 
+    def facts(self) -> dict:
+        """The facts a detections.json records: file name, picture size, codec and nominal frame rate."""
+        return {
+            "media": self.path.name,
+            "width": self.width,
+            "height": self.height,
+            "codec": self.codec,
+            "nominal_fps": self.nominal_fps,
+        }
+
 
 class Media:
     """Iterate over the frames of a video or an image, streaming.

@@ -20,13 +20,7 @@ def stages() -> Stages:
     """The cluster stage functions (imports the stage modules: call only to run a cluster scene)."""
     from pipeline.kinds.cluster import detect, figures, fit, synth
 
-    return Stages(
-        detect=detect.detect,
-        analyze=fit.analyze,
-        render=synth.render_preset,
-        figures=figures.paper_figures,
-        presets=tuple(synth.PRESETS),
-    )
+    return Stages.of(detect, fit, synth, figures)
 
 
 KIND = Kind(

@@ -695,11 +695,7 @@ def detect(scene: Scene, progress: bool = False) -> Detections:
         rows, columns=["frame", "t_s", "x_px", "y_px", "r_px", "n_rays", "boom_cx_px", "boom_cy_px", "boom_r_px"]
     )
     meta = {
-        "media": scene.media.name,
-        "width": media.info.width,
-        "height": media.info.height,
-        "codec": media.info.codec,
-        "nominal_fps": media.info.nominal_fps,
+        **media.info.facts(),
         "n_frames": int(len(media.timestamps)),
         "radius_px": radius,
         "water_rgb": [float(v) for v in colours.water],

@@ -15,13 +15,7 @@ def stages() -> Stages:
     """The float stage functions (imports the stage modules: call only to run a float scene)."""
     from pipeline.kinds.float import detect, figures, fit, synth
 
-    return Stages(
-        detect=detect.detect,
-        analyze=fit.analyze,
-        render=synth.render_preset,
-        figures=figures.paper_figures,
-        presets=tuple(synth.PRESETS),
-    )
+    return Stages.of(detect, fit, synth, figures)
 
 
 KIND = Kind(

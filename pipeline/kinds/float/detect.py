@@ -811,10 +811,7 @@ def detect(scene: Scene, progress: bool = False) -> Detections:
         table=table,
         warnings=warnings,
         meta={
-            "media": scene.media.name,
-            "width": media.info.width,
-            "height": media.info.height,
-            "codec": media.info.codec,
+            **media.info.facts(),
             "n_frames": int(table["frame"].nunique()),
             "capillary_length_px": ell_px,
         },

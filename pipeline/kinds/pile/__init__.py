@@ -15,13 +15,7 @@ def stages() -> Stages:
     """The pile stage functions (imports the stage modules: call only to run a pile scene)."""
     from pipeline.kinds.pile import detect, figures, fit, synth
 
-    return Stages(
-        detect=detect.detect,
-        analyze=fit.analyze,
-        render=synth.render_preset,
-        figures=figures.paper_figures,
-        presets=tuple(synth.PRESETS),
-    )
+    return Stages.of(detect, fit, synth, figures)
 
 
 KIND = Kind(

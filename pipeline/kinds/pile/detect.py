@@ -482,11 +482,7 @@ def detect(scene: Scene, progress: bool = False) -> Detections:
         table=table,
         warnings=list(media.warnings) + list(dict.fromkeys(warnings)),
         meta={
-            "media": scene.media.name,
-            "width": media.info.width,
-            "height": media.info.height,
-            "codec": media.info.codec,
-            "nominal_fps": media.info.nominal_fps,
+            **media.info.facts(),
             "is_image": media.info.is_image,
             "n_frames": int(table["frame"].nunique()),
             "quarter_turns": _quarter_turns(scene.up),

@@ -52,11 +52,7 @@ def detect(scene: Scene, progress: bool = False) -> Detections:
         table=table,
         warnings=warnings,
         meta={
-            "media": scene.media.name,
-            "width": media.info.width,
-            "height": media.info.height,
-            "codec": media.info.codec,
-            "nominal_fps": media.info.nominal_fps,
+            **media.info.facts(),
             "n_frames": int(len(table)),
             "chroma_step": table.attrs["chroma_step"],
         },
