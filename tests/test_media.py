@@ -73,3 +73,35 @@ def test_streaming_keeps_no_frames(tmp_path):
         refs.append(weakref.ref(frame))
     gc.collect()
     assert sum(r() is not None for r in refs) <= 1
+
+
+def _png_claiming(path, width, height):
+    """A few-hundred-byte PNG whose header claims width x height pixels (a decompression bomb)."""
+    import struct
+    import zlib
+
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
+
+    ihdr = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)
+    idat = zlib.compress(b"\x00" * (width * 3 + 1) * 4, 9)
+    path.write_bytes(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IDAT", idat) + chunk(b"IEND", b""))
+    return path
+
+
+@pytest.mark.parametrize(
+    "width, height, match",
+    [(30000, 30000, "claims more than"), (10**5, 10**5, "claims more"), (8000, 7000, "8000 x 7000 = 56 megapixels")],
+)
+def test_image_bombs_are_refused_from_the_header(tmp_path, width, height, match):
+    """A PNG claiming 9e8 or 1e10 pixels is refused before decoding (no cv2.error, no gigabytes)."""
+    import resource
+
+    from pipeline.core.errors import CranberryError
+
+    path = _png_claiming(tmp_path / "bomb.png", width, height)
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    with pytest.raises(CranberryError, match=match) as info:
+        Media(path)
+    assert "\n" not in str(info.value) and "bomb.png" in str(info.value)
+    assert resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before < 200_000  # kB: nothing was decoded

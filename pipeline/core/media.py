@@ -82,6 +82,11 @@ def _plane(plane) -> np.ndarray:
     return buf.reshape(plane.height, plane.line_size)[:, : plane.width]
 
 
+#: largest picture decoded (pixels): a 48-MP phone photo fits; its decoded RGB and the analyses' float
+#: copies of it stay within about 1 GB
+MAX_IMAGE_PIXELS = 50_000_000
+
+
 @dataclass(frozen=True)
 class MediaInfo:
     """What the container says about the media."""
@@ -130,6 +135,7 @@ class Media:
     # -- probing -----------------------------------------------------------
     def _probe(self) -> MediaInfo:
         if self.path.suffix.lower() in IMAGE_SUFFIXES:
+            self._check_image_size()
             img = self._read_image()
             return MediaInfo(self.path, img.shape[1], img.shape[0], 1, None, "image", 0, True)
         import av
@@ -151,10 +157,44 @@ class Media:
             raise CranberryError("video stream has no picture size", self.path)
         return MediaInfo(self.path, width, height, n_frames, float(rate) if rate else None, codec, 0, False)
 
+    def _check_image_size(self) -> None:
+        """Refuse an image whose header claims more than MAX_IMAGE_PIXELS, before decoding it.
+
+        A few-MB PNG can claim 30000 x 30000 pixels (a decompression bomb);
+        its size is read from the header (Pillow, which decodes nothing
+        here). Formats Pillow does not know go on to OpenCV, whose own
+        pixel limit is turned into the same one-line error.
+        """
+        from PIL import Image, UnidentifiedImageError
+
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", Image.DecompressionBombWarning)  # the limit below is ours
+                with Image.open(self.path) as im:
+                    width, height = im.size
+        except Image.DecompressionBombError:  # more than twice Pillow's own limit, which is above ours
+            raise CranberryError(
+                f"image header claims more than {2 * Image.MAX_IMAGE_PIXELS / 1e6:.0f} megapixels, "
+                f"more than the {MAX_IMAGE_PIXELS / 1e6:.0f} MP analysed (memory): downscale it, "
+                "and its scale",
+                self.path,
+            ) from None
+        except (UnidentifiedImageError, OSError, ValueError):
+            return
+        if width * height > MAX_IMAGE_PIXELS:
+            raise CranberryError(
+                f"image is {width} x {height} = {width * height / 1e6:.0f} megapixels, more than the "
+                f"{MAX_IMAGE_PIXELS / 1e6:.0f} MP analysed (memory): downscale it, and its scale",
+                self.path,
+            )
+
     def _read_image(self) -> np.ndarray:
         import cv2
 
-        img = cv2.imread(str(self.path), cv2.IMREAD_COLOR)
+        try:
+            img = cv2.imread(str(self.path), cv2.IMREAD_COLOR)
+        except cv2.error as exc:
+            raise CranberryError("not a readable image (OpenCV refuses to decode it)", self.path) from exc
         if img is None:
             raise CranberryError("not a readable image", self.path)
         return cv2.cvtColor(img, cv2.COLOR_BGR2RGB)
