@@ -2,8 +2,8 @@
 
 Each subcommand lives in its own module exposing ``add_arguments(parser)``
 and ``run(args) -> int``; this file only dispatches. A
-:class:`~pipeline.core.errors.CranberryError` becomes one line on stderr and exit
-status 2.
+:class:`~pipeline.core.errors.CranberryError`, or an OSError writing the results (a
+read-only, full or missing folder), becomes one line on stderr and exit status 2.
 """
 
 from __future__ import annotations
@@ -54,6 +54,10 @@ def main(argv: list[str] | None = None) -> int:
         return int(importlib.import_module(args._module).run(args) or 0)
     except CranberryError as exc:
         print(f"cranberry {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # a read-only, full or missing output folder: the file and the reason, one line
+        where = exc.filename or "output"
+        print(f"cranberry {args.command}: error: {where}: cannot write ({exc.strerror or exc})", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"cranberry {args.command}: interrupted", file=sys.stderr)

@@ -219,3 +219,29 @@ def test_implausible_scale_is_warned_about(cranberry, scene, tmp_path):
     m = json.loads((out / "measurement.json").read_text())
     assert m["radius_m"] > 0.02
     assert any("outside the 2-20 mm of a cranberry: check the scale" in w for w in m["warnings"]), m["warnings"]
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ("analyze", "{scene}", "--out", "/proc/cranberry-out", "--quiet"),
+        (
+            "simulate",
+            "--n",
+            "20",
+            "--boom-radius",
+            "8",
+            "--t-end",
+            "0.5",
+            "--no-progress",
+            "--out",
+            "/proc/cranberry-sim",
+        ),
+    ],
+)
+def test_an_unwritable_output_folder_is_one_line(cranberry, scene, args):
+    """An output folder that cannot be written (read-only, full, or under /proc as here) is exit 2 and one line."""
+    proc = cranberry(*(a.format(scene=scene) for a in args))
+    assert proc.returncode == 2, proc.stderr
+    lines = [ln for ln in proc.stderr.strip().splitlines() if ln.strip()]
+    assert len(lines) == 1 and "/proc/cranberry-" in lines[0] and "cannot write" in lines[0], proc.stderr
