@@ -92,6 +92,26 @@ def test_bad_init_file_exits_2_with_one_line(simulate, tmp_path, content, needle
     assert not (tmp_path / "run" / "final.csv").exists()
 
 
+@pytest.mark.parametrize(
+    "extra, needle",
+    [
+        (("--skin", 0), "skin=0.0 must be positive"),
+        (("--integrator", "adaptive", "--tol", 0), "tol=0.0 must be positive"),
+        (("--B", 1e300), "berry-steps, more than --max-work"),  # the stable step underflows: astronomically many
+        (("--t-end", 1e12), "berry-steps, more than --max-work"),
+        (("--dt", 1e-12), "berry-steps, more than --max-work"),
+        (("--n", 10**9), "GiB, more than 80 % of this machine"),
+    ],
+)
+def test_impossible_runs_are_refused_before_they_start(simulate, tmp_path, extra, needle):
+    """Work and memory are estimated first: a run that would take years or memory the machine lacks is one line."""
+    args = {"--n": 20, "--boom-radius": 8, "--t-end": 0.5, "--out": "run", **dict(zip(extra[::2], extra[1::2]))}
+    proc = simulate(*[str(x) for kv in args.items() for x in kv], cwd=tmp_path)
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and needle in lines[0], proc.stderr
+
+
 def test_too_many_berries_is_a_clear_error(tmp_path):
     """The real process: exit status 2 and one line on its stderr."""
     proc = run_process(

@@ -26,6 +26,10 @@ from models.constants import BOND_NUMBER, BOOM_B, MORSE_A
 from pipeline.core.errors import CranberryError
 
 OUTPUTS = ("final.csv", "run.json", "observables.csv", "trajectory.npz")
+#: default limit of berry-steps (N x steps) of one run: ~3 h at 1e7 berry-steps/s
+MAX_WORK = 1e11
+#: memory per berry of a run (bytes: positions, velocities, forces, neighbour list, cells), for the estimate
+BYTES_PER_BERRY = 1200
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -53,6 +57,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--observe-every", type=float, help="time between observables rows (default t_end/100)")
     p.add_argument("--save-every", type=float, help="time between trajectory frames (default: start and end)")
     p.add_argument("--threads", type=int, help="numba threads (default: all cores)")
+    p.add_argument(
+        "--max-work",
+        type=float,
+        default=MAX_WORK,
+        help=f"refuse a run of more berry-steps than this (default {MAX_WORK:.0e}: hours on a laptop)",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     p.add_argument(
         "--collect",
@@ -111,6 +121,8 @@ def run(args: argparse.Namespace) -> int:
         raise CranberryError(f"--t-end {args.t_end} must be finite and non-negative")
     if args.dt is not None and not args.dt > 0:
         raise CranberryError(f"--dt {args.dt} must be positive")
+    if args.n is not None:
+        _check_memory(args.n, 0)
     out = Path(args.out)
     for name in OUTPUTS:  # never leave a previous run's results beside a failed one
         (out / name).unlink(missing_ok=True)
@@ -125,9 +137,41 @@ def run(args: argparse.Namespace) -> int:
             x0 = place_berries(args.n, args.boom_radius, seed=args.seed)
         except ValueError as exc:
             raise CranberryError(str(exc), path="--n") from None
+    _check_work(args, x0, model)
     if args.engine == "lammps":
         return _run_lammps(args, x0, model, boom, out)
     return _run_native(args, x0, model, boom, out)
+
+
+def _check_memory(n: int, frames: int) -> None:
+    """Refuse a run whose berries (BYTES_PER_BERRY each) and saved frames (16 bytes a berry) exceed the memory."""
+    if n <= 0:
+        raise CranberryError(f"--n {n} must be positive")
+    need = n * (BYTES_PER_BERRY + 16 * frames)
+    have = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    if need > 0.8 * have:
+        raise CranberryError(
+            f"{n} berries{f' and {frames} saved frames' if frames else ''} need about "
+            f"{need / 2**30:.3g} GiB, more than 80 % of this machine's {have / 2**30:.3g} GiB"
+        )
+
+
+def _check_work(args, x0, model) -> None:
+    """Refuse a run of more than --max-work berry-steps (t_end / dt steps of N berries) before starting it."""
+    import math
+
+    from models.aggregation import closest_distance
+
+    dt = args.dt if args.dt is not None else model.stable_dt(closest_distance(x0))
+    steps = args.t_end / dt if dt > 0 else math.inf
+    work = len(x0) * steps
+    if args.integrator != "adaptive" and not work <= args.max_work:
+        raise CranberryError(
+            f"{len(x0)} berries for {args.t_end:g} tau at dt = {dt:.3g} are {work:.3g} berry-steps, "
+            f"more than --max-work {args.max_work:.3g} (raise it to run this anyway)"
+        )
+    if args.save_every:
+        _check_memory(len(x0), int(min(args.t_end / args.save_every, 1e12)) + 2)
 
 
 def _read_init(path: Path, n: int | None):
@@ -197,7 +241,7 @@ def _run_native(args, x0, model, boom, out: Path) -> int:
             save_every=args.save_every,
             progress=update,
         )
-    except SimulationError as exc:
+    except (SimulationError, ValueError) as exc:
         raise CranberryError(str(exc), path=out) from None
     finally:
         bar.close()
