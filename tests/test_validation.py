@@ -51,6 +51,52 @@ def scenes(tmp_path_factory):
     return base, rise, pile
 
 
+@pytest.fixture(scope="module")
+def floats(tmp_path_factory):
+    sys.path.insert(0, str(ROOT))
+    from validation import povray_scenes as ps
+
+    base = tmp_path_factory.mktemp("povray-float")
+    level = ps.make_float(base / "level", seed=6, camera_height_m=0.001)
+    above = ps.make_float(base / "above", seed=6, camera_height_m=0.02)
+    return base, level, above
+
+
+def _berry_errors(m: dict, truth: dict) -> list[tuple[float, float]]:
+    """(h/R error, its z) of each measured berry matched to a true one within 10 px."""
+    out = []
+    for b in m["berries"]:
+        t = min(truth["berries"], key=lambda t: abs(t["x_px"] - b["x_px"]))
+        if abs(t["x_px"] - b["x_px"]) < 10:
+            out.append((b["h_over_R"] - t["h_over_R"], (b["h_over_R"] - t["h_over_R"]) / b["h_over_R_err"]))
+    return out
+
+
+def test_float_level_camera_through_the_glass(floats):
+    """Camera level with the surface, meniscus on the glass, oblong berries: each measured berry within 0.03, |z| < 3.
+
+    Of seed 6's three berries one (x = 158 px, beside the hanging ruler) is not measured yet: its outline
+    points are taken for a meniscus band 31.7 px tall (validation/README.md lists it).
+    """
+    base, level, _ = floats
+    truth = json.loads((level / "truth.json").read_text())
+    m = _analyze(level, base / "out-level")
+    errors = _berry_errors(m, truth)
+    assert len(errors) >= len(truth["berries"]) - 1, m["warnings"]
+    assert m["h_over_R_mean"] == pytest.approx(truth["h_over_R_mean"], abs=0.1)
+    assert all(abs(e) < 0.03 and abs(z) < 3 for e, z in errors), errors
+
+
+def test_float_camera_above_the_surface_is_honest(floats):
+    """2 cm above the surface the level at the berries is uncertain: said so, and the errors cover the truth."""
+    base, _, above = floats
+    truth = json.loads((above / "truth.json").read_text())
+    m = _analyze(above, base / "out-above")
+    assert any("camera is above or below the surface" in w for w in m["warnings"])
+    errors = _berry_errors(m, truth)
+    assert errors and all(abs(z) < 3 for _, z in errors), errors
+
+
 def test_rise_ruler_in_plane_gives_terminal_velocity(scenes):
     base, rise, _ = scenes
     truth = json.loads((rise / "truth.json").read_text())
