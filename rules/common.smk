@@ -2,10 +2,11 @@
 
 import os
 import re
+import sys
 from pathlib import Path
 
-import yaml
-
+from pipeline.core.errors import CranberryError
+from pipeline.core.yamlio import SCENE_YAML_BYTES, read_yaml
 from pipeline.simulation.figures import FIGURE_FILES
 from pipeline.kinds import KINDS
 from pipeline.kinds.cluster import SIM_DIR, SWEEP_DIR
@@ -18,19 +19,39 @@ AGGREGATION_FIGURES = [f"{RESULTS}/figures/{f}" for f in FIGURE_FILES]
 
 
 def discover_scenes(root):
-    """Scene name -> kind for every root/*/scene.yaml (kind None when unreadable)."""
+    """Scene name -> kind for every root/*/scene.yaml (None when unreadable or not a name).
+
+    Read with the pipeline's strict loader (no aliases: a YAML bomb cannot hang the parse). A kind that is
+    not one string (``kind: [rise]``) is None, so one bad scene.yaml never stops the workflow's parse.
+    """
     scenes = {}
     for path in sorted(Path(root).glob("*/scene.yaml")):
         try:
-            kind = (yaml.safe_load(path.read_text()) or {}).get("kind")
-        except (OSError, yaml.YAMLError, AttributeError):
-            kind = None
-        scenes[path.parent.name] = kind
+            data = read_yaml(path, "scene.yaml", SCENE_YAML_BYTES)
+        except CranberryError:
+            data = None
+        kind = data.get("kind") if isinstance(data, dict) else None
+        scenes[path.parent.name] = kind if isinstance(kind, str) else None
     return scenes
 
 
+def left_out(scenes):
+    """The scenes the workflow cannot run, with why: an unknown or unreadable kind, or braces in the folder name."""
+    out = {}
+    for name, kind in scenes.items():
+        if "{" in name or "}" in name:
+            out[name] = "braces in the folder name (Snakemake wildcards): rename the folder"
+        elif kind not in KINDS:
+            out[name] = (f"kind {kind!r} is not one of {', '.join(KINDS)}" if kind else "no readable 'kind'")
+    return out
+
+
 SCENES = discover_scenes(SCENES_DIR)
-KNOWN = {name: kind for name, kind in SCENES.items() if kind in KINDS}
+LEFT_OUT = left_out(SCENES)
+for _name, _why in LEFT_OUT.items():
+    print(f"cranberry-bog: {SCENES_DIR}/{_name} left out: {_why} (`cranberry analyze` on it says more)",
+          file=sys.stderr)
+KNOWN = {name: kind for name, kind in SCENES.items() if name not in LEFT_OUT}
 
 
 def one_of(names):

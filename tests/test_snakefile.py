@@ -55,6 +55,29 @@ def test_rise_dag_has_only_rise_rules(rise_scenes, tmp_path):
     assert jobs == {"track": 1, "analyze": 1, "summary": 1, "figures_rise": 1, "report": 1, "all": 1}
 
 
+BAD_SCENE_YAML = {
+    "typo": "kind: rsie\nmedia: rise.mp4\npx_per_m: 2000\n",
+    "listkind": "kind: [rise]\nmedia: rise.mp4\npx_per_m: 2000\n",
+    "bomb": "a: &a [x, x, x, x, x, x, x, x, x]\nb: &b [*a, *a, *a, *a, *a, *a, *a, *a]\nc: [*b, *b, *b, *b, *b]\nkind: rise\n",
+    "a{b}": "kind: rise\nmedia: rise.mp4\npx_per_m: 2000\n",
+}
+
+
+def test_bad_scenes_are_listed_and_the_rest_still_runs(rise_scenes, tmp_path):
+    """An unknown kind, a list as kind, a YAML alias bomb and braces in a name: the parse goes on, each named."""
+    scenes = tmp_path / "scenes"
+    shutil.copytree(rise_scenes["default"], scenes / "good")
+    for name, text in BAD_SCENE_YAML.items():
+        (scenes / name).mkdir()
+        (scenes / name / "scene.yaml").write_text(text)
+    proc = snakemake("-n", "--cores", "1", "--config", f"scenes_dir={scenes}", f"results_dir={tmp_path / 'res'}")
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert job_counts(proc.stdout) == {"track": 1, "analyze": 1, "summary": 1, "figures_rise": 1, "report": 1, "all": 1}
+    said = [ln for ln in proc.stderr.splitlines() if " left out: " in ln]
+    assert sorted(ln.split(str(scenes) + "/")[1].split(" left out")[0] for ln in said) == sorted(BAD_SCENE_YAML)
+    assert any("kind 'rsie' is not one of" in ln for ln in said)
+
+
 def shipped_config() -> dict:
     """config/config.yaml and config/sweep.yaml merged, as the Snakefile loads them."""
     return {

@@ -17,12 +17,11 @@ from typing import Any
 
 from models import optics
 from pipeline.core.errors import CranberryError
-from pipeline.core.yamlio import SHOW_CHARS, read_yaml, show
+from pipeline.core.yamlio import SCENE_YAML_BYTES, SHOW_CHARS, read_yaml, show
 
 KINDS = ("rise", "float", "cluster", "pile")
 VIDEO_SUFFIXES = {".mp4", ".mov", ".avi", ".mkv", ".m4v", ".webm", ".3gp"}
 IMAGE_SUFFIXES = {".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".webp"}
-MAX_YAML_BYTES = 64 * 1024
 
 _TOP_KEYS = {
     "kind",
@@ -166,7 +165,7 @@ def _mapping(where: str, value: Any, allowed: set[str], path: Path) -> dict:
 def _read_yaml(path: Path) -> dict:
     if not path.is_file():
         raise CranberryError("no scene.yaml in the scene folder", path)
-    data = read_yaml(path, "scene.yaml", MAX_YAML_BYTES)
+    data = read_yaml(path, "scene.yaml", SCENE_YAML_BYTES)
     if not isinstance(data, dict):
         raise CranberryError("scene.yaml must be a mapping of keys to values", path)
     return data

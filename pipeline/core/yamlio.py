@@ -19,6 +19,8 @@ from pipeline.core.errors import CranberryError
 
 #: longest text of a user's value echoed in an error message
 SHOW_CHARS = 60
+#: largest scene.yaml read (bytes)
+SCENE_YAML_BYTES = 64 * 1024
 
 
 class StrictLoader(yaml.SafeLoader):
