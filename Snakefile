@@ -8,6 +8,8 @@ config/sweep.yaml) are validated against config/schema.yaml, which documents
 them. Parsing imports only the light kind registry: no stage module.
 """
 
+import subprocess
+
 from snakemake.utils import validate
 
 
@@ -26,6 +28,12 @@ include: "rules/common.smk"
 localrules:
     summary,
     report,
+
+
+onerror:
+    # a scene failed (Snakemake's --keep-going ran the others): rebuild the summary and the report from what
+    # was measured and name every scene without a measurement, with its one-line reason and log
+    subprocess.run(["cranberry", "section", "--results", RESULTS, "--scenes", SCENES_DIR])
 
 
 rule all:

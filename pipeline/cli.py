@@ -21,6 +21,7 @@ COMMANDS = {
     "render": ("pipeline.commands.render", "render a synthetic scene folder with known truth"),
     "simulate": ("pipeline.simulation.simulate", "run the N-body aggregation model of the paper"),
     "report": ("pipeline.commands.report", "write results/report.html: every scene, figures, benchmarks"),
+    "section": ("pipeline.commands.section", "rebuild summary and report from what was measured; list failed scenes"),
     "grade": ("pipeline.commands.grade", "grade students' submitted values (CSV) against measurements or truth"),
     "practice": ("pipeline.commands.practice", "render a practice set: one synthetic scene per student"),
     "exercise": ("pipeline.commands.exercise", "write a notebook's student version (solution cells emptied)"),

@@ -20,6 +20,7 @@ from pathlib import Path
 from pipeline.classroom.grading import unit_of
 from pipeline.classroom.html import esc, figure, fmt, markdown, page, table
 from pipeline.core.atomic import atomic_path
+from pipeline.core.section import scene_failure
 from pipeline.core.summary import summary_rows
 from pipeline.kinds import KINDS
 
@@ -39,6 +40,8 @@ def collect(results_dir: Path, scenes_dir: Path | None) -> list[dict]:
         m = _load(path)
         if m is None or m.get("kind") not in KINDS:
             continue
+        if scene_failure(results_dir, scenes_dir, path.parent.name):
+            continue  # run again and failed since: not a current result
         truth = {}
         if scenes_dir is not None:
             truth = _load(Path(scenes_dir) / str(m.get("scene")) / "truth.json") or {}
@@ -169,13 +172,12 @@ def _unmeasured(results_dir: Path, scenes_dir: Path | None, measured: set[str]) 
         name = path.parent.name
         if name in measured:
             continue
-        log = Path(results_dir) / "logs" / "analyze" / f"{name}.log"
-        if not log.is_file():
-            log = Path(results_dir) / "logs" / "track" / f"{name}.log"
-        tail = log.read_text(errors="replace").strip().splitlines()[-1:] if log.is_file() else ["not run"]
-        rows.append([esc(name), f'<span class="fail">{esc(tail[0] if tail else "empty log")}</span>'])
+        why = scene_failure(results_dir, scenes_dir, name) or "not run"
+        rows.append([esc(name), f'<span class="fail">{esc(why)}</span>'])
     return (
-        ("<h2 id='failed'>Scenes without a measurement</h2>" + table(["scene", "last log line"], rows)) if rows else ""
+        ("<h2 id='failed'>Scenes without a measurement</h2>" + table(["scene", "why (last log line)"], rows))
+        if rows
+        else ""
     )
 
 
