@@ -63,7 +63,10 @@ def test_grade_value_tolerance_and_z():
     assert grade_value("v_T_m_s", 0.26, 0.25, 0.001)["pass"]  # 4 % < 5 %
     far = grade_value("v_T_m_s", 0.27, 0.25, 0.001)
     assert not far["pass"] and far["z"] == pytest.approx(20.0)
-    assert grade_value("v_T_m_s", 0.27, 0.25, 0.001, submitted_err=0.01)["pass"]  # z ~ 2.0 with their error
+    # their uncertainty counts up to tol |ref| / 2 only: 8 % off with +-0.01 declared fails on a precise measurement,
+    # passes on an uncertain one (z 1.7 against +-0.01 measured)
+    assert not grade_value("v_T_m_s", 0.27, 0.25, 0.001, submitted_err=0.01)["pass"]
+    assert grade_value("v_T_m_s", 0.27, 0.25, 0.01, submitted_err=0.01)["pass"]
     assert grade_value("v_T_m_s", 0.27, 0.25, 0.001, tolerance={"default": 0.1})["pass"]
 
 
@@ -212,3 +215,14 @@ def test_practice_cli_with_roster_file(cranberry, tmp_path):
     assert again.returncode == 2 and "student ids appear twice: Ann" in again.stderr
     bad = cranberry("practice", "pile", "--students", "Ann", "--out", str(tmp_path / "x"), "--preset", "nope")
     assert bad.returncode == 2 and "unknown preset 'nope'" in bad.stderr
+
+
+def test_a_huge_declared_uncertainty_does_not_pass_any_value():
+    """The submitted uncertainty counts only up to tolerance x |reference| / Z_PASS."""
+    tol = {"default": 0.05}
+    gamed = grade_value("v_T_m_s", 0.50, 0.33, 0.001, submitted_err=10.0, tolerance=tol)
+    assert not gamed["pass"] and gamed["uncertainty_counted"] == pytest.approx(0.05 * 0.33 / 2)
+    honest = grade_value("v_T_m_s", 0.352, 0.33, 0.001, submitted_err=0.01, tolerance=tol)  # 6.7 % off, z 2.2
+    assert not honest["pass"]
+    inside = grade_value("v_T_m_s", 0.345, 0.33, 0.001, submitted_err=0.008, tolerance=tol)  # 4.5 %: tolerance
+    assert inside["pass"] and inside["uncertainty_counted"] == 0.008

@@ -126,3 +126,13 @@ def test_report_tables_per_item_results(tmp_path):
     html = build_report(tmp_path, None)
     assert "<h4>berries</h4>" in html and "1.05 ± 0.02" in html and "<td>1.15</td>" in html
     assert "warning: waterline tilted" in html and "No figures in results/figures/" in html
+
+
+def test_empty_and_leftover_images_are_not_embedded(tmp_path):
+    """A 0-byte PNG, or a writer's temporary '.fit.abc123.png' left by a killed run, embeds nothing."""
+    from pipeline.classroom.html import figure
+
+    (tmp_path / ".fit.abc123.png").write_bytes(b"")
+    (tmp_path / "empty.png").write_bytes(b"")
+    assert figure(tmp_path / ".fit.abc123.png") == "" and figure(tmp_path / "empty.png") == ""
+    assert figure(tmp_path / "missing.png") == ""

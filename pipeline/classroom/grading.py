@@ -5,7 +5,10 @@ quantity, with a ``default``), optionally overridden by an instructor's YAML
 file of the same shape. A submitted value passes when it lies within that
 relative tolerance of the reference value, or within ``Z_PASS`` combined
 standard uncertainties. ``z`` is the difference in units of the combined
-uncertainty, sqrt(sigma_measured^2 + sigma_submitted^2).
+uncertainty, sqrt(sigma_measured^2 + sigma_submitted^2), where a submitted
+uncertainty counts only up to tolerance x |reference| / Z_PASS: declaring a
+huge uncertainty cannot pass a value farther than the tolerance (plus the
+measurement's own uncertainty) from the reference.
 
 A submissions table (``cranberry grade SUBMISSIONS.csv``) has one row per
 student, scene and quantity (columns ``student, scene, quantity, value``,
@@ -141,7 +144,9 @@ def grade_value(
             "message": f"the scene has no measured '{key}'",
         }
     diff = submitted - measured
-    combined = math.hypot(measured_err or 0.0, submitted_err or 0.0)
+    # a declared uncertainty counts only up to the tolerance (else any value passes with a huge one)
+    counted = min(submitted_err or 0.0, tol * abs(measured) / Z_PASS)
+    combined = math.hypot(measured_err or 0.0, counted)
     z = diff / combined if combined > 0 else None
     ok = abs(diff) <= tol * abs(measured) or (z is not None and abs(z) <= Z_PASS)
     return {
@@ -151,6 +156,7 @@ def grade_value(
         "z": z,
         "tolerance_rel": tol,
         "pass": bool(ok),
+        "uncertainty_counted": counted,
     }
 
 

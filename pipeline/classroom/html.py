@@ -64,7 +64,10 @@ def data_uri(path: str | Path) -> str:
 
 
 def figure(path: str | Path, caption: str | None = None) -> str:
+    """An embedded image; nothing for an empty file or a writer's leftover temporary (``.name.*``, a killed run)."""
     path = Path(path)
+    if path.name.startswith(".") or not path.is_file() or path.stat().st_size == 0:
+        return ""
     cap = esc(caption or path.name)
     return f'<figure><img src="{data_uri(path)}" alt="{cap}"><figcaption>{cap}</figcaption></figure>'
 
