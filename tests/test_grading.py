@@ -98,7 +98,7 @@ def test_every_malformed_row_gets_its_message_and_good_rows_are_graded(tmp_path,
     expect = {
         3: "unknown scene 'tank 9'",
         4: "value 'fast' is not a finite number",
-        5: "duplicate of row 2",
+        5: "duplicate of subs.csv line 2",
         6: "not 'cm/s' (25.1 cm/s = 0.251 m/s)",
         7: "unknown quantity 'speed'",
         8: "uncertainty '-1'",
@@ -107,7 +107,7 @@ def test_every_malformed_row_gets_its_message_and_good_rows_are_graded(tmp_path,
     }
     for row, text in expect.items():
         assert by_row[row]["status"] == "error" and text in by_row[row]["message"], (row, by_row[row]["message"])
-        assert by_row[row]["message"].startswith(f"row {row}: ")
+        assert by_row[row]["message"].startswith(f"subs.csv line {row}: ")
     assert by_row[9]["status"] == "graded" and not by_row[9]["pass"]
     assert "looks like cm/s" in by_row[10]["message"] and not by_row[10]["pass"]
 
@@ -138,7 +138,7 @@ def test_cli_grades_csv_and_scene_yaml_student(cranberry, tmp_path, results):
         "grade", str(subs), "--results", str(results), "--scenes", str(scenes), "--out", str(tmp_path / "g")
     )
     assert proc.returncode == 0, proc.stderr
-    assert "row 3: unknown scene 'x'" in proc.stdout
+    assert "subs.csv line 3: unknown scene 'x'" in proc.stdout
     g = pd.read_csv(tmp_path / "g" / "grades.csv")
     assert set(g["student"]) == {"Zoë Ünal", "scene.yaml"}
     assert g.loc[g["student"] == "scene.yaml", "pass"].tolist() == [False]  # 0.2 vs 0.25
@@ -226,3 +226,20 @@ def test_a_huge_declared_uncertainty_does_not_pass_any_value():
     assert not honest["pass"]
     inside = grade_value("v_T_m_s", 0.345, 0.33, 0.001, submitted_err=0.008, tolerance=tol)  # 4.5 %: tolerance
     assert inside["pass"] and inside["uncertainty_counted"] == 0.008
+
+
+def test_spreadsheet_exports_trailing_commas_and_ragged_rows(tmp_path, results):
+    """Trailing commas shift nothing; a row with cells beyond the header is its own error; lines name the file."""
+    subs = write(
+        tmp_path / "export.csv",
+        "student,scene,quantity,value,uncertainty,\n"  # a trailing comma on the header
+        "ann,tank 1,v_T_m_s,0.251,0.002,,\n"  # and on a row
+        "ann,tank 1,radius_m,0.007,0.0001,extra,cells\n"  # ragged: two values beyond the header
+        "\n"  # a blank line
+        "bo,tank 1,v_T_m_s,0.25\n",  # short: no uncertainty
+    )
+    rows = read_submissions(subs)
+    assert rows["_line"].tolist() == [2, 3, 5] and rows["value"].tolist() == ["0.251", "0.007", "0.25"]
+    g = grade_rows(rows, measurement_reference(results), lambda kind: KINDS[kind].quantities)
+    assert g["status"].tolist() == ["graded", "error", "graded"]
+    assert g["message"][1].startswith("export.csv line 3: 7 cells for the 5 columns of the header")

@@ -130,9 +130,11 @@ def test_report_tables_per_item_results(tmp_path):
 
 def test_empty_and_leftover_images_are_not_embedded(tmp_path):
     """A 0-byte PNG, or a writer's temporary '.fit.abc123.png' left by a killed run, embeds nothing."""
-    from pipeline.classroom.html import figure
+    from pipeline.classroom.html import figure, images
 
-    (tmp_path / ".fit.abc123.png").write_bytes(b"")
+    (tmp_path / ".fit.abc123.png").write_bytes(b"\x89PNG")
     (tmp_path / "empty.png").write_bytes(b"")
-    assert figure(tmp_path / ".fit.abc123.png") == "" and figure(tmp_path / "empty.png") == ""
-    assert figure(tmp_path / "missing.png") == ""
+    (tmp_path / "fit.png").write_bytes(b"\x89PNG")
+    assert images(tmp_path) == [tmp_path / "empty.png", tmp_path / "fit.png"]
+    assert figure(tmp_path / "empty.png") == "" and figure(tmp_path / "missing.png") == ""
+    assert "data:image/png;base64," in figure(tmp_path / "fit.png")

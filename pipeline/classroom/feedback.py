@@ -16,7 +16,7 @@ from pathlib import Path
 import pandas as pd
 
 from pipeline.classroom.grading import Z_PASS
-from pipeline.classroom.html import esc, figure, fmt, page, safe_name, table
+from pipeline.classroom.html import esc, figure, fmt, images, page, safe_name, table
 from pipeline.core.atomic import atomic_path
 
 
@@ -129,7 +129,7 @@ def write_feedback(grades: pd.DataFrame, out_dir: str | Path, results_dir: str |
         if results_dir is not None:
             for scene in sorted(set(graded["scene"])):
                 folder = Path(results_dir) / scene
-                body += [figure(p, f"{scene}: {p.name}") for p in sorted(folder.glob("*.png"))]
+                body += [figure(p, f"{scene}: {p.name}") for p in images(folder)]
         path = out_dir / f"{name}.html"
         with atomic_path(path) as tmp:
             tmp.write_text(page(f"feedback: {student}", "\n".join(body)), encoding="utf-8")

@@ -20,6 +20,7 @@ the rest.
 
 from __future__ import annotations
 
+import csv
 import json
 import math
 from collections.abc import Callable
@@ -210,21 +211,42 @@ def _scale_hint(key: str, value: float, reference: float) -> str:
 
 
 def read_submissions(path: str | Path) -> pd.DataFrame:
-    """The submissions CSV as strings (all columns kept); a one-line error when unreadable."""
+    """The submissions CSV as strings, one row per data line, with its file and line (``_file``, ``_line``).
+
+    Spreadsheet exports are forgiven what does not change a row's meaning: empty cells past the header's
+    columns (trailing commas) and empty header columns are dropped, a short row is padded. A row with
+    values beyond the header's columns is kept with ``_error`` saying so, and graded as an error on its
+    own line; only an unreadable file is a one-line error.
+    """
     path = Path(path)
     try:
-        table = pd.read_csv(path, dtype=str, keep_default_na=False, skipinitialspace=True)
-    except (OSError, UnicodeDecodeError, pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
+        with open(path, newline="", encoding="utf-8-sig") as f:
+            reader = csv.reader(f, skipinitialspace=True)
+            records = [(reader.line_num, row) for row in reader]
+    except (OSError, UnicodeDecodeError, csv.Error) as exc:
         raise CranberryError(f"unreadable submissions table ({' '.join(str(exc).split())})", path) from exc
-    table.columns = [str(c).strip().lower() for c in table.columns]
-    missing = [c for c in ("student", "scene", "quantity", "value") if c not in table.columns]
+    records = [(n, row) for n, row in records if any(cell.strip() for cell in row)]
+    if not records:
+        raise CranberryError("the submissions table is empty", path)
+    header = [str(c).strip().lower() for c in records[0][1]]
+    while header and not header[-1]:
+        header.pop()  # a trailing comma on the header line
+    missing = [c for c in ("student", "scene", "quantity", "value") if c not in header]
     if missing:
         raise CranberryError(
             f"submissions table lacks column(s) {', '.join(missing)} "
             f"(need student, scene, quantity, value; optional uncertainty, unit)",
             path,
         )
-    return table
+    rows = []
+    for line, cells in records[1:]:
+        extra = [c for c in cells[len(header) :] if c.strip()]
+        row = dict(zip(header, [c.strip() for c in cells[: len(header)]] + [""] * (len(header) - len(cells))))
+        row.update(_file=path.name, _line=line, _error="")
+        if extra:
+            row["_error"] = f"{len(cells)} cells for the {len(header)} columns of the header (a shifted row?)"
+        rows.append(row)
+    return pd.DataFrame(rows, columns=[*header, "_file", "_line", "_error"], dtype=object)
 
 
 #: ``reference(scene) -> (kind, {quantity: (value, err)})`` or None for an unknown scene
@@ -250,7 +272,8 @@ def grade_rows(
     seen: dict[tuple[str, str, str], int] = {}
     out = []
     for i, row in enumerate(rows.to_dict("records")):
-        line = i + 2  # the header is line 1
+        # where the row came from: "file.csv line N" (row numbers do not run on across files)
+        line = f"{row['_file']} line {row['_line']}" if row.get("_file") else f"row {i + 2}"
         student, scene, key = (str(row.get(c, "")).strip() for c in ("student", "scene", "quantity"))
         unit = str(row.get("unit", "")).strip()
         value, err = _number(row.get("value")), _number(row.get("uncertainty"))
@@ -271,8 +294,11 @@ def grade_rows(
         }
 
         def fail(message: str, rec=rec, line=line) -> None:
-            out.append({**rec, "status": "error", "message": f"row {line}: {message}"})
+            out.append({**rec, "status": "error", "message": f"{line}: {message}"})
 
+        if row.get("_error"):
+            fail(row["_error"])
+            continue
         if not student or not scene or not key:
             fail("student, scene and quantity must all be filled in")
             continue
@@ -297,7 +323,7 @@ def grade_rows(
             continue
         ident = (student, scene, key)
         if ident in seen:
-            fail(f"duplicate of row {seen[ident]} ({student}, {scene}, {key}); only the first is graded")
+            fail(f"duplicate of {seen[ident]} ({student}, {scene}, {key}); only the first is graded")
             continue
         seen[ident] = line
         measured, measured_err = values.get(key, (None, None))

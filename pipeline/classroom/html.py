@@ -63,10 +63,15 @@ def data_uri(path: str | Path) -> str:
     ).decode("ascii")
 
 
+def images(folder: str | Path) -> list[Path]:
+    """The PNGs of ``folder``, in name order, without the hidden temporaries (``.name.*``) a killed writer leaves."""
+    return sorted(p for p in Path(folder).glob("*.png") if not p.name.startswith("."))
+
+
 def figure(path: str | Path, caption: str | None = None) -> str:
-    """An embedded image; nothing for an empty file or a writer's leftover temporary (``.name.*``, a killed run)."""
+    """An embedded image; nothing for a missing or empty file (a killed writer's leftover)."""
     path = Path(path)
-    if path.name.startswith(".") or not path.is_file() or path.stat().st_size == 0:
+    if not path.is_file() or path.stat().st_size == 0:
         return ""
     cap = esc(caption or path.name)
     return f'<figure><img src="{data_uri(path)}" alt="{cap}"><figcaption>{cap}</figcaption></figure>'

@@ -18,7 +18,7 @@ import math
 from pathlib import Path
 
 from pipeline.classroom.grading import unit_of
-from pipeline.classroom.html import esc, figure, fmt, markdown, page, table
+from pipeline.classroom.html import esc, figure, fmt, images, markdown, page, table
 from pipeline.core.atomic import atomic_path
 from pipeline.core.section import scene_failure
 from pipeline.core.summary import summary_rows
@@ -45,7 +45,7 @@ def collect(results_dir: Path, scenes_dir: Path | None) -> list[dict]:
         truth = {}
         if scenes_dir is not None:
             truth = _load(Path(scenes_dir) / str(m.get("scene")) / "truth.json") or {}
-        names = m.get("figures") or sorted(p.name for p in path.parent.glob("*.png"))
+        names = m.get("figures") or [p.name for p in images(path.parent)]
         figures = [path.parent / n for n in names if isinstance(n, str) and (path.parent / n).is_file()]
         entries.append(
             {"m": m, "truth": truth, "rows": summary_rows(m, truth), "figures": figures, "folder": path.parent}
@@ -185,7 +185,7 @@ def paper_figures(results_dir: Path) -> list[Path]:
     """The regenerated paper figures: each registered kind's files first, then any other PNG."""
     folder = Path(results_dir) / "figures"
     known = [folder / f for k in KINDS.values() for f in k.figure_files if (folder / f).is_file()]
-    others = sorted(p for p in folder.glob("*.png") if p not in known)
+    others = [p for p in images(folder) if p not in known]
     return known + others
 
 
@@ -195,7 +195,7 @@ def _benchmarks(results_dir: Path) -> str:
         f'<div class="scene"><p><i>{esc(p.name)}</i></p>{markdown(p.read_text(errors="replace"))}</div>'
         for p in sorted(bench.glob("*.md"))
     ]
-    parts += [figure(p) for p in sorted(bench.glob("*.png"))]
+    parts += [figure(p) for p in images(bench)]
     return "\n".join(parts) if parts else "<p>No benchmark results in results/bench/ (run benchmarks/*.py).</p>"
 
 
