@@ -245,3 +245,11 @@ def test_an_unwritable_output_folder_is_one_line(cranberry, scene, args):
     assert proc.returncode == 2, proc.stderr
     lines = [ln for ln in proc.stderr.strip().splitlines() if ln.strip()]
     assert len(lines) == 1 and "/proc/cranberry-" in lines[0] and "cannot write" in lines[0], proc.stderr
+
+
+def test_reference_point_outside_the_picture(cranberry, scene, tmp_path):
+    """A reference point off the picture (read off another photo) is refused, naming the point and the size."""
+    text = (scene / "scene.yaml").read_text()
+    scale = next(ln for ln in text.splitlines() if ln.startswith("px_per_m"))
+    write_yaml(scene, text.replace(scale, "reference: {a: [10, 10], b: [10, 9000], length_m: 0.3}"))
+    assert_cli_error(cranberry, scene, tmp_path, "scene.yaml", "'reference.b' [10, 9000] lies outside the")

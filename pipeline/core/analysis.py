@@ -14,6 +14,7 @@ from pathlib import Path
 
 from pipeline.core.atomic import write_json, write_outputs
 from pipeline.core.detections import Detections
+from pipeline.core.media import Media
 from pipeline.core.scene import Scene, load_scene
 from pipeline.kinds import get_kind
 
@@ -22,6 +23,9 @@ def track(scene: Scene, out_dir: Path, progress: bool = False) -> Detections:
     """Detect the scene's berries frame by frame and save the detections in ``out_dir``."""
     kind = get_kind(scene.kind, scene.yaml_path)
     start = time.perf_counter()
+    if scene.reference_points:  # a point read off another picture would give a wrong scale silently
+        info = Media(scene.media, scene.frame_rate).info
+        scene.check_reference_in(info.width, info.height)
     detections = kind.stages().detect(scene, progress=progress)
     detections.runtime_s = time.perf_counter() - start
     detections.save(out_dir)

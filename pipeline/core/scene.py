@@ -77,6 +77,18 @@ class Scene:
     scale_rel_err: float = 0.0
     #: s_berry / s_ruler of ``optics`` (:func:`models.optics.plane_scale_ratio`); 1 without it
     scale_correction: float = 1.0
+    #: the ``reference`` points a and b (px), when the scale was given that way
+    reference_points: tuple[tuple[float, float], ...] = ()
+
+    def check_reference_in(self, width: int, height: int) -> None:
+        """A one-line error when a ``reference`` point lies outside a width x height picture (either orientation)."""
+        for key, (x, y) in zip("ab", self.reference_points):
+            if not ((0 <= x <= width and 0 <= y <= height) or (0 <= x <= height and 0 <= y <= width)):
+                raise CranberryError(
+                    f"'reference.{key}' [{x:g}, {y:g}] lies outside the {width}x{height} picture: read both points "
+                    "off a frame of this media (pixels from the top-left corner)",
+                    self.yaml_path,
+                )
 
     @property
     def name(self) -> str:
@@ -188,12 +200,12 @@ def _media_path(folder: Path, value: Any, path: Path) -> Path:
     return media
 
 
-def _scale(data: dict, path: Path) -> tuple[float, float]:
-    """(px_per_m at the scale's plane, its relative standard uncertainty)."""
+def _scale(data: dict, path: Path) -> tuple[float, float, tuple]:
+    """(px_per_m at the scale's plane, its relative standard uncertainty, the reference points or ())."""
     if "px_per_m" in data and "reference" in data:
         raise CranberryError("give either 'px_per_m' or 'reference', not both", path)
     if "px_per_m" in data:
-        return _number("px_per_m", data["px_per_m"], 0.0, 1e9, path), 0.0
+        return _number("px_per_m", data["px_per_m"], 0.0, 1e9, path), 0.0, ()
     if "reference" in data:
         ref = _mapping("reference", data["reference"], _REFERENCE_KEYS, path)
         missing = _REFERENCE_KEYS - set(ref)
@@ -204,7 +216,7 @@ def _scale(data: dict, path: Path) -> tuple[float, float]:
         dist = math.dist(a, b)
         if dist < 1.0:
             raise CranberryError("'reference' points a and b are less than one pixel apart", path)
-        return dist / length, math.sqrt(2.0) * REFERENCE_POINT_ERR_PX / dist
+        return dist / length, math.sqrt(2.0) * REFERENCE_POINT_ERR_PX / dist, (a, b)
     raise CranberryError("missing calibration: give 'px_per_m' or 'reference'", path)
 
 
@@ -260,7 +272,7 @@ def load_scene(folder: str | Path) -> Scene:
     if not isinstance(kind, str) or kind not in KINDS:
         raise CranberryError(f"'kind' must be one of {', '.join(KINDS)}, got {show(kind)}", path)
     media = _media_path(folder, data["media"], path)
-    ruler_px_per_m, reading_err = _scale(data, path)
+    ruler_px_per_m, reading_err, reference_points = _scale(data, path)
     correction, optics_err = _optics(data, path)
 
     frame_rate = None
@@ -336,4 +348,5 @@ def load_scene(folder: str | Path) -> Scene:
         student=student,
         scale_rel_err=math.hypot(reading_err, optics_err),
         scale_correction=correction,
+        reference_points=reference_points,
     )
