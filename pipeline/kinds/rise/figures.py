@@ -146,19 +146,30 @@ def plot_transient_time(measurements: list[dict], ax=None):
     return ax
 
 
-def plot_rise_time(depths_m=(0.25, 0.5, 1.0), ax=None):
-    """Fig. 2(d): model rise time T_R (s) from rest against R (cm), one curve per depth (m); the Axes."""
+def plot_rise_time(depth_m=0.5, other_depths_m=(0.25, 1.0), ax=None):
+    """Fig. 2(d) as the paper draws it: the exact rise time T_R (s) from rest at ``depth_m`` (solid) and the
+    approximation dz / v_T (dashed) against R (cm); other depths' exact curves dotted and dash-dotted, grey.
+    Returns the Axes."""
     if ax is None:
         _, ax = pyplot().subplots(figsize=(6, 4.2))
-    for depth, style in zip(depths_m, (":", "-", "--")):
+    exact = rise.rise_time(depth_m, RADII_M, PAPER_RHO, PAPER_CD)
+    ax.plot(RADII_M * 100, exact, "k-", label=f"exact, Δz = {depth_m:g} m")
+    approx = depth_m / np.asarray(rise.terminal_velocity(RADII_M, PAPER_RHO, PAPER_CD))
+    ax.plot(RADII_M * 100, approx, "k--", label=f"Δz / v_T, Δz = {depth_m:g} m")
+    for depth, style in zip(other_depths_m, (":", "-.")):
         ax.plot(
-            RADII_M * 100, rise.rise_time(depth, RADII_M, PAPER_RHO, PAPER_CD), "k" + style, label=f"depth {depth:g} m"
+            RADII_M * 100,
+            rise.rise_time(depth, RADII_M, PAPER_RHO, PAPER_CD),
+            style,
+            color="0.5",
+            lw=1,
+            label=f"exact, Δz = {depth:g} m",
         )
     ax.axvspan(*PAPER_RANGE_CM, color="0.92", zorder=-1)
     ax.set_xlabel("berry radius R (cm)")
     ax.set_ylabel("rise time T_R (s)")
     ax.set_title("Fig. 2(d): time to rise from rest, ρ_c/ρ_f = 0.7, c_D = 0.4", fontsize=9)
-    ax.legend()
+    ax.legend(fontsize=8)
     return ax
 
 
