@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from models.constants import BOND_NUMBER, MORSE_A
 from pipeline._shared.plot import pyplot as _plt
 
 SNAPSHOT_FRACTIONS = (0.0, 0.5, 1.0)  # where in the video the Fig. 5(a) columns are taken
@@ -145,10 +146,11 @@ def _plain_log_ticks(ax, xs, ys) -> None:
         axis.set_ticks(values, [f"{v:.3g}" for v in values])
 
 
-def paper_figures(measurements: list[dict]) -> dict:
-    """Fig. 5: g(r) of every measured cluster scene, and the fitted (A, Bo) of each with error bars."""
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(6, 4.2))
+def plot_g_r(measurements: list[dict], ax=None):
+    """Fig. 5: the measured pair correlation g(r) of each cluster scene (linear axes, the ideal gas g = 1
+    dashed, contact r = 2 R dotted); the Axes."""
+    if ax is None:
+        _, ax = _plt().subplots(figsize=(6, 4.2))
     for k, m in enumerate(measurements):
         g = m.get("g_r") or {}
         if g:
@@ -161,26 +163,55 @@ def paper_figures(measurements: list[dict]) -> dict:
                 color=f"C{k % 10}",
                 label=f"{m['scene']} (N = {m['n_berries']})",
             )
+    ax.axhline(1.0, color="0.4", ls="--", lw=1, label="g = 1 (no correlation)")
+    ax.axvline(2.0, color="0.6", ls=":", lw=1, label="contact, r = 2R")
     ax.set_xlabel("r / R")
     ax.set_ylabel("g(r)")
-    ax.set_yscale("symlog", linthresh=1.0)
+    ax.set_ylim(bottom=0)
     ax.set_title("pair correlation of the measured cluster scenes", fontsize=10)
-    if measurements:
-        ax.legend(fontsize=7)
-    fig.tight_layout()
-    figures = {"fig5_g_r.png": fig}
-    fig, ax = plt.subplots(figsize=(5, 4.2))
+    ax.legend(fontsize=7)
+    return ax
+
+
+def plot_fit_parameters(measurements: list[dict], ax=None):
+    """The (A, Bo) fitted to each cluster video with its standard errors, beside the paper's (A, Bo) = (1, 10),
+    on linear axes that hold every point and error bar; the Axes."""
+    if ax is None:
+        _, ax = _plt().subplots(figsize=(5, 4.2))
     for k, m in enumerate(measurements):
         ax.errorbar(
-            m["A"], m["bond"], xerr=m["A_err"], yerr=m["bond_err"], fmt="o", color=f"C{k % 10}", label=m["scene"]
+            m["A"],
+            m["bond"],
+            xerr=m["A_err"],
+            yerr=m["bond_err"],
+            fmt="o",
+            color=f"C{k % 10}",
+            capsize=3,
+            label=m["scene"],
         )
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("fitted A")
+    ax.plot([MORSE_A], [BOND_NUMBER], "k*", ms=10, label=f"the paper: A = {MORSE_A:g}, Bo = {BOND_NUMBER:g}")
+    xs = [MORSE_A] + [m["A"] + s * m["A_err"] for m in measurements for s in (-1, 1)]
+    ys = [BOND_NUMBER] + [m["bond"] + s * m["bond_err"] for m in measurements for s in (-1, 1)]
+    for lim, values in ((ax.set_xlim, xs), (ax.set_ylim, ys)):
+        lo, hi = min(values), max(values)
+        pad = 0.15 * max(hi - lo, 0.1 * abs(hi))
+        lim(max(lo - pad, 0.0), hi + pad)
+    ax.set_xlabel("fitted Morse depth A")
     ax.set_ylabel("fitted Bond number Bo")
     ax.set_title("model parameters fitted to the cluster videos", fontsize=10)
-    if measurements:
-        ax.legend(fontsize=7)
-    fig.tight_layout()
-    figures["fig5_fit_parameters.png"] = fig
+    ax.legend(fontsize=7)
+    return ax
+
+
+def paper_figures(measurements: list[dict]) -> dict:
+    """Fig. 5: g(r) of every measured cluster scene, and the fitted (A, Bo) of each with error bars."""
+    figures = {}
+    for name, draw, size in (
+        ("fig5_g_r.png", plot_g_r, (6, 4.2)),
+        ("fig5_fit_parameters.png", plot_fit_parameters, (5, 4.2)),
+    ):
+        fig, ax = _plt().subplots(figsize=size)
+        draw(measurements, ax=ax)
+        fig.tight_layout()
+        figures[name] = fig
     return figures
