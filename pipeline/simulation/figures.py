@@ -102,8 +102,9 @@ def _fig5a(path: Path, seed: int) -> Path:
         for row, t in enumerate(FIG5A_TIMES):
             k = int(np.argmin(np.abs(res.snapshot_t - t)))
             sizes = _cluster_count(res.snapshots[k])
-            _draw(axes[row, col], res.snapshots[k], 15.0, f"N = {n}, t = {res.snapshot_t[k]:.3g}, {sizes} clusters")
-    fig.suptitle("Aggregation in a fixed boom R_conf = 15 (A = 1, B = 10, Bo = 10)")
+            label = f"{sizes} cluster" + ("s" if sizes != 1 else "")
+            _draw(axes[row, col], res.snapshots[k], 15.0, f"N = {n}, t = {res.snapshot_t[k]:.1f} τ, {label}")
+    fig.suptitle("Aggregation in a fixed boom R_conf = 15 R (A = 1, B = 10, Bo = 10; t in viscous times τ)")
     fig.tight_layout()
     return save_figure(fig, path, dpi=130)
 
@@ -137,11 +138,11 @@ def _fig5b(path: Path, snap_t, snaps) -> Path:
     for ax, t in zip(axes, FIG5B_TIMES):
         k = int(np.argmin(np.abs(snap_t - t)))
         radius = float(boom.at(snap_t[k]))
-        _draw(ax, snaps[k], FIG5B["radius"], f"t = {snap_t[k]:.3g}, R_conf = {radius:.1f}")
+        _draw(ax, snaps[k], FIG5B["radius"], f"t = {snap_t[k]:.0f} τ, R_conf = {radius:.1f} R")
         ax.patches[0].set_radius(radius)
     fig.suptitle(
         f"{FIG5B['n']} berries, boom radius halving from {FIG5B['radius']:g} to {FIG5B['final']:g} "
-        f"over t = 0-{FIG5B['shrink_time']:g}",
+        f"over t = 0-{FIG5B['shrink_time']:g} τ",
         fontsize=10,
     )
     fig.tight_layout()
@@ -164,7 +165,7 @@ def _movie(path: Path, snap_t, snaps, size_px: int = 480, fps: int = 20) -> Path
             stream.options = {"crf": "28", "preset": "veryfast"}
             for t, x in zip(snap_t, snaps):
                 ax.clear()
-                _draw(ax, x, FIG5B["radius"], f"t = {t:5.1f}   R_conf = {float(boom.at(t)):.1f}")
+                _draw(ax, x, FIG5B["radius"], f"t = {t:5.1f} τ   R_conf = {float(boom.at(t)):.1f} R")
                 ax.patches[0].set_radius(float(boom.at(t)))
                 fig.canvas.draw()
                 rgb = np.asarray(fig.canvas.buffer_rgba())[..., :3]
