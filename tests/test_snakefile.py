@@ -168,9 +168,33 @@ def test_cluster_dag_runs_the_config_grid_from_declared_files(cluster_dry_run):
     assert f"{res}/sweep/sweep.csv" in analyze["input"] and analyze["input"].count("/trajectory.npz") == len(points)
 
 
+def imported_by_the_project(importtime: str) -> set[str]:
+    """The modules that ``-X importtime`` output shows imported under a pipeline/models module.
+
+    Each line is printed after its children, indented by depth: a module's importer is the next line
+    below it with a smaller indent. Snakemake's own start-up (its plugins may import pandas) is not counted.
+    """
+    rows = []
+    for line in importtime.splitlines():
+        if line.startswith("import time:") and "|" in line:
+            name = line.rsplit("|", 1)[1]
+            rows.append((len(name) - len(name.lstrip()), name.strip()))
+    out = set()
+    for i, (depth, name) in enumerate(rows):
+        d = depth
+        for depth_j, importer in rows[i + 1 :]:
+            if depth_j < d:
+                if importer.split(".")[0] in ("pipeline", "models"):
+                    out.add(name)
+                    break
+                d = depth_j
+    return out
+
+
 def test_parsing_the_snakefile_imports_no_stage_module(cluster_dry_run):
     proc, _ = cluster_dry_run
-    imported = {line.rsplit("|", 1)[1].strip() for line in proc.stderr.splitlines() if line.startswith("import time:")}
+    imported = imported_by_the_project(proc.stderr)
+    assert "pipeline.core.kind" in imported  # the registry is read (the attribution sees the project's imports)
     heavy = sorted(m for m in imported if m.split(".")[0] in HEAVY)
     assert not heavy, heavy
 
@@ -202,3 +226,14 @@ def test_simulate_reads_the_track_steps_options_file(tmp_path):
         ["simulate", "--options-file", str(tmp_path / "args.txt"), "--A", "0.5335", "--t-end", "1.5"]
     )
     assert (args.boom_radius, args.t_end, args.B, args.no_progress, args.A) == (12.5, 1.5, 10.0, True, 0.5335)
+
+
+def test_the_import_attribution_counts_the_project_not_snakemakes_plugins():
+    sample = (
+        "import time:       100 |        100 |       lmfit.minimizer\n"
+        "import time:       100 |        200 |     lmfit\n"
+        "import time:       100 |        300 |   pipeline.kinds.cluster.fit\n"
+        "import time:       100 |        100 |     pandas\n"
+        "import time:       100 |        200 |   snakemake_executor_plugin_slurm\n"
+    )
+    assert imported_by_the_project(sample) == {"lmfit", "lmfit.minimizer"}
