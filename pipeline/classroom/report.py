@@ -89,10 +89,11 @@ def _quantities(e: dict) -> str:
             fmt(r["error"], 3),
             fmt(r["rel_error"], 3),
             fmt(r["z_score"], 3),
+            esc(r["source"]),
         ]
         for r in e["rows"]
     ]
-    return table(["quantity", "unit", "value", "uncertainty", "truth", "error", "rel. error", "z"], rows)
+    return table(["quantity", "unit", "value", "uncertainty", "truth", "error", "rel. error", "z", "source"], rows)
 
 
 def _other_values(m: dict, shown: set[str]) -> str:

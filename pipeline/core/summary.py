@@ -1,9 +1,13 @@
 """summary.csv: one row per scene and quantity, with truth and error where known.
 
 Columns: ``scene, kind, quantity, value, uncertainty, truth, error,
-rel_error, z_score, runtime_s``. ``truth`` comes from the scene's
+rel_error, z_score, runtime_s, source``. ``truth`` comes from the scene's
 ``truth.json`` (synthetic scenes only); ``error = value - truth`` and
-``z_score = error / uncertainty``.
+``z_score = error / uncertainty``. ``source`` says where the value comes
+from (the measurement's ``sources``): ``measured`` from the media, ``model``
+inferred with an assumption, ``assumed`` a default, ``given`` from
+scene.yaml; only measured values are scored (error, rel_error and z_score
+are left empty for the others).
 """
 
 from __future__ import annotations
@@ -17,7 +21,19 @@ import pandas as pd
 from pipeline.core.errors import CranberryError
 from pipeline.kinds import get_kind
 
-COLUMNS = ["scene", "kind", "quantity", "value", "uncertainty", "truth", "error", "rel_error", "z_score", "runtime_s"]
+COLUMNS = [
+    "scene",
+    "kind",
+    "quantity",
+    "value",
+    "uncertainty",
+    "truth",
+    "error",
+    "rel_error",
+    "z_score",
+    "runtime_s",
+    "source",
+]
 
 
 def _num(x) -> float:
@@ -32,7 +48,8 @@ def summary_rows(measurement: dict, truth: dict) -> list[dict]:
         if q not in measurement:
             continue
         value, err, true = _num(measurement.get(q)), _num(measurement.get(f"{q}_err")), _num(truth.get(q))
-        error = value - true
+        source = str((measurement.get("sources") or {}).get(q, "measured"))
+        error = value - true if source == "measured" else math.nan
         rows.append(
             {
                 "scene": measurement["scene"],
@@ -45,6 +62,7 @@ def summary_rows(measurement: dict, truth: dict) -> list[dict]:
                 "rel_error": error / true if true else math.nan,
                 "z_score": error / err if err and err > 0 else math.nan,
                 "runtime_s": _num(measurement.get("runtime_s")),
+                "source": source,
             }
         )
     return rows

@@ -302,12 +302,20 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
         check, notes = berry_scale_check(v_t, v_err, measured, measured_err, scene.cranberry.radius_m)
         out.update(check)
         warnings.extend(notes)
+    fitted = tau_source == "fit"
+    sources = {  # where each summary quantity comes from (summary.csv scores only what the video measured)
+        "tau_s_s": "measured" if fitted else "model",
+        "radius_m": "given" if scene.cranberry.radius_m is not None else "measured",
+        "density_ratio": "given" if rho_known is not None else ("measured" if fitted else "model"),
+        "drag_coefficient": "measured" if fitted or rho_known is not None else "assumed",
+    }
     out = {
         "v_T_m_s": v_t,
         "v_T_m_s_err": v_err,
         "tau_s_s": tau,
         "tau_s_s_err": tau_err,
         "tau_s_source": tau_source,
+        "sources": sources,
         "radius_m": radius,
         "radius_m_err": radius_err,
         "radius_source": "given" if scene.cranberry.radius_m is not None else radius_source,
