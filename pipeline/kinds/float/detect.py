@@ -103,10 +103,7 @@ MIN_POINTS = 8
 R_WARN_REL = 0.05
 #: level uncertainty, as a fraction of the surface band's height, when the camera is above or below the surface
 OFF_LEVEL_ERR_BAND = 0.25
-#: the submerged-berry level: columns within this many R of the centre, the smallest band (px) it
-#: must interrupt the red by, and the least redness contrast of the submerged berry over the band
-SUBMERGED_COLUMNS_R = 0.5
-MIN_LEVEL_GAP_PX = 2.0
+#: the least colour contrast (RGB levels) of the submerged berry over the water below it
 MIN_SUBMERGED_CONTRAST = 20.0
 #: the submerged bottom: columns within this many R of the centre; a berry's vertical semi-axis is used for
 #: h/R when its bottom is seen and the semi-axis differs from the circle's R by more than OBLONG_REL
@@ -470,7 +467,6 @@ class BerryFit:
     rms_px: float
     cut_by_edge: bool
     thin_cap: bool
-    level_gap_px: float  # the berry's level below the surface line (0: the line itself), see submerged_level
     radius_vertical_px: float  # half the berry's vertical extent where its submerged bottom is seen (else NaN)
 
 
@@ -485,58 +481,6 @@ def camera_off_level(line: Waterline, ell_px: float) -> bool:
     becomes OFF_LEVEL_ERR_BAND of the band's height.
     """
     return line.surface_band_px > math.sqrt(2.0) * ell_px
-
-
-def submerged_level(img: np.ndarray, cx: float, cy: float, r: float, y_line: float) -> tuple[float, float] | None:
-    """Where the berry's submerged part begins below the surface line: (y px, its error px), or None.
-
-    Through clear or translucent water the part of the berry below the level
-    is seen too. Where a band hides the berry between the surface line and
-    the level (the meniscus climbing the front glass seen from the camera's
-    height, the surface seen at a grazing angle, total internal reflection
-    seen from below), the level at the berry is the top of that submerged
-    part, not the line: in the columns within SUBMERGED_COLUMNS_R of the
-    centre the redness (:func:`pipeline._shared.numerics.redness`) is
-    scanned down from the line, and the first half-way crossing between the
-    band's level and the submerged berry's (median over the circle's lower
-    interior) is the level in that column (sub-pixel). Returned only when the
-    berry's red is interrupted below the line (a band at least
-    MIN_LEVEL_GAP_PX tall in most columns) and found again in most columns;
-    the error is the columns' robust spread / sqrt(n) and half a pixel.
-    """
-    h, w = img.shape[:2]
-    x0, x1 = max(int(cx - SUBMERGED_COLUMNS_R * r), 0), min(int(cx + SUBMERGED_COLUMNS_R * r) + 1, w)
-    y0, y1 = max(int(math.floor(y_line)) - 1, 0), min(int(cy + 0.8 * r) + 1, h)
-    if x1 - x0 < 3 or y1 - y0 < MIN_LEVEL_GAP_PX + 4:
-        return None
-    ycc = cv2.cvtColor(np.clip(img[y0:y1, x0:x1], 0, 255).astype(np.float32), cv2.COLOR_RGB2YCrCb)
-    q = redness(ycc[..., 0], ycc[..., 1], ycc[..., 2])
-    rows = np.arange(y0, y1, dtype=float)
-    lower = (rows >= cy + 0.3 * r) & (rows <= cy + 0.7 * r)
-    top = (rows >= y_line + 1.0) & (rows <= y_line + 1.0 + MIN_LEVEL_GAP_PX)
-    if lower.sum() < 2 or top.sum() < 1:
-        return None
-    red_below = np.median(q[lower], axis=0)  # per column: the submerged berry
-    band = np.median(q[top], axis=0)  # per column: just below the line
-    contrast = red_below - band
-    levels = []
-    for j in np.flatnonzero(contrast > MIN_SUBMERGED_CONTRAST):
-        a = (q[:, j] - band[j]) / contrast[j]
-        start = int(np.searchsorted(rows, y_line + 1.0))
-        above = np.flatnonzero(a[start:] >= 0.5)
-        if above.size == 0:
-            continue
-        k = start + int(above[0])
-        if k == 0 or rows[k] > cy + 0.3 * r:
-            continue
-        levels.append(rows[k - 1] + (0.5 - a[k - 1]) / (a[k] - a[k - 1]))
-    if len(levels) < 0.5 * (x1 - x0):
-        return None
-    levels = np.asarray(levels)
-    level = float(np.median(levels))
-    if level - y_line < MIN_LEVEL_GAP_PX:
-        return None
-    return level, math.hypot(robust_sigma(levels) / math.sqrt(levels.size), 0.5)
 
 
 def submerged_bottom(img: np.ndarray, cx: float, cy: float, r: float) -> float | None:
@@ -644,11 +588,6 @@ def fit_berry(img, region: np.ndarray, line: Waterline, noise: float, ell_px: fl
     wl_err = line.err(cx)
     if camera_off_level(line, ell_px):  # the level at the berry lies somewhere in the surface band
         wl_err = math.hypot(wl_err, OFF_LEVEL_ERR_BAND * line.surface_band_px)
-    gap = 0.0
-    below = submerged_level(img, cx, cy, r, y_line)
-    if below is not None:  # a band hides the contact line: the level is where the submerged berry begins
-        gap = below[0] - y_line
-        y_line, wl_err = below[0], below[1]
     dist = (cy - y_line) * cosb  # centre below the level (px)
     h_px = r - dist
     hr = h_px / r
@@ -656,7 +595,7 @@ def fit_berry(img, region: np.ndarray, line: Waterline, noise: float, ell_px: fl
     g = np.array([line.c1 * cosb / r, -cosb / r, dist / r**2])
     var = float(g @ cov @ g) + (cosb * wl_err / r) ** 2
     r_vert = math.nan
-    bottom = submerged_bottom(img, cx, cy, r) if below is not None or gap == 0.0 else None
+    bottom = submerged_bottom(img, cx, cy, r)
     if bottom is not None:
         r_vert = 0.5 * (bottom - (cy - r))  # half the vertical extent, top of the fitted arc to the bottom
         r_vert_err = 0.5 * math.hypot(BOTTOM_ERR_PX, math.sqrt(max(cov[1, 1] + cov[2, 2], 0.0)))
@@ -688,7 +627,6 @@ def fit_berry(img, region: np.ndarray, line: Waterline, noise: float, ell_px: fl
         float(np.sqrt(np.mean(res**2))),
         cut,
         bool(r_err > R_WARN_REL * r),
-        gap,
         r_vert,
     )
 
@@ -734,7 +672,6 @@ COLUMNS = [
     "rms_px",
     "cut_by_edge",
     "thin_cap",
-    "level_gap_px",
     "radius_vertical_px",
     "surface_band_px",
 ]
@@ -799,7 +736,6 @@ def detect(scene: Scene, progress: bool = False) -> Detections:
                     fit.rms_px,
                     fit.cut_by_edge,
                     fit.thin_cap,
-                    fit.level_gap_px,
                     fit.radius_vertical_px,
                     line.surface_band_px,
                 )

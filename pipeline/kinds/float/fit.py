@@ -99,12 +99,6 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
                 f"differs from the cap's circle ({b['radius_px']:.1f} px) by {100 * (rv / b['radius_px'] - 1):+.0f} %; "
                 "h/R is in the vertical semi-axis"
             )
-        if b["level_gap_px"] > 0:
-            notes.append(
-                f"a band hides where the water meets the berry: its level is taken where its submerged "
-                f"part begins, {b['level_gap_px']:.1f} px below the surface line (a meniscus on the "
-                "glass, or the surface seen at an angle; film with the camera level with the surface)"
-            )
         if b["rms_px"] > POOR_FIT_RMS_PX:
             notes.append(
                 f"poor circle fit (rms {b['rms_px']:.2f} px over {b['n_points']} outline points): "
@@ -152,7 +146,6 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
                 "band_px": b["band_px"],
                 "rms_px": b["rms_px"],
                 "cut_by_edge": b["cut_by_edge"],
-                "level_gap_px": b["level_gap_px"],
                 "radius_vertical_px": b["radius_vertical_px"],
                 "warnings": notes,
             }

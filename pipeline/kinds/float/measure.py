@@ -59,7 +59,6 @@ def measure(scene: Scene, detections: Detections) -> list[dict]:
                 "rms_px": float(rows["rms_px"].median()),
                 "cut_by_edge": bool(rows["cut_by_edge"].astype(bool).any()),
                 "thin_cap": bool(rows["thin_cap"].astype(bool).any()),
-                "level_gap_px": float(rows["level_gap_px"].mean()) if "level_gap_px" in rows else 0.0,
                 "radius_vertical_px": float(rows["radius_vertical_px"].mean())
                 if "radius_vertical_px" in rows
                 else math.nan,
