@@ -24,8 +24,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -37,6 +35,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from validation import povray_scenes as ps  # noqa: E402
+from validation.measure import analyze  # noqa: E402
 
 RENDERS = ROOT / "validation" / "renders"
 OUT_CSV = ROOT / "results" / "bench" / "validation.csv"
@@ -71,25 +70,6 @@ def render(name, kind, seed, kwargs, rerender=False) -> tuple[Path, float | None
     t = time.perf_counter()
     ps.MAKERS[kind](folder, seed, **kwargs)
     return folder, time.perf_counter() - t
-
-
-def analyze(folder: Path, out: Path) -> tuple[dict | None, str, float]:
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
-    t = time.perf_counter()
-    proc = subprocess.run(
-        [sys.executable, "-m", "pipeline.cli", "analyze", str(folder), "--out", str(out)],
-        capture_output=True,
-        text=True,
-        env=env,
-        cwd=ROOT,
-    )
-    wall = time.perf_counter() - t
-    if proc.returncode != 0:
-        lines = [
-            ln for ln in proc.stderr.strip().splitlines() if "error" in ln.lower()
-        ] or proc.stderr.strip().splitlines()[-1:]
-        return None, lines[-1] if lines else f"exit {proc.returncode}", wall
-    return json.loads((out / "measurement.json").read_text()), "", wall
 
 
 def _row(scene, q, truth, measured, err, runtime, split, note=""):

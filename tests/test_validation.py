@@ -9,9 +9,7 @@ the ruler in the berry's plane (v_T within 2 %) and the pile (angle within
 from __future__ import annotations
 
 import json
-import os
 import shutil
-import subprocess
 import sys
 from pathlib import Path
 
@@ -26,16 +24,11 @@ pytestmark = [
 
 
 def _analyze(folder: Path, out: Path) -> dict:
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
-    proc = subprocess.run(
-        [sys.executable, "-m", "pipeline.cli", "analyze", str(folder), "--out", str(out)],
-        capture_output=True,
-        text=True,
-        env=env,
-        cwd=ROOT,
-    )
-    assert proc.returncode == 0, proc.stderr[-500:]
-    return json.loads((out / "measurement.json").read_text())
+    from validation.measure import analyze
+
+    m, error, _ = analyze(folder, out)
+    assert m is not None, error
+    return m
 
 
 @pytest.fixture(scope="module")

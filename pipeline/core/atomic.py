@@ -94,14 +94,17 @@ def write_output(path: str | Path, content: Any) -> Path:
     """Write one stage output atomically, by its type; return the path.
 
     A pandas DataFrame is written as CSV (no index), a dict or list as JSON,
-    a str as text, and a callable is called and the matplotlib Figure it
-    returns saved as an image (the format from the suffix; closed after).
+    a str as text, a matplotlib Figure saved as an image (the format from the
+    suffix; closed after), and a callable is called first (a figure drawn only
+    when it is written).
     """
     path = Path(path)
     if callable(content):
+        content = content()
+    if hasattr(content, "savefig"):
         from pipeline._shared.plot import save_figure
 
-        save_figure(content(), path)
+        save_figure(content, path)
     elif isinstance(content, (dict, list)):
         write_json(path, content)
     elif isinstance(content, str):
@@ -115,12 +118,5 @@ def write_output(path: str | Path, content: Any) -> Path:
 
 
 def write_outputs(out_dir: str | Path, outputs: dict) -> list[Path]:
-    """:func:`write_output` of each ``name -> content`` of ``outputs`` into ``out_dir``; the paths.
-
-    A matplotlib Figure as content is saved as it is.
-    """
-    out_dir = Path(out_dir)
-    return [
-        write_output(out_dir / name, (lambda f=content: f) if hasattr(content, "savefig") else content)
-        for name, content in outputs.items()
-    ]
+    """:func:`write_output` of each ``name -> content`` of ``outputs`` into ``out_dir``; the paths."""
+    return [write_output(Path(out_dir) / name, content) for name, content in outputs.items()]

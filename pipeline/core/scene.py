@@ -17,7 +17,7 @@ from typing import Any
 
 from models import optics
 from pipeline.core.errors import CranberryError
-from pipeline.core.yamlio import SCENE_YAML_BYTES, SHOW_CHARS, read_yaml, show
+from pipeline.core.yamlio import SCENE_YAML_BYTES, SHOW_CHARS, cut, read_yaml, show
 
 KINDS = ("rise", "float", "cluster", "pile")
 VIDEO_SUFFIXES = {".mp4", ".mov", ".avi", ".mkv", ".m4v", ".webm", ".3gp"}
@@ -151,12 +151,6 @@ def _point(where: str, value: Any, path: Path) -> tuple[float, float]:
     return tuple(_number(f"{where}[{i}]", v, -1e6, 1e6, path) for i, v in enumerate(value))
 
 
-def _key(key: Any) -> str:
-    """A key as echoed in a message: its text, cut to SHOW_CHARS."""
-    text = str(key)
-    return text if len(text) <= SHOW_CHARS else text[: SHOW_CHARS - 3] + "..."
-
-
 def _did_you_mean(key: Any, allowed: set[str]) -> str:
     """' (did you mean 'x'?)' for a near miss of an allowed key, else the allowed list."""
     close = difflib.get_close_matches(str(key)[:SHOW_CHARS], sorted(allowed), n=1, cutoff=0.6)
@@ -170,7 +164,7 @@ def _mapping(where: str, value: Any, allowed: set[str], path: Path) -> dict:
         raise CranberryError(f"'{where}' must be a mapping, got {show(value)}", path)
     for key in value:
         if key not in allowed:
-            raise CranberryError(f"unknown key '{where}.{_key(key)}'{_did_you_mean(key, allowed)}", path)
+            raise CranberryError(f"unknown key '{where}.{cut(str(key))}'{_did_you_mean(key, allowed)}", path)
     return value
 
 
@@ -264,7 +258,7 @@ def load_scene(folder: str | Path) -> Scene:
     data = _read_yaml(path)
     for key in data:
         if key not in _TOP_KEYS:
-            raise CranberryError(f"unknown key '{_key(key)}'{_did_you_mean(key, _TOP_KEYS)}", path)
+            raise CranberryError(f"unknown key '{cut(str(key))}'{_did_you_mean(key, _TOP_KEYS)}", path)
     for key in ("kind", "media"):
         if key not in data:
             raise CranberryError(f"missing required key '{key}'", path)

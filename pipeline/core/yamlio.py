@@ -54,10 +54,14 @@ StrictLoader.add_implicit_resolver(
 )
 
 
+def cut(text: str) -> str:
+    """``text`` cut to SHOW_CHARS characters (ending in '...' when cut), for error messages."""
+    return text if len(text) <= SHOW_CHARS else text[: SHOW_CHARS - 3] + "..."
+
+
 def show(value: Any) -> str:
     """repr(value) cut to SHOW_CHARS characters, for error messages."""
-    text = repr(value)
-    return text if len(text) <= SHOW_CHARS else text[: SHOW_CHARS - 3] + "..."
+    return cut(repr(value))
 
 
 def read_yaml(path: Path, what: str, max_bytes: int) -> Any:
