@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 from pipeline.core.errors import CranberryError
+from pipeline.core.scenefiles import scene_files
 from pipeline.core.yamlio import SCENE_YAML_BYTES, read_yaml
 from pipeline.simulation.figures import FIGURE_FILES
 from pipeline.kinds import KINDS
@@ -64,9 +65,8 @@ wildcard_constraints:
 
 
 def scene_inputs(wildcards):
-    """The scene folder's scene.yaml and every file beside it (media, truth)."""
-    folder = Path(SCENES_DIR) / wildcards.scene
-    return sorted(str(p) for p in folder.iterdir() if p.is_file())
+    """The scene folder's scene.yaml and every file beside it (media, truth), and the lens file its `camera` names."""
+    return [str(p) for p in scene_files(Path(SCENES_DIR) / wildcards.scene)]
 
 
 def measurements(kind=None):

@@ -66,3 +66,25 @@ def test_one_broken_scene_does_not_stop_the_section(tmp_path):
     assert set(summary["scene"]) == {"good"}
     html = (res / "report.html").read_text()
     assert "Scenes without a measurement" in html and "not a readable video" in html and "track/broken.log" in html
+
+
+def test_an_edited_lens_file_makes_its_scenes_measurements_stale(tmp_path):
+    """``camera: ../phone.yaml`` lies outside the scene folder; editing it outdates the scenes that name it."""
+    scenes, res = tmp_path / "scenes", tmp_path / "res"
+    for name in ("with-lens", "without"):
+        folder = _scene(scenes, name)
+        if name == "with-lens":
+            with open(folder / "scene.yaml", "a") as f:
+                f.write("camera: ../phone.yaml\n")
+    (scenes / "phone.yaml").write_text("lens: {}\n")
+    old = time.time() - 100
+    for p in [scenes / "phone.yaml", *scenes.glob("*/*")]:
+        os.utime(p, (old, old))
+    for name in ("with-lens", "without"):
+        (res / name).mkdir(parents=True)
+        (res / name / "measurement.json").write_text("{}")
+        os.utime(res / name / "measurement.json", (old + 50, old + 50))
+    assert scene_failure(res, scenes, "with-lens") is None
+    (scenes / "phone.yaml").write_text("lens: {fx: 1}\n")  # edited after the measurements
+    assert "lens file" in scene_failure(res, scenes, "with-lens")
+    assert scene_failure(res, scenes, "without") is None

@@ -241,3 +241,34 @@ def test_the_import_attribution_counts_the_project_not_snakemakes_plugins():
         "import time:       100 |        200 |   snakemake_executor_plugin_slurm\n"
     )
     assert imported_by_the_project(sample) == {"lmfit", "lmfit.minimizer"}
+
+
+def test_an_edited_lens_file_reruns_the_scenes_that_use_it(tmp_path):
+    """The lens file of ``camera: ../phone.yaml`` (outside the scene folder) is an input of the scene's jobs."""
+    import os
+    import time
+
+    scenes, res = tmp_path / "scenes", tmp_path / "res"
+    for name, camera in (("with-lens", "camera: ../phone.yaml\n"), ("without", "")):
+        (scenes / name).mkdir(parents=True)
+        (scenes / name / "scene.yaml").write_text(f"kind: rise\nmedia: rise.mp4\npx_per_m: 2000\n{camera}")
+        (scenes / name / "rise.mp4").write_bytes(b"\0")
+    (scenes / "phone.yaml").write_text("lens: {}\n")
+    old = time.time() - 100
+    for p in [scenes / "phone.yaml", *scenes.glob("*/*")]:
+        os.utime(p, (old, old))
+    targets = []
+    for name in ("with-lens", "without"):
+        (res / name).mkdir(parents=True)
+        for f in ("detections.csv", "detections.json"):
+            (res / name / f).write_text("")
+            targets.append(str(res / name / f))
+    config = ("--config", f"scenes_dir={scenes}", f"results_dir={res}")
+    proc = snakemake("-n", "--cores", "1", *targets, *config)
+    assert proc.returncode == 0 and "Nothing to be done" in proc.stdout + proc.stderr, proc.stdout + proc.stderr
+    (scenes / "phone.yaml").write_text("lens: {fx: 1}\n")  # edited now: newer than the detections
+    proc = snakemake("-n", "--cores", "1", *targets, *config)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    blocks = rule_blocks(proc.stdout, "track")
+    assert len(blocks) == 1 and "with-lens" in blocks[0]["output"], proc.stdout
+    assert str(scenes / "with-lens" / ".." / "phone.yaml") in blocks[0]["input"].split(", ")

@@ -3,12 +3,14 @@
 A scene's track and analyze steps log to ``<results>/logs/{track,analyze}/<scene>.log``; a failed step's
 last line is the CLI's one-line error. A measurement is current unless one of those logs is newer than it
 and ends in an error (the scene was run again and failed: its old measurement.json must not pass for a
-result), or the scene's own files (scene.yaml, media) are newer than it.
+result), or the scene's own files (scene.yaml, media, the lens file its ``camera`` names) are newer than it.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
+
+from pipeline.core.scenefiles import scene_files
 
 STAGES = ("track", "analyze")
 
@@ -44,8 +46,8 @@ def scene_failure(results_dir: Path, scenes_dir: Path | None, name: str) -> str 
         return "not run"
     if scenes_dir is not None:
         folder = Path(scenes_dir) / name
-        if folder.is_dir() and any(p.is_file() and p.stat().st_mtime > made for p in folder.iterdir()):
-            return "its scene files changed after the measurement: run it again"
+        if folder.is_dir() and any(p.stat().st_mtime > made for p in scene_files(folder)):
+            return "its scene files (or its lens file) changed after the measurement: run it again"
     return None
 
 
