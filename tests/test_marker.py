@@ -192,6 +192,39 @@ def test_calibrate_needs_the_board(tmp_path):
         calibrate(blank, 7, 5, 0.02, "clip.mp4")
 
 
+@pytest.mark.parametrize(
+    ("change", "needle"),
+    [
+        ({"fx": 10**400}, "'fx' = 1000"),  # OverflowError before
+        ({"fx": True}, "'fx' must be a number"),  # read as 1.0 before
+        ({"width": "320"}, "'width' must be a whole number"),  # read as 320 before
+        ({"width": 320.7}, "'width' must be a whole number"),  # cut to 320 before
+        ({"width": 1e300}, "'width' must be a whole number 1-100000, got 1e+300"),  # echoed 300 digits before
+        ({"views": -5}, "'views' must be a whole number"),
+        ({"rms_px": -1.0}, "rms_px not negative"),
+        ({"cx": 1e300}, "principal point"),  # NaN radii and three stderr lines before
+        ({"dist": [float("nan"), 0, 0, 0, 0]}, "'dist[0]' = nan is not finite"),
+        ({"dist": "abcde"}, "'dist' must be a list of 4, 5 or 8"),
+        ({"dist": [[1], [2], [3], [4]]}, "'dist[0]' must be a number"),
+        ({"dist": [1e300, 0, 0, 0, 0]}, "do not map the picture one to one"),  # ValueError traceback before
+        ({"dist": [1e10, -1e10, 1e5, 0, 1e12]}, "do not map the picture one to one"),  # squeezed to 0.1 px
+        ({"dist": [-50.0, 0, 0, 0, 0]}, "do not map the picture one to one"),  # a fold: accepted before
+        ({"fx": 1e-300, "fy": 1e-300}, "do not map the picture one to one"),
+    ],
+)
+def test_hostile_lens_files_are_one_line_errors(tmp_path, change, needle):
+    path = tmp_path / "phone.yaml"
+    path.write_text(yaml.safe_dump({"lens": {**TRUE_LENS.facts(), **change}}))
+    with pytest.raises(CranberryError) as info:
+        load_lens(path)
+    assert str(info.value).startswith(str(path)) and needle in str(info.value) and "\n" not in str(info.value)
+
+
+def test_a_real_lens_passes_the_lens_file_checks(tmp_path):
+    TRUE_LENS.save(tmp_path / "phone.yaml")
+    assert load_lens(tmp_path / "phone.yaml") == TRUE_LENS
+
+
 # -- scene.yaml --------------------------------------------------------------------------------------
 @pytest.fixture
 def scene(rise_scenes, tmp_path):

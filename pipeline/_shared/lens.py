@@ -17,10 +17,18 @@ from pathlib import Path
 import numpy as np
 
 from pipeline.core.errors import CranberryError
+from pipeline.core.yamlio import number, read_yaml, show
 
 _KEYS = {"width", "height", "fx", "fy", "cx", "cy", "dist", "rms_px", "views"}
 #: fewest board views that calibrate a lens
 MIN_VIEWS = 6
+#: largest picture side a lens file may give (px)
+MAX_SIDE_PX = 100_000
+#: largest round-trip error (px) of undistorting then distorting a picture point (:meth:`Lens.check_invertible`)
+ROUND_TRIP_PX = 0.05
+#: largest factor by which undoing the distortion may stretch or shrink the picture's middle row or column
+#: (a phone's lens changes lengths by a few per cent, a wide one by tens)
+MAX_STRETCH = 2.0
 
 
 @dataclass(frozen=True)
@@ -52,6 +60,42 @@ class Lens:
         crit = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 50, 1e-9)
         out = cv2.undistortPoints(pts, k, np.asarray(self.dist), R=None, P=k, criteria=crit)
         return out.reshape(-1, 2)
+
+    def check_invertible(self, where) -> None:
+        """A one-line error unless :meth:`undistort` inverts the lens model over the picture.
+
+        A grid of 9 x 9 pixel points spanning the picture (corners and edges included) is undistorted
+        and mapped back through the model (``cv2.projectPoints``); every point must come back within
+        :data:`ROUND_TRIP_PX`, and the undistorted grid keep its order (x growing along each row, y down
+        each column), its middle row and column no more than :data:`MAX_STRETCH` times longer or
+        shorter than the picture's. Coefficients that fold the picture (a huge k1, k1 = -50) cannot be undone
+        and would move the measured points anywhere.
+        """
+        import cv2
+
+        u, v = np.meshgrid(np.linspace(0, self.width - 1, 9), np.linspace(0, self.height - 1, 9))
+        seen = np.column_stack([u.ravel(), v.ravel()])
+        with np.errstate(all="ignore"):
+            ideal = (self.undistort(seen) - [self.cx, self.cy]) / [self.fx, self.fy]
+            grid = ideal.reshape(9, 9, 2)  # [row, column]: x must grow along rows, y down columns (no fold)
+            ok = bool(np.all(np.isfinite(ideal)) and np.all(np.diff(grid[..., 0], axis=1) > 0))
+            ok = ok and bool(np.all(np.diff(grid[..., 1], axis=0) > 0))
+            span = (
+                np.ptp(grid[4, :, 0]) * self.fx / max(self.width - 1, 1),
+                np.ptp(grid[:, 4, 1]) * self.fy / max(self.height - 1, 1),
+            )
+            ok = ok and bool(all(1 / MAX_STRETCH <= x <= MAX_STRETCH for x in span))
+            if ok:
+                obj = np.column_stack([ideal, np.ones(len(ideal))])
+                back, _ = cv2.projectPoints(obj, np.zeros(3), np.zeros(3), self.matrix, np.asarray(self.dist))
+                err = np.hypot(*(back.reshape(-1, 2) - seen).T)
+                ok = bool(np.all(np.isfinite(err)) and err.max() <= ROUND_TRIP_PX)
+        if not ok:
+            raise CranberryError(
+                "lens file: its distortion coefficients 'dist' do not map the picture one to one onto one of about its size "
+                "(a fold, no way back, or a stretch beyond 2x): calibrate the lens again",
+                where,
+            )
 
     def check_size(self, width: int, height: int, where) -> None:
         """A one-line error when the media is not the size the lens was calibrated at."""
@@ -97,34 +141,45 @@ def grey_frames(path: Path, frame_rate: float | None, max_frames: int):
 
 def load_lens(path: Path) -> Lens:
     """Read a lens file written by ``cranberry calibrate-lens``; a one-line error naming it when it is not one."""
-    from pipeline.core.yamlio import read_yaml
-
     if not path.is_file():
         raise CranberryError("lens file does not exist (write it with 'cranberry calibrate-lens')", path)
     data = read_yaml(path, "lens file", 1 << 16)
     lens = data.get("lens") if isinstance(data, dict) else None
     if not isinstance(lens, dict) or set(lens) != _KEYS:
         raise CranberryError(f"not a lens file: need a 'lens' mapping of {', '.join(sorted(_KEYS))}", path)
-    try:
-        values = {k: float(lens[k]) for k in _KEYS - {"dist"}}
-        dist = tuple(float(v) for v in lens["dist"])
-    except (TypeError, ValueError) as exc:
-        raise CranberryError(f"lens file values must be numbers ({exc})", path) from exc
-    if not all(math.isfinite(v) for v in [*values.values(), *dist]) or len(dist) not in (4, 5, 8):
-        raise CranberryError("lens file values must be finite, 'dist' 4, 5 or 8 coefficients", path)
-    if min(values["fx"], values["fy"], values["width"], values["height"]) <= 0:
-        raise CranberryError("lens file: fx, fy, width and height must be positive", path)
-    return Lens(
-        width=int(values["width"]),
-        height=int(values["height"]),
-        fx=values["fx"],
-        fy=values["fy"],
-        cx=values["cx"],
-        cy=values["cy"],
-        dist=dist,
-        rms_px=values["rms_px"],
-        views=int(values["views"]),
+    dist = lens["dist"]
+    if not isinstance(dist, list) or len(dist) not in (4, 5, 8):
+        raise CranberryError(f"lens file: 'dist' must be a list of 4, 5 or 8 coefficients, got {show(dist)}", path)
+    sizes = {k: _count(k, lens[k], 1, MAX_SIDE_PX, path) for k in ("width", "height")}
+    views = _count("views", lens["views"], 0, 10**6, path)
+    values = {k: _real(k, lens[k], path) for k in ("fx", "fy", "cx", "cy", "rms_px")}
+    if min(values["fx"], values["fy"]) <= 0 or values["rms_px"] < 0:
+        raise CranberryError("lens file: fx and fy must be positive, rms_px not negative", path)
+    if not (0 <= values["cx"] <= sizes["width"] and 0 <= values["cy"] <= sizes["height"]):
+        raise CranberryError("lens file: the principal point cx, cy must lie in the picture", path)
+    out = Lens(
+        **sizes,
+        **values,
+        views=views,
+        dist=tuple(_real(f"dist[{i}]", v, path) for i, v in enumerate(dist)),
     )
+    out.check_invertible(path)
+    return out
+
+
+def _real(key: str, value, path: Path) -> float:
+    """A lens file's finite number (an int or a float; not a bool or a string)."""
+    x = number(key, value, path, "lens file: ")
+    if not math.isfinite(x):
+        raise CranberryError(f"lens file: '{key}' = {show(value)} is not finite", path)
+    return x
+
+
+def _count(key: str, value, lo: int, hi: int, path: Path) -> int:
+    """A lens file's whole number in [lo, hi]."""
+    if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
+        raise CranberryError(f"lens file: '{key}' must be a whole number {lo}-{hi}, got {show(value)}", path)
+    return value
 
 
 def calibrate(frames, cols: int, rows: int, square_m: float, where) -> Lens:

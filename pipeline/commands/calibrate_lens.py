@@ -13,12 +13,16 @@ from pathlib import Path
 
 #: frames searched for the board, spread over the clip
 MAX_FRAMES = 60
+#: most inner corners along a side of the board (OpenCV needs at least 3)
+MAX_CORNERS = 100
 
 
 def _board(text: str) -> tuple[int, int]:
-    m = re.fullmatch(r"(\d+)x(\d+)", text)
-    if not m or min(int(m[1]), int(m[2])) < 2:
-        raise argparse.ArgumentTypeError(f"--board must be COLSxROWS inner corners, e.g. 9x6, got {text!r}")
+    m = re.fullmatch(r"(\d{1,4})x(\d{1,4})", text)
+    if not m or not all(3 <= int(n) <= MAX_CORNERS for n in m.groups()):
+        raise argparse.ArgumentTypeError(
+            f"--board must be COLSxROWS inner corners, 3-{MAX_CORNERS} each, e.g. 9x6, got {text[:40]!r}"
+        )
     return int(m[1]), int(m[2])
 
 
@@ -46,6 +50,7 @@ def run(args: argparse.Namespace) -> int:
     if args.out.suffix.lower() not in (".yaml", ".yml"):
         raise CranberryError("the lens file must end in .yaml", args.out)
     lens = calibrate(grey_frames(args.clip, None, MAX_FRAMES), *args.board, args.square_m, args.clip)
+    lens.check_invertible(args.clip)  # never write a lens file that a scene would refuse
     lens.save(args.out)
     print(
         f"{args.out}: {lens.width}x{lens.height}, f {lens.fx:.1f} px, k1 {lens.dist[0]:+.4f}, "

@@ -19,7 +19,7 @@ from models import optics
 from pipeline._shared.lens import Lens, load_lens
 from pipeline._shared.marker import Plane, Target
 from pipeline.core.errors import CranberryError
-from pipeline.core.yamlio import SCENE_YAML_BYTES, SHOW_CHARS, cut, parse_yaml, read_text, show
+from pipeline.core.yamlio import SCENE_YAML_BYTES, SHOW_CHARS, cut, number, parse_yaml, read_text, show
 
 KINDS = ("rise", "float", "cluster", "pile")
 VIDEO_SUFFIXES = {".mp4", ".mov", ".avi", ".mkv", ".m4v", ".webm", ".3gp"}
@@ -152,12 +152,7 @@ class Scene:
 
 
 def _number(where: str, value: Any, lo: float, hi: float, path: Path) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise CranberryError(f"'{where}' must be a number, got {show(value)}", path)
-    try:
-        x = float(value)
-    except OverflowError:  # an integer too large for a float
-        x = math.inf
+    x = number(where, value, path)
     if not math.isfinite(x) or not lo < x < hi:
         raise CranberryError(f"'{where}' = {show(value)} is outside ({lo:g}, {hi:g})", path)
     return x

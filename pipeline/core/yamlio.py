@@ -9,6 +9,7 @@ expand to gigabytes, the "billion laughs"). Numbers follow YAML 1.2, so
 
 from __future__ import annotations
 
+import math
 import re
 from pathlib import Path
 from typing import Any
@@ -98,3 +99,14 @@ def parse_yaml(text: str, path: Path, what: str) -> Any:
         raise CranberryError(f"invalid YAML{where}: {getattr(exc, 'problem', None) or exc}", path) from exc
     except (ValueError, TypeError, RecursionError) as exc:  # a tagged value its constructor refuses; deep nesting
         raise CranberryError(f"invalid YAML: {type(exc).__name__}: {show(str(exc))}", path) from exc
+
+
+def number(where: str, value: Any, path: Path, what: str = "") -> float:
+    """``value`` of the key ``where`` as a float (an int too large for one is inf); a one-line error naming
+    ``path`` (``what``: a prefix such as "lens file: ") when it is not an int or a float (a bool, a string)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise CranberryError(f"{what}'{where}' must be a number, got {show(value)}", path)
+    try:
+        return float(value)
+    except OverflowError:
+        return math.inf
