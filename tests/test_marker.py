@@ -307,3 +307,14 @@ def test_bad_board_argument_of_calibrate_lens(tmp_path):
         "calibrate-lens", "clip.mp4", "--board", "9", "--square-m", "0.02", "--out", str(tmp_path / "p.yaml")
     )
     assert proc.returncode == 2 and "--board must be COLSxROWS" in proc.stderr
+
+
+@pytest.mark.parametrize("text", ["2x2", "99999x99999", "101x5", "9x6x3"])
+def test_calibrate_lens_board_sizes_outside_3_to_100_are_refused(text):
+    import argparse
+
+    from pipeline.commands.calibrate_lens import _board
+
+    with pytest.raises(argparse.ArgumentTypeError, match="3-100 each"):  # cv2.error, MemoryError before
+        _board(text)
+    assert _board("9x6") == (9, 6)
