@@ -224,6 +224,20 @@ def test_no_berries_is_a_one_line_error(cranberry, tmp_path):
     assert not (tmp_path / "out" / "measurement.json").exists()
 
 
+@pytest.mark.parametrize("shape", [(1, 1), (4000, 2)])
+def test_a_picture_too_small_for_a_boom_is_a_one_line_error(cranberry, tmp_path, shape):
+    import cv2
+
+    folder = tmp_path / "tiny"
+    folder.mkdir()
+    cv2.imwrite(str(folder / "tiny.png"), np.full((*shape, 3), 200, np.uint8))  # cv2.resize failed before
+    (folder / "scene.yaml").write_text("kind: cluster\nmedia: tiny.png\npx_per_m: 1000\n")
+    proc = cranberry("analyze", str(folder), "--out", str(tmp_path / "out"), "--quiet")
+    assert proc.returncode == 2, proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1 and "too small for a boom" in proc.stderr
+    assert not (tmp_path / "out" / "measurement.json").exists()
+
+
 @pytest.mark.slow
 def test_boom_radius_from_scene_yaml_is_used_and_checked(scenes, tmp_path):
     import shutil

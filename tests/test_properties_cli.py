@@ -85,10 +85,13 @@ _scale = st.one_of(
         }
     ),
 )
-_extra = st.fixed_dictionaries(
-    {},
-    optional={
-        "frame_rate": _number(1.0, 1e4, (30.0, 240.0)),
+
+
+def _common_keys(width: int, height: int, fps: tuple[float, float]) -> dict:
+    """Optional scene.yaml keys of every kind (a ``width`` x ``height`` picture; ``fps``: typical frame rates)."""
+    size = max(width, height)
+    return {
+        "frame_rate": _number(1.0, 1e4, fps),
         "cranberry": st.fixed_dictionaries(
             {},
             optional={
@@ -97,12 +100,14 @@ _extra = st.fixed_dictionaries(
             },
         ),
         "roi": st.one_of(
-            st.just([0, 0, 96, 240]),
-            st.lists(st.integers(0, 240), min_size=4, max_size=4),
-            st.lists(st.integers(-100, 700), min_size=4, max_size=4),
+            st.just([0, 0, width, height]),
+            st.lists(st.integers(0, size), min_size=4, max_size=4),
+            st.lists(st.integers(-100, 3 * size), min_size=4, max_size=4),
         ),
-    },
-)
+    }
+
+
+_extra = st.fixed_dictionaries({}, optional=_common_keys(96, 240, (30.0, 240.0)))
 
 
 def _analyze(cranberry, scene_dir, tmp_path_factory, keys: dict):
@@ -150,6 +155,109 @@ def test_rise_analyze_exits_0_or_2_with_one_line_more(cranberry, rise_scene, tmp
 @given(scale=_scale, extra=_extra)
 def test_pile_analyze_exits_0_or_2_with_one_line(cranberry, pile_scene, tmp_path_factory, scale, extra):
     _analyze(cranberry, pile_scene, tmp_path_factory, {**scale, **extra})
+
+
+@pytest.fixture(scope="module")
+def float_scene(tmp_path_factory):
+    """A small float photo (320 x 160 px, 3000 px/m, two berries, the water at y = 90 px), rendered once."""
+    from pipeline.kinds.float.synth import FloatSpec, render_float
+
+    spec = FloatSpec(
+        seed=13,
+        width=320,
+        height=160,
+        px_per_m=3000,
+        radii_m=(0.006, 0.007),
+        h_over_R=(0.6, 0.9),
+        contact_angles_deg=(90.0, 90.0),
+        waterline_y_px=90,
+    )
+    return render_float(tmp_path_factory.mktemp("prop-float") / "float", spec)
+
+
+@pytest.fixture(scope="module")
+def cluster_scene(tmp_path_factory):
+    """A small cluster video (200 x 200 px, 1125 px/m, 8 berries, 4 frames at 6 fps), rendered once."""
+    from pipeline.kinds.cluster.synth import ClusterSpec, render_cluster
+
+    spec = ClusterSpec(seed=13, n=8, area_fraction=0.3, fps=6.0, duration_s=0.67, width=200, height=200, radius_px=9.0)
+    return render_cluster(tmp_path_factory.mktemp("prop-cluster") / "cluster", spec)
+
+
+@pytest.fixture
+def short_cluster_fit(monkeypatch):
+    """The cluster fit made short for the fast tier: a one-point sweep, three solver evaluations, no
+    first-frame refits. The scene's values still pass through loading, detection, measuring, the
+    simulation's setup, a fit and the figures, where hostile values break things."""
+    from pipeline.kinds.cluster import fit
+
+    monkeypatch.setattr(fit, "DEFAULT_SWEEP_A", (1.0,))
+    monkeypatch.setattr(fit, "DEFAULT_SWEEP_BOND", (10.0,))
+    monkeypatch.setattr(fit, "X0_REFITS", 0)
+    monkeypatch.setattr(fit, "SOLVER", {**fit.SOLVER, "max_nfev": 3})
+
+
+def _scene_keys(width: int, height: int, px_per_m: float, kind: str):
+    """(scale, extra): strategies of scene.yaml values for a ``width`` x ``height`` scene of ``kind`` at
+    ``px_per_m``: the scale (px_per_m, or reference points in and out of the frame) and the kind's other
+    keys, typical or hostile."""
+    size = max(width, height)
+    scale = st.one_of(
+        st.fixed_dictionaries({"px_per_m": _number(1e-4, 1e9, (px_per_m / 2, px_per_m * 2))}),
+        st.fixed_dictionaries(
+            {
+                "reference": st.fixed_dictionaries(
+                    {"a": _point(size), "b": _point(size), "length_m": _number(1e-4, 10, (0.02, 0.1))}
+                )
+            }
+        ),
+    )
+    optional = {
+        **_common_keys(width, height, (4.0, 60.0)),
+        "water": st.fixed_dictionaries({"temperature_c": _number(1e-3, 1e3, (5.0, 35.0))}),
+        "up": st.one_of(st.just([0, -1]), st.lists(st.floats(-2, 2), min_size=2, max_size=2)),
+    }
+    if kind == "float":
+        optional["waterline"] = st.fixed_dictionaries({"a": _point(size), "b": _point(size)})
+    if kind == "cluster":
+        optional["boom_radius_m"] = _number(1e-5, 1e3, (0.05, 0.1))
+    return scale, st.fixed_dictionaries({}, optional=optional)
+
+
+_float_scale, _float_extra = _scene_keys(320, 160, 3000.0, "float")
+_cluster_scale, _cluster_extra = _scene_keys(200, 200, 1125.0, "cluster")
+
+
+@settings(max_examples=2, **_SETTINGS)
+@given(scale=_float_scale, extra=_float_extra)
+def test_float_analyze_exits_0_or_2_with_one_line(cranberry, float_scene, tmp_path_factory, scale, extra):
+    _analyze(cranberry, float_scene, tmp_path_factory, {**scale, **extra})
+
+
+@pytest.mark.slow
+@settings(max_examples=30, **_SETTINGS)
+@given(scale=_float_scale, extra=_float_extra)
+def test_float_analyze_exits_0_or_2_with_one_line_more(cranberry, float_scene, tmp_path_factory, scale, extra):
+    _analyze(cranberry, float_scene, tmp_path_factory, {**scale, **extra})
+
+
+@settings(max_examples=1, **_SETTINGS)
+@given(scale=_cluster_scale, extra=_cluster_extra)
+@example(scale={"px_per_m": 1125.0}, extra={"boom_radius_m": 0.0005})  # a boom smaller than a berry: ValueError
+@example(scale={"px_per_m": 1e-300}, extra={})  # the given radius_m 1e-302 px: overflow in the cluster search
+@example(scale={"px_per_m": 11.25}, extra={})  # pixels per cm typed as per m
+@example(scale={"px_per_m": 1125.0}, extra={"frame_rate": 1e-300})  # numba TypingError (t_end 1e301)
+def test_cluster_analyze_exits_0_or_2_with_one_line(
+    cranberry, cluster_scene, short_cluster_fit, tmp_path_factory, scale, extra
+):
+    _analyze(cranberry, cluster_scene, tmp_path_factory, {**scale, **extra})
+
+
+@pytest.mark.slow
+@settings(max_examples=12, **_SETTINGS)
+@given(scale=_cluster_scale, extra=_cluster_extra)
+def test_cluster_analyze_exits_0_or_2_with_one_line_more(cranberry, cluster_scene, tmp_path_factory, scale, extra):
+    _analyze(cranberry, cluster_scene, tmp_path_factory, {**scale, **extra})
 
 
 # ---------------------------------------------------------------- simulate

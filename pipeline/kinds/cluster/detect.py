@@ -97,6 +97,7 @@ MIN_WATER_RAYS = 20  # boom rays meeting water needed to leave out those meeting
 BAND_LEVEL_AT = 1.5  # px from the ring's inner edge where its two colour levels are read
 BAND_START = 1.5  # px outside the predicted inner edge where its search starts
 SMALL = 4  # downscale factor of the boom's coarse search
+MIN_SIDE_PX = 32  # smallest picture side searched for a boom (px)
 COARSE_HALF_FROM = 14.0  # berries at least this large (R, px) are found coarsely at half resolution
 UNEXPLAINED = 0.25  # berry-mask parts this deep (in R) outside every detected disc are missed berries
 LLOYD_REACH = 2.5  # seeds this close (in R) to a new seed are re-centred on the mask
@@ -618,6 +619,10 @@ def detect(scene: Scene, progress: bool = False) -> Detections:
         rgb = frame.rgb()
         hgt, wid = rgb.shape[:2]
         if colours is None:
+            if min(hgt, wid) < MIN_SIDE_PX:
+                raise CranberryError(
+                    f"a {wid}x{hgt} picture is too small for a boom (need {MIN_SIDE_PX} px a side)", scene.media
+                )
             colours = ColourModel.from_frame(rgb, scene.media)
         boom = find_boom(rgb, colours, boom, scene.media)
         x0 = max(int(boom.cx - boom.r - 2), 0)

@@ -92,6 +92,7 @@ from pipeline.kinds.cluster.measure import (
     g_of_r,
     given_boom,
     measure,
+    model_radius_px,
 )
 
 #: the (A, Bo) grid of a fit without a Snakemake sweep (no ``sweep/sweep.csv``); config/config.yaml's
@@ -99,6 +100,8 @@ from pipeline.kinds.cluster.measure import (
 DEFAULT_SWEEP_A = tuple(float(a) for a in np.geomspace(0.3, 3.0, 5).round(4))
 DEFAULT_SWEEP_BOND = tuple(float(b) for b in np.geomspace(3.0, 30.0, 5).round(4))
 TAU_GRID_S = tuple(float(t) for t in np.geomspace(0.1, 3.0, 41))
+#: longest model time a fit simulates (tau): a video of up to 1000 s at the shortest tau
+MAX_MODEL_TIME = 1e4
 BOOM_B = 10.0  # boom strength (model default; not fitted)
 SNAPSHOTS_PER_FRAME = 2  # sweep snapshots per frame interval at the largest tau
 SHORT_FRACTION = 1 / 3  # of the frames, for the first stage of the least squares
@@ -143,10 +146,7 @@ class SimSetup:
 def setup_from(scene: Scene, detections: Detections) -> SimSetup:
     """First-frame centres and boom schedule in model units, from the detections (and scene.yaml's boom radius)."""
     table = given_boom(scene, detections)
-    if scene.cranberry.radius_m is not None:
-        radius_px = scene.cranberry.radius_m * scene.px_per_m
-    else:
-        radius_px = float(table["r_px"].median())
+    radius_px = model_radius_px(scene, table)
     boom = table.groupby("frame", sort=True).first()
     first = table[table["frame"] == boom.index[0]]
     x0 = np.column_stack(
@@ -155,6 +155,12 @@ def setup_from(scene: Scene, detections: Detections) -> SimSetup:
     t = boom["t_s"].to_numpy() - float(boom["t_s"].iloc[0])
     if t.size < 3:
         raise CranberryError("fewer than 3 frames: no dynamics to compare with the model", scene.media)
+    if not t[-1] / TAU_GRID_S[0] <= MAX_MODEL_TIME:  # the sweep simulates the video at the shortest tau
+        raise CranberryError(
+            f"the video spans {t[-1]:.3g} s, {t[-1] / TAU_GRID_S[0]:.3g} model times at the shortest tau "
+            f"{TAU_GRID_S[0]:g} s: more than the {MAX_MODEL_TIME:g} the fit simulates (check frame_rate)",
+            scene.yaml_path if scene.frame_rate is not None else scene.media,
+        )
     r0, r1, ts, _ = boom_schedule(t, boom["boom_r_px"].to_numpy() / radius_px)
     return SimSetup(x0, t, r0, r1, ts)
 

@@ -37,6 +37,9 @@ N_BOOT = 200
 PEAK_RANGE = (1.5, 3.0)  # where the first peak of g(r) is looked for (R)
 MIN_SHRINK = 0.01  # relative boom radius change that counts as shrinking
 LINK_MEMORY = 3  # frames a berry may be missed and keep its track
+#: most that a given radius (``cranberry.radius_m`` on the scale) may differ from the berries' measured one, as a
+#: factor: beyond it the scale or the radius is mistyped (the model's unit R would be wrong by as much)
+GIVEN_RADIUS_FACTOR = 2.0
 
 
 def link_tracks(table: pd.DataFrame, radius_px: float, memory: int = LINK_MEMORY) -> pd.DataFrame:
@@ -196,6 +199,39 @@ class ClusterMeasurement:
         return f[["x_R", "y_R"]].to_numpy()
 
 
+def model_radius_px(scene: Scene, table: pd.DataFrame) -> float:
+    """The model's unit R in pixels: ``cranberry.radius_m * px_per_m`` when scene.yaml gives the radius, else the
+    median fitted berry radius of the detections ``table`` (with the boom's ``boom_r_px``).
+
+    A one-line error when the given radius is more than :data:`GIVEN_RADIUS_FACTOR` from the fitted one (a
+    mistyped scale or radius), or when the boom is not larger than a berry.
+    """
+    fitted_px = float(table["r_px"].median())
+    radius_px = fitted_px
+    if scene.cranberry.radius_m is not None:
+        radius_px = scene.cranberry.radius_m * scene.px_per_m
+        if not 1 / GIVEN_RADIUS_FACTOR <= radius_px / fitted_px <= GIVEN_RADIUS_FACTOR:
+            raise CranberryError(
+                f"'cranberry.radius_m' {scene.cranberry.radius_m:g} m is {radius_px:.3g} px on the scale "
+                f"{scene.px_per_m:.4g} px/m, but the berries measure {fitted_px:.3g} px: check px_per_m "
+                "(pixels per metre, not per cm) and radius_m (metres)",
+                scene.yaml_path,
+            )
+    boom_px = float(table["boom_r_px"].min())
+    if not boom_px > radius_px:  # the model's berries need a boom larger than one of them
+        given = [
+            k
+            for k, v in (("boom_radius_m", scene.boom_radius_m), ("cranberry.radius_m", scene.cranberry.radius_m))
+            if v is not None
+        ]
+        raise CranberryError(
+            f"the boom ({boom_px:.3g} px) is not larger than a berry ({radius_px:.3g} px): "
+            + (f"check {' and '.join(given)} against the scale" if given else "the boom is not where it was detected"),
+            scene.yaml_path if given else scene.media,
+        )
+    return radius_px
+
+
 def measure(scene: Scene, detections: Detections, window_s: tuple[float, float] | None = None) -> ClusterMeasurement:
     """Tracks and observables of a cluster scene; g(r) over ``window_s`` (default: the whole video)."""
     need = {"frame", "t_s", "x_px", "y_px", "r_px", "boom_cx_px", "boom_cy_px", "boom_r_px"}
@@ -205,10 +241,7 @@ def measure(scene: Scene, detections: Detections, window_s: tuple[float, float] 
     table = given_boom(scene, detections)
     if table.empty:
         raise CranberryError("no berries detected", scene.media)
-    if scene.cranberry.radius_m is not None:
-        radius_px = scene.cranberry.radius_m * scene.px_per_m
-    else:
-        radius_px = float(table["r_px"].median())
+    radius_px = model_radius_px(scene, table)
     tracks = link_tracks(table, radius_px)
     boom = (
         table.groupby("frame", sort=True)
