@@ -109,3 +109,18 @@ def test_image_bombs_are_refused_from_the_header(tmp_path, width, height, match)
         Media(path)
     assert "\n" not in str(info.value) and "bomb.png" in str(info.value)
     assert resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before < 200_000  # kB: nothing was decoded
+
+
+def test_a_video_larger_than_the_pixel_budget_is_refused_from_its_header(tmp_path, monkeypatch):
+    """Video frames get the images' budget (MAX_IMAGE_PIXELS), read from the stream's header before decoding;
+    here the budget is lowered below a 96 x 64 clip (encoding a real 50-MP video would take the test's time)."""
+    from pipeline.core import media
+    from pipeline.core.errors import CranberryError
+
+    path = tmp_path / "v.mp4"
+    with VideoWriter(path, 30) as w:
+        for i in range(2):
+            w.write(_marker_frames(), i / 30)
+    monkeypatch.setattr(media, "MAX_IMAGE_PIXELS", 96 * 64 - 1)
+    with pytest.raises(CranberryError, match=r"v.mp4: video frames are 96 x 64 = 0 megapixels, more than"):
+        Media(path)

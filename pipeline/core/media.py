@@ -173,6 +173,12 @@ class Media:
             raise CranberryError(f"not a readable video ({type(exc).__name__}: {exc})", self.path) from exc
         if width <= 0 or height <= 0:
             raise CranberryError("video stream has no picture size", self.path)
+        if width * height > MAX_IMAGE_PIXELS:  # each decoded frame, its RGB and the analyses' copies
+            raise CranberryError(
+                f"video frames are {width} x {height} = {width * height / 1e6:.0f} megapixels, more than the "
+                f"{MAX_IMAGE_PIXELS / 1e6:.0f} MP analysed (memory): downscale it, and its scale",
+                self.path,
+            )
         return MediaInfo(self.path, width, height, n_frames, float(rate) if rate else None, codec, 0, False)
 
     def _check_image_size(self) -> None:
