@@ -245,7 +245,6 @@ def test_float_analyze_exits_0_or_2_with_one_line_more(cranberry, float_scene, t
 @given(scale=_cluster_scale, extra=_cluster_extra)
 @example(scale={"px_per_m": 1125.0}, extra={"boom_radius_m": 0.0005})  # a boom smaller than a berry: ValueError
 @example(scale={"px_per_m": 1e-300}, extra={})  # the given radius_m 1e-302 px: overflow in the cluster search
-@example(scale={"px_per_m": 11.25}, extra={})  # pixels per cm typed as per m
 @example(scale={"px_per_m": 1125.0}, extra={"frame_rate": 1e-300})  # numba TypingError (t_end 1e301)
 def test_cluster_analyze_exits_0_or_2_with_one_line(
     cranberry, cluster_scene, short_cluster_fit, tmp_path_factory, scale, extra
@@ -256,6 +255,7 @@ def test_cluster_analyze_exits_0_or_2_with_one_line(
 @pytest.mark.slow
 @settings(max_examples=12, **_SETTINGS)
 @given(scale=_cluster_scale, extra=_cluster_extra)
+@example(scale={"px_per_m": 11.25}, extra={})  # pixels per cm typed as per m
 def test_cluster_analyze_exits_0_or_2_with_one_line_more(cranberry, cluster_scene, tmp_path_factory, scale, extra):
     _analyze(cranberry, cluster_scene, tmp_path_factory, {**scale, **extra})
 
