@@ -50,7 +50,9 @@ steps:
    of :data:`X0_REFITS` repeats of the two stages from first-frame centres
    perturbed by their localisation error, read off the residuals one frame
    later (those errors are common to all berries' residuals once berries
-   collide, so the berry-clustered covariance misses them). On the foreign
+   collide, so the berry-clustered covariance misses them). The refits
+   stop at the looser tolerance :data:`REFIT_TOL`, the fit itself at
+   :data:`SOLVER`'s. On the foreign
    renderer's scenes (``tests/foreign_pile_cluster.py``, seeds 0-9) the
    boom term is the largest: its edge is read 0.4-0.7 px outside the truth
    (within its error), and on seed 3 the fit with the true radius gives
@@ -106,7 +108,11 @@ X0_REFITS = 6  # refits from perturbed first-frame centres (the first frame's er
 ROBUST_SCALE = 0.1  # R: distances beyond this (a lost or misplaced berry) count linearly
 #: px: systematic uncertainty of the boom's inner edge, the same in every frame and on every ray (where an
 #: anti-aliased, shaded or outlined tube edge lies between its two colours; 0.1-0.4 px on the project's
-#: renderings, up to 0.7 px on outlined rings), added in quadrature to the frames' statistical error
+#: renderings, up to 0.7 px on outlined rings), added in quadrature to the frames' statistical error. It is
+#: not read off the data: the detector's two edge estimators on the same rays (steepest point, two-level
+#: crossing) differ by 0.25-0.35 px both on this project's renders (radius within 0.1 px of the truth) and on
+#: tests/foreign_pile_cluster.py's outlined tubes (seeds 0, 3, 6: 0.46-0.68 px outside it), and a common shift
+#: of the edge leaves no scatter about the circle, so neither tells a clean edge from an offset one
 BOOM_EDGE_SYST_PX = 0.5
 
 
@@ -318,7 +324,7 @@ def fit_parameters(setup: SimSetup, video: np.ndarray, start: dict, boom_err: fl
                 None if setup.r1 is None else setup.r1 + sign * boom_err,
                 setup.shrink_s,
             )
-            boom[sign] = _Problem(shifted, video, tally).solve(fit)
+            boom[sign] = _Problem(shifted, video, tally).solve(fit, REFIT_TOL)
     for key, stat in zip(PARAMETERS, stat_err):
         stat = float(stat)
         horizon = 0.0 if short is None else 0.5 * abs(fit[key] - short[key])
@@ -372,8 +378,8 @@ def _x0_spread(setup: SimSetup, video: np.ndarray, start: dict, fit: dict, m: in
         one = start
         if m < len(setup.t_s):
             short = SimSetup(x0, setup.t_s[:m], setup.r0, setup.r1, setup.shrink_s)
-            one = _Problem(short, video[:m], tally).solve(start)
-        one = _Problem(SimSetup(x0, setup.t_s, setup.r0, setup.r1, setup.shrink_s), video, tally).solve(one)
+            one = _Problem(short, video[:m], tally).solve(start, REFIT_TOL)
+        one = _Problem(SimSetup(x0, setup.t_s, setup.r0, setup.r1, setup.shrink_s), video, tally).solve(one, REFIT_TOL)
         for k in values:
             values[k].append(one[k])
     return sigma, {k: float(np.std(v, ddof=1)) for k, v in values.items()}
@@ -386,6 +392,11 @@ LOWER, UPPER = (0.02, 0.5, 0.01), (50.0, 200.0, 30.0)
 #: relative step 1e-3, tolerances 1e-8 (what lmfit's "least_squares" method passed on before this module
 #: called SciPy directly)
 SOLVER = {"method": "trf", "diff_step": 1e-3, "ftol": 1e-8, "xtol": 1e-8, "gtol": 1e-8, "max_nfev": 16000}
+#: ftol = xtol = gtol of the error refits (boom moved, first frame perturbed): a refit stops once a step
+#: changes the cost or |p| by less than 1e-4 of itself, far below the spread it is there to measure (0.5-20 %
+#: of each parameter). At SOLVER's 1e-8 those refits wandered for up to 400 simulations each over the chaotic
+#: cost's ripples, 80-90 % of the fit's simulations (benchmarks/bench_cluster_fit.py)
+REFIT_TOL = 1e-4
 
 
 class _Problem:
@@ -409,11 +420,15 @@ class _Problem:
         sim = interpolate(res.snapshot_t, res.snapshots, self.setup.t_s / float(p[2]))
         return (sim - self.video)[self.ok].ravel()
 
-    def solve(self, start: dict) -> dict:
-        """Robust least squares (soft-L1, scale :data:`ROBUST_SCALE`) from ``start``: cost, A, bond, tau_s."""
+    def solve(self, start: dict, tol: float | None = None) -> dict:
+        """Robust least squares (soft-L1, scale :data:`ROBUST_SCALE`) from ``start``: cost, A, bond, tau_s.
+
+        ``tol`` replaces :data:`SOLVER`'s ftol, xtol and gtol (the refits' :data:`REFIT_TOL`).
+        """
         from scipy.optimize import least_squares
 
         x = np.clip([float(start[k]) for k in PARAMETERS], LOWER, UPPER)
+        settings = SOLVER if tol is None else {**SOLVER, "ftol": tol, "xtol": tol, "gtol": tol}
         out = least_squares(
             self.residual,
             x,
@@ -421,7 +436,7 @@ class _Problem:
             bounds=(LOWER, UPPER),
             loss="soft_l1",
             f_scale=ROBUST_SCALE,
-            **SOLVER,
+            **settings,
         )
         return {
             "cost": float(np.mean(robust_square(np.sum(out.fun.reshape(-1, 2) ** 2, axis=1)))),
