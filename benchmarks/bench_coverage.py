@@ -8,7 +8,8 @@ as ``cranberry analyze`` does) and writes ``results/bench/coverage_<kind>.csv``:
     scene, seed, quantity, truth, measured, quoted_err, z
 
 one row per measured quantity with a truth (float: per berry ``h_over_R[i]``,
-``radius_m[i]``, ``density_ratio_surface_tension[i]``, matched to the truth by x;
+``radius_m[i]``, ``density_ratio[i]`` (buoyancy only, against the cubic at the true h/R) and
+``density_ratio_surface_tension[i]`` (where the scene models the berry's meniscus), matched to the truth by x;
 values the measurement marks ``model``, ``assumed`` or ``given`` in its ``sources``
 are not measurements and are left out); ``z = (measured - truth) / quoted_err``.
 A failed analysis is a row with quantity ``analysis``, its one-line error in ``measured``.
@@ -20,12 +21,20 @@ files ``coverage_<kind>_floor*.csv``) 30000 + i, the test suite's small version
 (``tests/test_coverage.py``) 40000 + i; nothing else uses these ranges, and
 error floors are set on the floor split only.
 
+``--raytraced`` (float and pile): POV-Ray scenes instead (:data:`RAYTRACED_DRAWS`,
+``validation/povray_scenes.py``: real optics, the front glass and its meniscus, shading, 2-10 min each on
+2 busy cores), seeds 50000 + i (check), 60000 + i (floor), 70000 + i (test), files
+``coverage_<kind>_raytraced[_floor]*.csv``; float berries in the paper's density range 0.6-0.9 or, in 40 %
+of the scenes, 0.3-0.95, the camera level with the surface, 2 cm above or 1 cm below it. The quoted
+errors must cover both sets: the synthetic one alone cannot show what real optics add.
+
 Cluster scenes cost a simulation sweep each (24-73 s); ``--cluster-fit K``
 fits A, Bo and tau on the first K of them and measures only the detection
 quantities (n_berries, boom_radius_px, g_r_peak_r_over_R) on the others; ``--first F --reuse``
 analyses scenes F, F + 1, ... again (e.g. to fit more of them) into ``coverage_<kind>_fromF.csv``.
 
     nice -n 10 python benchmarks/bench_coverage.py [--kinds rise float pile cluster] [--n 40] [--split check]
+    nice -n 10 python benchmarks/bench_coverage.py --raytraced --kinds float pile --n 10 [--split floor]
 """
 
 from __future__ import annotations
@@ -49,6 +58,8 @@ from pipeline.kinds import get_kind  # noqa: E402
 
 OUT = ROOT / "results" / "bench"
 SEED_BASE = {"check": 20000, "floor": 30000, "test": 40000}
+#: the ray-traced set's seeds (``--raytraced``), apart from the synthetic ones and from validation/'s (1-13)
+RAYTRACED_SEED_BASE = {"check": 50000, "floor": 60000, "test": 70000}
 COLUMNS = ["scene", "seed", "quantity", "truth", "measured", "quoted_err", "z"]
 CLUSTER_DETECTION_Q = ("n_berries", "boom_radius_px", "g_r_peak_r_over_R")
 
@@ -120,6 +131,36 @@ DRAWS = {
 }
 
 
+def _raytraced_float(folder: Path, rng: np.random.Generator, seed: int) -> Path:
+    """A POV-Ray float scene (:func:`validation.povray_scenes.make_float`): berries in the paper's density
+    range 0.6-0.9 or a wider one, the camera level with the water, a little above or below it."""
+    from validation.povray_scenes import make_float
+
+    wide = rng.random() < 0.4
+    return make_float(
+        folder,
+        seed,
+        camera_height_m=float(rng.choice([0.001, 0.001, 0.001, 0.02, -0.01])),
+        distance_m=float(rng.uniform(0.45, 0.75)),
+        dyed=bool(rng.random() < 0.5),
+        density_ratio_range=(0.3, 0.95) if wide else (0.6, 0.9),
+        media=str(rng.choice(["float.png", "float.jpg"])),
+    )
+
+
+def _raytraced_pile(folder: Path, rng: np.random.Generator, seed: int) -> Path:
+    """A POV-Ray heap (:func:`validation.povray_scenes.make_pile`) filmed from 0.6-1.3 m."""
+    from validation.povray_scenes import make_pile
+
+    return make_pile(
+        folder, seed, distance_m=float(rng.uniform(0.6, 1.3)), media=str(rng.choice(["pile.png", "pile.jpg"]))
+    )
+
+
+#: kind -> ray-traced scene drawer (``--raytraced``)
+RAYTRACED_DRAWS = {"float": _raytraced_float, "pile": _raytraced_pile}
+
+
 def _z(truth: float, measured: float, err: float) -> float:
     """(measured - truth) / err; an exact quoted value (err 0, e.g. a count) scores 0 when right, inf when wrong."""
     if not math.isfinite(measured):
@@ -147,9 +188,14 @@ def quantity_rows(kind: str, m: dict, truth: dict, only: tuple[str, ...] | None 
             for q, tq in (
                 ("h_over_R", "h_over_R"),
                 ("radius_m", "radius_m"),
+                ("density_ratio", "density_ratio_buoyancy_only"),
                 ("density_ratio_surface_tension", "density_ratio"),
             ):
-                if b.get(q) is not None and b.get(f"{q}_err") is not None:
+                # the surface-tension density is scored only where the scene has the berry's meniscus (a
+                # contact angle in the truth; the POV-Ray scenes model none)
+                if q == "density_ratio_surface_tension" and "contact_angle_deg" not in t:
+                    continue
+                if b.get(q) is not None and b.get(f"{q}_err") is not None and tq in t:
                     rows.append((f"{q}[{i}]", float(t[tq]), float(b[q]), float(b[f"{q}_err"])))
     return rows
 
@@ -176,21 +222,24 @@ def run_kind(
     reuse: bool = False,
     out_csv: Path | None = None,
     first: int = 0,
+    raytraced: bool = False,
 ) -> pd.DataFrame:
     """Render (unless ``reuse`` finds them) and analyse ``n`` scenes of ``kind`` in ``work``; the table of
-    :data:`COLUMNS`, also written to ``out_csv`` (when given) after each scene."""
+    :data:`COLUMNS`, also written to ``out_csv`` (when given) after each scene. ``raytraced``: the POV-Ray
+    scenes of :data:`RAYTRACED_DRAWS` instead of the synthetic ones."""
     from pipeline.core.analysis import analyze
 
+    draws, bases = (RAYTRACED_DRAWS, RAYTRACED_SEED_BASE) if raytraced else (DRAWS, SEED_BASE)
     rows = []
     for i in range(first, first + n):
-        seed = SEED_BASE[split] + i
-        name = f"{kind}-{seed}"
+        seed = bases[split] + i
+        name = f"{kind}{'-rt' if raytraced else ''}-{seed}"
         folder = work / name
         start = time.perf_counter()
         draw_rng = np.random.default_rng([seed, 13])
         try:
             if not (reuse and (folder / "truth.json").is_file()):
-                DRAWS[kind](folder, draw_rng, seed)
+                draws[kind](folder, draw_rng, seed)
             truth = json.loads((folder / "truth.json").read_text())
             if kind == "cluster" and i >= first + cluster_fit:
                 m, only = _cluster_detection(folder), CLUSTER_DETECTION_Q
@@ -233,19 +282,30 @@ def main(argv=None) -> int:
     p.add_argument("--work", type=Path, help="folder for the scenes and their results (default: a temporary one)")
     p.add_argument("--reuse", action="store_true", help="analyse the scenes already rendered in --work again")
     p.add_argument("--first", type=int, default=0, help="start at scene FIRST (files get _fromFIRST): extend a run")
+    p.add_argument(
+        "--raytraced",
+        action="store_true",
+        help=f"POV-Ray scenes (kinds {', '.join(sorted(RAYTRACED_DRAWS))}) instead of synthetic ones (_raytraced files)",
+    )
     a = p.parse_args(argv)
+    if a.raytraced and not set(a.kinds) <= set(RAYTRACED_DRAWS):
+        p.error(f"--raytraced has the kinds {', '.join(sorted(RAYTRACED_DRAWS))} only")
     OUT.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory() as tmp:
         work = a.work or Path(tmp)
         for kind in a.kinds:
             stem = (
                 OUT
-                / f"coverage_{kind}{'' if a.split == 'check' else '_' + a.split}{f'_from{a.first}' if a.first else ''}"
+                / f"coverage_{kind}{'_raytraced' if a.raytraced else ''}{'' if a.split == 'check' else '_' + a.split}"
+                f"{f'_from{a.first}' if a.first else ''}"
             )
-            table = run_kind(kind, a.n, a.split, work, a.cluster_fit, a.reuse, Path(f"{stem}.csv"), a.first)
+            table = run_kind(
+                kind, a.n, a.split, work, a.cluster_fit, a.reuse, Path(f"{stem}.csv"), a.first, a.raytraced
+            )
             summary = summarize(table)
             summary.to_csv(f"{stem}_summary.csv", index=False)
-            print(f"\n{kind} ({a.split} split, {a.n} scenes)\n{summary.to_string(index=False)}\n", flush=True)
+            which = "ray-traced" if a.raytraced else "synthetic"
+            print(f"\n{kind} ({which}, {a.split} split, {a.n} scenes)\n{summary.to_string(index=False)}\n", flush=True)
     return 0
 
 
