@@ -181,3 +181,24 @@ def test_scene_up_and_roi(cranberry, tmp_path):
     proc = cranberry("analyze", str(folder), "--out", str(tmp_path / "out2"), "--quiet")
     assert proc.returncode == 2 and "cut by the right edge" in proc.stderr
     assert not (tmp_path / "out2" / "measurement.json").exists()
+
+
+@pytest.mark.parametrize("n_tops", [4, 15])
+def test_tangent_error_scales_with_the_berry_radius_and_widens_for_few_tops(n_tops):
+    """Tops exactly on a line (no scatter of their own): the slope error is the floor TOP_SCATTER_R R over
+    sqrt(S_uu), widened by Student's t over the normal quantile at n - 2 degrees of freedom, so it doubles
+    with the berries' radius in pixels (a fixed floor in pixels would not) and is wider for 4 tops than for 15."""
+    from scipy import stats
+
+    from pipeline.kinds.pile.measure import TOP_SCATTER_R, tangent_line
+
+    u = np.linspace(0.0, 200.0, 401)
+    h = 100.0 - 0.6 * u
+    tops = np.linspace(20, 380, n_tops).astype(int)
+    outer = np.ones(u.size, bool)
+    widen = stats.t.ppf(0.975, n_tops - 2) / stats.norm.ppf(0.975)
+    sxx = float(np.sum((u[tops] - u[tops].mean()) ** 2))
+    for radius in (6.0, 12.0):
+        line = tangent_line(u, h, tops, outer, radius)
+        assert line.slope == pytest.approx(-0.6)
+        assert line.slope_err == pytest.approx(widen * TOP_SCATTER_R * radius / np.sqrt(sxx), rel=1e-6)

@@ -19,8 +19,16 @@ estimators are computed per flank:
     lower than 2R (the toe berry resting on the plate) are left out, and a
     line is fitted to the rest (Huber from 4 tops, least squares from 2).
     Its slope error is sigma / sqrt(sum (u_i - u_mean)^2), sigma the tops'
-    residual scale but at least EDGE_PX (the location of one berry's top
-    edge); one point per berry, so no correlation inflation. With fewer
+    residual scale but at least TOP_SCATTER_R R: how far a top stands off
+    the tangent line depends on the berry's size and how it sits, a fraction
+    of the berries' radius (in pixels it grows with the berries' size in the
+    picture; a few tops' own scatter can fall well below it by chance). It
+    is set on the coverage benchmark's floor seeds, synthetic and ray-traced
+    (``benchmarks/bench_coverage.py --split floor [--raytraced]``). One point
+    per berry, so no correlation inflation; a few tops' scatter is itself
+    uncertain, so the error is widened by t_0.975(n - 2) / z_0.975 (Student's
+    t over the normal quantile, n tops, at least 1 degree of freedom: 2.2 at
+    4 tops, 1.1 at 15) and its 2-sigma interval is a 95 % one. With fewer
     than 2 tops, the envelope line of the band between those exclusions
     is used instead (the ``envelope`` estimator).
 ``envelope``
@@ -58,7 +66,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import ndimage, optimize, signal
+from scipy import ndimage, optimize, signal, stats
 
 from pipeline._shared.numerics import Line, correlation_length, huber_line, line_errors, robust_sigma, weighted_line
 
@@ -67,8 +75,10 @@ WINDOW = 0.4
 ESTIMATORS = ("tangent", "envelope", "whole", "lower", "window", "height")
 #: the estimators of the same line as ``tangent`` (its systematic error); the others are shown for comparison
 SAME_LINE = ("envelope",)
-#: the upper envelope's regression quantile; a berry top's prominence (px, at least); one top's edge location (px)
-ENVELOPE_QUANTILE, TOP_PROMINENCE_PX, EDGE_PX = 0.9, 0.5, 0.5
+#: the upper envelope's regression quantile; a berry top's prominence (px, at least)
+ENVELOPE_QUANTILE, TOP_PROMINENCE_PX = 0.9, 0.5
+#: the least scatter of the berry tops about the tangent line, in berry radii (module docstring)
+TOP_SCATTER_R = 0.05
 
 
 def _correlated(line: Line) -> Line:
@@ -163,14 +173,19 @@ def envelope_line(u: np.ndarray, h: np.ndarray, outer: np.ndarray) -> Line | Non
     return _correlated(line_errors(u[outer], h[outer], a, b))
 
 
-def tangent_line(u: np.ndarray, h: np.ndarray, tops: np.ndarray, outer: np.ndarray) -> Line | None:
-    """The line through the berry tops among the ``outer`` columns (see the module docstring), or None."""
+def tangent_line(u: np.ndarray, h: np.ndarray, tops: np.ndarray, outer: np.ndarray, radius: float) -> Line | None:
+    """The line through the berry tops among the ``outer`` columns (see the module docstring), or None;
+    ``radius``: the berries' (px)."""
     keep = tops[outer[tops]]
+    floor = TOP_SCATTER_R * radius
+    widen = float(stats.t.ppf(0.975, max(keep.size - 2, 1)) / stats.norm.ppf(0.975))
     if keep.size >= 4:
-        return huber_line(u[keep], h[keep], floor=EDGE_PX)
-    if keep.size >= 2 and np.ptp(u[keep]) > 0:
-        return weighted_line(u[keep], h[keep], floor=EDGE_PX)
-    return envelope_line(u, h, outer)
+        line = huber_line(u[keep], h[keep], floor=floor)
+    elif keep.size >= 2 and np.ptp(u[keep]) > 0:
+        line = weighted_line(u[keep], h[keep], floor=floor)
+    else:
+        return envelope_line(u, h, outer)
+    return line._replace(cov=line.cov * widen**2)
 
 
 def flank(
@@ -179,7 +194,7 @@ def flank(
     """The estimators on one flank (``sign`` +1 for the left flank, -1 for the right); u sorted."""
     out: dict = {}
     outer = _outer(u, h, apex_u, radius)
-    tangent, envelope = tangent_line(u, h, tops, outer), envelope_line(u, h, outer)
+    tangent, envelope = tangent_line(u, h, tops, outer, radius), envelope_line(u, h, outer)
     if tangent is None:
         raise ValueError("too few profile points on a flank for a tangent line")
     out["tangent"], out["tangent_err"] = _angle(tangent, sign)
