@@ -94,6 +94,14 @@ def test_float_cranberries_in_the_papers_range(tmp_path):
     errors = _berry_errors(m, truth)
     assert len(errors) == len(truth["berries"]) == 4, m["warnings"]
     assert all(abs(e) < 0.02 and abs(z) < 2 for e, z in errors), errors
+    # radius_m is the R h/R is in: the vertical semi-axis where it is used (the cap's circle of these 5 %
+    # oblong berries, on a short arc, is 4-36 % larger), within 3 % of the true one (1-2 % in pixels, ~1 % scale)
+    vertical = [b for b in m["berries"] if b["radius_vertical_px"] is not None]
+    assert vertical
+    for b in vertical:
+        t = min(truth["berries"], key=lambda t: abs(t["x_px"] - b["x_px"]))
+        assert b["radius_vertical_px_err"] > 0
+        assert abs(b["radius_m"] - t["radius_m"]) < 0.03 * t["radius_m"], (b, t)
 
 
 def test_float_camera_above_the_surface_is_honest(floats):

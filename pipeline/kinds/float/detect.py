@@ -53,7 +53,8 @@ evenly spaced frames; berries are matched to the first frame's by x.
 Output columns (one row per berry and frame): ``frame, t_s, berry, x_px,
 y_px, radius_px, radius_err_px, h_px, h_over_R, h_over_R_err, waterline_y_px,
 waterline_err_px, waterline_slope, n_points, arc_deg, band_px, rms_px,
-cut_by_edge, thin_cap, radius_vertical_px, surface_band_px, contact_angle_deg,
+cut_by_edge, thin_cap, radius_vertical_px, radius_vertical_err_px (the vertical semi-axis where h/R is in it,
+else NaN), surface_band_px, contact_angle_deg,
 contact_angle_err_deg, contact_angle_note, meniscus_cover_px``.
 """
 
@@ -506,6 +507,7 @@ class BerryFit:
     cut_by_edge: bool
     thin_cap: bool
     radius_vertical_px: float  # half the berry's vertical extent where its submerged bottom is seen (else NaN)
+    radius_vertical_err_px: float  # its error, the one h/R carries (NaN with it)
 
 
 def camera_off_level(line: Waterline, ell_px: float) -> bool:
@@ -650,23 +652,25 @@ def fit_berry(img, region: np.ndarray, line: Waterline, noise: float, ell_px: fl
     r_err = float(math.sqrt(max(cov[2, 2], 0.0)))
     g = np.array([line.c1 * cosb / r, -cosb / r, dist / r**2])
     var = float(g @ cov @ g) + (cosb * wl_err / r) ** 2
-    r_vert = math.nan
+    r_vert = r_vert_err = math.nan
     bottom = submerged_bottom(img, cx, cy, r)
     if bottom is not None:
         r_vert = 0.5 * (bottom - (cy - r))  # half the vertical extent, top of the fitted arc to the bottom
+        # half the quadrature sum of the bottom's and the arc top's (cy - R) errors
         r_vert_err = 0.5 * math.hypot(BOTTOM_ERR_PX, math.sqrt(max(cov[1, 1] + r_fit_var, 0.0)))
         diff = abs(r_vert - r)
-        # the berry's own bottom (within OBLONG_MAX of the circle, or of its short arc's errors, and below the
+        # the berry's own bottom (within OBLONG_MAX of the circle, or of 3 of its R's errors: the short arc's
+        # systematic and the outline's scatter, which a poor fit to a short arc makes large; and below the
         # level by MIN_BOTTOM_DEPTH_R: not the waterline's own edge), and either
-        # an oblong berry (beyond OBLONG_REL and 3 standard errors of the difference) or a circle whose short
+        # an oblong berry (beyond OBLONG_REL and 3 standard errors of the difference) or a circle whose
         # arc leaves R twice as uncertain as the bottom: h/R in the vertical semi-axis
-        own = diff < OBLONG_MAX * r + 3.0 * r_syst and bottom - y_line > MIN_BOTTOM_DEPTH_R * r
+        own = diff < OBLONG_MAX * r + 3.0 * r_err and bottom - y_line > MIN_BOTTOM_DEPTH_R * r
         oblong = diff > max(OBLONG_REL * r, 3.0 * math.hypot(r_vert_err, r_err))
-        if own and (oblong or r_syst > 2.0 * r_vert_err):
+        if own and (oblong or r_err > 2.0 * r_vert_err):
             hr = h_px / r_vert
-            var = h_err2 / r_vert**2 + (hr * BOTTOM_ERR_PX / r_vert) ** 2
+            var = h_err2 / r_vert**2 + (hr * r_vert_err / r_vert) ** 2
         else:
-            r_vert = math.nan  # not used: not reported
+            r_vert = r_vert_err = math.nan  # not used: not reported
     if hr - 3.0 * math.sqrt(var) > 2.0:  # a cap taller than the whole sphere: it hangs above the water
         return (
             f"{NOT_A_BERRY}: its cap stands h/R = {hr:.2f} above the water, more than a whole sphere "
@@ -689,6 +693,7 @@ def fit_berry(img, region: np.ndarray, line: Waterline, noise: float, ell_px: fl
         cut,
         bool(r_err > R_WARN_REL * r),
         r_vert,
+        r_vert_err,
     )
 
 
@@ -763,6 +768,7 @@ COLUMNS = [
     "cut_by_edge",
     "thin_cap",
     "radius_vertical_px",
+    "radius_vertical_err_px",
     "surface_band_px",
     "contact_angle_deg",
     "contact_angle_err_deg",
@@ -853,6 +859,7 @@ def detect(scene: Scene, progress: bool = False) -> Detections:
                     fit.cut_by_edge,
                     fit.thin_cap,
                     fit.radius_vertical_px,
+                    fit.radius_vertical_err_px,
                     line.surface_band_px,
                     theta,
                     theta_err,

@@ -147,10 +147,14 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
         notes = []
         hr, hr_err = b["h_over_R"], b["h_over_R_err"]
         r_px_err = math.hypot(b["radius_px_err"], RADIUS_SYST_PX)
-        radius_m, radius_err = b["radius_px"] / scene.px_per_m, r_px_err / scene.px_per_m
+        rv = b["radius_vertical_px"]
+        # radius_m is the R that h/R is in: the vertical semi-axis where it is used, else the cap's circle
+        r_used, r_used_err = b["radius_px"], r_px_err
+        if math.isfinite(rv):
+            r_used, r_used_err = rv, math.hypot(b["radius_vertical_err_px"], RADIUS_SYST_PX)
+        radius_m, radius_err = r_used / scene.px_per_m, r_used_err / scene.px_per_m
         if b["cut_by_edge"]:
             notes.append("cut by the image edge: fitted on the visible arc only, left out of h_over_R_mean")
-        rv = b["radius_vertical_px"]
         if b["thin_cap"]:
             notes.append(
                 f"R poorly constrained by the short arc of the cap above the waterline (R = {b['radius_px']:.1f} "
@@ -222,6 +226,7 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
                 "rms_px": b["rms_px"],
                 "cut_by_edge": b["cut_by_edge"],
                 "radius_vertical_px": b["radius_vertical_px"],
+                "radius_vertical_px_err": b["radius_vertical_err_px"],
                 "contact_angle_deg": theta,
                 "contact_angle_deg_err": theta_err,
                 "contact_angle_source": theta_source,

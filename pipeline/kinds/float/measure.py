@@ -51,6 +51,16 @@ def _contact(rows) -> dict:
     }
 
 
+def _vertical(rows) -> dict:
+    """The vertical semi-axis h/R is in (px) and its error, averaged as R is (:func:`_mean_err`) over the frames
+    that use it; NaN where none does (or the detections have no such column)."""
+    used = rows[np.isfinite(rows["radius_vertical_px"].to_numpy(float))] if "radius_vertical_px" in rows else rows[:0]
+    if used.empty:
+        return {"radius_vertical_px": math.nan, "radius_vertical_err_px": math.nan}
+    rv, rv_err = _mean_err(used["radius_vertical_px"].to_numpy(float), used["radius_vertical_err_px"].to_numpy(float))
+    return {"radius_vertical_px": rv, "radius_vertical_err_px": rv_err}
+
+
 def measure(scene: Scene, detections: Detections) -> list[dict]:
     """One dict per berry, left to right: position, R, h/R with errors, frame count and flags."""
     table = detections.table
@@ -79,9 +89,7 @@ def measure(scene: Scene, detections: Detections) -> list[dict]:
                 "rms_px": float(rows["rms_px"].median()),
                 "cut_by_edge": bool(rows["cut_by_edge"].astype(bool).any()),
                 "thin_cap": bool(rows["thin_cap"].astype(bool).any()),
-                "radius_vertical_px": float(rows["radius_vertical_px"].mean())
-                if "radius_vertical_px" in rows
-                else math.nan,
+                **_vertical(rows),
                 **_contact(rows),
             }
         )
