@@ -1,7 +1,7 @@
 """A cranberry bobbing at the surface after its rise: the linearised heave oscillator, SI units.
 
 The rise model's forces (:mod:`models.rise`: buoyancy, added mass, drag),
-linearised about the floating equilibrium of :mod:`models.floating` (pure
+linearised about the floating equilibrium of :mod:`models.buoyancy` (pure
 buoyancy: cap height x = h/R of the cubic, V_sub = rho V with
 rho = rho_c/rho_f and V = 4/3 pi R^3). A vertical displacement zeta of the
 berry changes the buoyancy by -rho_f g pi a^2 zeta, with the waterline
@@ -63,8 +63,8 @@ import numpy as np
 
 from models import water
 from models._validate import nonnegative, open_unit, positive, scalar_or_array
+from models.buoyancy import cap_height_ratio
 from models.constants import DRAG_COEFFICIENT, STANDARD_GRAVITY
-from models.floating import cap_height_ratio
 
 #: Hulme (1982), heave of a floating hemisphere of radius a: K a, a33 = A/(rho V_h), b33 = B/(rho V_h omega)
 HULME_KA = np.array([0.0, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.2, 1.4, 1.6, 1.8, 2.0, 2.5, 3.0])
@@ -80,7 +80,7 @@ _WHY = " (rho_c/rho_f: a berry floats only below 1)"
 
 
 def waterline_radius_ratio(density_ratio):
-    """a/R = sqrt(x (2 - x)) at the cubic's cap height x = h/R (:func:`models.floating.cap_height_ratio`)."""
+    """a/R = sqrt(x (2 - x)) at the cubic's cap height x = h/R (:func:`models.buoyancy.cap_height_ratio`)."""
     x = np.asarray(cap_height_ratio(open_unit("density_ratio", density_ratio, _WHY)))
     return scalar_or_array(np.sqrt(x * (2.0 - x)))
 

@@ -2,19 +2,9 @@
 
 Pure buoyancy
 -------------
-Archimedes for a sphere of radius R with a cap of height h above the
-waterline (paper eq. for Fig. 3c):
-
-    rho_c / rho_f = 1 - (3/4 (h/R)^2 - 1/4 (h/R)^3) = (2 - h/R)^2 (1 + h/R) / 4.
-
-The factored right-hand form is used for the forward map: it has no
-cancellation as h/R -> 2. The inverse takes the trigonometric root of the
-cubic x^3 - 3 x^2 + 4 (1 - rho) = 0 that lies in [0, 2]:
-
-    x = 2 sin^2(a/6) + sqrt(3) sin(a/3),   a = 2 atan2(sqrt(1 - rho), sqrt(rho)),
-
-which keeps full relative accuracy at both double-root ends
-(rho -> 1: x ~ sqrt(4 (1 - rho) / 3); rho -> 0: x -> 2 - sqrt(4 rho / 3)).
+Archimedes' cubic alone, h/R against rho_c/rho_f and back, is
+:mod:`models.buoyancy` (imported here: ``floating.cap_height_ratio`` and the
+others are the same functions).
 
 With surface tension
 --------------------
@@ -81,6 +71,10 @@ from scipy.special import k0e, k1e
 
 from models import water
 from models._validate import positive, scalar_or_array
+from models.buoyancy import cap_height_derivative as cap_height_derivative  # the cubic, re-exported
+from models.buoyancy import cap_height_ratio as cap_height_ratio
+from models.buoyancy import density_ratio_derivative as density_ratio_derivative
+from models.buoyancy import density_ratio_from_cap as density_ratio_from_cap
 from models.constants import STANDARD_GRAVITY
 
 #: inclination at which the far-field linear solution hands over to the nonlinear ODE
@@ -91,36 +85,6 @@ _ALPHA_EDGE = 1e-6
 _PSI_LINEAR = 1e-6
 #: fixed RK4 steps in ln(phi) from 1e-8 to psi (step <= 0.01: relative error about 1e-10)
 _RK4_STEPS = 2400
-
-
-def cap_height_ratio(density_ratio):
-    """h/R in [0, 2]: the physical root of the buoyancy cubic for rho_c/rho_f in [0, 1]."""
-    rho = np.asarray(density_ratio, dtype=float)
-    if not np.all(np.isfinite(rho)) or np.any(rho < 0) or np.any(rho > 1):
-        raise ValueError(f"density_ratio must lie in [0, 1] for a floating berry, got {density_ratio!r}")
-    a = 2.0 * np.arctan2(np.sqrt(1.0 - rho), np.sqrt(rho))
-    return scalar_or_array(2.0 * np.sin(a / 6.0) ** 2 + np.sqrt(3.0) * np.sin(a / 3.0))
-
-
-def density_ratio_from_cap(h_over_R):
-    """rho_c/rho_f = (2 - h/R)^2 (1 + h/R) / 4 for h/R in [0, 2]."""
-    x = np.asarray(h_over_R, dtype=float)
-    if not np.all(np.isfinite(x)) or np.any(x < 0) or np.any(x > 2):
-        raise ValueError(f"h_over_R must lie in [0, 2], got {h_over_R!r}")
-    return scalar_or_array((2.0 - x) ** 2 * (1.0 + x) / 4.0)
-
-
-def density_ratio_derivative(h_over_R):
-    """d(rho_c/rho_f)/d(h/R) = -3/4 h/R (2 - h/R), for error propagation."""
-    x = np.asarray(h_over_R, dtype=float)
-    return scalar_or_array(-0.75 * x * (2.0 - x))
-
-
-def cap_height_derivative(density_ratio):
-    """d(h/R)/d(rho_c/rho_f) = -4 / (3 x (2 - x)) at x = h/R(rho); infinite at rho = 0 and 1."""
-    x = np.asarray(cap_height_ratio(density_ratio), dtype=float)
-    with np.errstate(divide="ignore"):
-        return scalar_or_array(-4.0 / (3.0 * x * (2.0 - x)))
 
 
 # -- surface tension ---------------------------------------------------------------

@@ -1,0 +1,56 @@
+"""Pure buoyancy of a cranberry floating at rest (paper Sec. III, Fig. 3c), dimensionless.
+
+Archimedes for a sphere of radius R with a cap of height h above the
+waterline (paper eq. for Fig. 3c):
+
+    rho_c / rho_f = 1 - (3/4 (h/R)^2 - 1/4 (h/R)^3) = (2 - h/R)^2 (1 + h/R) / 4.
+
+The factored right-hand form is used for the forward map: it has no
+cancellation as h/R -> 2. The inverse takes the trigonometric root of the
+cubic x^3 - 3 x^2 + 4 (1 - rho) = 0 that lies in [0, 2]:
+
+    x = 2 sin^2(a/6) + sqrt(3) sin(a/3),   a = 2 atan2(sqrt(1 - rho), sqrt(rho)),
+
+which keeps full relative accuracy at both double-root ends
+(rho -> 1: x ~ sqrt(4 (1 - rho) / 3); rho -> 0: x -> 2 - sqrt(4 rho / 3)).
+
+Surface tension's correction to it is :mod:`models.floating`; this module
+holds only the cubic, so that what needs it (the bobbing of
+:mod:`models.bobbing`) does not import the meniscus solver and its numba.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from models._validate import scalar_or_array
+
+
+def cap_height_ratio(density_ratio):
+    """h/R in [0, 2]: the physical root of the buoyancy cubic for rho_c/rho_f in [0, 1]."""
+    rho = np.asarray(density_ratio, dtype=float)
+    if not np.all(np.isfinite(rho)) or np.any(rho < 0) or np.any(rho > 1):
+        raise ValueError(f"density_ratio must lie in [0, 1] for a floating berry, got {density_ratio!r}")
+    a = 2.0 * np.arctan2(np.sqrt(1.0 - rho), np.sqrt(rho))
+    return scalar_or_array(2.0 * np.sin(a / 6.0) ** 2 + np.sqrt(3.0) * np.sin(a / 3.0))
+
+
+def density_ratio_from_cap(h_over_R):
+    """rho_c/rho_f = (2 - h/R)^2 (1 + h/R) / 4 for h/R in [0, 2]."""
+    x = np.asarray(h_over_R, dtype=float)
+    if not np.all(np.isfinite(x)) or np.any(x < 0) or np.any(x > 2):
+        raise ValueError(f"h_over_R must lie in [0, 2], got {h_over_R!r}")
+    return scalar_or_array((2.0 - x) ** 2 * (1.0 + x) / 4.0)
+
+
+def density_ratio_derivative(h_over_R):
+    """d(rho_c/rho_f)/d(h/R) = -3/4 h/R (2 - h/R), for error propagation."""
+    x = np.asarray(h_over_R, dtype=float)
+    return scalar_or_array(-0.75 * x * (2.0 - x))
+
+
+def cap_height_derivative(density_ratio):
+    """d(h/R)/d(rho_c/rho_f) = -4 / (3 x (2 - x)) at x = h/R(rho); infinite at rho = 0 and 1."""
+    x = np.asarray(cap_height_ratio(density_ratio), dtype=float)
+    with np.errstate(divide="ignore"):
+        return scalar_or_array(-4.0 / (3.0 * x * (2.0 - x)))
