@@ -6,9 +6,10 @@ import av
 import numpy as np
 
 from pipeline._shared import annotate
-from pipeline._shared.annotate import AnnotatedVideo, Marks, pick_frames
+from pipeline._shared.annotate import AnnotatedVideo, KeptFrames, Marks, pick_frames, with_kept_frames
 from pipeline._shared.camera import VideoWriter
 from pipeline.core.atomic import write_output
+from pipeline.core.media import Media
 
 
 def test_pick_frames_keeps_first_and_last_and_at_most_the_limit():
@@ -87,3 +88,68 @@ def test_the_cluster_model_crosses_are_the_boom_centre_plus_the_simulated_positi
     np.testing.assert_allclose(video.marks[5].model, [[103.0, 85.0], [123.0, 105.0]])
     assert len(video.marks[4].tracked) == 2 and len(video.marks[6].tracked) == 1
     assert video.marks[6].label == "t = 1.00 s, rms model - tracked 0.50 R"
+
+
+def _decoded(path):
+    with av.open(str(path)) as container:
+        return [f.to_ndarray(format="rgb24") for f in container.decode(container.streams.video[0])]
+
+
+def test_kept_frames_make_the_same_video_without_decoding_the_media_again(tmp_path, monkeypatch):
+    """Frames kept while the media is decoded once (every frame offered, as a tracker does) give the video
+    drawn from the media decoded again, pixel for pixel, and the media is not opened a second time."""
+    monkeypatch.setattr(annotate, "MAX_SIDE_PX", 150)
+    media = tmp_path / "ramp.mp4"
+    n = annotate.MAX_FRAMES + 20
+    with VideoWriter(media, 30) as writer:
+        for i in range(n):
+            writer.write(np.full((100, 300, 3), 40 + 2 * i, np.uint8), i / 30)
+    kept = KeptFrames(Media(media))
+    for frame in Media(media):
+        kept.offer(frame)
+    shown = pick_frames(np.arange(n))
+    assert sorted(kept.frames) == list(shown) and len(shown) == annotate.MAX_FRAMES
+    assert kept.frames[0].shape == (50, 150, 3) and kept.width == 300  # scaled by 1/2, even sides
+    marks = {
+        int(f): Marks(np.array([[100.0, 50.0]]), np.array([20.0]), np.array([[200.0, 50.0]]), f"t = {f / 30:.2f} s")
+        for f in shown
+    }
+    video = AnnotatedVideo(media, None, marks)
+    decoded = write_output(tmp_path / "decoded.mp4", video)
+
+    def no_decoding(*args, **kwargs):
+        raise AssertionError("the media was decoded again")
+
+    monkeypatch.setattr("pipeline.core.media.Media.__iter__", no_decoding)
+    (given,) = with_kept_frames({annotate.ANNOTATED: video}, kept).values()
+    assert given.kept is kept
+    from_kept = write_output(tmp_path / "kept.mp4", given)
+    first, second = _decoded(decoded), _decoded(from_kept)
+    assert len(first) == len(second) == len(shown) and all(np.array_equal(a, b) for a, b in zip(first, second))
+
+
+def test_a_video_marking_frames_that_were_not_kept_decodes_the_media():
+    """Kept frames that miss a marked frame are not used (the media is decoded instead), nor another media's."""
+    kept = KeptFrames.__new__(KeptFrames)
+    kept.media, kept.frames, kept.width = annotate.Path("a.mp4"), {0: np.zeros((2, 2, 3), np.uint8)}, 2
+    marks = {f: Marks(np.empty((0, 2)), np.empty(0), np.empty((0, 2)), "") for f in (0, 1)}
+    assert not kept.hold(marks) and kept.hold([0])
+    other = AnnotatedVideo(annotate.Path("b.mp4"), None, marks)
+    assert with_kept_frames({"v": other}, kept)["v"].kept is None
+
+
+def test_a_rise_analysis_decodes_its_video_once(rise_scenes, tmp_path, monkeypatch):
+    """`cranberry analyze` of a rise: the annotated video is drawn on the frames kept while tracking."""
+    from pipeline.core import media as media_module
+    from pipeline.core.analysis import analyze
+
+    passes = []
+    decode = media_module.Media._video_frames
+
+    def counted(self):
+        passes.append(self.path.name)
+        yield from decode(self)
+
+    monkeypatch.setattr(media_module.Media, "_video_frames", counted)
+    analyze(rise_scenes["default"], tmp_path)
+    assert len(passes) == 1 and len(_decoded(tmp_path / annotate.ANNOTATED)) == annotate.MAX_FRAMES

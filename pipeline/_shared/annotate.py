@@ -11,14 +11,20 @@ frames per second), so a 2 s rise at 120 fps plays as an 8 s slow motion.
 
 A kind's ``analyze`` stage returns an :class:`AnnotatedVideo` among its
 outputs; :func:`pipeline.core.atomic.write_output` (the driver) writes it by
-calling :meth:`AnnotatedVideo.write_video`, which decodes the media once more.
+calling :meth:`AnnotatedVideo.write_video`. A detector that keeps the frames
+the video will show while it decodes the media (:class:`KeptFrames`, scaled
+down as they are shown: at most :data:`MAX_FRAMES` x :data:`MAX_SIDE_PX`^2 x 3
+bytes, 98 MB for a square picture, 55 MB for 16:9) hands them to the driver
+in :attr:`pipeline.core.detections.Detections.kept_frames`, and the video is
+drawn on them (:func:`with_kept_frames`); without them (detections read from a file, or frames missing)
+:meth:`AnnotatedVideo.write_video` decodes the media once more.
 """
 
 from __future__ import annotations
 
 import warnings
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -63,39 +69,96 @@ def pick_frames(frames, limit: int = MAX_FRAMES) -> np.ndarray:
     return frames[np.unique(np.round(np.linspace(0, frames.size - 1, limit)).astype(int))]
 
 
+def shown_size(width: int, height: int) -> tuple[int, int]:
+    """(width, height) of a frame of ``width`` x ``height`` px in the annotated video: scaled down (never up)
+    so its longer side is at most :data:`MAX_SIDE_PX`, each side even (yuv420p)."""
+    scale = min(1.0, MAX_SIDE_PX / max(width, height))
+    return 2 * round(width * scale / 2), 2 * round(height * scale / 2)
+
+
+class KeptFrames:
+    """The frames an annotated video of ``media`` (a :class:`pipeline.core.media.Media`) shows, kept while a
+    detector decodes it.
+
+    The frames are those :func:`pick_frames` chooses out of ``range(n)``, n the
+    container's frame count: a video whose marks are on every frame (an
+    analysis that tracked them all) shows exactly these. Each is kept RGB,
+    scaled down as :func:`shown_size` says: at most :data:`MAX_FRAMES` frames
+    of at most :data:`MAX_SIDE_PX`^2 x 3 bytes. A media whose frame count is
+    unknown keeps none.
+    """
+
+    def __init__(self, media):
+        self.media = Path(media.path)
+        n = media.info.n_frames or 0
+        self.wanted = frozenset(int(f) for f in pick_frames(np.arange(n))) if n > 0 else frozenset()
+        self.frames: dict[int, np.ndarray] = {}
+        self.width = 0  # of the full-size upright frames, px
+
+    def offer(self, frame) -> None:
+        """Keep ``frame`` (a :class:`pipeline.core.media.Frame`) when the annotated video shows it."""
+        if frame.index in self.wanted:
+            self.width = frame.size[0]
+            self.frames[frame.index] = frame.rgb(shown_size(*frame.size))
+
+    def hold(self, indices) -> bool:
+        """Whether every frame index of ``indices`` is kept."""
+        return all(int(f) in self.frames for f in indices)
+
+
+def with_kept_frames(outputs: dict, kept: KeptFrames | None) -> dict:
+    """``outputs`` (a stage's, name -> content) with each :class:`AnnotatedVideo` of ``kept``'s media given them."""
+    if kept is None:
+        return outputs
+    return {
+        name: replace(c, kept=kept) if isinstance(c, AnnotatedVideo) and Path(c.media) == kept.media else c
+        for name, c in outputs.items()
+    }
+
+
 @dataclass(frozen=True)
 class AnnotatedVideo:
     """The annotated copy of ``media``: ``marks`` maps a frame index to what is drawn on it (other frames
-    skipped); the model's crosses have half-width ``cross`` times the median tracked radius."""
+    skipped); the model's crosses have half-width ``cross`` times the median tracked radius. ``kept``: the
+    frames a detector kept while it decoded the media (:class:`KeptFrames`); when they hold every marked frame
+    they are drawn on instead of decoding the media again."""
 
     media: Path
     frame_rate: float | None
     marks: Mapping[int, Marks]
     cross: float = 0.6
+    kept: KeptFrames | None = field(default=None, repr=False)
 
     def write_video(self, path: str | Path) -> None:
-        """Decode the media, draw the marks on the chosen frames (scaled down) and encode them to ``path``.
+        """Draw the marks on the chosen frames (scaled down) and encode them to ``path``.
 
-        The media's own warnings (frame rate, dropped frames) were given when it was tracked: not again here.
+        The frames are the ``kept`` ones when they hold all the marked ones, else the media decoded again
+        (its own warnings, frame rate and dropped frames, were given when it was tracked: not again here).
         """
         from pipeline._shared.camera import VideoWriter
+
+        fps = float(np.clip(len(self.marks) / PLAYBACK_S, *PLAYBACK_FPS))
+        with VideoWriter(path, fps, crf=CRF) as writer:
+            for n, (index, img, width) in enumerate(self._frames()):
+                img = np.array(img, order="C")  # OpenCV draws in place, on a contiguous copy (kept ones stay)
+                draw(img, self.marks[index], img.shape[1] / width, self.cross)
+                writer.write(img, n / fps)
+
+    def _frames(self):
+        """(frame index, RGB at :func:`shown_size`, full width in px) of each marked frame, in order."""
+        if self.kept is not None and self.kept.hold(self.marks):
+            for index in sorted(self.marks):
+                yield index, self.kept.frames[index], self.kept.width
+            return
         from pipeline.core.errors import DataWarning
         from pipeline.core.media import Media
 
         last = max(self.marks)
-        fps = float(np.clip(len(self.marks) / PLAYBACK_S, *PLAYBACK_FPS))
-        with VideoWriter(path, fps, crf=CRF) as writer, warnings.catch_warnings():
+        with warnings.catch_warnings():
             warnings.simplefilter("ignore", DataWarning)
-            n = 0
             for frame in Media(self.media, self.frame_rate):
                 if frame.index in self.marks:
-                    width, height = frame.size
-                    scale = min(1.0, MAX_SIDE_PX / max(width, height))
-                    size = (2 * round(width * scale / 2), 2 * round(height * scale / 2))  # even sides: yuv420p
-                    img = np.ascontiguousarray(frame.rgb(size))  # OpenCV draws in place, on contiguous arrays
-                    draw(img, self.marks[frame.index], size[0] / width, self.cross)
-                    writer.write(img, n / fps)
-                    n += 1
+                    yield frame.index, frame.rgb(shown_size(*frame.size)), frame.size[0]
                 if frame.index >= last:
                     break
 

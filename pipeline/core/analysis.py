@@ -15,6 +15,7 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
+from pipeline._shared.annotate import with_kept_frames
 from pipeline.core.atomic import write_json, write_outputs
 from pipeline.core.detections import Detections
 from pipeline.core.media import Media
@@ -117,7 +118,7 @@ def analyze(
     fit_start = time.perf_counter()
     scene, detections = to_plane(scene, detections)
     result = kind.stages().analyze(scene, detections, out_dir)
-    write_outputs(out_dir, result.outputs)
+    write_outputs(out_dir, with_kept_frames(result.outputs, detections.kept_frames))  # no second decoding
     fit_s = time.perf_counter() - fit_start
     tracked_here = detections_csv is None
     runtime = (time.perf_counter() - start) if tracked_here else detections.runtime_s + fit_s

@@ -26,6 +26,9 @@ class Detections:
     #: files the track step writes beside the detections (name -> content, as
     #: :func:`pipeline.core.atomic.write_output` takes it); not read back by :meth:`load`
     outputs: dict = field(default_factory=dict)
+    #: the annotated video's frames, kept while the media was decoded for the detections (a
+    #: :class:`pipeline._shared.annotate.KeptFrames`, or None); in memory only, neither saved nor loaded
+    kept_frames: object = field(default=None, repr=False)
 
     def save(self, out_dir: str | Path) -> None:
         out_dir = Path(out_dir)

@@ -18,6 +18,7 @@ import numpy as np
 import pandas as pd
 from tqdm import tqdm
 
+from pipeline._shared.annotate import KeptFrames
 from pipeline._shared.numerics import redness
 from pipeline.core.detections import Detections
 from pipeline.core.errors import CranberryError
@@ -34,7 +35,8 @@ def _red_map(y: np.ndarray, cb: np.ndarray, cr: np.ndarray) -> tuple[np.ndarray,
 
 def detect(scene: Scene, progress: bool = False) -> Detections:
     media = Media(scene.media, scene.frame_rate)
-    table, crops = _track(scene, media, None, progress)
+    kept = KeptFrames(media)  # the annotated video's frames, from this pass (the only one, mostly)
+    table, crops = _track(scene, media, None, progress, kept)
     warnings = list(media.warnings)
     if table["found"].mean() < MIN_FOUND_FRACTION:  # a busy backdrop hides the berry: subtract it
         background = static_background(Media(scene.media, scene.frame_rate))
@@ -56,6 +58,7 @@ def detect(scene: Scene, progress: bool = False) -> Detections:
             "n_frames": int(len(table)),
             "chroma_step": table.attrs["chroma_step"],
         },
+        kept_frames=kept,
     )
     if crops:
         from pipeline.kinds.rise.contact_sheet import contact_sheet
@@ -98,8 +101,9 @@ def static_background(media: Media) -> np.ndarray | None:
     return np.percentile(np.stack(samples), BACKGROUND_PERCENTILE, axis=0).astype(np.float32)
 
 
-def _track(scene: Scene, media: Media, background: np.ndarray | None, progress: bool):
-    """(detections table, contact-sheet crops) of one pass; ``background`` is subtracted from the redness."""
+def _track(scene: Scene, media: Media, background: np.ndarray | None, progress: bool, kept: KeptFrames | None = None):
+    """(detections table, contact-sheet crops) of one pass; ``background`` is subtracted from the redness;
+    ``kept`` keeps the annotated video's frames."""
     rows = []
     last: list[tuple[float, float, float]] = []  # (t, x, y) in plane pixels
     radius = None
@@ -109,6 +113,8 @@ def _track(scene: Scene, media: Media, background: np.ndarray | None, progress: 
     sheet_every = max(1, (n_total or 240) // 12)
     step = 1
     for frame in tqdm(media, total=n_total, disable=not progress, desc=f"track {scene.name}", unit="frame"):
+        if kept is not None:
+            kept.offer(frame)
         luma, cb, cr, step = frame.chroma()
         h, w = cb.shape
         x_lo, y_lo, x_hi, y_hi = (v // step for v in scene.roi_box(w * step, h * step, min_size=8))
