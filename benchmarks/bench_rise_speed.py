@@ -9,9 +9,11 @@ that decodes every frame with PyAV and nothing else, and (b) a fresh
 figures, writes). The figure of merit is the ratio of their throughputs,
 decode wall time / analyze wall time (goal >= 0.7 on 5 s, >= 0.9 on 60 s).
 Each process's CPU time is recorded beside its wall time (the machine may be
-shared).
+shared). ``--baseline DIR`` also times, in the same run and alternating, the
+``cranberry analyze`` of another checkout (``DIR``, e.g. a worktree of main)
+on the same clip: before and after from one run (column ``code``).
 
-    python benchmarks/bench_rise_speed.py [--repeats N] [--clips 5 60] [--work DIR]
+    python benchmarks/bench_rise_speed.py [--repeats N] [--clips 5 60] [--work DIR] [--baseline DIR]
 
 writes results/bench/rise_speed.{csv,md}. ``--decode-only FILE`` is the
 decode-only process itself (it imports nothing but PyAV).
@@ -20,6 +22,7 @@ decode-only process itself (it imports nothing but PyAV).
 from __future__ import annotations
 
 import argparse
+import os
 import resource
 import subprocess
 import sys
@@ -70,10 +73,11 @@ def clip(work: Path, seconds: int) -> Path:
 
 
 def timed(cmd: list[str], cwd: Path) -> tuple[float, float, str]:
-    """(wall s, CPU s of the child, its stdout) of one process."""
+    """(wall s, CPU s of the child, its stdout) of one process, run in ``cwd`` with ``cwd`` first on its path."""
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(cwd), *filter(None, [os.environ.get("PYTHONPATH")])])}
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
-    proc = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, check=True)
+    proc = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, check=True, env=env)
     wall = time.perf_counter() - start
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
@@ -85,6 +89,7 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--clips", type=int, nargs="+", choices=sorted(CLIPS), default=sorted(CLIPS))
     ap.add_argument("--work", type=Path, default=Path(tempfile.gettempdir()) / "cranberry-bench-rise")
+    ap.add_argument("--baseline", type=Path, help="another checkout whose analyze is timed beside this one's")
     ap.add_argument("--decode-only", type=Path, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.decode_only:
@@ -94,49 +99,45 @@ def main() -> None:
 
     from pipeline.core.scene import load_scene
 
+    checkouts = {"this": ROOT} | ({"baseline": args.baseline.resolve()} if args.baseline else {})
     rows = []
     for seconds in args.clips:
         folder = clip(args.work, seconds)
         media = load_scene(folder).media
-        out = args.work / f"out-{seconds}s"
         decode = [sys.executable, str(Path(__file__).resolve()), "--decode-only", str(media)]
-        analyze = [
-            sys.executable,
-            "-m",
-            "pipeline.cli",
-            "analyze",  # this checkout's code (cwd ROOT)
-            str(folder),
-            "--out",
-            str(out),
-            "--quiet",
-        ]
         for rep in range(args.repeats):
             subprocess.run(decode, check=True, capture_output=True)  # the file in the page cache
-            t_dec, c_dec, n = timed(decode, ROOT)
-            t_an, c_an, _ = timed(analyze, ROOT)
-            rows.append(
-                {
-                    "clip_s": seconds,
-                    "repeat": rep,
-                    "frames": int(n),
-                    "decode_wall_s": t_dec,
-                    "decode_cpu_s": c_dec,
-                    "analyze_wall_s": t_an,
-                    "analyze_cpu_s": c_an,
-                    "decode_fps": int(n) / t_dec,
-                    "analyze_fps": int(n) / t_an,
-                    "ratio": t_dec / t_an,
-                }
-            )
-            print(pd.DataFrame(rows[-1:]).to_string(index=False, header=rep == 0 and seconds == args.clips[0]))
+            for code, checkout in checkouts.items():
+                t_dec, c_dec, n = timed(decode, ROOT)
+                out = args.work / f"out-{seconds}s-{code}"
+                analyze = [sys.executable, "-m", "pipeline.cli", "analyze", str(folder), "--out", str(out), "--quiet"]
+                t_an, c_an, _ = timed(analyze, checkout)  # that checkout's code (cwd and path)
+                rows.append(
+                    {
+                        "clip_s": seconds,
+                        "code": code,
+                        "repeat": rep,
+                        "frames": int(n),
+                        "decode_wall_s": t_dec,
+                        "decode_cpu_s": c_dec,
+                        "analyze_wall_s": t_an,
+                        "analyze_cpu_s": c_an,
+                        "decode_fps": int(n) / t_dec,
+                        "analyze_fps": int(n) / t_an,
+                        "ratio": t_dec / t_an,
+                        "cpu_ratio": c_dec / c_an,
+                    }
+                )
+                print(pd.DataFrame(rows[-1:]).to_string(index=False, header=len(rows) == 1), flush=True)
     table = pd.DataFrame(rows)
     OUT.mkdir(parents=True, exist_ok=True)
     table.to_csv(OUT / "rise_speed.csv", index=False)
-    med = table.groupby("clip_s").median(numeric_only=True)
+    med = table.groupby(["clip_s", "code"], sort=False).median(numeric_only=True)
     lines = [
-        f"- {s} s clip ({int(r['frames'])} frames): decode {r['decode_fps']:.0f} frames/s, analyze "
-        f"{r['analyze_fps']:.0f} frames/s, ratio analyze/decode {r['ratio']:.2f} (median of {args.repeats})"
-        for s, r in med.iterrows()
+        f"- {s} s clip ({int(r['frames'])} frames), {code}: decode {r['decode_fps']:.0f} frames/s "
+        f"({r['decode_cpu_s']:.2f} CPU s), analyze {r['analyze_fps']:.0f} frames/s ({r['analyze_cpu_s']:.2f} CPU s), "
+        f"ratio analyze/decode {r['ratio']:.2f} wall, {r['cpu_ratio']:.2f} CPU (median of {args.repeats})"
+        for (s, code), r in med.iterrows()
     ]
     (OUT / "rise_speed.md").write_text(
         "# Whole-process `cranberry analyze` vs decode-only, 1920x1080 H.264 rise clips, one run\n\n"
