@@ -16,6 +16,29 @@ import numpy as np
 NORMAL_MAD = 0.6744897501960817
 
 
+def median(x) -> np.floating:
+    """The median of all of ``x`` (NaN if it holds one), exactly :func:`numpy.median`'s value and dtype.
+
+    One partition of the flattened array, the two middle values averaged in its own dtype as NumPy does:
+    a fifth of :func:`numpy.median`'s time on the small windows a tracker takes per video frame, where its
+    argument handling costs more than the partition.
+    """
+    flat = np.ravel(x)
+    if not np.issubdtype(flat.dtype, np.inexact):
+        flat = flat.astype(float)  # as numpy.median averages integers
+    n = flat.size
+    if n == 0:
+        return np.median(flat)  # NaN, with NumPy's warning
+    k = n // 2
+    if n % 2:
+        part = np.partition(flat, (k, n - 1))  # the last: NaNs sort there
+        mid = part[k]
+    else:
+        part = np.partition(flat, (k - 1, k, n - 1))
+        mid = (part[k - 1] + part[k]) / 2
+    return part[-1] if np.isnan(part[-1]) else mid
+
+
 def robust_sigma(x, axis=None, center: float | None = None) -> np.ndarray | float:
     """Gaussian-consistent robust scale: median |x - c| / Phi^-1(3/4) = 1.4826 median |x - c| (NaNs propagate).
 
@@ -28,6 +51,8 @@ def robust_sigma(x, axis=None, center: float | None = None) -> np.ndarray | floa
     x = np.asarray(x, dtype=float)
     if x.size == 0:
         return math.nan
+    if axis is None:
+        return float(median(np.abs(x - (median(x) if center is None else center))) / NORMAL_MAD)
     c = np.median(x, axis=axis, keepdims=True) if center is None else center
     s = np.median(np.abs(x - c), axis=axis) / NORMAL_MAD
     return float(s) if np.ndim(s) == 0 else s

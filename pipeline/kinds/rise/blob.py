@@ -19,9 +19,8 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
-from scipy import ndimage
 
-from pipeline._shared.numerics import robust_sigma
+from pipeline._shared.numerics import median, robust_sigma
 
 #: minimal berry/background contrast in robust noise units and in chroma levels
 MIN_SNR = 6.0
@@ -47,8 +46,20 @@ def _background(img: np.ndarray, max_samples: int = 1024) -> tuple[float, float]
     """
     stride = max(1, int(np.sqrt(img.size / max_samples)))
     sample = img[::stride, ::stride]
-    level = float(np.median(sample))
+    level = float(median(sample))
     return level, robust_sigma(sample) + 0.5
+
+
+#: 4-neighbourhood structuring element: two dilations by it reach the pixels within city-block distance 2
+CROSS = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
+
+
+def fill_holes(mask: np.ndarray) -> np.ndarray:
+    """``mask`` (2-D bool) with its holes filled: the pixels outside it that no 4-connected path of such
+    pixels joins to the border (:func:`scipy.ndimage.binary_fill_holes`; a flood fill, a fraction of its time)."""
+    outside = np.pad((~mask).view(np.uint8), 1, constant_values=1)
+    cv2.floodFill(outside, None, (0, 0), 2, flags=4)
+    return outside[1:-1, 1:-1] != 2
 
 
 def find_blob(
@@ -84,19 +95,19 @@ def find_blob(
     x0, y0, w, h = stats[best, :4]
     # interior level from the region itself, then the half-level contour again
     region = labels == best
-    interior = float(np.median(smooth[region]))
+    interior = float(median(smooth[region]))
     level = bg + 0.5 * (interior - bg)
     pad = 3
     ys0, xs0 = max(y0 - pad, 0), max(x0 - pad, 0)
     ys1, xs1 = min(y0 + h + pad, red.shape[0]), min(x0 + w + pad, red.shape[1])
     sub = red[ys0:ys1, xs0:xs1]
-    core = ndimage.binary_fill_holes(region[ys0:ys1, xs0:xs1])
-    near = ndimage.binary_dilation(core, iterations=2)
+    core = fill_holes(region[ys0:ys1, xs0:xs1])
+    near = cv2.dilate(core.view(np.uint8), CROSS, iterations=2).view(bool)
     if luma is None:
         weight = np.clip((sub - bg) / max(interior - bg, 1e-6), 0.0, 1.0)
     else:
         lsub = luma[ys0:ys1, xs0:xs1]
-        y_b = float(np.median(lsub[core])) if core.any() else float(np.median(lsub))
+        y_b = float(median(lsub[core])) if core.any() else float(median(lsub))
         y_w = _background(luma)[0]
         q = np.clip(sub, bg, interior)
         weight = y_w * (q - bg) / np.maximum(y_b * (interior - q) + y_w * (q - bg), 1e-6)
