@@ -10,8 +10,17 @@ from pipeline.kinds.rise.edge import edge_radius
 from pipeline.kinds.rise.fit import berry_scale_check
 
 
-def _berry(radius: float, limb: float, blur_px: float = 0.0, streak_px: int = 0, size: int = 160) -> np.ndarray:
-    """A red disc on a pale background, 8x supersampled; its limb darkened to ``limb`` of the centre's brightness."""
+def _berry(
+    radius: float,
+    limb: float,
+    blur_px: float = 0.0,
+    streak_px: int = 0,
+    size: int = 160,
+    water: tuple = (205, 215, 220),
+    board_at: float | None = None,
+) -> np.ndarray:
+    """A red disc on a pale background (``water``), 8x supersampled; its limb darkened to ``limb`` of the centre's
+    brightness; ``board_at``: a white board left of the berry, from ``board_at`` radii of its centre outwards."""
     k = 8
     yy, xx = np.mgrid[0 : size * k, 0 : size * k]
     c = (size * k - 1) / 2
@@ -19,7 +28,9 @@ def _berry(radius: float, limb: float, blur_px: float = 0.0, streak_px: int = 0,
     inside = rho <= 1.0
     shade = 1.0 - (1.0 - limb) * np.clip(rho, 0, 1) ** 4  # dark towards the edge, as a lit sphere's limb
     img = np.empty((size * k, size * k, 3), np.float32)
-    img[:] = (205, 215, 220)
+    img[:] = water
+    if board_at is not None:
+        img[:, : int(round(c - board_at * radius * k))] = (240, 240, 240)
     img[inside] = np.array([150, 20, 35], np.float32)[None, :] * shade[inside, None]
     img = cv2.resize(img, (size, size), interpolation=cv2.INTER_AREA)
     if blur_px:
@@ -36,6 +47,15 @@ def test_edge_radius_does_not_depend_on_the_limb_or_vertical_blur(limb, blur, st
     c = (img.shape[0] - 1) / 2
     # started from a moment radius 8 % low, as a shaded limb gives
     assert edge_radius(img, c + 0.4, c - 0.3, 0.92 * r) == pytest.approx(r, abs=0.25)
+
+
+def test_edge_radius_is_not_pulled_out_to_a_board_beside_the_berry():
+    """A white board 0.45 R beside a berry in blue-green water (the ChArUco board of the tilted preset): the water
+    between lies less than half way from red to white, so a background taken on the board puts the edge there."""
+    r = 14.0
+    img = _berry(r, 0.6, 0.8, water=(70, 125, 150), board_at=1.45)
+    c = (img.shape[0] - 1) / 2
+    assert edge_radius(img, c, c, 0.95 * r) == pytest.approx(r, abs=0.25)
 
 
 def test_edge_radius_refuses_what_it_cannot_measure():

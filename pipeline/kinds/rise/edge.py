@@ -5,17 +5,22 @@ the redness weights) weights the limb by r^2; a limb darkened by shading or
 greyed by reflections (a waxy berry under a lamp, seen through glass) pulls
 it in by 5-10 %. Here the edge is located along rays from the detected
 centre, in full-resolution colour: per ray, the berry's colour c_in (median
-over 0.3-0.7 r) and the background's c_out (median over 1.5-2.2 r) define a
-line in RGB, each sample is projected on it (a = 0 berry, 1 background), and
-the edge is the first outward crossing of a = 1/2 beyond 0.7 r (linear
-interpolation between samples; the half-way point of a blurred step is the
-step). A dark limb projects below 0 and so stays "berry" whatever its
-shade. Rays within EDGE_HALF_ANGLE_DEG of the horizontal only (the
-horizontal extent is unaffected by vertical motion blur and rolling
-shutter); rays with less than MIN_RAY_CONTRAST between c_in and c_out are
-skipped. A geometric circle (:func:`pipeline._shared.numerics.circle_fit`)
-through the edge points, with points beyond 3 robust sigma removed, gives
-the radius in pixels.
+over 0.3-0.7 r) and the background's c_out (median over OUTSIDE_R = 1.2-1.6 r,
+the water just outside the silhouette) define a line in RGB, each sample is
+projected on it (a = 0 berry, 1 background), and the edge is the first
+outward crossing of a = 1/2 beyond 0.7 r (linear interpolation between
+samples; the half-way point of a blurred step is the step). A dark limb
+projects below 0 and so stays "berry" whatever its shade. The background is
+taken close to the silhouette: a printed board or the tank's wall a few
+pixels further out, taken for it, makes the water between count as berry
+(water lies less than half way from red to white), and the edge lands on
+the board (a ChArUco board 0.3 squares beside the path gave 14.2-14.5 px
+edge radii for 12.3 on the rendered tilted preset when c_out was the median
+over 1.5-2.2 r). Rays within EDGE_HALF_ANGLE_DEG of the horizontal only
+(rolling shutter stretches the vertical extent); rays with less than
+MIN_RAY_CONTRAST between c_in and c_out are skipped. A geometric circle
+(:func:`pipeline._shared.numerics.circle_fit`) through the edge points, with
+points beyond 3 robust sigma removed, gives the radius in pixels.
 """
 
 from __future__ import annotations
@@ -32,6 +37,8 @@ EDGE_HALF_ANGLE_DEG = 50.0
 MIN_RAY_CONTRAST = 12.0  # RGB levels between the berry's and the background's colour on a ray
 MIN_EDGE_POINTS = 10
 STEP_PX = 0.25
+#: the background's annulus on each ray, in moment radii (the moment radius is 0-10 % below the edge's)
+OUTSIDE_R = (1.2, 1.6)
 
 
 def _ray_angles() -> np.ndarray:
@@ -44,7 +51,7 @@ def _ray_angles() -> np.ndarray:
 def edge_radius(rgb: np.ndarray, cx: float, cy: float, r: float) -> float:
     """Silhouette radius (px) of the berry centred near (cx, cy) with moment radius r; NaN when not measurable.
 
-    ``rgb``: H x W x 3 image (any dtype) holding the berry and at least 2.2 r
+    ``rgb``: H x W x 3 image (any dtype) holding the berry and at least 1.6 r
     of background around it; (cx, cy) in its pixel coordinates (pixel centres
     at integers).
     """
@@ -52,12 +59,12 @@ def edge_radius(rgb: np.ndarray, cx: float, cy: float, r: float) -> float:
         return math.nan
     img = np.ascontiguousarray(rgb, dtype=np.float32)
     angles = _ray_angles()
-    s = np.arange(0.0, 2.2 * r + STEP_PX, STEP_PX)
+    s = np.arange(0.0, OUTSIDE_R[1] * r + STEP_PX, STEP_PX)
     xs = (cx + np.cos(angles)[:, None] * s[None, :]).astype(np.float32)
     ys = (cy + np.sin(angles)[:, None] * s[None, :]).astype(np.float32)
     prof = cv2.remap(img, xs, ys, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=(np.nan,) * 3)
     inside = (s >= 0.3 * r) & (s <= 0.7 * r)
-    outside = (s >= 1.5 * r) & (s <= 2.2 * r)
+    outside = (s >= OUTSIDE_R[0] * r) & (s <= OUTSIDE_R[1] * r)
     c_in = np.median(prof[:, inside], axis=1)  # rays x 3
     c_out = np.median(prof[:, outside], axis=1)
     d = c_out - c_in
