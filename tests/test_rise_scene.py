@@ -46,11 +46,12 @@ def test_tilted_camera_needs_the_board_homography(rise_scenes, rise_results, tmp
 
     m, truth, out = rise_results["tilted"]
     assert m["plane"]["corners"] >= 12 and m["plane"]["frames"] >= 10
-    # the radius through the board's homography is a few per cent high here (the still frames at the top and
-    # bottom of the turned picture give 12.4-12.8 px edge radii, the motion-blurred mid-rise ones 14.2 px);
-    # its quoted error (about 3.4 %) must cover that
-    assert m["radius_m"] == pytest.approx(truth["radius_m"], rel=0.05)
+    # the radius through the board's homography: the board beside the path no longer stands in for the water
+    # outside the berry's edge (it gave 14.2-14.5 px edge radii for 12.3 where it was level with the berry,
+    # +3.7 %), nor do the frames at the surface count; +0.5 % measured, quoted error 1.9 %
+    assert m["radius_m"] == pytest.approx(truth["radius_m"], rel=0.015)
     assert abs(m["radius_m"] - truth["radius_m"]) < 2 * m["radius_m_err"]
+    assert m["radius_m_err"] < 0.025 * truth["radius_m"]
     folder = tmp_path / "naive"
     shutil.copytree(rise_scenes["tilted"], folder)
     data = yaml.safe_load((folder / "scene.yaml").read_text())

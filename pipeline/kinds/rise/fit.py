@@ -67,12 +67,14 @@ V_T_SYST_REL, TAU_SYST_REL = 3.3e-4, 4.4e-3
 #: density ratios and drag coefficients a rising berry may have; its v_T lies between theirs
 PLAUSIBLE_DENSITY_RATIO = (0.3, 0.98)
 PLAUSIBLE_CD = (0.1, 1.5)
-#: typing slips of the scale and their factors (the measured size is this many times too large)
-#: silhouette radii needed for the edge radius, and the edge location's systematic uncertainty (px)
+#: silhouette radii needed for the edge radius
 MIN_EDGE_FRAMES = 3
-EDGE_SYST_PX = 0.3
+#: the edge radius's offset common to all frames, in units of its frame-to-frame spread (set on the
+#: coverage benchmark's floor split: :func:`measured_radius`)
+EDGE_COMMON_SPREAD = 2.0
 #: relative difference allowed between a berry's silhouette radius and its caliper radius (shape)
 RADIUS_SHAPE_REL = 0.03
+#: typing slips of the scale and their factors (the measured size is this many times too large)
 SCALE_SLIPS = {
     "pixels per cm typed as px_per_m": 100.0,
     "pixels per mm typed as px_per_m": 1000.0,
@@ -90,17 +92,27 @@ def measured_radius(track, r_moment_m: np.ndarray, scene: Scene) -> tuple[float,
     """(radius, standard error, "edge" or "moment", median moment radius) in metres.
 
     The silhouette radius (:mod:`pipeline.kinds.rise.edge`) is the median of
-    the frames that have one (at least MIN_EDGE_FRAMES), its error the
-    frames' spread / sqrt(n) with EDGE_SYST_PX of edge location and the
-    scale's own uncertainty; otherwise the moment radius of the fitted frames
-    (spread / sqrt(n) and half a pixel).
+    the fitted frames that have one (at least MIN_EDGE_FRAMES), and its error
+    is estimated from their spread s (standard deviation, px) over the n
+    frames: sigma_R = s sqrt(1/n + k^2), k = EDGE_COMMON_SPREAD, with the
+    scale's own uncertainty. The s / sqrt(n) of independent frames is not
+    all: the edge sits 0.05-0.25 px inside the true outline in every frame
+    alike (H.264 and 4:2:0 chroma blur the curved outline, the light and the
+    background shift the half-way level), and that common offset grows with
+    the frame-to-frame scatter the same effects cause. k = 2.0 makes the rms
+    of (R - truth) / sigma_R 1.01 (95 % of |z| <= 2) on the coverage
+    benchmark's floor split (``benchmarks/bench_coverage.py --kinds rise
+    --split floor --n 20``, seeds 30000-30019; a fixed 0.3 px of edge location
+    and the frames at the surface too gave rms z 0.38 there). Without enough
+    edges, the moment radius of the fitted frames (spread / sqrt(n) and half a
+    pixel).
     """
     s = scene.px_per_m
     moment = float(np.median(r_moment_m))
     edges = track.edge_radii_px
     if edges.size >= MIN_EDGE_FRAMES:
         radius = float(np.median(edges)) / s
-        err = math.hypot(float(np.std(edges)) / math.sqrt(edges.size), EDGE_SYST_PX) / s
+        err = float(np.std(edges, ddof=1)) * math.sqrt(1.0 / edges.size + EDGE_COMMON_SPREAD**2) / s
         source = "edge"
     else:
         radius, source = moment, "moment"

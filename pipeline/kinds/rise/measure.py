@@ -36,7 +36,7 @@ class RiseTrack:
 
     table: pd.DataFrame  # t_s, x_m, z_m, r_m, usable, in_fit
     radius_px: float  # median moment radius of the usable detections
-    edge_radii_px: np.ndarray  # silhouette radii of the usable detections that have one (edge.py)
+    edge_radii_px: np.ndarray  # silhouette radii (edge.py) of the fitted frames that have one, in time order
     arrived: bool  # came to rest at the surface inside the video
     t_arrival_s: float | None
 
@@ -110,7 +110,9 @@ def measure(scene: Scene, detections: Detections) -> RiseTrack:
         raise CranberryError(
             f"only {int(in_fit.sum())} frames of rise before the surface (need {MIN_FIT_POINTS})", scene.media
         )
-    edge = d["r_edge_px"].to_numpy()[ok] if "r_edge_px" in d else np.empty(0)
+    # the silhouette radius of the fitted frames only: at the surface the waterline, its meniscus and the
+    # air above cross the outline (those frames gave edge radii 0.5-3 % larger on the tilted and blur presets)
+    edge = d["r_edge_px"].to_numpy()[in_fit] if "r_edge_px" in d else np.empty(0)
     return RiseTrack(
         table=table, radius_px=radius_px, edge_radii_px=edge[np.isfinite(edge)], arrived=at_rest, t_arrival_s=t_arrival
     )
