@@ -48,10 +48,11 @@ def test_tilted_camera_needs_the_board_homography(rise_scenes, rise_results, tmp
     assert m["plane"]["corners"] >= 12 and m["plane"]["frames"] >= 10
     # the radius through the board's homography: the board beside the path no longer stands in for the water
     # outside the berry's edge (it gave 14.2-14.5 px edge radii for 12.3 where it was level with the berry,
-    # +3.7 %), nor do the frames at the surface count; +0.5 % measured, quoted error 1.9 %
+    # +3.7 %), nor do the frames at the surface count; +0.5 % measured, quoted error 3.6 % (1.9 % from the frames,
+    # 3 % for the shape)
     assert m["radius_m"] == pytest.approx(truth["radius_m"], rel=0.015)
     assert abs(m["radius_m"] - truth["radius_m"]) < 2 * m["radius_m_err"]
-    assert m["radius_m_err"] < 0.025 * truth["radius_m"]
+    assert m["radius_m_err"] < 0.04 * truth["radius_m"]
     folder = tmp_path / "naive"
     shutil.copytree(rise_scenes["tilted"], folder)
     data = yaml.safe_load((folder / "scene.yaml").read_text())

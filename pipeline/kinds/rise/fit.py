@@ -232,7 +232,10 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
     if scene.cranberry.radius_m is not None:
         radius, radius_err = scene.cranberry.radius_m, 0.0
     else:
-        radius, radius_err = measured, measured_err
+        # a berry is no sphere: its silhouette radius from one side differs from its smallest semi-axis by
+        # a few per cent (the POV-Ray berry, 1.05 R wide and turned about the vertical, gave +3.4-3.8 %,
+        # 0.3 px, with a frame spread of 0.05 px); RADIUS_SHAPE_REL keeps the quoted radius honest for it
+        radius, radius_err = measured, math.hypot(measured_err, RADIUS_SHAPE_REL * measured)
 
     # the paper's linear fit on the terminal window
     term = t - t0 > TERMINAL_WINDOW_TAUS * tau
