@@ -245,7 +245,7 @@ def kernel_child(n: int) -> dict:
     nl, f = dyn.ff.nlist, np.empty_like(dyn.x)
 
     def once():
-        cut_forces(dyn.x, nl.start, nl.count, nl.index, *dyn.ff.args, radius, f, None, None, 0.0)
+        cut_forces(dyn.x, nl, *dyn.ff.args, radius, f, None)
 
     once()
     reps, best = max(3, int(2e6 / n)), np.inf

@@ -10,6 +10,7 @@ from models.aggregation import (
     Dynamics,
     ForceField,
     Model,
+    NeighborList,
     all_pairs_forces,
     cutoff_radius,
     morse_derivative,
@@ -70,6 +71,45 @@ def test_list_independent_of_cell_size_and_threads(packed):
     for key, x in runs.items():
         assert np.max(np.abs(x - ref)) < 1e-11, key  # cell size: round-off
     assert np.max(np.abs(ref - packed)) > 0.01  # the berries did move
+
+
+def test_many_stripes_are_bit_identical_across_threads():
+    """2000 berries, a shrinking boom, moving berries: several stripes of each colour run on each thread."""
+    model, boom = Model(), Boom(55.0, 45.0, 2.0)
+    x0 = place_berries(2000, 55.0, seed=5)
+    v0 = np.random.default_rng(5).normal(0.0, 2.0, x0.shape)
+    runs = {}
+    for threads in (1, 2):
+        numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+        try:
+            for cell in (None, 3.0):  # 2 and 4 colours
+                dyn = Dynamics(x0, v0, ForceField(model, cell_size=cell), boom)
+                dyn.run(0.004, 150)
+                f, e = dyn.ff.compute(dyn.x, boom.at(dyn.t), energy=True)
+                runs[threads, cell] = (dyn.positions(), dyn.velocities(), f, e, dyn.ff.nlist)
+        finally:
+            numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    for cell in (None, 3.0):
+        for a, b in zip(runs[1, cell][:4], runs[2, cell][:4]):
+            assert np.array_equal(a, b)
+        nl = runs[2, cell][4]
+        assert nl.builds > 2 and len(nl.stripes) - 1 >= 4 * nl.colours  # rebuilt; many stripes per colour
+    assert runs[2, 3.0][4].colours == 4
+
+
+def test_half_list_holds_each_close_pair_once():
+    from scipy.spatial import cKDTree
+
+    x = place_berries(600, 30.0, seed=7) + np.random.default_rng(7).normal(0.0, 0.3, (600, 2))
+    for cell in (None, 2.0):
+        nl = NeighborList(5.0, skin=0.5, cell_size=cell, half=True)
+        nl.build(x)
+        listed = [
+            (min(i, j), max(i, j)) for i in range(len(x)) for j in nl.index[nl.start[i] : nl.start[i] + nl.count[i]]
+        ]
+        assert len(listed) == len(set(listed))  # each pair once
+        assert set(listed) == set(map(tuple, cKDTree(x).query_pairs(5.5, output_type="ndarray")))
+        assert np.all(np.diff(nl.stripes) >= 0) and nl.stripes[-1] == len(x)
 
 
 def test_skin_changes_only_round_off(packed):

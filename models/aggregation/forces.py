@@ -15,7 +15,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .neighbors import NeighborList, padded
+from .neighbors import PAD, NeighborList, padded
 from .potentials import Model
 
 #: fast-math flags that keep NaN and inf semantics (the blow-up guards rely on them)
@@ -76,8 +76,8 @@ def _boom_energy(xi, yi, s, B, boom_radius):
     return B * math.tanh(s * (math.sqrt(xi * xi + yi * yi) + 1.0 - boom_radius))
 
 
-#: berries per block of the force passes: the boom forces of a block are computed first in one
-#: vectorised loop (one scalar libm exp per berry cost ~15 % of the force pass), then its pairs
+#: berries per block of the boom passes (the boom forces of a block in one vectorised loop: one
+#: scalar libm exp per berry cost ~15 % of the force pass)
 BLOCK = 128
 
 
@@ -91,56 +91,106 @@ def boom_forces(x, lo, hi, s, B, boom_radius, f):
 
 
 @njit(inline="always", fastmath=FASTMATH, cache=True)
-def pair_force_on(i, x, start, count, index, A, s, r_cut, f_shift, u_shift, want_energy):
-    """(F_x, F_y, half pair energy) on berry ``i`` from the berries of its neighbour list."""
+def boom_init(x, lo, hi, s, B, boom_radius, f, e):
+    """f[lo:hi] = the boom force on berries lo..hi-1 and, unless ``e`` is None, e[lo:hi] = their boom energy."""
+    boom_forces(x, lo, hi, s, B, boom_radius, f)
+    if e is not None:
+        for i in range(lo, hi):
+            e[i] = _boom_energy(x[i, 0], x[i, 1], s, B, boom_radius)
+
+
+@njit(inline="always", fastmath=FASTMATH, cache=True)
+def pair_forces_of(i, x, start, count, index, A, s, r_cut, f_shift, u_shift, f, e, bx, by, bu):
+    """Add the pair forces (and half pair energies) of berry ``i``'s half list to ``i`` and its neighbours.
+
+    Three loops: the separations into the buffers ``bx``, ``by`` (index
+    traffic), the pair arithmetic on the buffers (contiguous, so LLVM can
+    check that the writes back into them alias nothing and vectorises it),
+    and the scatter of -F_ij onto the neighbours j (Newton's third law).
+    """
     rc2 = r_cut * r_cut
     xi = x[i, 0]
     yi = x[i, 1]
+    n = count[i]
+    # a run of its own from 0: indices LLVM knows non-negative, so index loads are contiguous
+    run = index[start[i] : start[i] + padded(n)]
+    m = run.size
+    for k in range(m):
+        j = run[k]
+        bx[k] = xi - x[j, 0]
+        by[k] = yi - x[j, 1]
     fx = 0.0
     fy = 0.0
     ei = 0.0
-    n = count[i]
-    # a run of its own from 0: indices LLVM knows non-negative, so index loads are contiguous
-    # vector loads, not gathers (~1.5x faster force pass)
-    run = index[start[i] : start[i] + padded(n)]
-    for k in range(run.size):  # whole vectors: the padding is masked
-        j = run[k]
-        dx = xi - x[j, 0]
-        dy = yi - x[j, 1]
+    for k in range(m):  # whole vectors: the padding (i itself, r = 0) is masked
+        dx = bx[k]
+        dy = by[k]
         r2 = dx * dx + dy * dy
         g, u = _pair(r2, A, s, r_cut, f_shift, u_shift)
         inside = (r2 < rc2) & (k < n)  # selects, not branches: the loop vectorises
-        fx -= g * dx if inside else 0.0
-        fy -= g * dy if inside else 0.0
-        if want_energy:
-            ei += 0.5 * u if inside else 0.0
-    return fx, fy, ei
+        gx = g * dx if inside else 0.0
+        gy = g * dy if inside else 0.0
+        fx -= gx
+        fy -= gy
+        bx[k] = gx
+        by[k] = gy
+        if e is not None:
+            uk = 0.5 * u if inside else 0.0
+            ei += uk
+            bu[k] = uk
+    f[i, 0] += fx
+    f[i, 1] += fy
+    for k in range(n):
+        j = run[k]
+        f[j, 0] += bx[k]
+        f[j, 1] += by[k]
+    if e is not None:
+        e[i] += ei
+        for k in range(n):
+            e[run[k]] += bu[k]
 
 
 @njit(parallel=True, fastmath=FASTMATH, cache=True)
-def cut_forces(x, start, count, index, A, s, r_cut, f_shift, u_shift, B, boom_radius, f, e, v, kick):
-    """Forces into ``f`` (and per-berry energies into ``e``) from a full neighbour list.
+def add_pair_forces(x, start, count, index, order, stripes, colours, A, s, r_cut, f_shift, u_shift, f, e):
+    """Add all pair forces (and half pair energies into ``e`` unless None) of a half list to ``f``.
 
-    ``e`` None skips the energies; if ``v`` is not None, also v += kick * f
-    (the integrators' half-kick, fused to save a pass over the berries and a
-    thread barrier). None arguments are pruned at compile time: a run-time
-    energy flag alone cost ~15 % of the force pass.
+    The stripes of one colour write disjoint berries (see
+    :mod:`.neighbors`) and run in parallel, the colours one after the other;
+    each stripe's berries are taken in the list's order, so every sum is
+    formed in the same order for any number of threads.
     """
+    n_stripes = stripes.size - 1
+    for c in range(colours):
+        for q in prange((n_stripes - c + colours - 1) // colours):
+            k = c + q * colours
+            width = PAD
+            for p in range(stripes[k], stripes[k + 1]):
+                width = max(width, padded(count[order[p]]))
+            bx = np.empty(width)
+            by = np.empty(width)
+            bu = np.empty(width if e is not None else 0)
+            for p in range(stripes[k], stripes[k + 1]):
+                pair_forces_of(order[p], x, start, count, index, A, s, r_cut, f_shift, u_shift, f, e, bx, by, bu)
+
+
+@njit(parallel=True, fastmath=FASTMATH, cache=True)
+def init_boom(x, s, B, boom_radius, f, e):
+    """f = the boom force (e = the boom energy unless None) of every berry, in parallel blocks."""
     n = x.shape[0]
     for b in prange((n + BLOCK - 1) // BLOCK):
-        lo, hi = b * BLOCK, min((b + 1) * BLOCK, n)
-        boom_forces(x, lo, hi, s, B, boom_radius, f)
-        for i in range(lo, hi):
-            fx, fy, ei = pair_force_on(i, x, start, count, index, A, s, r_cut, f_shift, u_shift, e is not None)
-            fx += f[i, 0]
-            fy += f[i, 1]
-            f[i, 0] = fx
-            f[i, 1] = fy
-            if e is not None:
-                e[i] = ei + _boom_energy(x[i, 0], x[i, 1], s, B, boom_radius)
-            if v is not None:
-                v[i, 0] += kick * fx
-                v[i, 1] += kick * fy
+        boom_init(x, b * BLOCK, min((b + 1) * BLOCK, n), s, B, boom_radius, f, e)
+
+
+def cut_forces(x, nl: NeighborList, A, s, r_cut, f_shift, u_shift, B, boom_radius, f, e):
+    """Forces into ``f`` (and per-berry energies into ``e`` unless None) from the half list ``nl``.
+
+    ``e`` None skips the energies (pruned at compile time: a run-time energy
+    flag alone cost ~15 % of the force pass).
+    """
+    init_boom(x, s, B, boom_radius, f, e)
+    add_pair_forces(
+        x, nl.start, nl.count, nl.index, nl.order, nl.stripes, nl.colours, A, s, r_cut, f_shift, u_shift, f, e
+    )
 
 
 @njit(parallel=True, fastmath=FASTMATH, cache=True)
@@ -198,7 +248,7 @@ def all_pairs_forces(x, model: Model, boom_radius: float, cut: bool = True):
 
 
 class ForceField:
-    """The O(N) force of a model on a changing configuration, with its neighbour list.
+    """The O(N) force of a model on a changing configuration, with its half neighbour list.
 
     Parameters
     ----------
@@ -212,7 +262,7 @@ class ForceField:
 
     def __init__(self, model: Model, skin: float = 0.5, cell_size: float | None = None):
         self.model = model
-        self.nlist = NeighborList(model.r_cut, skin, cell_size)
+        self.nlist = NeighborList(model.r_cut, skin, cell_size, half=True)
         self.args = (model.A, model.s, model.r_cut, model.shift_force, model.shift_energy, model.B)
 
     def compute(self, x, boom_radius, f=None, energy=False):
@@ -228,8 +278,7 @@ class ForceField:
             self.nlist.build(x)
         f = np.empty_like(x) if f is None else f
         e = np.empty(len(x)) if energy else None
-        nl = self.nlist
-        cut_forces(x, nl.start, nl.count, nl.index, *self.args, float(boom_radius), f, e, None, 0.0)
+        cut_forces(x, self.nlist, *self.args, float(boom_radius), f, e)
         return f, e
 
     def energy(self, x, boom_radius) -> float:

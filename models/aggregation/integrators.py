@@ -26,8 +26,7 @@ import numba
 import numpy as np
 from numba import njit, prange
 
-from .forces import BLOCK, FASTMATH, ForceField, boom_forces, cut_forces, pair_force_on
-from .neighbors import cell_order
+from .forces import BLOCK, FASTMATH, ForceField, add_pair_forces, boom_forces
 from .potentials import Boom
 
 #: integrator name -> kernel code
@@ -77,11 +76,12 @@ def _displacement2(x, y, x_ref, i):
 
 
 @njit(inline="always", fastmath=FASTMATH, cache=True)
-def _kick_drift_block(x, x_out, v, f, x_ref, lo, hi, kick, dt, scheme):
-    """Berries lo..hi-1: v += kick f, damped drift from ``x`` into ``x_out`` (may be ``x``).
+def _kick_drift_block(x, x_out, v, f, x_ref, lo, hi, kick, dt, scheme, s, B, radius):
+    """Berries lo..hi-1: v += kick f, damped drift from ``x`` into ``x_out`` (may be ``x``), then f = the
+    boom force at ``x_out`` (boom radius ``radius``), where the next step's pair forces are added.
 
-    Returns their max squared displacement from ``x_ref``. A loop of its own
-    (not fused into the pair loop), so it vectorises.
+    Returns their max squared displacement from ``x_ref``. Loops of their
+    own (not fused into the pair loop), so they vectorise.
     """
     c, one_minus_c = math.exp(-dt), -math.expm1(-dt)
     m = 0.0
@@ -91,45 +91,32 @@ def _kick_drift_block(x, x_out, v, f, x_ref, lo, hi, kick, dt, scheme):
         )
         x_out[i, 0], x_out[i, 1], v[i, 0], v[i, 1] = px, py, vx, vy
         m = max(m, _displacement2(px, py, x_ref, i))
+    boom_forces(x_out, lo, hi, s, B, radius, f)
     return m
 
 
 @njit(parallel=True, fastmath=FASTMATH, cache=True)
-def _kick_drift(x, v, f, x_ref, dt, scheme):
-    """Start a step: half-kick, damped drift (in place); returns the max squared displacement from x_ref."""
-    n = x.shape[0]
-    out = np.zeros(_CHUNKS)
-    for ch in prange(_CHUNKS):
-        out[ch] = _kick_drift_block(x, x, v, f, x_ref, ch * n // _CHUNKS, (ch + 1) * n // _CHUNKS, 0.5 * dt, dt, scheme)
-    return out.max()
-
-
-@njit(parallel=True, fastmath=FASTMATH, cache=True)
-def _finish_and_start(
-    x, x_next, v, f, x_ref, start, count, index, A, s, r_cut, f_shift, u_shift, B, radius, dt, scheme
-):
-    """Finish a step at ``x`` (forces, half-kick) and start the next (half-kick, drift into ``x_next``).
-
-    One pass and one thread barrier per step: forces read only ``x``, drifts
-    write only ``x_next``; each block of berries is drifted right after its
-    forces, while it is in cache. Returns the max squared displacement of
-    x_next from x_ref.
-    """
+def _kick_drift(x, x_out, v, f, x_ref, kick, dt, scheme, s, B, radius):
+    """v += kick f, damped drift into ``x_out``, f = boom force there; returns the max squared displacement."""
     n = x.shape[0]
     out = np.zeros(_CHUNKS)
     for ch in prange(_CHUNKS):
         m = 0.0
         end = (ch + 1) * n // _CHUNKS
         for lo in range(ch * n // _CHUNKS, end, BLOCK):
-            hi = min(lo + BLOCK, end)
-            boom_forces(x, lo, hi, s, B, radius, f)
-            for i in range(lo, hi):
-                fx, fy, _ = pair_force_on(i, x, start, count, index, A, s, r_cut, f_shift, u_shift, False)
-                f[i, 0] += fx
-                f[i, 1] += fy
-            m = max(m, _kick_drift_block(x, x_next, v, f, x_ref, lo, hi, dt, dt, scheme))
+            m = max(
+                m, _kick_drift_block(x, x_out, v, f, x_ref, lo, min(lo + BLOCK, end), kick, dt, scheme, s, B, radius)
+            )
         out[ch] = m
     return out.max()
+
+
+@njit(parallel=True, fastmath=FASTMATH, cache=True)
+def _kick(v, f, kick):
+    """v += kick f (the last half-kick of a run)."""
+    for i in prange(v.shape[0]):
+        v[i, 0] += kick * f[i, 0]
+        v[i, 1] += kick * f[i, 1]
 
 
 @njit(cache=True)
@@ -142,6 +129,9 @@ def _advance(
     start,
     count,
     index,
+    order,
+    stripes,
+    colours,
     A,
     s,
     r_cut,
@@ -159,30 +149,38 @@ def _advance(
 ):
     """Up to ``nsteps`` steps (``x_next`` is scratch); the state ends in ``x``, ``v``, ``f``.
 
-    Returns (steps completed, stale): ``stale`` means the berries drifted
-    beyond the list's range in the next step, which still needs its forces
-    and second half-kick.
+    Per step: the pair forces of the half list added to ``f`` (which holds
+    the boom force at ``x``), then one pass of both half-kicks and the drift
+    into the other position buffer, which also puts the boom force there into
+    ``f`` for the next step. Returns (steps completed, stale): ``stale``
+    means the berries drifted beyond the list's range in the next step,
+    which still needs its forces (``f`` is left partial) and second half-kick.
     """
     if nsteps == 0:
         return 0, False
-    m = _kick_drift(x, v, f, x_ref, dt, scheme)
+    m = _kick_drift(x, x, v, f, x_ref, 0.5 * dt, dt, scheme, s, B, _boom_at(r0, r1, t_shrink, t + dt))
     cur, nxt, flipped = x, x_next, False
     done, stale = nsteps, False
     for k in range(nsteps):
         if not m <= lim2:
             done, stale = k, True
             break
-        radius = r0 + (r1 - r0) * min((t + (k + 1) * dt) / t_shrink, 1.0)
+        add_pair_forces(cur, start, count, index, order, stripes, colours, A, s, r_cut, f_shift, u_shift, f, None)
         if k == nsteps - 1:
-            cut_forces(cur, start, count, index, A, s, r_cut, f_shift, u_shift, B, radius, f, None, v, 0.5 * dt)
+            _kick(v, f, 0.5 * dt)
         else:
-            m = _finish_and_start(
-                cur, nxt, v, f, x_ref, start, count, index, A, s, r_cut, f_shift, u_shift, B, radius, dt, scheme
-            )
+            radius = _boom_at(r0, r1, t_shrink, t + (k + 2) * dt)
+            m = _kick_drift(cur, nxt, v, f, x_ref, dt, dt, scheme, s, B, radius)
             cur, nxt, flipped = nxt, cur, not flipped
     if flipped:
         x[:, :] = cur
     return done, stale
+
+
+@njit(inline="always", cache=True)
+def _boom_at(r0, r1, t_shrink, t):
+    """The boom radius R_conf(t) of :class:`~.potentials.Boom` (r0 -> r1 linearly over t_shrink)."""
+    return r0 + (r1 - r0) * min(t / t_shrink, 1.0)
 
 
 class Dynamics:
@@ -228,7 +226,7 @@ class Dynamics:
     def rebuild(self):
         """Rebuild the neighbour list at the current positions (sorting rows by cell first)."""
         if self.sort:
-            p = cell_order(self.x, self.ff.nlist.cell_size)
+            p = self.ff.nlist.cell_sort(self.x)
             # np.take: ~4x faster than fancy indexing x[p] of (N, 2) rows at N = 1e6
             self.x, self.v, self.ids = (np.take(a, p, axis=0) for a in (self.x, self.v, self.ids))
             if self.f is not None:
@@ -262,6 +260,9 @@ class Dynamics:
                 nl.start,
                 nl.count,
                 nl.index,
+                nl.order,
+                nl.stripes,
+                nl.colours,
                 *ff.args,
                 b.radius,
                 b.r1,
@@ -334,6 +335,9 @@ class Dynamics:
             nl.start,
             nl.count,
             nl.index,
+            nl.order,
+            nl.stripes,
+            nl.colours,
             *ff.args,
             b.radius,
             b.r1,

@@ -1,14 +1,26 @@
 """Cell lists and Verlet neighbour lists with a skin (numba, both cores).
 
-A :class:`NeighborList` stores, for every berry, all others closer than
-``r_list = r_cut + skin`` at the positions where it was built (a *full*
-list: the neighbours of ``i`` are ``index[start[i]:start[i] + count[i]]``,
-followed by ``i`` itself up to ``start[i] + padded(count[i])``, see
-:data:`PAD`). The runs are written in one pass, in fixed chunks of berries,
-each chunk's runs back to back, so the force loop reads the list as a
-nearly compact array (~1.8x faster than from per-berry slots) with no
-compaction pass. It stays exact for the pair force with cut ``r_cut`` while no berry
-has moved more than ``skin / 2`` since then.
+A :class:`NeighborList` stores, for every berry, others closer than
+``r_list = r_cut + skin`` at the positions where it was built, in one of two
+kinds. A *full* list (``half=False``; the placement's soft discs) holds all
+of them; a *half* list (``half=True``; the force field) holds each pair once,
+so the force loop computes each pair once and applies it to both berries
+(Newton's third law). Either way the neighbours of ``i`` are
+``index[start[i]:start[i] + count[i]]``, followed by ``i`` itself up to
+``start[i] + padded(count[i])``, see :data:`PAD`. The runs are written in
+one pass, in fixed chunks of berries, each chunk's runs back to back, so the
+force loop reads the list as a nearly compact array (~1.8x faster than from
+per-berry slots) with no compaction pass. It stays exact for the pair force
+with cut ``r_cut`` while no berry has moved more than ``skin / 2`` since then.
+
+Half list and stripes: cells of edge ``cell_size`` are binned row by row
+(``order`` lists the berries by cell, row-major); a berry's half list holds
+the later berries of its own cell row within ``reach`` cells and all berries
+of the ``reach`` cell rows above, so a cell row (a *stripe*) receives pair
+forces only from itself and the ``reach`` stripes below it. Stripes of one
+of the ``reach + 1`` colours (stripe index mod ``reach + 1``) never write the
+same berry and run in parallel, colour after colour; each berry's force is
+summed in a fixed order whatever the number of threads.
 
 Each berry's list is filled by one thread in a fixed order, so the lists and
 every force built on them do not depend on the number of threads; a
@@ -109,6 +121,56 @@ def _fill(x, cell, start, members, ncx, ncy, reach, r2max, cap, index, first, co
                 k += 1
 
 
+@njit(cache=True)
+def _capacity_half(cell, start, members, ncx, ncy, reach):
+    """Offsets, in ``members`` order, of slots bounding each berry's half list (later berries of its
+    cell row's block, the (2 reach + 1) wide block of the reach rows above) plus padding."""
+    n = cell.shape[0]
+    cap = np.zeros(n + 1, np.int64)
+    for p in range(n):
+        cx = cell[members[p]] % ncx
+        cy = cell[members[p]] // ncx
+        c = PAD - 1 + start[cy * ncx + min(cx + reach + 1, ncx)] - (p + 1)
+        for oy in range(cy + 1, min(cy + reach + 1, ncy)):
+            row = oy * ncx
+            c += start[row + min(cx + reach + 1, ncx)] - start[row + max(cx - reach, 0)]
+        cap[p + 1] = cap[p] + c
+    return cap
+
+
+@njit(parallel=True, cache=True)
+def _fill_half(x, cell, start, members, ncx, ncy, reach, r2max, cap, index, first, count):
+    """The half lists (see the module docstring) into ``index``, chunk by chunk in ``members`` order.
+
+    As :func:`_fill`, but a pair is kept only by the berry that comes first in
+    the cell order when both lie in one cell row, else by the lower row's
+    berry: each pair once, and about half the candidates scanned.
+    """
+    n = x.shape[0]
+    for ch in prange(FILL_CHUNKS):
+        lo = ch * n // FILL_CHUNKS
+        k = cap[lo]
+        for p in range(lo, (ch + 1) * n // FILL_CHUNKS):
+            i = members[p]
+            cx = cell[i] % ncx
+            cy = cell[i] // ncx
+            xi, yi = x[i, 0], x[i, 1]
+            first[i] = k
+            for oy in range(cy, min(cy + reach + 1, ncy)):
+                row = oy * ncx
+                lo_m = p + 1 if oy == cy else start[row + max(cx - reach, 0)]
+                for m in range(lo_m, start[row + min(cx + reach + 1, ncx)]):
+                    j = members[m]
+                    dx = xi - x[j, 0]
+                    dy = yi - x[j, 1]
+                    index[k] = j  # written always, kept only if close: no unpredictable branch
+                    k += dx * dx + dy * dy < r2max
+            count[i] = k - first[i]
+            for _ in range(count[i], padded(count[i])):
+                index[k] = i
+                k += 1
+
+
 @njit(parallel=True, cache=True)
 def max_displacement2(x, x_ref, n_chunks):
     """Largest squared displacement |x_i - x_ref_i|^2; inf if any coordinate is not finite."""
@@ -126,13 +188,13 @@ def max_displacement2(x, x_ref, n_chunks):
 
 
 @njit(inline="always", cache=True)
-def _close_later(x, i, j, r2max):
-    """Whether j > i and berries i, j are closer than sqrt(r2max) (no short-circuit: no branch)."""
-    return (j > i) & ((x[i, 0] - x[j, 0]) ** 2 + (x[i, 1] - x[j, 1]) ** 2 < r2max)
+def _close_later(x, i, j, r2max, half):
+    """Whether the listed pair (i, j) is counted (j > i, or any j of a half list) and closer than sqrt(r2max)."""
+    return (half | (j > i)) & ((x[i, 0] - x[j, 0]) ** 2 + (x[i, 1] - x[j, 1]) ** 2 < r2max)
 
 
 @njit(parallel=True, cache=True)
-def _pairs_within(x, start, count, index, r2max, n_chunks):
+def _pairs_within(x, start, count, index, r2max, half, n_chunks):
     """Pairs (i, j), i < j, of the list closer than sqrt(r2max); two passes over fixed chunks (deterministic)."""
     n = x.shape[0]
     offset = np.zeros(n_chunks + 1, np.int64)
@@ -141,7 +203,7 @@ def _pairs_within(x, start, count, index, r2max, n_chunks):
         for i in range(c * n // n_chunks, (c + 1) * n // n_chunks):
             run = index[start[i] : start[i] + count[i]]
             for m in range(run.size):
-                k += _close_later(x, i, run[m], r2max)
+                k += _close_later(x, i, run[m], r2max, half)
         offset[c + 1] = k
     for c in range(n_chunks):
         offset[c + 1] += offset[c]
@@ -151,9 +213,9 @@ def _pairs_within(x, start, count, index, r2max, n_chunks):
         for i in range(c * n // n_chunks, (c + 1) * n // n_chunks):
             run = index[start[i] : start[i] + count[i]]
             for m in range(run.size):
-                if _close_later(x, i, run[m], r2max):
-                    out[k, 0] = i
-                    out[k, 1] = run[m]
+                if _close_later(x, i, run[m], r2max, half):
+                    out[k, 0] = min(i, run[m])
+                    out[k, 1] = max(i, run[m])
                     k += 1
     return out
 
@@ -239,7 +301,7 @@ def cell_order(x, cell_size):
 
 
 class NeighborList:
-    """Full Verlet list with skin, built from a cell list.
+    """Full or half Verlet list with skin, built from a cell list.
 
     Parameters
     ----------
@@ -249,13 +311,19 @@ class NeighborList:
         Extra shell; the list stays valid until a berry moves ``skin / 2``.
     cell_size : float, optional
         Cell edge (default ``r_cut + skin``); candidates come from the block
-        of cells within ``ceil((r_cut + skin) / cell_size)`` cells of a
+        of cells within ``reach = ceil((r_cut + skin) / cell_size)`` cells of a
         berry's own (smaller cells scan less area but more rows; 3x3 blocks
         of full-size cells built fastest here). Cells are enlarged when the
         berries spread over more than ~4 N cells.
+    half : bool
+        Each pair once, in stripes of ``colours = reach + 1`` colours (module docstring).
+
+    After :meth:`build`: ``start``, ``count``, ``index`` (the runs), ``order``
+    (berries by cell, row-major), ``stripes`` (offsets of the cell rows in
+    ``order``), ``colours``.
     """
 
-    def __init__(self, r_cut: float, skin: float = 0.5, cell_size: float | None = None):
+    def __init__(self, r_cut: float, skin: float = 0.5, cell_size: float | None = None, half: bool = False):
         if not 0 < skin <= MAX_SKIN:
             raise ValueError(f"skin={skin} must be positive and at most {MAX_SKIN:g} R")
         self.r_cut = float(r_cut)
@@ -264,8 +332,22 @@ class NeighborList:
         self.cell_size = self.r_list if cell_size is None else float(cell_size)
         if not self.cell_size > 0:
             raise ValueError(f"cell_size={cell_size} must be positive")
+        self.half = bool(half)
         self.builds = 0
-        self.start = self.count = self.index = self.x_ref = None
+        self.start = self.count = self.index = self.x_ref = self.order = self.stripes = None
+        self.colours = 1
+
+    def cell_sort(self, x: np.ndarray) -> np.ndarray:
+        """Permutation putting the rows of ``x`` in this list's cell order (rebuilding there reads memory in order).
+
+        Half list: its own row-major cell order (the stripes become
+        consecutive rows, the force loop streams through memory); full list:
+        :func:`cell_order`.
+        """
+        if not self.half:
+            return cell_order(x, self.cell_size)
+        origin, size, ncx, ncy = _grid(x, self.cell_size, 4 * len(x) + 16)
+        return _bin(x, origin, size, ncx, ncy)[2]
 
     def build(self, x: np.ndarray) -> None:
         """(Re)build the list at positions ``x`` (shape (N, 2), float64, C order)."""
@@ -273,12 +355,17 @@ class NeighborList:
         origin, size, ncx, ncy = _grid(x, self.cell_size, 4 * n + 16)
         cell, start, members = _bin(x, origin, size, ncx, ncy)
         reach = int(np.ceil(self.r_list / size))
-        cap = _capacity(cell, start, ncx, ncy, reach)
+        if self.half:
+            cap = _capacity_half(cell, start, members, ncx, ncy, reach)
+        else:
+            cap = _capacity(cell, start, ncx, ncy, reach)
         index = self._buffer("_index", cap[-1])
         first = np.empty(n, np.int64)
         count = np.empty(n, np.int64)
-        _fill(x, cell, start, members, ncx, ncy, reach, self.r_list**2, cap, index, first, count)
+        fill = _fill_half if self.half else _fill
+        fill(x, cell, start, members, ncx, ncy, reach, self.r_list**2, cap, index, first, count)
         self.start, self.count, self.index, self.x_ref = first, count, index, x.copy()
+        self.order, self.stripes, self.colours = members, start[::ncx].copy(), reach + 1
         self.builds += 1
 
     def _buffer(self, name: str, size: int) -> np.ndarray:
@@ -309,7 +396,7 @@ class NeighborList:
             raise ValueError(f"r={r} beyond the list's cut-off {self.r_cut}")
         if not self.valid_for(x):
             raise ValueError("neighbour list is stale for these positions: rebuild it first")
-        return _pairs_within(x, self.start, self.count, self.index, float(r) ** 2, 64)
+        return _pairs_within(x, self.start, self.count, self.index, float(r) ** 2, self.half, 64)
 
     def valid_for(self, x: np.ndarray) -> bool:
         """Whether the list is still exact at positions ``x``."""
