@@ -110,6 +110,16 @@ def test_half_list_holds_each_close_pair_once():
         assert len(listed) == len(set(listed))  # each pair once
         assert set(listed) == set(map(tuple, cKDTree(x).query_pairs(5.5, output_type="ndarray")))
         assert np.all(np.diff(nl.stripes) >= 0) and nl.stripes[-1] == len(x)
+        xs = x[nl.cell_sort(x)]  # rows in the list's order: the kept binning gives the list a fresh one gives
+        nl.build(xs, presorted=True)
+        fresh = NeighborList(5.0, skin=0.5, cell_size=cell, half=True)
+        fresh.build(xs)
+        assert np.array_equal(fresh.order, np.arange(len(x)))
+        for key in ("start", "count", "order", "stripes"):
+            assert np.array_equal(getattr(nl, key), getattr(fresh, key)), key
+        for i in range(len(x)):  # the runs (slots past a chunk's last run are never read)
+            run = slice(nl.start[i], nl.start[i] + nl.count[i])
+            assert np.array_equal(nl.index[run], fresh.index[run])
 
 
 def test_skin_changes_only_round_off(packed):

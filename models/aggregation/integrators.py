@@ -231,7 +231,7 @@ class Dynamics:
             self.x, self.v, self.ids = (np.take(a, p, axis=0) for a in (self.x, self.v, self.ids))
             if self.f is not None:
                 self.f = np.take(self.f, p, axis=0)
-        self.ff.nlist.build(self.x)
+        self.ff.nlist.build(self.x, presorted=self.sort)
 
     def positions(self) -> np.ndarray:
         """Positions in the original order of the berries."""

@@ -336,24 +336,37 @@ class NeighborList:
         self.builds = 0
         self.start = self.count = self.index = self.x_ref = self.order = self.stripes = None
         self.colours = 1
+        self._binned = None  # the last cell_sort's binning, for a presorted build
 
     def cell_sort(self, x: np.ndarray) -> np.ndarray:
         """Permutation putting the rows of ``x`` in this list's cell order (rebuilding there reads memory in order).
 
         Half list: its own row-major cell order (the stripes become
-        consecutive rows, the force loop streams through memory); full list:
-        :func:`cell_order`.
+        consecutive rows, the force loop streams through memory), and the
+        binning is kept for ``build(x[p], presorted=True)``, which then skips
+        binning again; full list: :func:`cell_order`.
         """
         if not self.half:
             return cell_order(x, self.cell_size)
-        origin, size, ncx, ncy = _grid(x, self.cell_size, 4 * len(x) + 16)
-        return _bin(x, origin, size, ncx, ncy)[2]
+        grid = _grid(x, self.cell_size, 4 * len(x) + 16)
+        cell, start, members = _bin(x, *grid)
+        self._binned = (grid, cell[members], start)
+        return members
 
-    def build(self, x: np.ndarray) -> None:
-        """(Re)build the list at positions ``x`` (shape (N, 2), float64, C order)."""
+    def build(self, x: np.ndarray, presorted: bool = False) -> None:
+        """(Re)build the list at positions ``x`` (shape (N, 2), float64, C order).
+
+        ``presorted``: ``x`` is the last :meth:`cell_sort`'s input permuted by
+        its result, so its binning is reused (cells in order, no second sort).
+        """
         n = len(x)
-        origin, size, ncx, ncy = _grid(x, self.cell_size, 4 * n + 16)
-        cell, start, members = _bin(x, origin, size, ncx, ncy)
+        kept, self._binned = self._binned, None
+        if presorted and kept is not None and len(kept[1]) == n:
+            (origin, size, ncx, ncy), cell, start = kept
+            members = np.arange(n)
+        else:
+            origin, size, ncx, ncy = _grid(x, self.cell_size, 4 * n + 16)
+            cell, start, members = _bin(x, origin, size, ncx, ncy)
         reach = int(np.ceil(self.r_list / size))
         if self.half:
             cap = _capacity_half(cell, start, members, ncx, ncy, reach)
