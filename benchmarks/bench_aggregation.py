@@ -16,7 +16,26 @@
    per core and cycles per pair at the nominal clock; for the default
    8-wide vectors and numba's 4-wide default (a child process each,
    alternated, ``NUMBA_CPU_FEATURES`` set to the host's own features for the
-   latter; see models/aggregation/_vectors.py).
+   latter; see models/aggregation/_vectors.py), or the one setting where the
+   host has no AVX-512 (both would be the same). The list is a half list
+   (models/aggregation/neighbors.py): each pair is listed and computed once,
+   so ns per listed pair covers both berries of the pair (a full list's
+   figure, before 2026-12, covered one).
+
+   Measured 2026-12-20 on the shared 2-core AMD EPYC (Zen 3, AVX2, no
+   AVX-512; load average ~38 from other jobs, so CPU times are inflated),
+   kernel children of main and of the half list alternated:
+   198 and 225 ns per berry (full list, 37.9 listed, 5.2-5.9 ns per listed
+   pair, ~13-15 cycles) against 159 and 194 ns per berry (half list, 19.0
+   listed, 8.4-10.2 ns per pair, i.e. 4.2-5.1 ns per pair and direction):
+   1.16-1.25x. Ceiling: per 4-wide vector of pairs the pair arithmetic is
+   ~35 floating-point operations (the exp alone 18) on Zen 3's two FMA and
+   two add pipes, ~3.5 cycles per pair, plus one sqrt and one division,
+   ~3.5 cycles per pair on the divider: about 4 cycles, ~600 Mpairs/s per
+   core at 2.45 GHz, against the measured ~100-120 unique Mpairs/s: the
+   gather of the neighbours' positions and the scatter of the reactions
+   (scalar on AVX2) and the padding of short runs (19 + ~3.5) cost as much
+   as the arithmetic.
 4. Work-precision (aggregation_work_precision.csv/.md/.png): error of the
    final positions and of g(r) against a tight DOP853 reference (rtol =
    atol = 1e-12 on the same cut model) versus wall time, for each
@@ -262,7 +281,11 @@ def kernel(n: int, repeat: int) -> pd.DataFrame:
     """:func:`kernel_child` with 8-wide (default) and 4-wide vectors, alternated in child processes."""
     import llvmlite.binding as llvm
 
-    settings = {"8-wide (default)": None, "4-wide (numba's default)": llvm.get_host_cpu_features().flatten()}
+    features = llvm.get_host_cpu_features().flatten()
+    if "+avx512f" in features.split(","):
+        settings = {"8-wide (default)": None, "4-wide (numba's default)": features}
+    else:
+        settings = {"4-wide (no AVX-512 on this host)": None}
     mhz = _nominal_mhz()
     rows = []
     for _ in range(repeat):

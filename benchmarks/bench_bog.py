@@ -23,6 +23,16 @@ says so (column ``extrapolated``). A linear extrapolation from the start of
 the run is an estimate, not a bound either way: later the raft is denser
 (4x the area fraction at t = 200, more neighbours per berry) but moves less
 (the first tau rebuilds the lists every ~6 steps as the berries rush together).
+
+Measured 2026-12-20, ``nice -n 10 python benchmarks/bench_bog.py --window 2
+--engines native`` on the shared 2-core Zen 3 (load average 23-39 from
+other jobs), main then the half list, one after the other: 402 steps, 68
+list builds, the same observables (462877 clusters, largest 48); loop
+581.6 s -> 175.5 s of wall time (extrapolated full run 16.2 h -> 4.9 h under
+that load), but 100.7 s -> 85.0 s of CPU (user, whole benchmark process,
+placement included), so most of the wall-time gain is the load falling.
+A wider skin barely changes the CPU time at this density (N = 1e5, t = 0-1:
+2.9, 3.1, 3.2, 3.7 s at skin 0.5, 1, 2, 3 R with 18, 9, 5, 3 builds).
 """
 
 from __future__ import annotations

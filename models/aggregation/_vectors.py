@@ -9,7 +9,8 @@ are vectorised, so results change at round-off level and stay independent of
 the thread count. It takes effect only if no numba kernel has been compiled
 or loaded in this process yet (the target machine is made once) and never
 overrides a ``NUMBA_CPU_FEATURES`` that is set; numba's cache keys on the
-features, so cached kernels of either setting stay valid.
+features, so cached kernels of either setting stay valid. On a CPU without
+AVX-512 (the shared Zen 3 machine of 2026-12) it does nothing.
 """
 
 from __future__ import annotations

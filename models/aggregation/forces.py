@@ -6,6 +6,15 @@ Morse pair potential U_s and the tanh boom of :mod:`.potentials` (dimensionless
 units: lengths in R, forces in the paper's units where the drag coefficient
 is 1). Per-berry energies hold half of each pair energy plus the boom energy,
 so their sum is the total potential energy.
+
+The O(N) kernel reads a half neighbour list (:mod:`.neighbors`): each pair
+(i, j) is computed once and F_ij added to i, -F_ij to j (Newton's third
+law), stripe colour by stripe colour, so the sums are formed in one fixed
+order for any number of threads. Single-thread force pass at N = 1e5
+(benchmarks/bench_aggregation.py --only kernel, shared 2-core Zen 3 under
+load): 1.16-1.25x faster than the full list it replaced, ~100-120 million
+pairs per second per core, against an arithmetic limit near 600 million
+(the position gathers and reaction scatters cost as much as the arithmetic).
 """
 
 from __future__ import annotations
