@@ -72,18 +72,25 @@ def padded(count):
 
 
 @njit(cache=True)
-def _capacity(cell, start, ncx, ncy, reach):
-    """Offsets of per-berry slots as large as the berry's block of (2 reach + 1)^2 cells plus padding (an upper bound)."""
+def _capacity(cell, start, members, ncx, ncy, reach, half):
+    """Offsets of per-berry slots, in the fill's order, bounding each berry's list plus padding.
+
+    Full list (rows in order): the berry's block of (2 reach + 1)^2 cells;
+    half list (in ``members`` order): the later berries of its cell row's
+    block and the (2 reach + 1) wide blocks of the ``reach`` rows above.
+    """
     n = cell.shape[0]
     cap = np.zeros(n + 1, np.int64)
-    for i in range(n):
+    for p in range(n):
+        i = members[p] if half else p
         cx = cell[i] % ncx
         cy = cell[i] // ncx
         c = PAD - 1
-        for oy in range(max(cy - reach, 0), min(cy + reach + 1, ncy)):
+        for oy in range(cy if half else max(cy - reach, 0), min(cy + reach + 1, ncy)):
             row = oy * ncx
-            c += start[row + min(cx + reach + 1, ncx)] - start[row + max(cx - reach, 0)]
-        cap[i + 1] = cap[i] + c
+            lo = p + 1 if half and oy == cy else start[row + max(cx - reach, 0)]
+            c += start[row + min(cx + reach + 1, ncx)] - lo
+        cap[p + 1] = cap[p] + c
     return cap
 
 
@@ -119,23 +126,6 @@ def _fill(x, cell, start, members, ncx, ncy, reach, r2max, cap, index, first, co
             for _ in range(count[i], padded(count[i])):
                 index[k] = i
                 k += 1
-
-
-@njit(cache=True)
-def _capacity_half(cell, start, members, ncx, ncy, reach):
-    """Offsets, in ``members`` order, of slots bounding each berry's half list (later berries of its
-    cell row's block, the (2 reach + 1) wide block of the reach rows above) plus padding."""
-    n = cell.shape[0]
-    cap = np.zeros(n + 1, np.int64)
-    for p in range(n):
-        cx = cell[members[p]] % ncx
-        cy = cell[members[p]] // ncx
-        c = PAD - 1 + start[cy * ncx + min(cx + reach + 1, ncx)] - (p + 1)
-        for oy in range(cy + 1, min(cy + reach + 1, ncy)):
-            row = oy * ncx
-            c += start[row + min(cx + reach + 1, ncx)] - start[row + max(cx - reach, 0)]
-        cap[p + 1] = cap[p] + c
-    return cap
 
 
 @njit(parallel=True, cache=True)
@@ -368,10 +358,7 @@ class NeighborList:
             origin, size, ncx, ncy = _grid(x, self.cell_size, 4 * n + 16)
             cell, start, members = _bin(x, origin, size, ncx, ncy)
         reach = int(np.ceil(self.r_list / size))
-        if self.half:
-            cap = _capacity_half(cell, start, members, ncx, ncy, reach)
-        else:
-            cap = _capacity(cell, start, ncx, ncy, reach)
+        cap = _capacity(cell, start, members, ncx, ncy, reach, self.half)
         index = self._buffer("_index", cap[-1])
         first = np.empty(n, np.int64)
         count = np.empty(n, np.int64)
