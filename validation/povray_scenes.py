@@ -852,6 +852,36 @@ def _support(n, u, r, elong):
     return math.sqrt(r * r + (elong**2 - 1) * r * r * float(n @ u) ** 2)
 
 
+def silhouette_azimuths(camera, height_m: float, theta: float) -> tuple[float, float]:
+    """Azimuths (rad, atan2(z, x)) of the two generators of a cone (apex ``height_m`` up, slope ``theta``) seen
+    edge-on from ``camera`` (x, y, z): every tangent plane of the cone holds the apex, so the plane along the
+    generator at azimuth phi holds the camera C when C_x cos(phi) + C_z sin(phi) = (H - C_y) / tan(theta)."""
+    cx, cy, cz = camera
+    rho, az = math.hypot(cx, cz), math.atan2(cz, cx)
+    off = math.acos(max(-1.0, min(1.0, (height_m - cy) / (math.tan(theta) * rho))))
+    return az + off, az - off
+
+
+def _chain(phi: float, theta: float, height_m: float, R: float, elong: float, rng) -> list[tuple[np.ndarray, float]]:
+    """(centre, yaw deg) of berries touching the cone (slope ``theta``, apex ``height_m`` up) along its generator at
+    azimuth ``phi``, from a berry length below the apex down to the plate, spaced 2 elong R (+ 0-15 %) along it."""
+    sn, cs = math.sin(theta), math.cos(theta)
+    n_out = np.array([sn * math.cos(phi), cs, sn * math.sin(phi)])
+    out, s = [], elong * R / cs * (1.0 + rng.uniform(0.0, 1.0))
+    while s < height_m / sn:
+        yaw = rng.uniform(0, math.pi)
+        u = np.array([math.cos(yaw), 0.0, -math.sin(yaw)])
+        c = (
+            np.array([s * cs * math.cos(phi), height_m - s * sn, s * cs * math.sin(phi)])
+            - _support(n_out, u, R, elong) * n_out
+        )
+        if c[1] < R * 0.999:
+            break
+        out.append((c, math.degrees(yaw)))
+        s += 2 * elong * R * (1.0 + rng.uniform(0.0, 0.15))
+    return out
+
+
 def make_pile(
     folder: Path,
     seed: int,
@@ -864,7 +894,14 @@ def make_pile(
     angle_deg: float | None = None,
     media: str = "pile.png",
 ) -> Path:
-    """A conical heap of oblong berries whose tops touch a cone of known slope, side view on a plate."""
+    """A conical heap of oblong berries whose tops touch a cone of known slope, side view on a plate.
+
+    Berries first along the two generators the camera sees edge-on (:func:`silhouette_azimuths`), then by random
+    sequential adsorption anywhere on the cone: without those, the picture's outline is made by berries off the
+    silhouette, which the cone's curvature puts r (1 - cos dphi) sin(theta) inside it (r the ring's radius, dphi the
+    azimuth from the silhouette), deepest near the apex where a ring holds few berries, and the outline's slope is
+    lower than the cone's (by 0.1-2 deg on the POV-Ray check set).
+    """
     t_start = time.perf_counter()
     rng = np.random.default_rng(2000 + seed)
     folder = Path(folder)
@@ -878,7 +915,14 @@ def make_pile(
     sn, cs = math.sin(theta), math.cos(theta)
     # dart throwing on the tangent cone: berry k touches it at s_k (slant from the apex) and azimuth phi_k
     L = H / sn
-    centres, axes = [], []
+    # the camera first (its own stream, so the berries' draws are those of the seed): the heap is touched along
+    # the two generators it sees edge-on, as a real heap's side view is made by its outermost berries
+    cam_rng = np.random.default_rng([2000 + seed, 1])
+    if camera_height_m is None:
+        camera_height_m = float(cam_rng.uniform(0.3, 0.7)) * H
+    loc = (float(cam_rng.uniform(-0.01, 0.01)), camera_height_m, -distance_m)
+    chains = [b for phi in silhouette_azimuths(loc, H, theta) for b in _chain(phi, theta, H, R, elong, cam_rng)]
+    centres, axes = [c for c, _ in chains], [a for _, a in chains]
     tries = 0
     while tries < 200000:
         tries += 1
@@ -903,9 +947,6 @@ def make_pile(
         f"cone {{ <0,{plate_top:.6f},0>, {max(rb - core_drop / math.tan(theta), 0.01):.6f}, "
         f"<0,{H - core_drop:.6f},0>, 0.0 texture {{ T_Berry scale 0.5 }} }}\n"
     )
-    if camera_height_m is None:
-        camera_height_m = float(rng.uniform(0.3, 0.7)) * H
-    loc = (float(rng.uniform(-0.01, 0.01)), camera_height_m, -distance_m)
     fwd, up = _aim(loc, (0.0, 0.4 * H, 0.0))
     field_m = 2 * rb / 0.62
     f_px = width * distance_m / field_m
@@ -956,8 +997,10 @@ def make_pile(
         "roll_deg": 0.0,
         "radius_m": R,
         "n_berries_rendered": len(centres),
+        "n_berries_on_silhouette": len(chains),
         **img_angles,
-        "image": "angle_deg/left_deg/right_deg: the 3-D cone tangent to the berry tops; image_*_deg: its silhouette "
+        "image": "angle_deg/left_deg/right_deg: the 3-D cone tangent to the berry tops, touched along the two "
+        "generators seen edge-on; image_*_deg: its silhouette "
         "in the delivered picture (perspective + barrel, fitted between 20 % and 80 % of the height)",
         "spec": {
             "seed": seed,
