@@ -186,10 +186,12 @@ def test_scene_up_and_roi(cranberry, tmp_path):
 @pytest.mark.parametrize("n_tops", [4, 15])
 def test_tangent_error_scales_with_the_berry_radius_and_widens_for_few_tops(n_tops):
     """Tops exactly on a line (no scatter of their own): the slope error is the floor TOP_SCATTER_R R over
-    sqrt(S_uu), widened by Student's t over the normal quantile at n - 2 degrees of freedom, so it doubles
-    with the berries' radius in pixels (a fixed floor in pixels would not) and is wider for 4 tops than for 15."""
+    sqrt(S_uu), a known least scatter and so not widened; it doubles with the berries' radius in pixels (a fixed
+    floor in pixels would not). Tops scattered well above the floor: their scatter is widened by Student's t over
+    the normal quantile at n - 2 degrees of freedom, so few tops get a wider error than many."""
     from scipy import stats
 
+    from pipeline._shared.numerics import huber_line
     from pipeline.kinds.pile.measure import TOP_SCATTER_R, tangent_line
 
     u = np.linspace(0.0, 200.0, 401)
@@ -201,4 +203,9 @@ def test_tangent_error_scales_with_the_berry_radius_and_widens_for_few_tops(n_to
     for radius in (6.0, 12.0):
         line = tangent_line(u, h, tops, outer, radius)
         assert line.slope == pytest.approx(-0.6)
-        assert line.slope_err == pytest.approx(widen * TOP_SCATTER_R * radius / np.sqrt(sxx), rel=1e-6)
+        assert line.slope_err == pytest.approx(TOP_SCATTER_R * radius / np.sqrt(sxx), rel=1e-6)
+    bumpy = h.copy()
+    bumpy[tops] += np.where(np.arange(n_tops) % 2, 3.0, -3.0)  # +-3 px: 10 x the floor at R = 6 px
+    scattered = tangent_line(u, bumpy, tops, outer, 6.0)
+    unwidened = huber_line(u[tops], bumpy[tops], floor=0.0)
+    assert scattered.slope_err >= widen * unwidened.slope_err * (1 - 1e-9)  # the tops' own scatter is widened

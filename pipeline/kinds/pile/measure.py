@@ -26,9 +26,11 @@ estimators are computed per flank:
     is set on the coverage benchmark's floor seeds, synthetic and ray-traced
     (``benchmarks/bench_coverage.py --split floor [--raytraced]``). One point
     per berry, so no correlation inflation; a few tops' scatter is itself
-    uncertain, so the error is widened by t_0.975(n - 2) / z_0.975 (Student's
+    uncertain, so that scatter is widened by t_0.975(n - 2) / z_0.975 (Student's
     t over the normal quantile, n tops, at least 1 degree of freedom: 2.2 at
-    4 tops, 1.1 at 15) and its 2-sigma interval is a 95 % one. With fewer
+    4 tops, 1.1 at 15) before the floor is applied, sigma = max(t/z x scale,
+    TOP_SCATTER_R R): the floor is a known least scatter, not estimated from
+    the tops, so it is not widened; the 2-sigma interval is a 95 % one. With fewer
     than 2 tops, the envelope line of the band between those exclusions
     is used instead (the ``envelope`` estimator).
 ``envelope``
@@ -177,8 +179,8 @@ def tangent_line(u: np.ndarray, h: np.ndarray, tops: np.ndarray, outer: np.ndarr
     """The line through the berry tops among the ``outer`` columns (see the module docstring), or None;
     ``radius``: the berries' (px)."""
     keep = tops[outer[tops]]
-    floor = TOP_SCATTER_R * radius
     widen = float(stats.t.ppf(0.975, max(keep.size - 2, 1)) / stats.norm.ppf(0.975))
+    floor = TOP_SCATTER_R * radius / widen  # a known least scatter: not widened (module docstring)
     if keep.size >= 4:
         line = huber_line(u[keep], h[keep], floor=floor)
     elif keep.size >= 2 and np.ptp(u[keep]) > 0:
