@@ -144,6 +144,9 @@ def test_rise_analyze_exits_0_or_2_with_one_line(cranberry, rise_scene, tmp_path
 @given(scale=_scale, extra=_extra)
 @example(scale={"px_per_m": 20.0}, extra={})  # pixels per cm typed as per m
 @example(scale={"px_per_m": 1e-3}, extra={})
+@example(scale={"px_per_m": 1e-300}, extra={})  # lmfit overflowed on positions of 1e302 m
+@example(scale={"reference": {"a": [0.0, 0.0], "b": [0.0, 1.0], "length_m": 1e-300}}, extra={})  # 1e300 px/m
+@example(scale={"px_per_m": 9e8}, extra={})  # g tau_s / v_T near 1e16: the density ratio rounded to 1
 @example(scale={"px_per_m": 1100.0}, extra={"frame_rate": 960.0})  # 16x the clip's 60 fps
 @example(scale={"px_per_m": 1100.0}, extra={"cranberry": {"density_ratio": 2.0}})
 def test_rise_analyze_exits_0_or_2_with_one_line_more(cranberry, rise_scene, tmp_path_factory, scale, extra):

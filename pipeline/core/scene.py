@@ -265,6 +265,10 @@ def _target(ref: dict, path: Path) -> Target:
     return Target("charuco", dictionary, squares=(sq[0], sq[1]), square_m=square, marker_m=marker)
 
 
+#: the smallest scale accepted (px/m): one pixel over the longest reference length_m (1e4 m)
+MIN_PX_PER_M = 1e-4
+
+
 def _scale(data: dict, path: Path, lens: Lens | None) -> tuple[float, float, tuple, Target | None]:
     """(px_per_m at the scale's plane, its relative standard uncertainty, the reference points or (), the printed target or None).
 
@@ -274,7 +278,8 @@ def _scale(data: dict, path: Path, lens: Lens | None) -> tuple[float, float, tup
     if "px_per_m" in data and "reference" in data:
         raise CranberryError("give either 'px_per_m' or 'reference', not both", path)
     if "px_per_m" in data:
-        return _number("px_per_m", data["px_per_m"], 0.0, 1e9, path), 0.0, (), None
+        # the bounds a reference can give (points >= 1 px apart, length_m < 1e4 m); a smaller scale overflows the fits
+        return _number("px_per_m", data["px_per_m"], MIN_PX_PER_M, 1e9, path), 0.0, (), None
     if "reference" in data:
         value = data["reference"]
         if isinstance(value, dict) and set(value) & set(_TARGET_KEYS):
@@ -288,7 +293,14 @@ def _scale(data: dict, path: Path, lens: Lens | None) -> tuple[float, float, tup
         dist = math.dist(*lens.undistort([a, b])) if lens is not None else math.dist(a, b)
         if dist < 1.0:
             raise CranberryError("'reference' points a and b are less than one pixel apart", path)
-        return dist / length, math.sqrt(2.0) * REFERENCE_POINT_ERR_PX / dist, (a, b), None
+        scale = dist / length
+        if not MIN_PX_PER_M < scale < 1e9:
+            raise CranberryError(
+                f"'reference' gives {scale:.3g} px per m ({dist:.4g} px over length_m = {show(ref['length_m'])}), "
+                f"outside ({MIN_PX_PER_M:g}, 1e+09)",
+                path,
+            )
+        return scale, math.sqrt(2.0) * REFERENCE_POINT_ERR_PX / dist, (a, b), None
     raise CranberryError("missing calibration: give 'px_per_m' or 'reference'", path)
 
 

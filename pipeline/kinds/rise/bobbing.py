@@ -118,6 +118,11 @@ def measure_bobbing(
     """The ``bob_*`` measurement fields (module docstring) from the rise track ``table`` (t_s, z_m, usable)."""
     model = model_prediction(radius_m, radius_err, rho, rho_err)
     omega_m = 2 * math.pi * model["bob_model_frequency_hz"]
+    if not omega_m > 0:
+        zeta = model["bob_model_damping_ratio"]
+        return _null(
+            f"the model's bobbing is overdamped (damping ratio {zeta:.3g} >= 1): no oscillation to measure", model
+        )
     period_m = 2 * math.pi / omega_m
     use = table[table["usable"]]
     if t_arrival is None:  # not at rest by the end: the first crest is the highest point, if the berry got there

@@ -67,6 +67,9 @@ V_T_SYST_REL, TAU_SYST_REL = 3.3e-4, 4.4e-3
 #: density ratios and drag coefficients a rising berry may have; its v_T lies between theirs
 PLAUSIBLE_DENSITY_RATIO = (0.3, 0.98)
 PLAUSIBLE_CD = (0.1, 1.5)
+#: the largest g tau_s / v_T a fit may give: k = (rho + 1/2) / (1 - rho) (the paper's tau_s with added mass)
+#: is 1e6 at rho = 1 - 1.5e-6, a berry no rise video can tell from water (and rho rounds to 1 near k = 1e16)
+MAX_G_TAU_OVER_V = 1e6
 #: silhouette radii needed for the edge radius
 MIN_EDGE_FRAMES = 3
 #: the edge radius's offset common to all frames, in units of its frame-to-frame spread (set on the
@@ -271,9 +274,10 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
         cov += np.diag([(v_t * V_T_SYST_REL) ** 2, (tau * TAU_SYST_REL) ** 2])  # the tracking's floors
         v_err, tau_err = float(np.sqrt(cov[0, 0])), float(np.sqrt(cov[1, 1]))
         k = rise.STANDARD_GRAVITY * tau / v_t
-        if rho_known is None and k <= rise.ADDED_MASS_COEFFICIENT:
+        if rho_known is None and not rise.ADDED_MASS_COEFFICIENT < k < MAX_G_TAU_OVER_V:
+            why = "<= 1/2" if k <= rise.ADDED_MASS_COEFFICIENT else f">= {MAX_G_TAU_OVER_V:g}"
             raise CranberryError(
-                f"the fitted rise (v_T = {v_t:.3g} m/s, tau_s = {tau:.3g} s, g tau_s / v_T = {k:.2g} <= 1/2) is "
+                f"the fitted rise (v_T = {v_t:.3g} m/s, tau_s = {tau:.3g} s, g tau_s / v_T = {k:.2g} {why}) is "
                 "impossible for a berry lighter than water: check 'px_per_m' (pixels per metre) and "
                 "'frame_rate' (a slow-motion file's capture rate)",
                 scene.yaml_path,
