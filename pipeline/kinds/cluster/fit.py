@@ -575,7 +575,7 @@ def detection_fields(scene: Scene, m: ClusterMeasurement) -> dict:
     """The measurement's fields read off the video alone (no model fit): berries, boom, g(r), area fraction.
 
     n_berries is the median count over the frames (error: their standard deviation); the boom's
-    radius and error as in the module docstring (px and m); g(r)'s first peak (r / R) with its error.
+    radius and error as in the module docstring (px; in m with the scale's ``scale_rel_err`` too); g(r)'s first peak (r / R) with its error.
     """
     boom = m.boom
     n_frames = len(boom)
@@ -594,7 +594,8 @@ def detection_fields(scene: Scene, m: ClusterMeasurement) -> dict:
         "boom_radius_px_stat_err": float(r_stat),
         "boom_radius_px_syst_err": BOOM_EDGE_SYST_PX,
         "boom_radius_m": float(r0 / scene.px_per_m),
-        "boom_radius_m_err": float(r_err / scene.px_per_m),
+        "boom_radius_m_err": math.hypot(r_err, r0 * scene.scale_rel_err) / scene.px_per_m,  # the scale's too
+        "scale_rel_err": scene.scale_rel_err,
         "radius_px": float(m.radius_px),
         "g_r": {k: [float(v) for v in m.g_r[k]] for k in ("r_over_R", "g", "g_err")},
         "g_r_peak_r_over_R": m.peak,

@@ -21,7 +21,8 @@ Per berry (left to right):
   of the measured angles (:func:`scene_contact_angle`) or the default, and
   ``sources`` says which.
 
-Each radius carries a systematic floor of :data:`RADIUS_SYST_PX` in quadrature with the
+Each radius in metres also carries the scale's relative uncertainty (``scale_rel_err``:
+the ``reference`` reading and ``optics``; h/R, a ratio, does not). Each radius carries a systematic floor of :data:`RADIUS_SYST_PX` in quadrature with the
 circle fit's own error (which sees only the outline points' scatter): set on the coverage
 benchmark's floor split (``benchmarks/bench_coverage.py --split floor``, seeds 30000-30018,
 63 berries) as the floor that makes the rms of (measured - truth) / error 1 there; the fit's
@@ -152,7 +153,8 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
         r_used, r_used_err = b["radius_px"], r_px_err
         if math.isfinite(rv):
             r_used, r_used_err = rv, math.hypot(b["radius_vertical_err_px"], RADIUS_SYST_PX)
-        radius_m, radius_err = r_used / scene.px_per_m, r_used_err / scene.px_per_m
+        radius_m = r_used / scene.px_per_m
+        radius_err = math.hypot(r_used_err / scene.px_per_m, radius_m * scene.scale_rel_err)  # the scale's too
         if b["cut_by_edge"]:
             notes.append("cut by the image edge: fitted on the visible arc only, left out of h_over_R_mean")
         if b["thin_cap"]:
@@ -271,6 +273,7 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
             "contact_angle_deg_err": theta_err,
             "sources": {"h_over_R_mean": "measured", "contact_angle_deg": theta_source},
             "water_temperature_c": scene.water_temperature_c,
+            "scale_rel_err": scene.scale_rel_err,
             "regions_left_out": list(detections.meta.get("regions_left_out", [])),
             "berries_csv": "berries.csv",
             "figures": ["annotated.png"],

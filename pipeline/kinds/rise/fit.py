@@ -92,13 +92,14 @@ def z_model(t, z0, t0, v_T, tau):
 
 
 def measured_radius(track, r_moment_m: np.ndarray, scene: Scene) -> tuple[float, float, str, float]:
-    """(radius, standard error, "edge" or "moment", median moment radius) in metres.
+    """(radius, standard error without the scale's, "edge" or "moment", median moment radius) in metres.
 
     The silhouette radius (:mod:`pipeline.kinds.rise.edge`) is the median of
     the fitted frames that have one (at least MIN_EDGE_FRAMES), and its error
     is estimated from their spread s (standard deviation, px) over the n
-    frames: sigma_R = s sqrt(1/n + k^2), k = EDGE_COMMON_SPREAD, with the
-    scale's own uncertainty. The s / sqrt(n) of independent frames is not
+    frames: sigma_R = s sqrt(1/n + k^2), k = EDGE_COMMON_SPREAD (the scale's
+    own uncertainty, common to every length of the scene, is left to the
+    caller: :func:`analyze` adds it once). The s / sqrt(n) of independent frames is not
     all: the edge sits 0.05-0.25 px inside the true outline in every frame
     alike (H.264 and 4:2:0 chroma blur the curved outline, the light and the
     background shift the half-way level), and that common offset grows with
@@ -120,36 +121,41 @@ def measured_radius(track, r_moment_m: np.ndarray, scene: Scene) -> tuple[float,
     else:
         radius, source = moment, "moment"
         err = math.hypot(float(np.std(r_moment_m)) / math.sqrt(r_moment_m.size), 0.5 / s)
-    return radius, math.hypot(err, radius * scene.scale_rel_err), source, moment
+    return radius, err, source, moment
 
 
 def berry_scale_check(
-    v_t: float, v_err: float, measured: float, measured_err: float, caliper: float
+    v_t: float, v_err: float, measured: float, measured_err: float, caliper: float, scale_rel_err: float = 0.0
 ) -> tuple[dict, list[str]]:
     """The berry as its own ruler: v_T on the scale R_px / R_caliper, and a warning when the scales disagree.
 
-    v_T scales as 1 / (px per m), so on the berry's own scale
-    v_T' = v_T R_caliper / R_measured. The two scales disagree when
-    |R_measured / R_caliper - 1| exceeds 2 standard uncertainties, those of
-    the measured radius and RADIUS_SHAPE_REL (a berry is not a perfect
-    sphere: its silhouette radius and its caliper reading differ by a few
-    per cent).
+    ``v_err`` and ``measured_err`` are the standard errors of v_T (m/s) and of
+    the measured radius (m) without the scale's relative uncertainty
+    ``scale_rel_err``, which both share. v_T scales as 1 / (px per m), so on
+    the berry's own scale v_T' = v_T R_caliper / R_measured, in which the
+    scale cancels: sigma(v_T') / v_T' = sqrt((v_err / v_T)^2 +
+    (measured_err / R_measured)^2 + RADIUS_SHAPE_REL^2). The two scales
+    disagree when |R_measured / R_caliper - 1| exceeds 2 standard
+    uncertainties, those of the measured radius (the scale's included) and
+    RADIUS_SHAPE_REL (a berry is not a perfect sphere: its silhouette radius
+    and its caliper reading differ by a few per cent).
     """
     ratio = measured / caliper
-    sigma = math.hypot(measured_err / caliper, RADIUS_SHAPE_REL)
+    with_scale = math.hypot(measured_err, measured * scale_rel_err)
+    sigma = math.hypot(with_scale / caliper, RADIUS_SHAPE_REL)
     v_b = v_t / ratio
     fields = {
         "radius_measured_m": measured,
-        "radius_measured_m_err": measured_err,
+        "radius_measured_m_err": with_scale,
         "scale_ratio_berry_over_given": ratio,
         "scale_ratio_berry_over_given_err": sigma,
         "v_T_berry_scale_m_s": v_b,
-        "v_T_berry_scale_m_s_err": abs(v_b) * math.hypot(v_err / v_t, sigma),
+        "v_T_berry_scale_m_s_err": abs(v_b) * math.hypot(v_err / v_t, measured_err / measured, RADIUS_SHAPE_REL),
     }
     warnings = []
     if abs(ratio - 1.0) > 2.0 * sigma:
         warnings.append(
-            f"the measured radius ({measured * 1e3:.2f} +- {measured_err * 1e3:.2f} mm) differs from "
+            f"the measured radius ({measured * 1e3:.2f} +- {with_scale * 1e3:.2f} mm) differs from "
             f"cranberry.radius_m ({caliper * 1e3:.2f} mm) by {100 * (ratio - 1):+.1f} %: the scale is "
             "probably not in the berry's plane (a ruler on the front glass, or at another depth?); on "
             f"the berry's own scale v_T = {v_b:.4g} m/s (v_T_berry_scale_m_s); give 'optics' in "
@@ -230,15 +236,20 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
     in_view = math.tanh(max(t[0] - t0, 0.0) / tau) < IN_VIEW_FRACTION
     out: dict = {}
 
+    # the scale's relative uncertainty is common to every length and speed of the scene: each error below
+    # is first without it (``own``), and it is added once per quantity, with its sign where two combine
+    rel = scene.scale_rel_err
     # radius: given (a caliper), or measured on the silhouette (the moment radius where too few edges)
     measured, measured_err, radius_source, moment = measured_radius(track, fit["r_m"].to_numpy(), scene)
-    if scene.cranberry.radius_m is not None:
-        radius, radius_err = scene.cranberry.radius_m, 0.0
+    radius_scaled = scene.cranberry.radius_m is None  # a measured radius is on the scale, a caliper's is not
+    if not radius_scaled:
+        radius, radius_own_err = scene.cranberry.radius_m, 0.0
     else:
         # a berry is no sphere: its silhouette radius from one side differs from its smallest semi-axis by
         # a few per cent (the POV-Ray berry, 1.05 R wide and turned about the vertical, gave +3.4-3.8 %,
         # 0.3 px, with a frame spread of 0.05 px); RADIUS_SHAPE_REL keeps the quoted radius honest for it
-        radius, radius_err = measured, math.hypot(measured_err, RADIUS_SHAPE_REL * measured)
+        radius, radius_own_err = measured, math.hypot(measured_err, RADIUS_SHAPE_REL * measured)
+    radius_err = math.hypot(radius_own_err, radius * rel) if radius_scaled else 0.0
 
     # the paper's linear fit on the terminal window
     term = t - t0 > TERMINAL_WINDOW_TAUS * tau
@@ -249,7 +260,7 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
         bias = _linear_fit(t[term], result.eval(t=t[term]))[0] - v_t
         out.update(
             v_T_linear_m_s=v_lin,
-            v_T_linear_m_s_err=math.hypot(v_lin_err, bias, v_lin * scene.scale_rel_err, v_lin * V_T_SYST_REL),
+            v_T_linear_m_s_err=math.hypot(v_lin_err, bias, v_lin * rel, v_lin * V_T_SYST_REL),
             v_T_linear_bias_m_s=bias,
         )
     else:
@@ -270,9 +281,9 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
         jack = block_jackknife(t, z, result, lambda p: [p["v_T"].value, p["tau"].value])
         scale = np.sqrt(np.maximum(np.diag(jack) / np.diag(cov), 1.0))
         cov = cov * np.outer(scale, scale)
-        cov[0, 0] += (v_t * scene.scale_rel_err) ** 2  # the scale's own uncertainty (v_T in m/s scales as 1/s)
         cov += np.diag([(v_t * V_T_SYST_REL) ** 2, (tau * TAU_SYST_REL) ** 2])  # the tracking's floors
-        v_err, tau_err = float(np.sqrt(cov[0, 0])), float(np.sqrt(cov[1, 1]))
+        v_own_err, tau_err = float(np.sqrt(cov[0, 0])), float(np.sqrt(cov[1, 1]))
+        v_err = math.hypot(v_own_err, v_t * rel)  # v_T in m/s scales as 1 / px_per_m; tau_s in s does not
         k = rise.STANDARD_GRAVITY * tau / v_t
         if rho_known is None and not rise.ADDED_MASS_COEFFICIENT < k < MAX_G_TAU_OVER_V:
             why = "<= 1/2" if k <= rise.ADDED_MASS_COEFFICIENT else f">= {MAX_G_TAU_OVER_V:g}"
@@ -282,18 +293,21 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
                 "'frame_rate' (a slow-motion file's capture rate)",
                 scene.yaml_path,
             )
-        rho, rho_err, cd, cd_err = _infer(v_t, tau, cov, radius, radius_err, rho_known)
+        rho, rho_err, cd, cd_err = _infer(v_t, tau, cov, radius, radius_own_err, radius_scaled, rel, rho_known)
         tau_source = "fit"
         curve = partial(z_model, **result.best_values)  # z_m of t_s, drawn in fit.png
     else:
         # terminal from the first frame: v_T from a line, tau_s from the model
-        v_t, v_err, z_at_0, _ = _linear_fit(t, z)
-        v_err = math.hypot(v_err, v_t * scene.scale_rel_err, v_t * V_T_SYST_REL)
+        v_t, v_own_err, z_at_0, _ = _linear_fit(t, z)
+        v_own_err = math.hypot(v_own_err, v_t * V_T_SYST_REL)
+        v_err = math.hypot(v_own_err, v_t * rel)
         curve = Polynomial([z_at_0, v_t])
         if rho_known is not None:
             rho, rho_err = rho_known, 0.0
             cd = float(rise.drag_coefficient_from_rise(v_t, radius, rho))
-            cd_err = cd * math.hypot(2 * v_err / v_t, radius_err / radius)
+            # c_D ~ R / v_T^2: the scale's part is rel (a measured R shares it) or 2 rel (a caliper's R)
+            cd_scale = (1.0 if radius_scaled else 2.0) * rel
+            cd_err = cd * math.hypot(2 * v_own_err / v_t, radius_own_err / radius, cd_scale)
             tau = v_t * (rho + rise.ADDED_MASS_COEFFICIENT) / ((1 - rho) * rise.STANDARD_GRAVITY)
             tau_err = tau * v_err / v_t
         else:
@@ -319,7 +333,7 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
     warnings.extend(plausibility_warnings(v_t, radius, scene.cranberry.radius_m is not None))
     out.update(measure_bobbing(track.table, track.t_arrival_s, radius, radius_err, rho, rho_err))
     if scene.cranberry.radius_m is not None:
-        check, notes = berry_scale_check(v_t, v_err, measured, measured_err, scene.cranberry.radius_m)
+        check, notes = berry_scale_check(v_t, v_own_err, measured, measured_err, scene.cranberry.radius_m, rel)
         out.update(check)
         warnings.extend(notes)
     fitted = tau_source == "fit"
@@ -364,11 +378,22 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
     )
 
 
-def _infer(v_t, tau, cov, radius, radius_err, rho_known, n=4000, seed=0):
-    """Density ratio and c_D with standard errors by Monte Carlo over (v_T, tau_s, R)."""
+def _infer(v_t, tau, cov, radius, radius_err, radius_scaled, scale_rel_err, rho_known, n=4000, seed=0):
+    """Density ratio and c_D with standard errors by Monte Carlo over (v_T, tau_s, R) and the scale.
+
+    ``cov`` (v_T, tau_s) and ``radius_err`` leave out the scale's relative uncertainty
+    ``scale_rel_err``: one draw of it multiplies v_T and, when ``radius_scaled`` (a measured
+    radius, not a caliper's), R alike, so c_D = 8 g R (1 - rho) / (3 v_T^2) carries it as the formula
+    does (a relative rel / (k + 1) for a measured R and a fitted rho, k = g tau_s / v_T; rel for a given
+    rho), not as if R and v_T drew it apart (sqrt(1 + (2 - k / (k + 1))^2) rel).
+    """
     rng = np.random.default_rng(seed)
     samples = rng.multivariate_normal([v_t, tau], cov, n)
     r = radius + radius_err * rng.standard_normal(n)
+    scale = 1.0 + scale_rel_err * rng.standard_normal(n)  # lengths are px / px_per_m: common to v_T and R
+    samples[:, 0] *= scale
+    if radius_scaled:
+        r *= scale
     # keep the physical draws: v_T > 0, R > 0 and g tau_s / v_T > 1/2 (a positive density ratio)
     ok = (
         (samples[:, 0] > 0)

@@ -1,0 +1,99 @@
+"""The scale's own uncertainty (``scale_rel_err``: a reference's reading, ``optics``) in every length it makes.
+
+Each length and speed in metres carries it once; a quantity in which it cancels (v_T on the berry's own
+scale) or that is a ratio (h/R) does not; c_D ~ R / v_T^2 carries it as its formula does, not as if R and
+v_T drew it apart. Detections are made once per scene and analysed with and without a scale error.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+from pipeline.core.analysis import track
+from pipeline.core.scene import Cranberry, load_scene
+from pipeline.kinds.cluster.fit import detection_fields
+from pipeline.kinds.cluster.measure import measure as cluster_measure
+from pipeline.kinds.float.fit import analyze as float_analyze
+from pipeline.kinds.rise.fit import analyze as rise_analyze
+
+VIDEOS = Path(__file__).resolve().parents[1] / "videos"
+REL = 0.04  # large against the errors of these clean scenes, so that the scale's share dominates
+
+
+def _added(with_scale: float, without: float) -> float:
+    """The relative error that ``with_scale`` adds to ``without`` in quadrature."""
+    return math.sqrt(with_scale**2 - without**2)
+
+
+def _rise_fields(scene, detections, tmp_path, rel):
+    return rise_analyze(replace(scene, scale_rel_err=rel), replace(detections), tmp_path).fields
+
+
+@pytest.fixture(scope="module")
+def rise_tracked(tmp_path_factory):
+    scene = load_scene(VIDEOS / "rise-120fps")
+    return scene, track(scene, tmp_path_factory.mktemp("rise"))
+
+
+def test_rise_lengths_and_speeds_carry_the_scale_once(rise_tracked, tmp_path):
+    scene, detections = rise_tracked
+    plain, scaled = (_rise_fields(scene, detections, tmp_path, rel) for rel in (0.0, REL))
+    assert scaled["scale_rel_err"] == REL
+    for key in ("radius_m", "v_T_m_s", "v_T_linear_m_s"):
+        assert _added(scaled[key + "_err"], plain[key + "_err"]) == pytest.approx(REL * plain[key], rel=1e-6), key
+    assert scaled["tau_s_s_err"] == pytest.approx(plain["tau_s_s_err"])  # seconds: no scale
+    # rho = (k - 1/2) / (k + 1) of k = g tau_s / v_T, and c_D = 8 g R (1 - rho) / (3 v_T^2) with R and v_T on the
+    # same scale: relative shares 1.5 k / (k + 1)^2 REL and REL / (k + 1) (R and v_T drawn apart gave 1.9 REL)
+    k = 9.81 * plain["tau_s_s"] / plain["v_T_m_s"]
+    assert _added(scaled["density_ratio_err"], plain["density_ratio_err"]) == pytest.approx(
+        1.5 * k / (k + 1) ** 2 * REL, rel=0.1
+    )
+    assert _added(scaled["drag_coefficient_err"], plain["drag_coefficient_err"]) == pytest.approx(
+        REL / (k + 1) * plain["drag_coefficient"], rel=0.3
+    )
+
+
+def test_a_caliper_radius_is_off_the_scale_and_v_T_on_the_berry_scale_has_none(rise_tracked, tmp_path):
+    scene, detections = rise_tracked
+    scene = replace(scene, cranberry=Cranberry(radius_m=0.0075))  # the truth's radius
+    plain, scaled = (_rise_fields(scene, detections, tmp_path, rel) for rel in (0.0, REL))
+    assert scaled["radius_m_err"] == plain["radius_m_err"] == 0.0
+    measured = plain["radius_measured_m"]
+    assert _added(scaled["radius_measured_m_err"], plain["radius_measured_m_err"]) == pytest.approx(REL * measured)
+    # R_caliper / R_measured times v_T: the scale cancels
+    assert scaled["v_T_berry_scale_m_s_err"] == pytest.approx(plain["v_T_berry_scale_m_s_err"])
+    # c_D ~ R_caliper (1 - rho) / v_T^2: the scale through v_T only, (k + 2) / (k + 1) REL
+    k = 9.81 * plain["tau_s_s"] / plain["v_T_m_s"]
+    assert _added(scaled["drag_coefficient_err"], plain["drag_coefficient_err"]) == pytest.approx(
+        (k + 2) / (k + 1) * REL * plain["drag_coefficient"], rel=0.1
+    )
+
+
+def test_float_radius_carries_the_scale_and_h_over_R_does_not(tmp_path):
+    scene = load_scene(VIDEOS / "float-photo")
+    detections = track(scene, tmp_path)
+    plain, scaled = (
+        float_analyze(replace(scene, scale_rel_err=rel), replace(detections, warnings=[]), tmp_path).fields
+        for rel in (0.0, REL)
+    )
+    assert scaled["scale_rel_err"] == REL and plain["berries"]
+    for a, b in zip(plain["berries"], scaled["berries"]):
+        assert _added(b["radius_m_err"], a["radius_m_err"]) == pytest.approx(REL * a["radius_m"])
+        assert b["h_over_R_err"] == a["h_over_R_err"] and b["radius_px_err"] == a["radius_px_err"]
+
+
+def test_cluster_boom_radius_in_metres_carries_the_scale(tmp_path):
+    scene = load_scene(VIDEOS / "cluster-sample")
+    detections = track(scene, tmp_path)
+    plain, scaled = (
+        detection_fields(s, cluster_measure(s, detections)) for s in (scene, replace(scene, scale_rel_err=REL))
+    )
+    assert scaled["scale_rel_err"] == REL
+    assert _added(scaled["boom_radius_m_err"], plain["boom_radius_m_err"]) == pytest.approx(
+        REL * plain["boom_radius_m"]
+    )
+    assert scaled["boom_radius_px_err"] == plain["boom_radius_px_err"]
