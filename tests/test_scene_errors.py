@@ -255,15 +255,23 @@ def test_reference_point_outside_the_picture(cranberry, scene, tmp_path):
     assert_cli_error(cranberry, scene, tmp_path, "scene.yaml", "'reference.b' [10, 9000] lies outside the")
 
 
-def test_a_still_photo_declared_rise_needs_a_video(cranberry, tmp_path):
+@pytest.mark.parametrize("kind, berry", [("rise", True), ("rise", False), ("cluster", True)])
+def test_a_still_photo_of_a_motion_kind_needs_a_video(cranberry, tmp_path, kind, berry):
+    """Rise and cluster scenes measure motion: a photo is refused before detection (not 'no berry found' for a
+    photo of the empty tank, nor 'fewer than 3 frames' after a cluster's tracking), by analyze and track alike."""
     import cv2
     import numpy as np
 
     folder = tmp_path / "photo"
     folder.mkdir()
     img = np.full((120, 160, 3), (150, 120, 70), np.uint8)
-    cv2.circle(img, (80, 60), 12, (30, 18, 150), -1)  # a red berry (BGR)
+    if berry:
+        cv2.circle(img, (80, 60), 12, (30, 18, 150), -1)  # a red berry (BGR)
     cv2.imwrite(str(folder / "berry.jpg"), img)
-    write_yaml(folder, "kind: rise\nmedia: berry.jpg\npx_per_m: 2000\n")
-    line = assert_cli_error(cranberry, folder, tmp_path, "berry.jpg", "a rise scene needs a video")
-    assert "need 8" not in line
+    write_yaml(folder, f"kind: {kind}\nmedia: berry.jpg\npx_per_m: 2000\n")
+    line = assert_cli_error(cranberry, folder, tmp_path, "berry.jpg", f"a {kind} scene needs a video")
+    assert "need 8" not in line and "no berry" not in line
+    proc = cranberry("track", str(folder), "--out", str(tmp_path / "tracked"), "--quiet")
+    assert proc.returncode == 2 and proc.stderr.strip().count("\n") == 0
+    assert f"a {kind} scene needs a video" in proc.stderr and "berry.jpg" in proc.stderr
+    assert not (tmp_path / "tracked" / "detections.csv").exists()

@@ -18,14 +18,30 @@ from pathlib import Path
 from pipeline._shared.annotate import with_kept_frames
 from pipeline.core.atomic import write_json, write_outputs
 from pipeline.core.detections import Detections
+from pipeline.core.errors import CranberryError
+from pipeline.core.kind import Kind
 from pipeline.core.media import Media
 from pipeline.core.scene import Scene, load_scene
 from pipeline.kinds import get_kind
 
 
+def check_media(scene: Scene, kind: Kind) -> None:
+    """A one-line error naming the media when ``kind`` measures motion and the media is a still photo.
+
+    The detector itself still runs on one picture (the calibration page checks a frame); a rise or
+    cluster analysis of one would fail later with a misleading reason (no berry found, too few frames).
+    """
+    if kind.needs_video and scene.is_image:
+        raise CranberryError(
+            f"a {kind.name} scene needs a video, and this is a still photo: give a video file as 'media'",
+            scene.media,
+        )
+
+
 def track(scene: Scene, out_dir: Path, progress: bool = False) -> Detections:
     """Detect the scene's berries frame by frame and save the detections in ``out_dir``."""
     kind = get_kind(scene.kind, scene.yaml_path)
+    check_media(scene, kind)
     start = time.perf_counter()
     if scene.reference_points or scene.waterline:  # a point read off another picture would mislead silently
         info = Media(scene.media, scene.frame_rate).info
@@ -105,8 +121,10 @@ def analyze(
     target = out_dir / "measurement.json"
     target.unlink(missing_ok=True)  # a failure below must not leave an old result looking current
     start = time.perf_counter()
-    scene = find_target(load_scene(scene_dir))
+    scene = load_scene(scene_dir)
     kind = get_kind(scene.kind, scene.yaml_path)
+    check_media(scene, kind)  # before the target search and the tracking, and for given detections
+    scene = find_target(scene)
     out_dir.mkdir(parents=True, exist_ok=True)
     if detections_csv is None:
         preload = threading.Thread(target=_import_analysis, args=(kind,), daemon=True)

@@ -107,3 +107,5 @@ class Kind:
     figure_inputs: tuple[str, ...] = ()
     #: Snakemake rules a scene of this kind needs, in DAG order
     rules: tuple[str, ...] = ("track", "analyze")
+    #: the kind measures motion: a still photo as its media is refused before anything is detected
+    needs_video: bool = False

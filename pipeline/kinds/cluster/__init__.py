@@ -27,4 +27,5 @@ KIND = Kind(
     quantities=("g_r_peak_r_over_R", "n_berries", "boom_radius_px", "A", "bond", "tau_s"),
     figure_files=("fig5_g_r.png", "fig5_fit_parameters.png"),
     rules=("track_cluster", "cluster_simulate", "cluster_sweep", "analyze"),
+    needs_video=True,
 )

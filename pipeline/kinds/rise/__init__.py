@@ -23,4 +23,5 @@ KIND = Kind(
     quantities=("v_T_m_s", "tau_s_s", "radius_m", "v_T_linear_m_s", "density_ratio", "drag_coefficient"),
     figure_files=("fig2c_trajectory.png", "fig2d_rise_time.png", "rise_terminal_velocity_vs_radius.png"),
     figure_inputs=("track_csv",),
+    needs_video=True,
 )

@@ -46,9 +46,6 @@ class RiseTrack:
 
 
 def measure(scene: Scene, detections: Detections) -> RiseTrack:
-    # one frame has no rise to fit (the detector still runs on a photo: the calibration page checks one frame)
-    if scene.is_image:
-        raise CranberryError("a rise scene needs a video: this is a still photo", scene.media)
     d = detections.table
     found = d["found"].astype(bool)
     usable = found & ~d["edge"].astype(bool)
