@@ -68,15 +68,21 @@ def test_one_broken_scene_does_not_stop_the_section(tmp_path):
     assert "Scenes without a measurement" in html and "not a readable video" in html and "track/broken.log" in html
 
 
-def test_an_edited_lens_file_makes_its_scenes_measurements_stale(tmp_path):
-    """``camera: ../phone.yaml`` lies outside the scene folder; editing it outdates the scenes that name it."""
+LENS = (
+    "lens: {width: 320, height: 640, fx: 600.0, fy: 600.0, cx: 160.0, cy: 320.0, dist: [0, 0, 0, 0, 0], "
+    "rms_px: 0.1, views: 12}\n"
+)
+
+
+def _lens_section(tmp_path):
+    """Two measured scenes, one naming ``camera: ../phone.yaml``, everything older than the measurements."""
     scenes, res = tmp_path / "scenes", tmp_path / "res"
     for name in ("with-lens", "without"):
         folder = _scene(scenes, name)
         if name == "with-lens":
             with open(folder / "scene.yaml", "a") as f:
                 f.write("camera: ../phone.yaml\n")
-    (scenes / "phone.yaml").write_text("lens: {}\n")
+    (scenes / "phone.yaml").write_text(LENS)
     old = time.time() - 100
     for p in [scenes / "phone.yaml", *scenes.glob("*/*")]:
         os.utime(p, (old, old))
@@ -85,6 +91,22 @@ def test_an_edited_lens_file_makes_its_scenes_measurements_stale(tmp_path):
         (res / name / "measurement.json").write_text("{}")
         os.utime(res / name / "measurement.json", (old + 50, old + 50))
     assert scene_failure(res, scenes, "with-lens") is None
-    (scenes / "phone.yaml").write_text("lens: {fx: 1}\n")  # edited after the measurements
+    return scenes, res
+
+
+def test_an_edited_lens_file_makes_its_scenes_measurements_stale(tmp_path):
+    """``camera: ../phone.yaml`` lies outside the scene folder; editing it outdates the scenes that name it."""
+    scenes, res = _lens_section(tmp_path)
+    (scenes / "phone.yaml").write_text(LENS.replace("views: 12", "views: 13"))  # edited after the measurements
     assert "lens file" in scene_failure(res, scenes, "with-lens")
     assert scene_failure(res, scenes, "without") is None
+
+
+def test_a_deleted_lens_file_makes_its_scenes_measurements_not_current(tmp_path):
+    """Deleted after the measurement: the scenes naming it have none, their reason names the missing file."""
+    scenes, res = _lens_section(tmp_path)
+    (scenes / "phone.yaml").unlink()
+    why = scene_failure(res, scenes, "with-lens")
+    assert "phone.yaml" in why and "lens file does not exist" in why and len(why.splitlines()) == 1
+    current, failed = section_state(res, scenes)
+    assert current == [res / "without" / "measurement.json"] and set(failed) == {"with-lens"}

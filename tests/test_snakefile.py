@@ -272,3 +272,13 @@ def test_an_edited_lens_file_reruns_the_scenes_that_use_it(tmp_path):
     blocks = rule_blocks(proc.stdout, "track")
     assert len(blocks) == 1 and "with-lens" in blocks[0]["output"], proc.stdout
     assert str(scenes / "with-lens" / ".." / "phone.yaml") in blocks[0]["input"].split(", ")
+    # deleted (after the scene's detections, made again since the edit): the scene runs again, to fail naming it,
+    # without Snakemake's record of the inputs (a missing input file would stop the whole workflow instead)
+    for f in ("detections.csv", "detections.json"):
+        os.utime(res / "with-lens" / f, (old + 50, old + 50))
+    os.utime(scenes / "phone.yaml", (old, old))
+    (scenes / "phone.yaml").unlink()
+    proc = snakemake("-n", "--cores", "1", *targets, *config, "--rerun-triggers", "mtime")
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    blocks = rule_blocks(proc.stdout, "track")
+    assert len(blocks) == 1 and "with-lens" in blocks[0]["output"], proc.stdout

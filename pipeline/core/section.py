@@ -3,7 +3,9 @@
 A scene's track and analyze steps log to ``<results>/logs/{track,analyze}/<scene>.log``; a failed step's
 last line is the CLI's one-line error. A measurement is current unless one of those logs is newer than it
 and ends in an error (the scene was run again and failed: its old measurement.json must not pass for a
-result), or the scene's own files (scene.yaml, media, the lens file its ``camera`` names) are newer than it.
+result), the scene no longer loads (its media or the lens file its ``camera`` names deleted, its scene.yaml
+broken: the loader's one line says why), or the scene's own files (scene.yaml, media, that lens file) are
+newer than it.
 """
 
 from __future__ import annotations
@@ -34,20 +36,21 @@ def scene_failure(results_dir: Path, scenes_dir: Path | None, name: str) -> str 
         line = last_line(log)
         if "error:" in line and (made is None or log.stat().st_mtime >= made):
             return f"{line} (log: {log})"
-    if made is None:
-        if scenes_dir is not None:  # never run: a scene.yaml the workflow left out says why when loaded
-            from pipeline.core.errors import CranberryError
-            from pipeline.core.scene import load_scene
+    folder = None if scenes_dir is None else Path(scenes_dir) / name
+    if folder is not None and (made is None or (folder / "scene.yaml").is_file()):
+        # a scene that does not load (never run and left out by the workflow, or its lens file or media gone,
+        # its scene.yaml broken since it was measured) says why in its one line
+        from pipeline.core.errors import CranberryError
+        from pipeline.core.scene import load_scene
 
-            try:
-                load_scene(Path(scenes_dir) / name)
-            except CranberryError as exc:
-                return str(exc)
+        try:
+            load_scene(folder)
+        except CranberryError as exc:
+            return str(exc)
+    if made is None:
         return "not run"
-    if scenes_dir is not None:
-        folder = Path(scenes_dir) / name
-        if folder.is_dir() and any(p.stat().st_mtime > made for p in scene_files(folder)):
-            return "its scene files (or its lens file) changed after the measurement: run it again"
+    if folder is not None and folder.is_dir() and any(p.stat().st_mtime > made for p in scene_files(folder)):
+        return "its scene files (or its lens file) changed after the measurement: run it again"
     return None
 
 
