@@ -3,7 +3,8 @@
 Each subcommand lives in its own module exposing ``add_arguments(parser)``
 and ``run(args) -> int``; this file only dispatches. A
 :class:`~pipeline.core.errors.CranberryError`, or an OSError writing the results (a
-read-only, full or missing folder), becomes one line on stderr and exit status 2.
+read-only, full or missing folder), becomes one line on stderr and exit status 2; so does an argument
+error (an unknown option, a missing or malformed value).
 """
 
 from __future__ import annotations
@@ -52,9 +53,17 @@ class _Version(argparse.Action):
         parser.exit()
 
 
+class _Parser(argparse.ArgumentParser):
+    """An argument error is one line on stderr naming the problem, exit status 2 (argparse's usage block is
+    for ``--help``, which stays whole); its subcommands' parsers are of this class too."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+
+
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     """The parser; only ``command``'s module is imported (fast start, no unneeded imports)."""
-    parser = argparse.ArgumentParser(prog="cranberry", description=__doc__.splitlines()[0])
+    parser = _Parser(prog="cranberry", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action=_Version, help="print the installed version and exit")
     sub = parser.add_subparsers(dest="command", required=True, help="the step to run (cranberry COMMAND --help)")
     for name, (module, help_text) in COMMANDS.items():

@@ -99,3 +99,29 @@ def test_a_closed_pipe_ends_a_listing_quietly():
     err = proc.stderr.read()
     assert proc.wait(timeout=60) in (0, 141)
     assert "cannot write" not in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize(
+    "args, where, problem",
+    [
+        ((), "cranberry", "the following arguments are required: command"),
+        (("frobnicate",), "cranberry", "invalid choice: 'frobnicate'"),
+        (("analyze",), "cranberry analyze", "the following arguments are required: scene"),
+        (("analyze", "videos/rise-120fps", "--speed", "3"), "cranberry", "unrecognized arguments: --speed 3"),
+        (("simulate", "--n", "many"), "cranberry simulate", "argument --n: invalid int value: 'many'"),
+        (("simulate", "--options-file", "no-such-args.txt"), "cranberry simulate", "--options-file no-such-args.txt"),
+    ],
+)
+def test_an_argument_error_is_one_line_exit_2(cranberry, args, where, problem):
+    """The problem in one line (no usage block) from the parser that found it, exit 2; --help stays whole."""
+    proc = cranberry(*args)
+    assert proc.returncode == 2 and proc.stdout == ""
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and problem in lines[0], proc.stderr
+    assert lines[0].startswith(f"{where}: error:") and lines[0].endswith(f"(see '{where} --help')")
+
+
+def test_help_is_whole(cranberry):
+    proc = cranberry("analyze", "--help")
+    assert proc.returncode == 0 and proc.stdout.startswith("usage: cranberry analyze")
+    assert "--detections" in proc.stdout and "--quiet" in proc.stdout
