@@ -8,12 +8,15 @@ v_T drew it apart. Detections are made once per scene and analysed with and with
 from __future__ import annotations
 
 import math
+import shutil
 from dataclasses import replace
 from pathlib import Path
 
 import pytest
 
+from pipeline.calibrate.yamledit import updated_text
 from pipeline.core.analysis import track
+from pipeline.core.errors import CranberryError
 from pipeline.core.scene import Cranberry, load_scene
 from pipeline.kinds.cluster.fit import detection_fields
 from pipeline.kinds.cluster.measure import measure as cluster_measure
@@ -97,3 +100,32 @@ def test_cluster_boom_radius_in_metres_carries_the_scale(tmp_path):
         REL * plain["boom_radius_m"]
     )
     assert scaled["boom_radius_px_err"] == plain["boom_radius_px_err"]
+
+
+def _float_scene(tmp_path, scale: str) -> Path:
+    folder = tmp_path / "scene"
+    folder.mkdir(parents=True)
+    shutil.copy(VIDEOS / "float-photo" / "float.png", folder)
+    (folder / "scene.yaml").write_text(f"kind: float\nmedia: float.png\n{scale}")
+    return folder
+
+
+def test_a_given_px_per_m_is_exact_unless_its_error_is_given(tmp_path):
+    assert load_scene(_float_scene(tmp_path / "a", "px_per_m: 6000\n")).scale_rel_err == 0.0
+    scene = load_scene(_float_scene(tmp_path / "b", "px_per_m: 6000\npx_per_m_err: 30\n"))
+    assert scene.px_per_m == 6000.0 and scene.scale_rel_err == pytest.approx(0.005)
+    for text, problem in (
+        ("px_per_m_err: 30\nreference: {a: [0, 0], b: [0, 100], length_m: 0.01}\n", "beside px_per_m"),
+        ("px_per_m: 6000\npx_per_m_err: -1\n", "must not be negative"),
+        ("px_per_m: 6000\npx_per_m_err: 6000\n", "'px_per_m_err' = 6000 is outside"),
+    ):
+        folder = _float_scene(tmp_path / str(len(problem)), text)
+        with pytest.raises(CranberryError, match=problem) as info:
+            load_scene(folder)
+        assert "scene.yaml" in str(info.value)
+
+
+def test_a_ruler_marked_in_place_of_px_per_m_takes_its_error_away():
+    text = "kind: float\nmedia: float.png\npx_per_m: 6000  # from the renderer\npx_per_m_err: 30\n"
+    new = updated_text(text, {"reference": {"a": [0, 0], "b": [0, 100], "length_m": 0.01}})
+    assert "px_per_m" not in new and "reference: {a: [0, 0], b: [0, 100], length_m: 0.01}" in new

@@ -4,7 +4,8 @@ A ruamel.yaml round trip: only the keys set here change. A mapping or list
 already there is updated in place, so the comments on its lines and its
 block or flow style stay; a new key is written in flow style
 (``roi: [x0, y0, x1, y1]``). ``reference`` takes the place (and the comment)
-of a ``px_per_m`` it replaces, as the two cannot both be given.
+of a ``px_per_m`` it replaces, as the two cannot both be given, and removes
+that scale's ``px_per_m_err``.
 """
 
 from __future__ import annotations
@@ -78,6 +79,7 @@ def updated_text(text: str, values: dict[str, Any]) -> str:
             pos = list(data).index("px_per_m")
             comment = data.ca.items.pop("px_per_m", None)
             del data["px_per_m"]
+            data.pop("px_per_m_err", None)
             data.insert(pos, key, _flow(value))
             if comment is not None:
                 data.ca.items[key] = comment

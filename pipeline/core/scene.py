@@ -29,6 +29,7 @@ _TOP_KEYS = {
     "kind",
     "media",
     "px_per_m",
+    "px_per_m_err",
     "reference",
     "frame_rate",
     "up",
@@ -81,7 +82,7 @@ class Scene:
     water_temperature_c: float = 20.0
     boom_radius_m: float | None = None
     student: dict[str, float] = field(default_factory=dict)
-    #: relative standard uncertainty of ``px_per_m`` (reference reading, optics correction; 0 when given)
+    #: relative standard uncertainty of ``px_per_m`` (reference reading or a given ``px_per_m_err``, optics)
     scale_rel_err: float = 0.0
     #: s_berry / s_ruler of ``optics`` (:func:`models.optics.plane_scale_ratio`); 1 without it
     scale_correction: float = 1.0
@@ -272,14 +273,20 @@ MIN_PX_PER_M = 1e-4
 def _scale(data: dict, path: Path, lens: Lens | None) -> tuple[float, float, tuple, Target | None]:
     """(px_per_m at the scale's plane, its relative standard uncertainty, the reference points or (), the printed target or None).
 
+    A given ``px_per_m`` is uncertain by its ``px_per_m_err`` (px/m; 0, exact, when not given).
+
     With a lens file, the reference points are measured on the lens-corrected picture.
     A printed target's px_per_m is NaN here: the driver finds it in the media.
     """
     if "px_per_m" in data and "reference" in data:
         raise CranberryError("give either 'px_per_m' or 'reference', not both", path)
+    if "px_per_m_err" in data and "px_per_m" not in data:
+        raise CranberryError("'px_per_m_err' is the uncertainty of a given 'px_per_m': give it beside px_per_m", path)
     if "px_per_m" in data:
         # the bounds a reference can give (points >= 1 px apart, length_m < 1e4 m); a smaller scale overflows the fits
-        return _number("px_per_m", data["px_per_m"], MIN_PX_PER_M, 1e9, path), 0.0, (), None
+        scale = _number("px_per_m", data["px_per_m"], MIN_PX_PER_M, 1e9, path)
+        err = _nonnegative("px_per_m_err", data.get("px_per_m_err", 0.0), scale, path)  # exact when not stated
+        return scale, err / scale, (), None
     if "reference" in data:
         value = data["reference"]
         if isinstance(value, dict) and set(value) & set(_TARGET_KEYS):
