@@ -232,9 +232,13 @@ def test_a_picture_too_small_for_a_boom_is_a_one_line_error(cranberry, tmp_path,
     folder.mkdir()
     cv2.imwrite(str(folder / "tiny.png"), np.full((*shape, 3), 200, np.uint8))  # cv2.resize failed before
     (folder / "scene.yaml").write_text("kind: cluster\nmedia: tiny.png\npx_per_m: 1000\n")
+    # the detector (which the calibration page runs on one picture) refuses it ...
+    with pytest.raises(CranberryError, match="too small for a boom"):
+        detect(load_scene(folder))
+    # ... and analyze refuses a photo for a cluster scene before detecting
     proc = cranberry("analyze", str(folder), "--out", str(tmp_path / "out"), "--quiet")
     assert proc.returncode == 2, proc.stderr
-    assert len(proc.stderr.strip().splitlines()) == 1 and "too small for a boom" in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1 and "tiny.png" in proc.stderr
     assert not (tmp_path / "out" / "measurement.json").exists()
 
 
