@@ -86,3 +86,25 @@ class _RiseScenes(Mapping):
 def rise_scenes(tmp_path_factory):
     """Every rise preset rendered once (seeded), keyed by preset name; a test asking for one renders only that."""
     return _RiseScenes(tmp_path_factory.mktemp("rise"))
+
+
+#: test modules whose set-up renders or analyses a batch (POV-Ray animations, every rise preset, foreign
+#: renderers, whole Snakemake runs): collected first, so that under ``-n auto --dist loadfile`` (the README's
+#: test command; ``--no-loadscope-reorder`` in pyproject keeps this order) no worker starts one of them last
+HEAVY_FIRST = (
+    "test_validation.py",
+    "test_rise_scene.py",
+    "test_foreign_pile_cluster.py",
+    "test_foreign_scenes.py",
+    "test_reliability.py",
+    "test_notebooks.py",
+    "test_pile_scene.py",
+    "test_pile_povray_heap.py",
+    "test_properties_cli.py",
+)
+
+
+def pytest_collection_modifyitems(items):
+    """Heavy modules (:data:`HEAVY_FIRST`) first, in that order; the others after them, as collected."""
+    rank = {name: i for i, name in enumerate(HEAVY_FIRST)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(HEAVY_FIRST)))
