@@ -175,7 +175,7 @@ def quantity_rows(kind: str, m: dict, truth: dict, only: tuple[str, ...] | None 
     sources = m.get("sources") or {}
     rows = []
     for q in only or get_kind(kind).quantities:
-        if q in m and q in truth and sources.get(q, "measured") == "measured" and f"{q}_err" in m:
+        if m.get(q) is not None and q in truth and sources.get(q, "measured") == "measured" and f"{q}_err" in m:
             rows.append((q, float(truth[q]), float(m[q]), float(m[f"{q}_err"])))
     if kind == "float":
         true_berries = truth.get("berries", [])

@@ -119,6 +119,8 @@ def contact_angle(
     if d.size < 8:
         return None, None, f"only {d.size} clear columns beside the berry to see its meniscus"
     near = d < d.min() + 1.0
+    if (~near).sum() < 4:  # the scatter of the heights is taken beyond the first capillary length
+        return None, None, f"only {int((~near).sum())} clear columns beside the berry beyond its meniscus"
     stderr = float(np.std(rise[~near])) / math.sqrt(max(int(near.sum()), 1)) * autocorrelation_inflation(rise[~near])
     mean = float(np.mean(rise[near])) - cover
     if mean < MIN_SNR * stderr or mean < MIN_FLOORS * floor_px / ell_px:

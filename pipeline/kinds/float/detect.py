@@ -120,9 +120,19 @@ TOP_AIR_DEG = 40.0
 OFF_LEVEL_ERR_BAND = 0.25
 #: the least colour contrast (RGB levels) of the submerged berry over the water below it
 MIN_SUBMERGED_CONTRAST = 20.0
-#: the submerged bottom: columns within this many R of the centre; a berry's vertical semi-axis is used for
-#: h/R when its bottom is seen and the semi-axis differs from the circle's R by more than OBLONG_REL
+#: the submerged bottom: columns within this fraction of the visible cap's half-width (at most R) of the centre;
+#: a berry's vertical semi-axis is used for h/R when its bottom is seen and the semi-axis differs from the
+#: circle's R by more than OBLONG_REL
 BOTTOM_COLUMNS_R = 0.25
+#: the submerged berry's colour: rows (px) just below the level; the water's beside it: this many clean columns
+BERRY_ROWS_PX = 4
+BESIDE_COLUMNS = 20
+#: a berry's cap top is its red region's top: a circle whose top lies farther off (px, or fraction of R) is
+#: fitted to something else
+TOP_MATCH_PX, TOP_MATCH_R = 3.0, 0.15
+#: edge points farther than this (px) from the berry's red region lie on something else (the top of the
+#: surface band beside a short cap, a neighbour)
+EDGE_REGION_PX = 2.5
 OBLONG_REL = 0.02
 #: beyond this relative difference the "bottom" found is not the berry's (hidden by the water, or another object)
 OBLONG_MAX = 0.12
@@ -523,44 +533,63 @@ def camera_off_level(line: Waterline, ell_px: float) -> bool:
     return line.surface_band_px > math.sqrt(2.0) * ell_px
 
 
-def submerged_bottom(img: np.ndarray, cx: float, cy: float, r: float) -> float | None:
+def _water_beside(strip: np.ndarray, cols: np.ndarray, clean: np.ndarray) -> np.ndarray | None:
+    """Per row of an RGB ``strip`` of rows (rows x W x 3), the water's colour beside columns ``cols``: the
+    median over the BESIDE_COLUMNS clean columns nearest to them on either side (light and depth vary the
+    water's colour slowly); None without clean columns."""
+    x = np.flatnonzero(clean)
+    if x.size == 0:
+        return None
+    mid = 0.5 * (cols.min() + cols.max())
+    near = x[np.argsort(np.abs(x - mid), kind="stable")[:BESIDE_COLUMNS]]
+    return np.median(strip[:, near], axis=1)  # rows x 3
+
+
+def submerged_bottom(img: np.ndarray, cx: float, half_width: float, y_line: float, clean: np.ndarray) -> float | None:
     """The lowest point of the berry seen through the water (y px), or None where the water hides it.
 
-    In the columns within BOTTOM_COLUMNS_R of the centre the colour is
-    scanned from 0.3 R to 1.6 R below the centre: each sample is projected on
-    the line from the submerged berry's colour (median over 0.3-0.7 R below
-    the centre) to the water's (median over 1.35-1.6 R below), a = 0 berry,
-    1 water (a shaded, darker bottom projects below 0 and stays berry), and
-    the last downward half-way crossing is the bottom in that column
-    (sub-pixel); the lowest over the columns is returned when most columns
-    have one. The refraction of the flat front wall magnifies the submerged
-    part by 1-2 % about the optical axis, which is left in (BOTTOM_ERR_PX).
+    Independent of the fitted circle (whose R a short arc leaves poorly known):
+    in the columns within BOTTOM_COLUMNS_R of the visible cap's half-width
+    ``half_width`` (at most R) of ``cx``, from just below the level
+    ``y_line`` to the image's bottom, the colour distance D to the water
+    beside the berry at the same row (:func:`_water_beside`, from the
+    ``clean`` columns), in units of the submerged berry's contrast over it
+    (the berry's colour: median of the central columns over BERRY_ROWS_PX
+    just below the level), steps up where the berry ends, seen from below:
+    the first persistent step from the image's bottom, at its half-way
+    crossing (:func:`_step_edges`, sub-pixel; a shaded, darker bottom is far
+    from the water too). The lowest over the columns is returned when most
+    columns have one and they lie on a nearly flat outline. The refraction
+    of the flat front wall magnifies the submerged part by 1-2 % about the
+    optical axis, which is left in (BOTTOM_ERR_PX).
     """
     h, w = img.shape[:2]
-    x0, x1 = max(int(cx - BOTTOM_COLUMNS_R * r), 0), min(int(cx + BOTTOM_COLUMNS_R * r) + 1, w)
-    y0, y1 = max(int(cy + 0.3 * r), 0), int(cy + 1.6 * r) + 1
-    if y1 > h or x1 - x0 < 3:
+    x0, x1 = (
+        max(int(round(cx - BOTTOM_COLUMNS_R * half_width)), 0),
+        min(int(round(cx + BOTTOM_COLUMNS_R * half_width)) + 1, w),
+    )
+    y0 = int(math.ceil(y_line)) + 1
+    if x1 - x0 < 3 or h - y0 < BERRY_ROWS_PX + 2 * (STEP_HALF + LEVEL_WIDTH):
         return None
-    strip = img[y0:y1, x0:x1].astype(np.float32)  # rows x columns x 3
-    rows = np.arange(y0, y1, dtype=float)
-    inner = rows <= cy + 0.7 * r
-    outer = rows >= cy + 1.35 * r
-    berry, water = np.median(strip[inner], axis=0), np.median(strip[outer], axis=0)  # columns x 3
-    d = water - berry
-    norm2 = np.einsum("ij,ij->i", d, d)
-    bottoms = []
-    for j in np.flatnonzero(norm2 > MIN_SUBMERGED_CONTRAST**2):
-        a = (strip[:, j] - berry[j]) @ d[j] / norm2[j]
-        berry_rows = np.flatnonzero(a < 0.5)
-        if berry_rows.size == 0 or berry_rows[-1] >= rows.size - 1:
-            continue
-        k = int(berry_rows[-1])  # last berry row going down: the crossing lies between k and k + 1
-        bottoms.append(rows[k] + (0.5 - a[k]) / (a[k + 1] - a[k]))
-    if len(bottoms) < 0.5 * (x1 - x0):
+    strip = img[y0:, x0:x1].astype(np.float32)  # rows x columns x 3
+    water = _water_beside(img[y0:].astype(np.float32), np.arange(x0, x1), clean)
+    if water is None:
         return None
-    bottoms = np.asarray(bottoms)
-    # the outline is nearly flat over the central columns: a spread beyond BOTTOM_SPREAD_PX is no outline
-    if float(np.max(bottoms) - np.median(bottoms)) > BOTTOM_SPREAD_PX + (1 - math.cos(math.asin(BOTTOM_COLUMNS_R))) * r:
+    berry = np.median(strip[:BERRY_ROWS_PX], axis=0)  # columns x 3
+    scale = np.linalg.norm(berry - water[:BERRY_ROWS_PX].mean(axis=0), axis=1)  # columns
+    if np.median(scale) < MIN_SUBMERGED_CONTRAST:
+        return None
+    d = np.linalg.norm(strip - water[:, None, :], axis=-1) / np.maximum(scale, 1e-6)[None, :]
+    edges = _step_edges(d, from_top=False, threshold=0.5)
+    bottoms = edges[np.isfinite(edges) & (scale > MIN_SUBMERGED_CONTRAST)] + y0
+    if bottoms.size < 0.5 * (x1 - x0):
+        return None
+    # the outline is nearly flat over the central columns (for any R >= half_width): a spread beyond
+    # BOTTOM_SPREAD_PX is no outline
+    if (
+        float(np.max(bottoms) - np.median(bottoms))
+        > BOTTOM_SPREAD_PX + (1 - math.cos(math.asin(BOTTOM_COLUMNS_R))) * half_width
+    ):
         return None
     return float(np.max(bottoms))
 
@@ -574,8 +603,46 @@ def _short_arc_r_err(r: float, arc_deg: float) -> float:
     return weight * r * EDGE_SYST_PX / sagitta if weight > 0 and sagitta > 0 else 0.0
 
 
-def fit_berry(img, region: np.ndarray, line: Waterline, noise: float, ell_px: float) -> BerryFit | str:
-    """Fit one berry's above-water arc; a BerryFit, or the reason why not (a string)."""
+def _near_region(region: np.ndarray, ex: np.ndarray, ey: np.ndarray) -> np.ndarray:
+    """True for the points (x, y px) within EDGE_REGION_PX of the boundary of the boolean mask ``region``."""
+    h, w = region.shape
+    ys, xs = np.nonzero(region)
+    pad = int(math.ceil(RAY_HALF + EDGE_REGION_PX)) + 2
+    y0, x0 = max(ys.min() - pad, 0), max(xs.min() - pad, 0)
+    sub = region[y0 : ys.max() + pad + 1, x0 : xs.max() + pad + 1]
+    # distance of each pixel to the region's boundary: outside to the nearest region pixel, inside to the
+    # nearest outside one
+    dist = np.where(sub, ndimage.distance_transform_edt(sub), ndimage.distance_transform_edt(~sub))
+    iy = np.clip(np.round(ey).astype(int) - y0, 0, sub.shape[0] - 1)
+    ix = np.clip(np.round(ex).astype(int) - x0, 0, sub.shape[1] - 1)
+    inside = (ey >= y0 - 0.5) & (ey <= y0 + sub.shape[0] - 0.5) & (ex >= x0 - 0.5) & (ex <= x0 + sub.shape[1] - 0.5)
+    return inside & (dist[iy, ix] <= EDGE_REGION_PX)
+
+
+def convex_excess(h: float, r: float, r_err: float) -> float:
+    """What the linear error h r_err / R^2 of h/R misses of R's error (px in, dimensionless out).
+
+    h/R is convex in R: over R +- r_err it spans [h / (R + r_err), h / (R - r_err)],
+    wider above than the linear step; and as h <= 2 R the top end is at most 2
+    (reached where R - r_err <= h / 2). Returned: sqrt(max(d_hi, d_lo)^2 - lin^2)
+    with d_hi, d_lo the distances of the interval's ends from h/R and lin the
+    linear step, so that adding it in quadrature to the linear error quotes the
+    interval's wider side (0 for a well-known R).
+    """
+    if not (r_err > 0 and r > 0 and h > 0):
+        return 0.0
+    hr = h / r
+    hi = min(h / (r - r_err), 2.0) if r - r_err > 0.5 * h else 2.0
+    wide = max(hi - hr, hr - h / (r + r_err))
+    lin = h * r_err / r**2
+    return math.sqrt(max(wide**2 - lin**2, 0.0))
+
+
+def fit_berry(
+    img, region: np.ndarray, line: Waterline, noise: float, ell_px: float, clean: np.ndarray
+) -> BerryFit | str:
+    """Fit one berry's above-water arc; a BerryFit, or the reason why not (a string). ``clean``: the image
+    columns that show only air and water (for the water's colour beside the submerged berry)."""
     w = img.shape[1]
     ys, xs = np.nonzero(region)
     cut = bool(xs.min() <= 0 or ys.min() <= 0 or xs.max() >= w - 1)
@@ -596,6 +663,9 @@ def fit_berry(img, region: np.ndarray, line: Waterline, noise: float, ell_px: fl
         kasa = kasa_circle(bx[sel].astype(float), by[sel].astype(float))
         if 0.9 * half_width <= kasa[2] <= 4.0 * half_width + 10.0:  # a cap is never narrower than its circle
             start = kasa
+    # the red region ends this far above the level (px, beyond the 1 px the region's mask leaves): a band in
+    # front of the berry (the surface seen from just above, a meniscus on the glass) hides its outline there
+    hidden = float(line.y(xs[ys == ys.max()].mean())) - 1.0 - (ys.max() + 0.5)
     circle = start
     for _ in range(8):
         # rays down to the smallest band, so that the meniscus (outside not air) is seen every time
@@ -605,8 +675,13 @@ def fit_berry(img, region: np.ndarray, line: Waterline, noise: float, ell_px: fl
         ex, ey, wet, n_clipped = pts
         height = (line.y(ex) - ey) / math.sqrt(1 + line.c1**2)
         wet_h = height[wet & (height < MENISCUS_MAX_L * ell_px)]
-        band = max(MIN_BAND_PX, MIN_BAND_R * circle[2], (wet_h.max() + BAND_MARGIN_PX) if wet_h.size else 0.0)
-        use = (~wet) & (height > band)
+        band = max(
+            MIN_BAND_PX,
+            MIN_BAND_R * circle[2],
+            (wet_h.max() + BAND_MARGIN_PX) if wet_h.size else 0.0,
+            hidden + BAND_MARGIN_PX if hidden > MIN_BAND_PX else 0.0,
+        )
+        use = (~wet) & (height > band) & _near_region(region, ex, ey)
         if use.sum() < MIN_POINTS:
             return f"only {int(use.sum())} outline points above the meniscus band ({band:.1f} px)"
         fit = circle_fit(ex[use], ey[use])
@@ -642,6 +717,15 @@ def fit_berry(img, region: np.ndarray, line: Waterline, noise: float, ell_px: fl
     hr = h_px / r
     angles = np.sort(np.degrees(np.arctan2(ey[use] - cy, ex[use] - cx)))
     arc = 360.0 - float(np.max(np.diff(np.concatenate([angles, angles[:1] + 360.0]))))
+    sagitta_arc = r * (1.0 - math.cos(math.radians(min(arc, 180.0)) / 2.0))
+    if sagitta_arc < EDGE_SYST_PX:
+        return (
+            f"its outline above the band is straight (an arc of {arc:.0f} deg, sagitta {sagitta_arc:.2f} px, below "
+            f"the outline's {EDGE_SYST_PX} px systematic): no circle in it (a sliver of a cap, or no berry)"
+        )
+    top_off = (cy - r) - (ys.min() - 0.5)
+    if abs(top_off) > max(TOP_MATCH_PX, TOP_MATCH_R * r):
+        return f"{NOT_A_BERRY}: the top of its outline's circle lies {top_off:+.0f} px from the top of the red region"
     r_syst = _short_arc_r_err(r, arc)
     # the variance of h itself (d h / d(cx, cy, R), the level's error, and the outline's common shift
     # at the top), then with the short arc's R error that of h/R: d(h/R)/d(cx, cy, R) and d/d(y_line)
@@ -651,9 +735,9 @@ def fit_berry(img, region: np.ndarray, line: Waterline, noise: float, ell_px: fl
     cov[2, 2] += r_syst**2
     r_err = float(math.sqrt(max(cov[2, 2], 0.0)))
     g = np.array([line.c1 * cosb / r, -cosb / r, dist / r**2])
-    var = float(g @ cov @ g) + (cosb * wl_err / r) ** 2
+    var = float(g @ cov @ g) + (cosb * wl_err / r) ** 2 + convex_excess(h_px, r, r_err) ** 2
     r_vert = r_vert_err = math.nan
-    bottom = submerged_bottom(img, cx, cy, r)
+    bottom = submerged_bottom(img, cx, half_width, y_line, clean)
     if bottom is not None:
         r_vert = 0.5 * (bottom - (cy - r))  # half the vertical extent, top of the fitted arc to the bottom
         # half the quadrature sum of the bottom's and the arc top's (cy - R) errors
@@ -668,7 +752,7 @@ def fit_berry(img, region: np.ndarray, line: Waterline, noise: float, ell_px: fl
         oblong = diff > max(OBLONG_REL * r, 3.0 * math.hypot(r_vert_err, r_err))
         if own and (oblong or r_err > 2.0 * r_vert_err):
             hr = h_px / r_vert
-            var = h_err2 / r_vert**2 + (hr * r_vert_err / r_vert) ** 2
+            var = h_err2 / r_vert**2 + (hr * r_vert_err / r_vert) ** 2 + convex_excess(h_px, r_vert, r_vert_err) ** 2
         else:
             r_vert = r_vert_err = math.nan  # not used: not reported
     if hr - 3.0 * math.sqrt(var) > 2.0:  # a cap taller than the whole sphere: it hangs above the water
@@ -719,7 +803,10 @@ def measure_frame(
             cols = np.flatnonzero(region.any(axis=0))
             exclude[max(int(cols.min() - reach / 2), 0) : min(int(cols.max() + reach / 2) + 1, w)] = True
     line, _, top = find_waterline(img, exclude, where, level)
-    fits = [fit_berry(img, region, line, noise, ell_px) for region in regions]
+    beside = ~exclude
+    wall = max(1, int(WALL_FRACTION * w))
+    beside[:wall] = beside[-wall:] = False
+    fits = [fit_berry(img, region, line, noise, ell_px, beside) for region in regions]
     # the water's top above the level per column, and its median over the clean columns: what hides a
     # lower meniscus (the upper half of a surface line, a wall band; about 0 without)
     x = np.arange(w)
@@ -806,6 +893,7 @@ def detect(scene: Scene, progress: bool = False) -> Detections:
     ell_px = capillary_length_px(scene)
     rows, warnings, left_out = [], list(media.warnings), []
     refs: list[float] = []  # berry x positions of the first frame, for matching
+    line = None
     n_total = media.info.n_frames or None
     every = max(1, -(-(n_total or 1) // MAX_VIDEO_FRAMES))
     for frame in tqdm(media, total=n_total, disable=not progress, desc=f"float {scene.name}", unit="frame"):
@@ -869,7 +957,14 @@ def detect(scene: Scene, progress: bool = False) -> Detections:
             )
     table = pd.DataFrame(rows, columns=COLUMNS)
     if table.empty:
-        raise CranberryError("no berry could be measured: " + "; ".join((warnings + left_out)[-3:]), scene.media)
+        why = (warnings + left_out)[-3:]
+        if line is not None and camera_off_level(line, ell_px):  # the surface's band seen from above/below
+            why = [
+                f"the water surface is seen as a band {line.surface_band_px:.0f} px tall, taller than any meniscus "
+                f"on the glass ({math.sqrt(2.0) * ell_px:.0f} px), and it hides the berries' outlines: the camera "
+                "is above or below the surface; film with the camera level with the water surface"
+            ] + why[-1:]
+        raise CranberryError("no berry could be measured: " + "; ".join(why), scene.media)
     return Detections(
         table=table,
         warnings=warnings,

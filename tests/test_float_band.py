@@ -1,0 +1,57 @@
+"""A short cap above a surface band that hides the berry's outline (issue 13, POV-Ray float seed 50000):
+the band's own top edge is no outline, the submerged bottom is found without the cap's circle, and
+h/R's error covers a poorly known R."""
+
+import math
+
+import cv2
+import numpy as np
+import pytest
+
+from pipeline.kinds.float.detect import convex_excess, measure_frame
+
+AIR, BAND, WATER = (200.0, 210.0, 215.0), (170.0, 195.0, 215.0), (150.0, 195.0, 220.0)
+CAP, SUBMERGED = (150.0, 40.0, 50.0), (90.0, 35.0, 60.0)
+LEVEL, BAND_PX, ELL_PX = 180.0, 15.0, 15.0
+
+
+def _band_scene(radius: float, h_over_r: float, seed: int = 0) -> np.ndarray:
+    """RGB float32 image (360 x 640): air, a BAND_PX band above the level in front of everything, water;
+    one berry at x = 320 whose cap shows above the band and whose lower part shows through the water."""
+    h, w, k = 360, 640, 4  # drawn at 4x and shrunk: anti-aliased edges
+    yy, xx = (np.mgrid[0 : h * k, 0 : w * k] + 0.5) / k - 0.5
+    cy = LEVEL + radius * (1.0 - h_over_r)
+    disc = (xx - 320.0) ** 2 + (yy - cy) ** 2 <= radius**2
+    img = np.empty((h * k, w * k, 3))
+    img[:] = AIR
+    img[yy >= LEVEL] = WATER
+    img[disc & (yy < LEVEL)] = CAP
+    img[disc & (yy >= LEVEL)] = SUBMERGED
+    img[(yy >= LEVEL - BAND_PX) & (yy < LEVEL)] = BAND
+    img = cv2.resize(img, (w, h), interpolation=cv2.INTER_AREA)
+    img = cv2.GaussianBlur(img, (0, 0), 0.7)
+    return (img + np.random.default_rng(seed).normal(0.0, 1.0, img.shape)).astype(np.float32)
+
+
+@pytest.mark.parametrize("radius, h_over_r", [(30.0, 0.7), (38.0, 0.5)])
+def test_short_cap_above_a_band(radius, h_over_r):
+    _, fits, *_ = measure_frame(_band_scene(radius, h_over_r), ELL_PX, "band.png")
+    (fit,) = [f for f in fits if not isinstance(f, str)]
+    # the band's top edge beside the cap is not the berry's outline: it no longer flattens the circle
+    # (R came out 2.8 x too large on the POV-Ray scene), and the bottom seen through the water gives R
+    assert math.isfinite(fit.radius_vertical_px)
+    assert fit.radius_vertical_px == pytest.approx(radius, abs=1.0)
+    assert abs(fit.h_over_R - h_over_r) < 0.05
+    assert abs(fit.h_over_R - h_over_r) < 3.0 * fit.h_over_R_err
+
+
+def test_convex_excess():
+    # a well-known R adds nothing; h/R over R +- sigma is wider above than the linear step
+    assert convex_excess(20.0, 30.0, 0.0) == 0.0
+    assert convex_excess(20.0, 30.0, 0.3) < 0.2 * 20.0 * 0.3 / 30.0**2
+    h, r, s = 20.0, 80.0, 27.0
+    lin = h * s / r**2
+    total = math.hypot(lin, convex_excess(h, r, s))
+    assert total == pytest.approx(h / (r - s) - h / r)
+    # R's interval reaching h / 2 (h <= 2 R): the top end is h/R = 2
+    assert math.hypot(h * 30.0 / 25.0**2, convex_excess(h, 25.0, 30.0)) == pytest.approx(2.0 - h / 25.0)
