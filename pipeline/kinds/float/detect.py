@@ -31,7 +31,10 @@ Per frame (image pixels, y down):
    tank wall; judged against the air and water colours of the point's own
    column), and all points up to the highest of them (within 2 capillary
    lengths of the waterline) or at least ``MIN_BAND_PX`` above it, are left
-   out: the meniscus band. A geometric circle fit (orthogonal distances,
+   out: the meniscus band; so are the points below where the red region ends
+   above the level (a band in front of the berry hides it there) and those
+   farther than ``EDGE_REGION_PX`` from the region (the band's own top edge
+   beside a short cap, a neighbour). A geometric circle fit (orthogonal distances,
    Gauss-Newton, :func:`pipeline._shared.numerics.circle_fit`, started from
    the algebraic fit, stray points beyond 4 robust sigmas clipped) gives
    the centre and R with their covariance (scaled by the residual scatter,
@@ -41,7 +44,11 @@ Per frame (image pixels, y down):
    ``R_WARN_REL``).
 4. **Cap height.** h = R - d, d the signed distance of the centre below the
    waterline, measured perpendicular to it; h/R and its (statistical) error
-   propagate the circle covariance and the waterline's error at the berry.
+   propagate the circle covariance and the waterline's error at the berry,
+   with the convexity of h/R in a poorly known R (:func:`convex_excess`). The
+   berry's bottom seen through the water (:func:`submerged_bottom`, found
+   without the circle) gives the vertical semi-axis, which h/R is in wherever
+   it is seen; else the circle's R carries the berry's shape (``SHAPE_REL``).
 
 5. **Contact angle.** On the first frame, the water's top above the level in
    the columns beside each berry (clear of the others) is its raised
@@ -121,14 +128,14 @@ OFF_LEVEL_ERR_BAND = 0.25
 #: the least colour contrast (RGB levels) of the submerged berry over the water below it
 MIN_SUBMERGED_CONTRAST = 20.0
 #: the submerged bottom: columns within this fraction of the visible cap's half-width (at most R) of the centre;
-#: a berry's vertical semi-axis is used for h/R when its bottom is seen and the semi-axis differs from the
-#: circle's R by more than OBLONG_REL
+#: a berry's vertical semi-axis (used for h/R when its bottom is seen) differing from the circle's R by more
+#: than OBLONG_REL makes it oblong (a warning)
 BOTTOM_COLUMNS_R = 0.25
 #: the submerged berry's colour: rows (px) just below the level; the water's beside it: this many clean columns
 BERRY_ROWS_PX = 4
 BESIDE_COLUMNS = 20
 #: a berry's cap top is its red region's top: a circle whose top lies farther off (px, or fraction of R) is
-#: fitted to something else
+#: fitted to something else, or to too short an arc
 TOP_MATCH_PX, TOP_MATCH_R = 3.0, 0.15
 #: edge points farther than this (px) from the berry's red region lie on something else (the top of the
 #: surface band beside a short cap, a neighbour)
@@ -138,8 +145,14 @@ OBLONG_REL = 0.02
 OBLONG_MAX = 0.12
 #: central columns' bottoms may spread this much (px) beyond the circle's own curvature
 BOTTOM_SPREAD_PX = 1.0
-#: uncertainty of the submerged bottom (px): half a pixel of edge and the wall's 1-2 % magnification
-BOTTOM_ERR_PX = 0.75
+#: uncertainty of the submerged bottom: half a pixel of edge, and the flat front wall's magnification of the
+#: submerged part about the optical axis (1-2 %: apparent depth D (1 - 1/n) of a berry D behind the glass, seen
+#: from L = 0.4-0.8 m), as a fraction of the bottom's depth below the level
+BOTTOM_EDGE_PX = 0.5
+BOTTOM_MAG_REL = 0.02
+#: where the bottom is not seen, the cap's circle stands for the vertical semi-axis: a berry's shape (oblong
+#: by a few %) leaves this relative uncertainty in R (set on the ray-traced floor seeds 60000+)
+SHAPE_REL = 0.05
 #: a common shift (px) of the outline points above the meniscus band, which a short arc turns into a large
 #: error of its circle's R: sigma_R = R * EDGE_SYST_PX / s_arc, s_arc = R (1 - cos(arc / 2)) the arc's own
 #: sagitta, in full below ARC_FULL_DEG and fading to nothing at ARC_NONE_DEG (:func:`_short_arc_r_err`)
@@ -151,6 +164,9 @@ ARC_FULL_DEG, ARC_NONE_DEG = 60.0, 180.0
 MAX_VIDEO_FRAMES = 30
 #: largest tilt of 'up' from the image vertical that the waterline fit absorbs (degrees)
 MAX_UP_TILT_DEG = 10.0
+#: largest slope of the fitted waterline from the horizontal that 'up' gives (degrees): a camera rolled by
+#: more states it in 'up'
+MAX_LEVEL_TILT_DEG = 5.0
 
 
 @dataclass
@@ -516,7 +532,8 @@ class BerryFit:
     rms_px: float
     cut_by_edge: bool
     thin_cap: bool
-    radius_vertical_px: float  # half the berry's vertical extent where its submerged bottom is seen (else NaN)
+    radius_vertical_px: float  # the vertical semi-axis where its submerged bottom is seen (else NaN): half the
+    # vertical extent, combined with the cap's circle within the berry's shape
     radius_vertical_err_px: float  # its error, the one h/R carries (NaN with it)
 
 
@@ -561,7 +578,7 @@ def submerged_bottom(img: np.ndarray, cx: float, half_width: float, y_line: floa
     from the water too). The lowest over the columns is returned when most
     columns have one and they lie on a nearly flat outline. The refraction
     of the flat front wall magnifies the submerged part by 1-2 % about the
-    optical axis, which is left in (BOTTOM_ERR_PX).
+    optical axis, which is left in (BOTTOM_MAG_REL).
     """
     h, w = img.shape[:2]
     x0, x1 = (
@@ -725,7 +742,10 @@ def fit_berry(
         )
     top_off = (cy - r) - (ys.min() - 0.5)
     if abs(top_off) > max(TOP_MATCH_PX, TOP_MATCH_R * r):
-        return f"{NOT_A_BERRY}: the top of its outline's circle lies {top_off:+.0f} px from the top of the red region"
+        return (
+            f"the top of its outline's circle lies {top_off:+.0f} px from the top of the red region: the outline "
+            "above the band is no berry's arc, or too short a one"
+        )
     r_syst = _short_arc_r_err(r, arc)
     # the variance of h itself (d h / d(cx, cy, R), the level's error, and the outline's common shift
     # at the top), then with the short arc's R error that of h/R: d(h/R)/d(cx, cy, R) and d/d(y_line)
@@ -737,25 +757,35 @@ def fit_berry(
     g = np.array([line.c1 * cosb / r, -cosb / r, dist / r**2])
     var = float(g @ cov @ g) + (cosb * wl_err / r) ** 2 + convex_excess(h_px, r, r_err) ** 2
     r_vert = r_vert_err = math.nan
+    thin = bool(r_err > R_WARN_REL * r)
+    # the cap's circle for the vertical semi-axis (the bottom unseen, or not the berry's): the berry's shape
+    shape = SHAPE_REL * r
     bottom = submerged_bottom(img, cx, half_width, y_line, clean)
     if bottom is not None:
         r_vert = 0.5 * (bottom - (cy - r))  # half the vertical extent, top of the fitted arc to the bottom
-        # half the quadrature sum of the bottom's and the arc top's (cy - R) errors
-        r_vert_err = 0.5 * math.hypot(BOTTOM_ERR_PX, math.sqrt(max(cov[1, 1] + r_fit_var, 0.0)))
-        diff = abs(r_vert - r)
+        # half the quadrature sum of the bottom's (edge, wall magnification) and the arc top's (cy - R) errors
+        bottom_err = math.hypot(BOTTOM_EDGE_PX, BOTTOM_MAG_REL * (bottom - y_line))
+        r_vert_err = 0.5 * math.hypot(bottom_err, math.sqrt(max(cov[1, 1] + r_fit_var, 0.0)))
         # the berry's own bottom (within OBLONG_MAX of the circle, or of 3 of its R's errors: the short arc's
         # systematic and the outline's scatter, which a poor fit to a short arc makes large; and below the
-        # level by MIN_BOTTOM_DEPTH_R: not the waterline's own edge), and either
-        # an oblong berry (beyond OBLONG_REL and 3 standard errors of the difference) or a circle whose
-        # arc leaves R twice as uncertain as the bottom: h/R in the vertical semi-axis
-        own = diff < OBLONG_MAX * r + 3.0 * r_err and bottom - y_line > MIN_BOTTOM_DEPTH_R * r
-        oblong = diff > max(OBLONG_REL * r, 3.0 * math.hypot(r_vert_err, r_err))
-        if own and (oblong or r_err > 2.0 * r_vert_err):
+        # level by MIN_BOTTOM_DEPTH_R: not the waterline's own edge): h/R in the vertical semi-axis, the R
+        # that h/R is defined in, combined with the cap's circle (that of the berry's horizontal section)
+        # as one more estimate of it, which carries the berry's shape: the difference seen beyond the errors
+        own = abs(r_vert - r) < OBLONG_MAX * r + 3.0 * r_err and bottom - y_line > MIN_BOTTOM_DEPTH_R * r
+        if own:
+            excess2 = max((r_vert - r) ** 2 - r_vert_err**2 - r_err**2, 0.0)
+            w_vert, w_circle = 1.0 / r_vert_err**2, 1.0 / max(r_err**2 + excess2, 1e-12)
+            r_vert = (w_vert * r_vert + w_circle * r) / (w_vert + w_circle)
+            r_vert_err = 1.0 / math.sqrt(w_vert + w_circle)
             hr = h_px / r_vert
             var = h_err2 / r_vert**2 + (hr * r_vert_err / r_vert) ** 2 + convex_excess(h_px, r_vert, r_vert_err) ** 2
+            shape = 0.0
         else:
             r_vert = r_vert_err = math.nan  # not used: not reported
-    if hr - 3.0 * math.sqrt(var) > 2.0:  # a cap taller than the whole sphere: it hangs above the water
+    if shape > 0:
+        var += (hr * shape / r) ** 2
+        r_err = math.hypot(r_err, shape)
+    if hr - 2.0 * math.sqrt(var) > 2.0:  # a cap taller than the whole sphere (by 2 errors): it hangs above
         return (
             f"{NOT_A_BERRY}: its cap stands h/R = {hr:.2f} above the water, more than a whole sphere "
             "(something hanging above the surface, e.g. a ruler)"
@@ -775,7 +805,7 @@ def fit_berry(
         band,
         float(np.sqrt(np.mean(res**2))),
         cut,
-        bool(r_err > R_WARN_REL * r),
+        thin,
         r_vert,
         r_vert_err,
     )
@@ -904,6 +934,14 @@ def detect(scene: Scene, progress: bool = False) -> Detections:
         img = img[y_off:y1, x_off:x1]
         level = None if scene.waterline is None else scene.waterline_y(0.5 * (x_off + x1)) - y_off
         line, fits, rise, cover, columns = measure_frame(img, ell_px, scene.media, level)
+        tilt = math.degrees(math.atan(line.c1)) - math.degrees(math.atan2(ux, -uy))
+        if abs(tilt) > MAX_LEVEL_TILT_DEG:  # edges on other things: air and water look alike
+            raise CranberryError(
+                f"no waterline found: the level fitted to the columns' air-water edges slopes by {tilt:+.1f} deg "
+                f"from the horizontal of 'up' (more than {MAX_LEVEL_TILT_DEG:g}); are air and water told apart "
+                "in the picture? (a rolled camera: set 'up')",
+                scene.media,
+            )
         for k, fit in enumerate(fits):
             if isinstance(fit, str):
                 if frame.index == 0:  # a region that is no berry (a ruler, a wall) is listed, not a warning
