@@ -150,6 +150,10 @@ BOTTOM_SPREAD_PX = 1.0
 #: from L = 0.4-0.8 m), as a fraction of the bottom's depth below the level
 BOTTOM_EDGE_PX = 0.5
 BOTTOM_MAG_REL = 0.02
+#: the same with the camera above or below the surface (:func:`camera_off_level`): the optical axis, about
+#: which the wall magnifies, then lies off the level by an unknown height (set on the ray-traced floor seeds
+#: 60000+: vertical semi-axes 1.8-2.5 % large 2 cm above)
+BOTTOM_MAG_REL_OFF_LEVEL = 0.05
 #: where the bottom is not seen, the cap's circle stands for the vertical semi-axis: a berry's shape (oblong
 #: by a few %) leaves this relative uncertainty in R (set on the ray-traced floor seeds 60000+)
 SHAPE_REL = 0.05
@@ -764,7 +768,8 @@ def fit_berry(
     if bottom is not None:
         r_vert = 0.5 * (bottom - (cy - r))  # half the vertical extent, top of the fitted arc to the bottom
         # half the quadrature sum of the bottom's (edge, wall magnification) and the arc top's (cy - R) errors
-        bottom_err = math.hypot(BOTTOM_EDGE_PX, BOTTOM_MAG_REL * (bottom - y_line))
+        mag = BOTTOM_MAG_REL_OFF_LEVEL if camera_off_level(line, ell_px) else BOTTOM_MAG_REL
+        bottom_err = math.hypot(BOTTOM_EDGE_PX, mag * (bottom - y_line))
         r_vert_err = 0.5 * math.hypot(bottom_err, math.sqrt(max(cov[1, 1] + r_fit_var, 0.0)))
         # the berry's own bottom (within OBLONG_MAX of the circle, or of 3 of its R's errors: the short arc's
         # systematic and the outline's scatter, which a poor fit to a short arc makes large; and below the
