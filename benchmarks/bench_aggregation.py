@@ -13,29 +13,28 @@
    is first order in dt, the native schemes second order).
 3. The force pass alone (aggregation_kernel.csv/.md): one thread, CPU time,
    at N = 1e5 after 200 steps, in ns per berry and per listed pair, Mpairs/s
-   per core and cycles per pair at the nominal clock; for the default
-   8-wide vectors and numba's 4-wide default (a child process each,
-   alternated, ``NUMBA_CPU_FEATURES`` set to the host's own features for the
-   latter; see models/aggregation/_vectors.py), or the one setting where the
-   host has no AVX-512 (both would be the same). The list is a half list
-   (models/aggregation/neighbors.py): each pair is listed and computed once,
-   so ns per listed pair covers both berries of the pair (a full list's
-   figure, before 2026-12, covered one).
+   per core and cycles per pair at the nominal clock; the float32 pair
+   arithmetic alone over a contiguous buffer of the same separations (the
+   ceiling without index traffic); the largest force difference from the
+   float64 pass. For the default 512-bit vectors and numba's 256-bit default
+   (a child process each, alternated, ``NUMBA_CPU_FEATURES`` set to the
+   host's own features for the latter; see models/aggregation/_vectors.py),
+   or the one setting where the host has no AVX-512 (both would be the
+   same). The list is a half list (models/aggregation/neighbors.py): each
+   pair is listed and computed once, so ns per listed pair covers both
+   berries of the pair.
 
    Measured 2026-12-20 on the shared 2-core AMD EPYC (Zen 3, AVX2, no
-   AVX-512; load average ~38 from other jobs, so CPU times are inflated),
-   kernel children of main and of the half list alternated:
-   198 and 225 ns per berry (full list, 37.9 listed, 5.2-5.9 ns per listed
-   pair, ~13-15 cycles) against 159 and 194 ns per berry (half list, 19.0
-   listed, 8.4-10.2 ns per pair, i.e. 4.2-5.1 ns per pair and direction):
-   1.16-1.25x. Ceiling: per 4-wide vector of pairs the pair arithmetic is
-   ~35 floating-point operations (the exp alone 18) on Zen 3's two FMA and
-   two add pipes, ~3.5 cycles per pair, plus one sqrt and one division,
-   ~3.5 cycles per pair on the divider: about 4 cycles, ~600 Mpairs/s per
-   core at 2.45 GHz, against the measured ~100-120 unique Mpairs/s: the
-   gather of the neighbours' positions and the scatter of the reactions
-   (scalar on AVX2) and the padding of short runs (19 + ~3.5) cost as much
-   as the arithmetic.
+   AVX-512; load average 8-12 from other jobs), kernel children of main and
+   of the float32 grouped pass alternated, three each (``--kernel-child
+   100000`` with PYTHONPATH at each tree): 159, 159, 210 ns per berry (8.4,
+   8.4, 11.1 ns per listed pair, 119 Mpairs/s per core at best) against 110,
+   110, 146 (5.8, 5.8, 7.7 ns; 172 Mpairs/s): 1.44-1.45x. ``--only kernel
+   --repeat 3`` right after: 6.9-8.5 ns per pair in the pass against 1.09-1.13
+   ns for its float32 arithmetic alone (880-920 Mpairs/s per core, the
+   ceiling), so ~5.7 ns of the 6.9 are the gather of the neighbours'
+   positions and the scatter of the reactions (scalar on AVX2); largest
+   force difference from float64 1.6e-5 at a largest force of 19.8 (8e-7).
 4. Work-precision (aggregation_work_precision.csv/.md/.png): error of the
    final positions and of g(r) against a tight DOP853 reference (rtol =
    atol = 1e-12 on the same cut model) versus wall time, for each
@@ -248,8 +247,45 @@ def agreement(n, t_end, dts, np_):
 
 
 # -- the force pass alone ---------------------------------------------------------------------
+def _arithmetic_only(bx, by, A, s, r_cut, f_shift, gx, gy):
+    """The float32 pair arithmetic of the force pass over contiguous separations (no gather, no scatter)."""
+    from numba import njit
+
+    from models.aggregation._vectors import FASTMATH
+    from models.aggregation.forces import _pair_force32
+
+    @njit(fastmath=FASTMATH, error_model="numpy")
+    def run(bx, by, A, s, rc2, f_shift, gx, gy):
+        for k in range(bx.size):
+            r2 = bx[k] * bx[k] + by[k] * by[k]
+            g = _pair_force32(r2, A, s, f_shift)
+            gx[k] = g * bx[k] if r2 < rc2 else np.float32(0.0)
+            gy[k] = g * by[k] if r2 < rc2 else np.float32(0.0)
+
+    f32 = np.float32
+    return lambda: run(bx, by, f32(A), f32(s), f32(r_cut * r_cut), f32(f_shift), gx, gy)
+
+
+def _best_cpu_s(fn, reps: int) -> float:
+    """Best of 5 CPU times (this thread) of ``reps`` calls of ``fn``, per call."""
+    fn()
+    best = np.inf
+    for _ in range(5):
+        start = time.thread_time()
+        for _ in range(reps):
+            fn()
+        best = min(best, (time.thread_time() - start) / reps)
+    return best
+
+
 def kernel_child(n: int) -> dict:
-    """CPU time of one force pass (one thread) on a relaxed state of ``n`` berries at the benchmark density."""
+    """CPU time of one force pass (one thread) on a relaxed state of ``n`` berries at the benchmark density.
+
+    Also the float32 pair arithmetic alone over a contiguous buffer of the
+    same listed separations (the ceiling without index traffic), and the
+    largest difference of the pass's forces from the float64 pass (the one
+    with energies) against the largest force.
+    """
     import numba
 
     from models.aggregation import Dynamics
@@ -262,30 +298,34 @@ def kernel_child(n: int) -> dict:
     dyn.run(model.stable_dt(), 200)
     dyn.rebuild()
     nl, f = dyn.ff.nlist, np.empty_like(dyn.x)
-
-    def once():
-        cut_forces(dyn.x, nl, *dyn.ff.args, radius, f, None)
-
-    once()
-    reps, best = max(3, int(2e6 / n)), np.inf
-    for _ in range(5):
-        start = time.thread_time()
-        for _ in range(reps):
-            once()
-        best = min(best, (time.thread_time() - start) / reps)
+    reps = max(3, int(2e6 / n))
+    best = _best_cpu_s(lambda: cut_forces(dyn.x, nl, *dyn.ff.args, radius, f, None), reps)
     pairs = int(nl.count.sum())
-    return {"n": n, "listed_per_berry": pairs / n, "ns_per_berry": 1e9 * best / n, "ns_per_pair": 1e9 * best / pairs}
+    i = np.repeat(np.arange(n), nl.count)
+    j = np.concatenate([nl.index[a : a + c] for a, c in zip(nl.start, nl.count)]).astype(np.int64)
+    bx, by = ((dyn.x[i, d] - dyn.x[j, d]).astype(np.float32) for d in (0, 1))
+    arith = _arithmetic_only(bx, by, *dyn.ff.args[:4], np.empty_like(bx), np.empty_like(by))
+    f64 = dyn.ff.compute(dyn.x, radius, energy=True)[0]
+    return {
+        "n": n,
+        "listed_per_berry": pairs / n,
+        "ns_per_berry": 1e9 * best / n,
+        "ns_per_pair": 1e9 * best / pairs,
+        "arithmetic_only_ns_per_pair": 1e9 * _best_cpu_s(arith, reps) / pairs,
+        "max_force_error_vs_float64": float(np.abs(f - f64).max()),
+        "max_force": float(np.abs(f64).max()),
+    }
 
 
 def kernel(n: int, repeat: int) -> pd.DataFrame:
-    """:func:`kernel_child` with 8-wide (default) and 4-wide vectors, alternated in child processes."""
+    """:func:`kernel_child` with 512-bit (default) and 256-bit vectors, alternated in child processes."""
     import llvmlite.binding as llvm
 
     features = llvm.get_host_cpu_features().flatten()
     if "+avx512f" in features.split(","):
-        settings = {"8-wide (default)": None, "4-wide (numba's default)": features}
+        settings = {"512-bit (default)": None, "256-bit (numba's default)": features}
     else:
-        settings = {"4-wide (no AVX-512 on this host)": None}
+        settings = {"256-bit (no AVX-512 on this host)": None}
     mhz = _nominal_mhz()
     rows = []
     for _ in range(repeat):
@@ -296,6 +336,7 @@ def kernel(n: int, repeat: int) -> pd.DataFrame:
             cmd = [sys.executable, __file__, "--kernel-child", str(n)]
             got = json.loads(subprocess.run(cmd, env=env, check=True, capture_output=True, text=True).stdout)
             rows.append({"vectors": label, **got, "mpairs_per_s_core": 1e3 / got["ns_per_pair"]})
+            rows[-1]["arithmetic_only_mpairs_per_s_core"] = 1e3 / got["arithmetic_only_ns_per_pair"]
             rows[-1]["cycles_per_pair"] = got["ns_per_pair"] * mhz / 1e3
             print(rows[-1], flush=True)
     table = pd.DataFrame(rows)

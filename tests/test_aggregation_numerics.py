@@ -18,6 +18,7 @@ from models.aggregation import (
     simulate,
     tail_force_bound,
 )
+from models.aggregation.exp32 import EXP32_RTOL, exp32
 from models.aggregation.forces import EXP_RANGE, fast_exp
 
 
@@ -156,6 +157,36 @@ def test_fast_exp_accuracy():
     z = np.linspace(-EXP_RANGE, EXP_RANGE, 200001)
     got = njit(lambda z: np.array([fast_exp(v) for v in z]))(z)
     assert np.max(np.abs(got / np.exp(z) - 1)) < 2e-13
+
+
+def test_exp32_accuracy():
+    z = np.linspace(-EXP_RANGE, EXP_RANGE, 400001).astype(np.float32)
+    got = njit(lambda z: np.array([exp32(v) for v in z]))(z)
+    assert got.dtype == np.float32
+    rel = np.abs(got / np.exp(z.astype(float)) - 1)
+    assert rel.max() < EXP32_RTOL
+    assert rel.max() > EXP32_RTOL / 10  # float32 rounding: the bound is not vacuous
+
+
+def test_float32_force_pass_error_is_within_its_rounding_bound(packed):
+    """The dynamics' float32 pair pass against the float64 pass (the one with energies) and the exact path.
+
+    Per pair: the separation rounded to float32 (relative 2^-24, times the
+    largest stiffness) and the float32 arithmetic (a few ulp of the pair force,
+    at most ~A sqrt(Bo)); per berry, summed over its neighbours in the cut.
+    """
+    model = Model()
+    for x in (packed, 0.97 * packed):  # relaxed and squeezed (overlaps up to the boom's reach)
+        f32, _ = ForceField(model).compute(x, 15.0)
+        f64, _ = ForceField(model).compute(x, 15.0, energy=True)
+        f_ref, _ = all_pairs_forces(x, model, 15.0, cut=True)
+        d = np.linalg.norm(x[:, None] - x[None], axis=2)
+        inside = (d < model.r_cut).sum(axis=1) - 1
+        per_pair = model.contact_stiffness(d[d > 0].min()) * model.r_cut * 2.0**-24 + 8 * 2.0**-24 * model.A * model.s
+        err = np.linalg.norm(f32 - f64, axis=1)
+        assert np.max(np.abs(f64 - f_ref)) < 1e-12
+        assert np.all(err <= inside * per_pair)
+        assert err.max() > 1e-3 * (inside * per_pair).max()  # float32 rounding, not float64
 
 
 def test_model_rejects_a_cut_beyond_the_exp_range():

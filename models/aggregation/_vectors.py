@@ -17,6 +17,9 @@ from __future__ import annotations
 
 import os
 
+#: fast-math flags of the vectorised kernels; they keep NaN and inf semantics (the blow-up guards rely on them)
+FASTMATH = {"contract", "arcp", "nsz", "afn", "reassoc"}
+
 #: the environment variable numba reads its host features from
 FEATURES_VAR = "NUMBA_CPU_FEATURES"
 

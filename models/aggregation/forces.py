@@ -10,11 +10,26 @@ so their sum is the total potential energy.
 The O(N) kernel reads a half neighbour list (:mod:`.neighbors`): each pair
 (i, j) is computed once and F_ij added to i, -F_ij to j (Newton's third
 law), stripe colour by stripe colour, so the sums are formed in one fixed
-order for any number of threads. Single-thread force pass at N = 1e5
-(benchmarks/bench_aggregation.py --only kernel, shared 2-core Zen 3 under
-load): 1.16-1.25x faster than the full list it replaced, ~100-120 million
-pairs per second per core, against an arithmetic limit near 600 million
-(the position gathers and reaction scatters cost as much as the arithmetic).
+order for any number of threads. Berries are taken in groups of
+:data:`GROUP`: their separations are gathered into one buffer, the pair
+arithmetic runs over the whole buffer (one long vector loop, no remainder per
+berry), then the reactions are scattered.
+
+Precision: the force pass of the dynamics (no energies) rounds each pair
+separation x_i - x_j (formed in float64) to float32, evaluates the pair
+force in float32 (:func:`_pair_force32`, 8 lanes per AVX2 register, the
+exp of :mod:`.exp32`) and accumulates the forces in float64. Its error
+against the float64 pass is bounded by the rounding of the separations
+times the stiffness (tested): 1.6e-5 at a largest force of 19.8 at N = 1e5
+(benchmarks/bench_aggregation.py --only kernel). The pass with energies
+(observables, tests) is float64 throughout.
+
+Single-thread force pass at N = 1e5 (shared 2-core Zen 3, load 8-12,
+alternated with the float64 per-berry pass it replaced): 159 -> 110 ns per
+berry, 8.4 -> 5.8 ns per listed pair (119 -> 172 Mpairs/s per core), against
+a ceiling of ~900 Mpairs/s for the float32 arithmetic alone: the gather of
+the neighbours' positions and the scatter of the reactions are now ~80 % of
+the pass.
 """
 
 from __future__ import annotations
@@ -22,14 +37,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit, prange, types
+from numba.extending import overload
 
-from .neighbors import PAD, NeighborList, padded
+from ._vectors import FASTMATH
+from .exp32 import exp32
+from .neighbors import NeighborList
 from .potentials import Model
-
-#: fast-math flags that keep NaN and inf semantics (the blow-up guards rely on them)
-FASTMATH = {"contract", "arcp", "nsz", "afn", "reassoc"}
-
 
 #: |z| up to which :func:`fast_exp` is accurate to 2e-13 relative (checked in the tests)
 EXP_RANGE = 48.0
@@ -108,55 +122,100 @@ def boom_init(x, lo, hi, s, B, boom_radius, f, e):
             e[i] = _boom_energy(x[i, 0], x[i, 1], s, B, boom_radius)
 
 
-@njit(inline="always", fastmath=FASTMATH, cache=True)
-def pair_forces_of(i, x, start, count, index, A, s, r_cut, f_shift, u_shift, f, e, bx, by, bu):
-    """Add the pair forces (and half pair energies) of berry ``i``'s half list to ``i`` and its neighbours.
+#: berries per group of the pair pass (~19 pairs each at the paper's density: buffers of a few kB, in L1)
+GROUP = 32
 
-    Three loops: the separations into the buffers ``bx``, ``by`` (index
-    traffic), the pair arithmetic on the buffers (contiguous, so LLVM can
-    check that the writes back into them alias nothing and vectorises it),
-    and the scatter of -F_ij onto the neighbours j (Newton's third law).
+
+@njit(inline="always", fastmath=FASTMATH, cache=True)
+def _pair_force32(r2, A, s, f_shift):
+    """dU_s/dr / r of one pair at squared distance ``r2`` (float32 arguments and arithmetic)."""
+    one = np.float32(1.0)
+    two = np.float32(2.0)
+    r = np.sqrt(r2)
+    y = exp32(s * (two - r))
+    return (two * A * s * y * (one - y) - f_shift) / r
+
+
+@njit(inline="always", fastmath=FASTMATH, cache=True)
+def _group_pair_forces(p0, p1, x, start, count, index, order, A, s, r_cut, f_shift, u_shift, f, e, bx, by, bu):
+    """Add the pair forces (and half pair energies) of the half lists of berries ``order[p0:p1]``.
+
+    Three loops: the separations of all the group's pairs into the buffers
+    ``bx``, ``by`` (index traffic; float32 buffers round them), the pair
+    arithmetic over the buffers (contiguous, so it vectorises; float32
+    without energies, float64 with), and the sums onto i and the scatter of
+    -F_ij onto the neighbours j (Newton's third law), in float64.
     """
-    rc2 = r_cut * r_cut
-    xi = x[i, 0]
-    yi = x[i, 1]
-    n = count[i]
-    # a run of its own from 0: indices LLVM knows non-negative, so index loads are contiguous
-    run = index[start[i] : start[i] + padded(n)]
-    m = run.size
-    for k in range(m):
-        j = run[k]
-        bx[k] = xi - x[j, 0]
-        by[k] = yi - x[j, 1]
-    fx = 0.0
-    fy = 0.0
-    ei = 0.0
-    for k in range(m):  # whole vectors: the padding (i itself, r = 0) is masked
-        dx = bx[k]
-        dy = by[k]
-        r2 = dx * dx + dy * dy
-        g, u = _pair(r2, A, s, r_cut, f_shift, u_shift)
-        inside = (r2 < rc2) & (k < n)  # selects, not branches: the loop vectorises
-        gx = g * dx if inside else 0.0
-        gy = g * dy if inside else 0.0
-        fx -= gx
-        fy -= gy
-        bx[k] = gx
-        by[k] = gy
+    q = 0
+    for p in range(p0, p1):
+        i = order[p]
+        xi = x[i, 0]
+        yi = x[i, 1]
+        # a run of its own from 0: indices LLVM knows non-negative, so index loads are contiguous
+        run = index[start[i] : start[i] + count[i]]
+        for k in range(run.size):
+            j = run[k]
+            bx[q + k] = xi - x[j, 0]
+            by[q + k] = yi - x[j, 1]
+        q += run.size
+    if e is None:
+        rc2 = np.float32(r_cut * r_cut)
+        A32, s32, fs32, zero = np.float32(A), np.float32(s), np.float32(f_shift), np.float32(0.0)
+        for k in range(q):
+            dx = bx[k]
+            dy = by[k]
+            r2 = dx * dx + dy * dy
+            g = _pair_force32(r2, A32, s32, fs32)
+            inside = r2 < rc2  # a select, not a branch: the loop vectorises
+            bx[k] = g * dx if inside else zero
+            by[k] = g * dy if inside else zero
+    else:
+        rc2 = r_cut * r_cut
+        for k in range(q):
+            dx = bx[k]
+            dy = by[k]
+            r2 = dx * dx + dy * dy
+            g, u = _pair(r2, A, s, r_cut, f_shift, u_shift)
+            inside = r2 < rc2
+            bx[k] = g * dx if inside else 0.0
+            by[k] = g * dy if inside else 0.0
+            bu[k] = 0.5 * u if inside else 0.0
+    q = 0
+    for p in range(p0, p1):
+        i = order[p]
+        run = index[start[i] : start[i] + count[i]]
+        fx = 0.0
+        fy = 0.0
+        for k in range(run.size):
+            j = run[k]
+            gx = np.float64(bx[q + k])
+            gy = np.float64(by[q + k])
+            fx -= gx
+            fy -= gy
+            f[j, 0] += gx
+            f[j, 1] += gy
+        f[i, 0] += fx
+        f[i, 1] += fy
         if e is not None:
-            uk = 0.5 * u if inside else 0.0
-            ei += uk
-            bu[k] = uk
-    f[i, 0] += fx
-    f[i, 1] += fy
-    for k in range(n):
-        j = run[k]
-        f[j, 0] += bx[k]
-        f[j, 1] += by[k]
-    if e is not None:
-        e[i] += ei
-        for k in range(n):
-            e[run[k]] += bu[k]
+            ei = 0.0
+            for k in range(run.size):
+                ei += bu[q + k]
+                e[run[k]] += bu[q + k]
+            e[i] += ei
+        q += run.size
+
+
+def separation_buffer(width, e):
+    """An empty buffer for ``width`` pair separations: float32 without energies (``e`` None), else float64."""
+    return np.empty(width, np.float32 if e is None else np.float64)
+
+
+@overload(separation_buffer, jit_options={"cache": True})
+def _separation_buffer(width, e):
+    """:func:`separation_buffer` in compiled code (the dtype chosen from the type of ``e``)."""
+    if isinstance(e, types.NoneType):
+        return lambda width, e: np.empty(width, np.float32)
+    return lambda width, e: np.empty(width)
 
 
 @njit(parallel=True, fastmath=FASTMATH, cache=True)
@@ -165,21 +224,28 @@ def add_pair_forces(x, start, count, index, order, stripes, colours, A, s, r_cut
 
     The stripes of one colour write disjoint berries (see
     :mod:`.neighbors`) and run in parallel, the colours one after the other;
-    each stripe's berries are taken in the list's order, so every sum is
-    formed in the same order for any number of threads.
+    each stripe's berries are taken in the list's order, in groups of
+    :data:`GROUP`, so every sum is formed in the same order for any number of
+    threads. Without energies the pair arithmetic is float32 (module docstring).
     """
     n_stripes = stripes.size - 1
     for c in range(colours):
         for q in prange((n_stripes - c + colours - 1) // colours):
             k = c + q * colours
-            width = PAD
-            for p in range(stripes[k], stripes[k + 1]):
-                width = max(width, padded(count[order[p]]))
-            bx = np.empty(width)
-            by = np.empty(width)
+            width = 0
+            for p0 in range(stripes[k], stripes[k + 1], GROUP):
+                pairs = 0
+                for p in range(p0, min(p0 + GROUP, stripes[k + 1])):
+                    pairs += count[order[p]]
+                width = max(width, pairs)
+            bx = separation_buffer(width, e)
+            by = separation_buffer(width, e)
             bu = np.empty(width if e is not None else 0)
-            for p in range(stripes[k], stripes[k + 1]):
-                pair_forces_of(order[p], x, start, count, index, A, s, r_cut, f_shift, u_shift, f, e, bx, by, bu)
+            for p0 in range(stripes[k], stripes[k + 1], GROUP):
+                p1 = min(p0 + GROUP, stripes[k + 1])
+                _group_pair_forces(
+                    p0, p1, x, start, count, index, order, A, s, r_cut, f_shift, u_shift, f, e, bx, by, bu
+                )
 
 
 @njit(parallel=True, fastmath=FASTMATH, cache=True)

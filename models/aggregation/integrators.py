@@ -149,8 +149,9 @@ def _advance(
 ):
     """Up to ``nsteps`` steps (``x_next`` is scratch); the state ends in ``x``, ``v``, ``f``.
 
-    Per step: the pair forces of the half list added to ``f`` (which holds
-    the boom force at ``x``), then one pass of both half-kicks and the drift
+    Per step: the pair forces of the half list (float32 pair arithmetic,
+    float64 sums; :mod:`.forces`) added to ``f`` (which holds the boom force
+    at ``x``), then one pass of both half-kicks and the drift
     into the other position buffer, which also puts the boom force there into
     ``f`` for the next step. Returns (steps completed, stale): ``stale``
     means the berries drifted beyond the list's range in the next step,

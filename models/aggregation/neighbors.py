@@ -6,11 +6,10 @@ kinds. A *full* list (``half=False``; the placement's soft discs) holds all
 of them; a *half* list (``half=True``; the force field) holds each pair once,
 so the force loop computes each pair once and applies it to both berries
 (Newton's third law). Either way the neighbours of ``i`` are
-``index[start[i]:start[i] + count[i]]``, followed by ``i`` itself up to
-``start[i] + padded(count[i])``, see :data:`PAD`. The runs are written in
-one pass, in fixed chunks of berries, each chunk's runs back to back, so the
-force loop reads the list as a nearly compact array (~1.8x faster than from
-per-berry slots) with no compaction pass. It stays exact for the pair force
+``index[start[i]:start[i] + count[i]]``. The runs are written in one pass, in
+fixed chunks of berries, each chunk's runs back to back, so the force loop
+reads the list as a nearly compact array (~1.8x faster than from per-berry
+slots) with no compaction pass. It stays exact for the pair force
 with cut ``r_cut`` while no berry has moved more than ``skin / 2`` since then.
 
 Half list and stripes: cells of edge ``cell_size`` are binned row by row
@@ -54,10 +53,6 @@ def _bin(x, origin, cell_size, ncx, ncy):
     return cell, start, members
 
 
-#: each berry's run is padded to a multiple of this many entries (with the berry itself, masked
-#: out by the force loop), so the vectorised force loop (8 doubles per AVX-512 register) has no
-#: scalar remainder: ~1.17x faster force passes at ~38 neighbours
-PAD = 8
 #: largest list skin (R): a skin wider than any boom (1e6 R) only makes every pair a candidate
 MAX_SKIN = 1e6
 
@@ -65,15 +60,9 @@ MAX_SKIN = 1e6
 FILL_CHUNKS = 256
 
 
-@njit(inline="always", cache=True)
-def padded(count):
-    """``count`` rounded up to a multiple of :data:`PAD`."""
-    return (count + (PAD - 1)) & -PAD
-
-
 @njit(cache=True)
 def _capacity(cell, start, members, ncx, ncy, reach, half):
-    """Offsets of per-berry slots, in the fill's order, bounding each berry's list plus padding.
+    """Offsets of per-berry slots, in the fill's order, bounding each berry's list.
 
     Full list (rows in order): the berry's block of (2 reach + 1)^2 cells;
     half list (in ``members`` order): the later berries of its cell row's
@@ -85,7 +74,7 @@ def _capacity(cell, start, members, ncx, ncy, reach, half):
         i = members[p] if half else p
         cx = cell[i] % ncx
         cy = cell[i] // ncx
-        c = PAD - 1
+        c = 0
         for oy in range(cy if half else max(cy - reach, 0), min(cy + reach + 1, ncy)):
             row = oy * ncx
             lo = p + 1 if half and oy == cy else start[row + max(cx - reach, 0)]
@@ -99,8 +88,7 @@ def _fill(x, cell, start, members, ncx, ncy, reach, r2max, cap, index, first, co
     """Write the neighbours of each berry into ``index`` from ``first[i]``; their number into ``count``.
 
     The berries of one of :data:`FILL_CHUNKS` fixed chunks are written one
-    after the other from the chunk's first slot, each run padded (see
-    :data:`PAD`), so the used part of a chunk is compact (the force loop
+    after the other from the chunk's first slot, so the used part of a chunk is compact (the force loop
     reads it contiguously) and no copy into a compact array is needed. The
     slots bound every candidate of a block, so the unconditional write at
     ``k`` stays inside the chunk's slots. The cells of one row of the block
@@ -123,9 +111,6 @@ def _fill(x, cell, start, members, ncx, ncy, reach, r2max, cap, index, first, co
                     index[k] = j  # written always, kept only if close: no unpredictable branch
                     k += j != i and dx * dx + dy * dy < r2max
             count[i] = k - first[i]
-            for _ in range(count[i], padded(count[i])):
-                index[k] = i
-                k += 1
 
 
 @njit(parallel=True, cache=True)
@@ -156,9 +141,6 @@ def _fill_half(x, cell, start, members, ncx, ncy, reach, r2max, cap, index, firs
                     index[k] = j  # written always, kept only if close: no unpredictable branch
                     k += dx * dx + dy * dy < r2max
             count[i] = k - first[i]
-            for _ in range(count[i], padded(count[i])):
-                index[k] = i
-                k += 1
 
 
 @njit(parallel=True, cache=True)
