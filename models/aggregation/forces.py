@@ -153,10 +153,12 @@ def _group_pair_forces(p0, p1, x, start, count, index, order, A, s, r_cut, f_shi
         yi = x[i, 1]
         # a run of its own from 0: indices LLVM knows non-negative, so index loads are contiguous
         run = index[start[i] : start[i] + count[i]]
+        cx = bx[q : q + run.size]  # views from 0 and unsigned j: no negative-index wrap-around checks
+        cy = by[q : q + run.size]
         for k in range(run.size):
             j = run[k]
-            bx[q + k] = xi - x[j, 0]
-            by[q + k] = yi - x[j, 1]
+            cx[k] = xi - x[j, 0]
+            cy[k] = yi - x[j, 1]
         q += run.size
     if e is None:
         rc2 = np.float32(r_cut * r_cut)
@@ -184,12 +186,14 @@ def _group_pair_forces(p0, p1, x, start, count, index, order, A, s, r_cut, f_shi
     for p in range(p0, p1):
         i = order[p]
         run = index[start[i] : start[i] + count[i]]
+        cx = bx[q : q + run.size]
+        cy = by[q : q + run.size]
         fx = 0.0
         fy = 0.0
         for k in range(run.size):
             j = run[k]
-            gx = np.float64(bx[q + k])
-            gy = np.float64(by[q + k])
+            gx = np.float64(cx[k])
+            gy = np.float64(cy[k])
             fx -= gx
             fy -= gy
             f[j, 0] += gx

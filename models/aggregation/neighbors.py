@@ -358,7 +358,7 @@ class NeighborList:
         """
         buf = getattr(self, name, None)
         if buf is None or buf.size < size:
-            buf = np.empty(int(1.25 * size) + 16, np.int32)
+            buf = np.empty(int(1.25 * size) + 16, np.uint32)
             setattr(self, name, buf)
         return buf[:size]
 
