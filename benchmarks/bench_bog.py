@@ -33,6 +33,18 @@ that load), but 100.7 s -> 85.0 s of CPU (user, whole benchmark process,
 placement included), so most of the wall-time gain is the load falling.
 A wider skin barely changes the CPU time at this density (N = 1e5, t = 0-1:
 2.9, 3.1, 3.2, 3.7 s at skin 0.5, 1, 2, 3 R with 18, 9, 5, 3 builds).
+
+Measured 2026-12-20 with the float32 force pass, ``nice -n 10 python
+benchmarks/bench_bog.py --window 1`` (both engines, one after the other;
+load average 17-19 from other jobs): 201 steps, 28 list builds (native), the
+same observables to round-off (529578 and 529536 clusters, largest 34, area
+fraction 0.1884); loop 46.9 s native against 106.0 s LAMMPS (2 MPI ranks),
+2.26x; extrapolated linearly to t = 0-200: 2.6 h native, 5.9 h LAMMPS under
+that load, not the 20 minutes wanted. CPU time at N = 1e5 (300 steps of the
+throughput benchmark's raft, OMP_WAIT_POLICY=passive): 151 ns per
+berry-step in the steps (the force pass ~100-110 of it), 174 with the 16
+list builds (~220 ns per berry each); 40200 steps at 1e6 at that rate on two
+perfectly shared cores would be ~58 min (an estimate, not a measurement).
 """
 
 from __future__ import annotations
