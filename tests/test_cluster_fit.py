@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -31,3 +33,29 @@ def test_refits_stop_at_their_own_tolerance_and_leave_the_fit_alone(monkeypatch)
         assert fit[key] == tight[key]  # the fit itself runs at SOLVER's tolerance either way
         assert abs(fit[key] - truth[key]) < 3 * fit[f"{key}_err"]
     assert fit["simulations"] < tight["simulations"]
+
+
+def test_error_refits_simulate_at_the_coarse_step_and_the_fit_at_its_own(monkeypatch):
+    """The two stages of the fit run at the fit's time step; every error refit (first frame moved, boom moved)
+    at REFIT_DT_SCALE times it, which moves a run by little next to the spread the refits measure."""
+    truth = {"A": 1.2, "bond": 12.0, "tau_s": 0.4}
+    setup, video = _model_video(truth, 0.005, 1)
+    steps = []
+
+    def solve(problem, start, tol=None):  # no optimisation: only which setups are solved, and how
+        steps.append((problem.setup.dt_scale, tol))
+        return {"cost": 0.0, **{k: float(start[k]) for k in cluster_fit.PARAMETERS}}
+
+    monkeypatch.setattr(cluster_fit._Problem, "solve", solve)
+    cluster_fit.fit_parameters(setup, video, truth, boom_err=0.03)
+    main, refits = steps[:2], steps[2:]
+    assert main == [(1.0, None)] * 2
+    assert len(refits) == 2 * cluster_fit.X0_REFITS + 2
+    assert set(refits) == {(cluster_fit.REFIT_DT_SCALE, cluster_fit.REFIT_TOL)} and cluster_fit.REFIT_DT_SCALE > 1
+
+    p = [truth[k] for k in cluster_fit.PARAMETERS]
+    fine = cluster_fit.run_model(setup, *p)
+    coarse = cluster_fit.run_model(replace(setup, dt_scale=cluster_fit.REFIT_DT_SCALE), *p)
+    assert coarse.dt == pytest.approx(cluster_fit.REFIT_DT_SCALE * fine.dt, rel=0.02)
+    moved = np.hypot(*(coarse.snapshots[-1] - fine.snapshots[-1]).T)  # R, after 11 frames (2.75 tau)
+    assert np.median(moved) < 2e-3  # a collision may move one berry by a few 0.01 R

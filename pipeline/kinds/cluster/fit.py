@@ -52,7 +52,9 @@ steps:
    later (those errors are common to all berries' residuals once berries
    collide, so the berry-clustered covariance misses them). The refits
    stop at the looser tolerance :data:`REFIT_TOL`, the fit itself at
-   :data:`SOLVER`'s. On the foreign
+   :data:`SOLVER`'s, and simulate with a time step :data:`REFIT_DT_SCALE`
+   times the fit's (their errors are differences and spreads of refits, in
+   which the coarser step's common shift of the minimum cancels). On the foreign
    renderer's scenes (``tests/foreign_pile_cluster.py``, seeds 0-9) the
    boom term is the largest: its edge is read 0.4-0.7 px outside the truth
    (within its error), and on seed 3 the fit with the true radius gives
@@ -70,14 +72,14 @@ from __future__ import annotations
 
 import csv
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 from scipy.spatial import cKDTree
 
-from models.aggregation import Boom, Model, SimulationError, simulate
+from models.aggregation import Boom, Model, SimulationError, closest_distance, simulate
 from pipeline._shared.annotate import ANNOTATED
 from pipeline._shared.numerics import robust_sigma
 from pipeline.core.detections import Detections
@@ -128,6 +130,7 @@ class SimSetup:
     r0: float  # boom radius at the first frame, R
     r1: float | None  # final radius of a shrinking boom, R
     shrink_s: float | None  # shrink duration, s
+    dt_scale: float = 1.0  # time step of the runs in units of Model.stable_dt at the first frame's closest pair
 
     def boom(self, tau: float) -> Boom:
         if self.r1 is None:
@@ -230,14 +233,20 @@ def trajectory_cost(sim_t: np.ndarray, sim_x: np.ndarray, video: np.ndarray, t_s
 def run_model(
     setup: SimSetup, A: float, bond: float, tau: float, t_end: float | None = None, every: float | None = None
 ):
-    """Simulate the setup (model time ``t_end``, snapshots every ``every``; default: the video's frames)."""
+    """Simulate the setup (model time ``t_end``, snapshots every ``every``; default: the video's frames).
+
+    The time step is ``setup.dt_scale`` times :meth:`~models.aggregation.Model.stable_dt` at the first
+    frame's closest pair (omega_max dt = 0.2 at scale 1, the stability limit is 2).
+    """
     t_end = setup.t_s[-1] / tau if t_end is None else t_end
     every = float(np.min(np.diff(setup.t_s))) / tau if every is None else every
+    model = Model(A=A, bond=bond, B=BOOM_B)
     return simulate(
         setup.x0,
         t_end=t_end,
         boom=setup.boom(tau),
-        model=Model(A=A, bond=bond, B=BOOM_B),
+        model=model,
+        dt=setup.dt_scale * model.stable_dt(closest_distance(setup.x0)),
         save_every=every,
         observe_every=0,
     )
@@ -314,8 +323,7 @@ def fit_parameters(setup: SimSetup, video: np.ndarray, start: dict, boom_err: fl
         short = None
         fit = full_problem.solve(start)
     else:
-        short_setup = SimSetup(setup.x0, setup.t_s[:m], setup.r0, setup.r1, setup.shrink_s)
-        short = _Problem(short_setup, video[:m], tally).solve(start)
+        short = _Problem(replace(setup, t_s=setup.t_s[:m]), video[:m], tally).solve(start)
         fit = full_problem.solve(short)
     best = np.array([fit[k] for k in PARAMETERS])
     stat_err = _clustered_errors(full_problem.residual, best, full_problem.berry)
@@ -323,12 +331,11 @@ def fit_parameters(setup: SimSetup, video: np.ndarray, start: dict, boom_err: fl
     boom = {}
     if boom_err > 0:
         for sign in (1.0, -1.0):
-            shifted = SimSetup(
-                setup.x0,
-                setup.t_s,
-                setup.r0 + sign * boom_err,
-                None if setup.r1 is None else setup.r1 + sign * boom_err,
-                setup.shrink_s,
+            shifted = replace(
+                setup,
+                r0=setup.r0 + sign * boom_err,
+                r1=None if setup.r1 is None else setup.r1 + sign * boom_err,
+                dt_scale=REFIT_DT_SCALE,
             )
             boom[sign] = _Problem(shifted, video, tally).solve(fit, REFIT_TOL)
     for key, stat in zip(PARAMETERS, stat_err):
@@ -380,12 +387,11 @@ def _x0_spread(setup: SimSetup, video: np.ndarray, start: dict, fit: dict, m: in
     rng = np.random.default_rng(0)
     values = {k: [] for k in PARAMETERS}
     for _ in range(X0_REFITS):
-        x0 = setup.x0 + rng.normal(0.0, sigma, setup.x0.shape)
+        moved = replace(setup, x0=setup.x0 + rng.normal(0.0, sigma, setup.x0.shape), dt_scale=REFIT_DT_SCALE)
         one = start
         if m < len(setup.t_s):
-            short = SimSetup(x0, setup.t_s[:m], setup.r0, setup.r1, setup.shrink_s)
-            one = _Problem(short, video[:m], tally).solve(start, REFIT_TOL)
-        one = _Problem(SimSetup(x0, setup.t_s, setup.r0, setup.r1, setup.shrink_s), video, tally).solve(one, REFIT_TOL)
+            one = _Problem(replace(moved, t_s=setup.t_s[:m]), video[:m], tally).solve(start, REFIT_TOL)
+        one = _Problem(moved, video, tally).solve(one, REFIT_TOL)
         for k in values:
             values[k].append(one[k])
     return sigma, {k: float(np.std(v, ddof=1)) for k, v in values.items()}
@@ -403,6 +409,11 @@ SOLVER = {"method": "trf", "diff_step": 1e-3, "ftol": 1e-8, "xtol": 1e-8, "gtol"
 #: of each parameter). At SOLVER's 1e-8 those refits wandered for up to 400 simulations each over the chaotic
 #: cost's ripples, 80-90 % of the fit's simulations (benchmarks/bench_cluster_fit.py)
 REFIT_TOL = 1e-4
+#: time step of the error refits in units of the fit's (:attr:`SimSetup.dt_scale`): omega_max dt = 0.6, a
+#: factor 3 inside the exp-verlet limit of 2. The coarser step moves the cost's minimum by a common shift,
+#: which cancels in the refits' spread and in the boom refits' half difference; the refits' simulations
+#: cost a third (benchmarks/bench_cluster_fit.py: A, Bo, tau unchanged, their errors as at the fit's step)
+REFIT_DT_SCALE = 3.0
 
 
 class _Problem:
