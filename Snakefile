@@ -62,7 +62,9 @@ include: "rules/cluster.smk"
 
 
 rule track:
-    # the kinds whose entry lists `track`: all but cluster (track_cluster, below)
+    # the kinds whose entry lists `track`: all but cluster (track_cluster, below). A rise scene's track also
+    # writes annotated_frames.mkv (the frames of annotated.mp4, so that analyze does not decode the video
+    # again); not an output here: a media whose frame count is unknown keeps none, and analyze then decodes
     wildcard_constraints:
         scene=one_of(name for name, kind in KNOWN.items() if "track" in KINDS[kind].rules),
     conda:

@@ -9,11 +9,16 @@ that decodes every frame with PyAV and nothing else, and (b) a fresh
 figures, writes). The figure of merit is the ratio of their throughputs,
 decode wall time / analyze wall time (goal >= 0.7 on 5 s, >= 0.9 on 60 s).
 Each process's CPU time is recorded beside its wall time (the machine may be
-shared). ``--baseline DIR`` also times, in the same run and alternating, the
-``cranberry analyze`` of another checkout (``DIR``, e.g. a worktree of main)
+shared). ``--paths`` chooses what is timed against the decode: ``analyze``
+(the one process above) and ``steps``, the Snakefile's two processes
+``cranberry track CLIP --out OUT`` then ``cranberry analyze CLIP --out OUT
+--detections OUT/detections.csv`` (wall and CPU summed; column ``path``).
+``--baseline DIR`` also times, in the same run and alternating, the
+same of another checkout (``DIR``, e.g. a worktree of main)
 on the same clip: before and after from one run (column ``code``).
 
-    python benchmarks/bench_rise_speed.py [--repeats N] [--clips 5 60] [--work DIR] [--baseline DIR]
+    python benchmarks/bench_rise_speed.py [--repeats N] [--clips 5 60] [--paths analyze steps] [--work DIR] \
+        [--baseline DIR]
 
 writes results/bench/rise_speed.{csv,md}. ``--decode-only FILE`` is the
 decode-only process itself (it imports nothing but PyAV).
@@ -22,6 +27,7 @@ decode-only process itself (it imports nothing but PyAV).
 from __future__ import annotations
 
 import argparse
+import itertools
 import os
 import resource
 import subprocess
@@ -84,10 +90,23 @@ def timed(cmd: list[str], cwd: Path) -> tuple[float, float, str]:
     return wall, cpu, proc.stdout
 
 
+def commands(folder: Path, out: Path, path: str) -> list[list[str]]:
+    """The ``cranberry`` processes of one ``path`` (``analyze``, or the workflow's ``steps``) on ``folder``."""
+    cli = [sys.executable, "-m", "pipeline.cli"]
+    if path == "analyze":
+        return [[*cli, "analyze", str(folder), "--out", str(out), "--quiet"]]
+    detections = str(out / "detections.csv")
+    return [
+        [*cli, "track", str(folder), "--out", str(out), "--quiet"],
+        [*cli, "analyze", str(folder), "--out", str(out), "--detections", detections, "--quiet"],
+    ]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--clips", type=int, nargs="+", choices=sorted(CLIPS), default=sorted(CLIPS))
+    ap.add_argument("--paths", nargs="+", choices=("analyze", "steps"), default=["analyze", "steps"])
     ap.add_argument("--work", type=Path, default=Path(tempfile.gettempdir()) / "cranberry-bench-rise")
     ap.add_argument("--baseline", type=Path, help="another checkout whose analyze is timed beside this one's")
     ap.add_argument("--decode-only", type=Path, help=argparse.SUPPRESS)
@@ -107,15 +126,18 @@ def main() -> None:
         decode = [sys.executable, str(Path(__file__).resolve()), "--decode-only", str(media)]
         for rep in range(args.repeats):
             subprocess.run(decode, check=True, capture_output=True)  # the file in the page cache
-            for code, checkout in checkouts.items():
+            for (code, checkout), path in itertools.product(checkouts.items(), args.paths):
                 t_dec, c_dec, n = timed(decode, ROOT)
-                out = args.work / f"out-{seconds}s-{code}"
-                analyze = [sys.executable, "-m", "pipeline.cli", "analyze", str(folder), "--out", str(out), "--quiet"]
-                t_an, c_an, _ = timed(analyze, checkout)  # that checkout's code (cwd and path)
+                out = args.work / f"out-{seconds}s-{code}-{path}"
+                t_an = c_an = 0.0
+                for cmd in commands(folder, out, path):
+                    wall, cpu, _ = timed(cmd, checkout)  # that checkout's code (cwd and path)
+                    t_an, c_an = t_an + wall, c_an + cpu
                 rows.append(
                     {
                         "clip_s": seconds,
                         "code": code,
+                        "path": path,
                         "repeat": rep,
                         "frames": int(n),
                         "decode_wall_s": t_dec,
@@ -132,12 +154,12 @@ def main() -> None:
     table = pd.DataFrame(rows)
     OUT.mkdir(parents=True, exist_ok=True)
     table.to_csv(OUT / "rise_speed.csv", index=False)
-    med = table.groupby(["clip_s", "code"], sort=False).median(numeric_only=True)
+    med = table.groupby(["clip_s", "code", "path"], sort=False).median(numeric_only=True)
     lines = [
-        f"- {s} s clip ({int(r['frames'])} frames), {code}: decode {r['decode_fps']:.0f} frames/s "
+        f"- {s} s clip ({int(r['frames'])} frames), {code}, {path}: decode {r['decode_fps']:.0f} frames/s "
         f"({r['decode_cpu_s']:.2f} CPU s), analyze {r['analyze_fps']:.0f} frames/s ({r['analyze_cpu_s']:.2f} CPU s), "
         f"ratio analyze/decode {r['ratio']:.2f} wall, {r['cpu_ratio']:.2f} CPU (median of {args.repeats})"
-        for (s, code), r in med.iterrows()
+        for (s, code, path), r in med.iterrows()
     ]
     (OUT / "rise_speed.md").write_text(
         "# Whole-process `cranberry analyze` vs decode-only, 1920x1080 H.264 rise clips, one run\n\n"

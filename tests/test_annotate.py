@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import argparse
+from pathlib import Path
+
 import av
 import numpy as np
 
@@ -138,10 +141,9 @@ def test_a_video_marking_frames_that_were_not_kept_decodes_the_media():
     assert with_kept_frames({"v": other}, kept)["v"].kept is None
 
 
-def test_a_rise_analysis_decodes_its_video_once(rise_scenes, tmp_path, monkeypatch):
-    """`cranberry analyze` of a rise: the annotated video is drawn on the frames kept while tracking."""
+def _decoding_passes(monkeypatch) -> list[str]:
+    """The media file names decoded from now on, one entry per pass over a video's frames."""
     from pipeline.core import media as media_module
-    from pipeline.core.analysis import analyze
 
     passes = []
     decode = media_module.Media._video_frames
@@ -151,5 +153,37 @@ def test_a_rise_analysis_decodes_its_video_once(rise_scenes, tmp_path, monkeypat
         yield from decode(self)
 
     monkeypatch.setattr(media_module.Media, "_video_frames", counted)
+    return passes
+
+
+def test_a_rise_analysis_decodes_its_video_once(rise_scenes, tmp_path, monkeypatch):
+    """`cranberry analyze` of a rise: the annotated video is drawn on the frames kept while tracking."""
+    from pipeline.core.analysis import analyze
+
+    passes = _decoding_passes(monkeypatch)
     analyze(rise_scenes["default"], tmp_path)
     assert len(passes) == 1 and len(_decoded(tmp_path / annotate.ANNOTATED)) == annotate.MAX_FRAMES
+
+
+def test_track_then_analyze_detections_decodes_the_video_once(rise_scenes, tmp_path, monkeypatch):
+    """The workflow's two steps (`cranberry track`, then `analyze --detections`): the track step writes the kept
+    frames losslessly beside the detections, the analysis draws the same annotated video on them without
+    decoding the media; detections without the file (or with a damaged one) decode it again."""
+    from pipeline.commands import track as track_command
+    from pipeline.core.analysis import analyze
+
+    scene = rise_scenes["default"]
+    once = tmp_path / "once"
+    analyze(scene, once)
+    assert not (once / annotate.KEPT_FILE).exists()  # one process: the frames stay in memory
+    passes = _decoding_passes(monkeypatch)
+    steps = tmp_path / "steps"
+    args = argparse.Namespace(scene=Path(scene), out=steps, quiet=True)
+    assert track_command.run(args) == 0 and len(passes) == 1
+    analyze(scene, steps, steps / "detections.csv")
+    assert len(passes) == 1
+    assert (steps / annotate.ANNOTATED).read_bytes() == (once / annotate.ANNOTATED).read_bytes()
+    (steps / annotate.KEPT_FILE).write_bytes(b"not a video")
+    analyze(scene, steps, steps / "detections.csv")
+    assert len(passes) == 2
+    assert (steps / annotate.ANNOTATED).read_bytes() == (once / annotate.ANNOTATED).read_bytes()

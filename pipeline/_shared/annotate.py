@@ -16,8 +16,11 @@ the video will show while it decodes the media (:class:`KeptFrames`, scaled
 down as they are shown: at most :data:`MAX_FRAMES` x :data:`MAX_SIDE_PX`^2 x 3
 bytes, 98 MB for a square picture, 55 MB for 16:9) hands them to the driver
 in :attr:`pipeline.core.detections.Detections.kept_frames`, and the video is
-drawn on them (:func:`with_kept_frames`); without them (detections read from a file, or frames missing)
-:meth:`AnnotatedVideo.write_video` decodes the media once more.
+drawn on them (:func:`with_kept_frames`). ``cranberry track`` also writes them beside the detections,
+losslessly (:data:`KEPT_FILE`, :meth:`KeptFrames.write_video`), and the detections read back from that folder
+bring them again (:meth:`KeptFrames.read`), so ``analyze --detections`` does not decode the media either;
+without them (frames missing, or the media's frame count unknown) :meth:`AnnotatedVideo.write_video` decodes
+the media once more.
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ from __future__ import annotations
 import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
+from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
@@ -42,6 +46,9 @@ PLAYBACK_FPS = (2.0, 15.0)
 PLAYBACK_S = 8.0
 #: H.264 constant rate factor: small files (the report embeds them), marks still sharp
 CRF = 28
+#: the track step's lossless copy of the kept frames, beside detections.csv (H.264 RGB at qp 0 in Matroska,
+#: each frame's index as its timestamp: 0.35 MB and 0.25 s of CPU to encode for a 1080p rise's 80 frames)
+KEPT_FILE = "annotated_frames.mkv"
 TRACKED_RGB = (40, 230, 60)
 MODEL_RGB = (255, 40, 255)
 
@@ -104,6 +111,50 @@ class KeptFrames:
     def hold(self, indices) -> bool:
         """Whether every frame index of ``indices`` is kept."""
         return all(int(f) in self.frames for f in indices)
+
+    def facts(self) -> dict:
+        """What :meth:`read` needs besides the file: the media's path, the full frame width (px), the frames."""
+        return {"file": KEPT_FILE, "media": str(self.media), "width": self.width, "frames": sorted(self.frames)}
+
+    def write_video(self, path: str | Path) -> None:
+        """The kept frames, losslessly (H.264 RGB, qp 0; timestamp = frame index), written atomically."""
+        import av
+
+        from pipeline.core.atomic import atomic_path
+
+        with atomic_path(path) as tmp, av.open(str(tmp), "w", format="matroska") as container:
+            stream = container.add_stream("libx264rgb", rate=1)
+            stream.pix_fmt = "rgb24"
+            stream.time_base = stream.codec_context.time_base = Fraction(1, 1)
+            stream.options = {"qp": "0", "preset": "ultrafast"}
+            for n, index in enumerate(sorted(self.frames)):
+                img = self.frames[index]
+                if n == 0:
+                    stream.height, stream.width = img.shape[:2]
+                frame = av.VideoFrame.from_ndarray(np.ascontiguousarray(img), format="rgb24")
+                frame.pts, frame.time_base = index, Fraction(1, 1)
+                for packet in stream.encode(frame):
+                    container.mux(packet)
+            for packet in stream.encode():
+                container.mux(packet)
+
+    @classmethod
+    def read(cls, folder: str | Path, facts: dict) -> KeptFrames | None:
+        """The frames :meth:`write_video` wrote in ``folder`` (``facts`` from :meth:`facts`); None when the file
+        is missing, unreadable or does not hold the frames the facts list (the media is then decoded again)."""
+        import av
+
+        kept = cls.__new__(cls)
+        try:
+            kept.media, kept.width, kept.frames = Path(facts["media"]), int(facts["width"]), {}
+            kept.wanted = frozenset(int(f) for f in facts["frames"])
+            with av.open(str(Path(folder) / facts["file"])) as container:
+                stream = container.streams.video[0]
+                for frame in container.decode(stream):
+                    kept.frames[int(round(frame.pts * stream.time_base))] = frame.to_ndarray(format="rgb24")
+        except (OSError, av.FFmpegError, IndexError, KeyError, TypeError, ValueError):
+            return None
+        return kept if set(kept.frames) == kept.wanted else None
 
 
 def with_kept_frames(outputs: dict, kept: KeptFrames | None) -> dict:

@@ -17,6 +17,6 @@ def run(args: argparse.Namespace) -> int:
     from pipeline.core.scene import load_scene
 
     args.out.mkdir(parents=True, exist_ok=True)
-    det = track(load_scene(args.scene), args.out, progress=not args.quiet)
+    det = track(load_scene(args.scene), args.out, progress=not args.quiet, frames=True)
     print(f"{args.out / 'detections.csv'}: {len(det.table)} rows in {det.runtime_s:.2f} s")
     return 0

@@ -23,8 +23,12 @@ from pipeline.core.scene import Scene, load_scene
 from pipeline.kinds import get_kind
 
 
-def track(scene: Scene, out_dir: Path, progress: bool = False) -> Detections:
-    """Detect the scene's berries frame by frame and save the detections in ``out_dir``."""
+def track(scene: Scene, out_dir: Path, progress: bool = False, frames: bool = False) -> Detections:
+    """Detect the scene's berries frame by frame and save the detections in ``out_dir``.
+
+    ``frames``: save the annotated video's frames kept during the decoding beside them
+    (:meth:`Detections.save`), for a later ``analyze --detections`` (the ``cranberry track`` step).
+    """
     kind = get_kind(scene.kind, scene.yaml_path)
     start = time.perf_counter()
     if scene.reference_points or scene.waterline:  # a point read off another picture would mislead silently
@@ -32,7 +36,7 @@ def track(scene: Scene, out_dir: Path, progress: bool = False) -> Detections:
         scene.check_points_in(info.width, info.height)
     detections = kind.stages().detect(scene, progress=progress)
     detections.runtime_s = time.perf_counter() - start
-    detections.save(out_dir)
+    detections.save(out_dir, frames)
     return detections
 
 

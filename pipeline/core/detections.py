@@ -27,16 +27,28 @@ class Detections:
     #: :func:`pipeline.core.atomic.write_output` takes it); not read back by :meth:`load`
     outputs: dict = field(default_factory=dict)
     #: the annotated video's frames, kept while the media was decoded for the detections (a
-    #: :class:`pipeline._shared.annotate.KeptFrames`, or None); in memory only, neither saved nor loaded
+    #: :class:`pipeline._shared.annotate.KeptFrames`, or None); saved by :meth:`save` with ``frames=True``
+    #: (the ``cranberry track`` step) and then loaded with the detections
     kept_frames: object = field(default=None, repr=False)
 
-    def save(self, out_dir: str | Path) -> None:
+    def save(self, out_dir: str | Path, frames: bool = False) -> None:
+        """Write detections.csv, the track step's outputs and detections.json into ``out_dir``.
+
+        With ``frames`` the kept frames too (:data:`~pipeline._shared.annotate.KEPT_FILE`, named in
+        detections.json under ``kept_frames``), for a later ``analyze --detections``; else an older copy is
+        removed.
+        """
+        from pipeline._shared.annotate import KEPT_FILE
+
         out_dir = Path(out_dir)
         write_csv(out_dir / "detections.csv", self.table)
         write_outputs(out_dir, self.outputs)
-        write_json(
-            out_dir / "detections.json", {"meta": self.meta, "warnings": self.warnings, "runtime_s": self.runtime_s}
-        )
+        info = {"meta": self.meta, "warnings": self.warnings, "runtime_s": self.runtime_s}
+        (out_dir / KEPT_FILE).unlink(missing_ok=True)
+        if frames and self.kept_frames is not None and self.kept_frames.frames:
+            write_outputs(out_dir, {KEPT_FILE: self.kept_frames})
+            info["kept_frames"] = self.kept_frames.facts()
+        write_json(out_dir / "detections.json", info)
 
     @classmethod
     def load(cls, path: str | Path) -> Detections:
@@ -50,9 +62,15 @@ class Detections:
             raise CranberryError(f"unreadable detections ({exc})", path) from exc
         if not {"frame", "t_s"} <= set(table.columns):
             raise CranberryError("detections lack the columns frame, t_s", path)
+        kept = None
+        if isinstance(info.get("kept_frames"), dict):
+            from pipeline._shared.annotate import KeptFrames
+
+            kept = KeptFrames.read(path.parent, info["kept_frames"])
         return cls(
             table=table,
             meta=info.get("meta", {}),
             warnings=list(info.get("warnings", [])),
             runtime_s=float(info.get("runtime_s", 0.0)),
+            kept_frames=kept,
         )
