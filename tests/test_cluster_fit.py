@@ -36,8 +36,8 @@ def test_refits_stop_at_their_own_tolerance_and_leave_the_fit_alone(monkeypatch)
 
 
 def test_error_refits_simulate_at_the_coarse_step_and_the_fit_at_its_own(monkeypatch):
-    """The two stages of the fit run at the fit's time step; every error refit (first frame moved, boom moved)
-    at REFIT_DT_SCALE times it, which moves a run by little next to the spread the refits measure."""
+    """The two stages of the fit and the boom refits run at the fit's time step; the first-frame refits at
+    REFIT_DT_SCALE times it, which moves a run by little next to the spread those refits measure."""
     truth = {"A": 1.2, "bond": 12.0, "tau_s": 0.4}
     setup, video = _model_video(truth, 0.005, 1)
     steps = []
@@ -48,10 +48,10 @@ def test_error_refits_simulate_at_the_coarse_step_and_the_fit_at_its_own(monkeyp
 
     monkeypatch.setattr(cluster_fit._Problem, "solve", solve)
     cluster_fit.fit_parameters(setup, video, truth, boom_err=0.03)
-    main, refits = steps[:2], steps[2:]
-    assert main == [(1.0, None)] * 2
-    assert len(refits) == 2 * cluster_fit.X0_REFITS + 2
-    assert set(refits) == {(cluster_fit.REFIT_DT_SCALE, cluster_fit.REFIT_TOL)} and cluster_fit.REFIT_DT_SCALE > 1
+    main, x0, boom = steps[:2], steps[2:-2], steps[-2:]
+    assert main == [(1.0, None)] * 2 and boom == [(1.0, cluster_fit.REFIT_TOL)] * 2
+    assert x0 == [(cluster_fit.REFIT_DT_SCALE, cluster_fit.REFIT_TOL)] * (2 * cluster_fit.X0_REFITS)
+    assert cluster_fit.REFIT_DT_SCALE > 1
 
     p = [truth[k] for k in cluster_fit.PARAMETERS]
     fine = cluster_fit.run_model(setup, *p)

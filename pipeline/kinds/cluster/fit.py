@@ -52,9 +52,9 @@ steps:
    later (those errors are common to all berries' residuals once berries
    collide, so the berry-clustered covariance misses them). The refits
    stop at the looser tolerance :data:`REFIT_TOL`, the fit itself at
-   :data:`SOLVER`'s, and simulate with a time step :data:`REFIT_DT_SCALE`
-   times the fit's (their errors are differences and spreads of refits, in
-   which the coarser step's common shift of the minimum cancels). On the foreign
+   :data:`SOLVER`'s; the first-frame refits simulate with a time step
+   :data:`REFIT_DT_SCALE` times the fit's (their error is the spread of the
+   refits, in which the coarser step's common shift of the minimum cancels). On the foreign
    renderer's scenes (``tests/foreign_pile_cluster.py``, seeds 0-9) the
    boom term is the largest: its edge is read 0.4-0.7 px outside the truth
    (within its error), and on seed 3 the fit with the true radius gives
@@ -332,10 +332,7 @@ def fit_parameters(setup: SimSetup, video: np.ndarray, start: dict, boom_err: fl
     if boom_err > 0:
         for sign in (1.0, -1.0):
             shifted = replace(
-                setup,
-                r0=setup.r0 + sign * boom_err,
-                r1=None if setup.r1 is None else setup.r1 + sign * boom_err,
-                dt_scale=REFIT_DT_SCALE,
+                setup, r0=setup.r0 + sign * boom_err, r1=None if setup.r1 is None else setup.r1 + sign * boom_err
             )
             boom[sign] = _Problem(shifted, video, tally).solve(fit, REFIT_TOL)
     for key, stat in zip(PARAMETERS, stat_err):
@@ -409,10 +406,12 @@ SOLVER = {"method": "trf", "diff_step": 1e-3, "ftol": 1e-8, "xtol": 1e-8, "gtol"
 #: of each parameter). At SOLVER's 1e-8 those refits wandered for up to 400 simulations each over the chaotic
 #: cost's ripples, 80-90 % of the fit's simulations (benchmarks/bench_cluster_fit.py)
 REFIT_TOL = 1e-4
-#: time step of the error refits in units of the fit's (:attr:`SimSetup.dt_scale`): omega_max dt = 0.6, a
-#: factor 3 inside the exp-verlet limit of 2. The coarser step moves the cost's minimum by a common shift,
-#: which cancels in the refits' spread and in the boom refits' half difference; the refits' simulations
-#: cost a third (benchmarks/bench_cluster_fit.py: A, Bo, tau unchanged, their errors as at the fit's step)
+#: time step of the first-frame refits in units of the fit's (:attr:`SimSetup.dt_scale`): omega_max dt = 0.6,
+#: a factor 3 inside the exp-verlet limit of 2. The coarser step moves the cost's minimum by a common shift,
+#: which cancels in the refits' spread; their simulations cost a third (benchmarks/bench_cluster_fit.py).
+#: The boom refits stay at the fit's step: at 3x it their half difference came out up to 75 % smaller (A:
+#: -26 % on the default preset's seed 1, -74 % on videos/cluster-sample), where at the fit's step it agrees
+#: within 2 % between refit tolerances 1e-8 and 1e-4 (seed 1)
 REFIT_DT_SCALE = 3.0
 
 
