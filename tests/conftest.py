@@ -57,6 +57,15 @@ def cranberry(capfd, monkeypatch):
     return run
 
 
+@pytest.fixture(autouse=True)
+def _close_figures():
+    """Close the pyplot figures a test leaves open (figure tests inspect theirs): pyplot warns on stderr beyond
+    20 open figures, and an in-process ``cranberry`` run after them would print that warning."""
+    yield
+    if "matplotlib.pyplot" in sys.modules:
+        sys.modules["matplotlib.pyplot"].close("all")
+
+
 class _RiseScenes(Mapping):
     """Preset name -> scene folder, each rendered (seed 100 + its index in PRESETS) when first asked for."""
 
