@@ -10,6 +10,8 @@ as ``cranberry analyze`` does) and writes ``results/bench/coverage_<kind>.csv``:
 one row per measured quantity with a truth (float: per berry ``h_over_R[i]``,
 ``radius_m[i]``, ``density_ratio[i]`` (buoyancy only, against the cubic at the true h/R) and
 ``density_ratio_surface_tension[i]`` (where the scene models the berry's meniscus), matched to the truth by x;
+``h_over_R_mean`` against the true mean of the berries it is over (``in_h_over_R_mean``, matched by x: where
+some berries are not measured the scene's mean over all of them is another quantity);
 values the measurement marks ``model``, ``assumed`` or ``given`` in its ``sources``
 are not measurements and are left out); ``z = (measured - truth) / quoted_err``.
 A failed analysis is a row with quantity ``analysis``, its one-line error in ``measured``.
@@ -170,20 +172,44 @@ def _z(truth: float, measured: float, err: float) -> float:
     return (measured - truth) / err
 
 
+def _true_berry(b: dict, true_berries: list[dict]) -> dict | None:
+    """The true berry nearest in x to the measured ``b``, None where none lies within its radius."""
+    if not true_berries:
+        return None
+    t = min(true_berries, key=lambda tb: abs(tb["x_px"] - b["x_px"]))
+    return t if abs(t["x_px"] - b["x_px"]) <= t["radius_px"] else None
+
+
+def _float_mean_truth(m: dict, truth: dict) -> float | None:
+    """The true h/R mean of the berries a float measurement's ``h_over_R_mean`` is over (``in_h_over_R_mean``):
+    the scene's own over all its berries is another quantity where some are not measured. The scene's
+    ``h_over_R_mean`` for a measurement without the flags; None where one of its berries matches no true one."""
+    if not any("in_h_over_R_mean" in b for b in m.get("berries", [])):
+        return truth.get("h_over_R_mean")
+    matched = [_true_berry(b, truth.get("berries", [])) for b in m["berries"] if b["in_h_over_R_mean"]]
+    if not matched or any(t is None for t in matched):
+        return None
+    return float(np.mean([t["h_over_R"] for t in matched]))
+
+
 def quantity_rows(kind: str, m: dict, truth: dict, only: tuple[str, ...] | None = None) -> list[tuple]:
     """(quantity, truth, measured, quoted_err) for every measured quantity of ``m`` with a truth."""
     sources = m.get("sources") or {}
+    if kind == "float":
+        truth = {**truth, "h_over_R_mean": _float_mean_truth(m, truth)}
     rows = []
     for q in only or get_kind(kind).quantities:
-        if m.get(q) is not None and q in truth and sources.get(q, "measured") == "measured" and f"{q}_err" in m:
+        if (
+            m.get(q) is not None
+            and truth.get(q) is not None
+            and sources.get(q, "measured") == "measured"
+            and f"{q}_err" in m
+        ):
             rows.append((q, float(truth[q]), float(m[q]), float(m[f"{q}_err"])))
     if kind == "float":
-        true_berries = truth.get("berries", [])
         for i, b in enumerate(m.get("berries", [])):
-            if not true_berries:
-                break
-            t = min(true_berries, key=lambda tb: abs(tb["x_px"] - b["x_px"]))
-            if abs(t["x_px"] - b["x_px"]) > t["radius_px"]:
+            t = _true_berry(b, truth.get("berries", []))
+            if t is None:
                 continue
             for q, tq in (
                 ("h_over_R", "h_over_R"),

@@ -28,10 +28,17 @@ benchmark's floor split (``benchmarks/bench_coverage.py --split floor``, seeds 3
 63 berries) as the floor that makes the rms of (measured - truth) / error 1 there; the fit's
 error alone gave rms z 2.2 with 54 % of |z| <= 2.
 
-``h_over_R_mean`` is the mean over the berries not cut by the image edge,
-with the uncertainty of that mean from the berries' own errors
-(sqrt(sum err^2) / n; the berries differ in density, so their spread is no
-measurement error).
+``h_over_R_mean`` is the mean over the berries measured whole as floating
+spheres (not cut by the image edge, h/R in [0, 2], a good circle fit; each
+berry's ``in_h_over_R_mean``, their number ``h_over_R_mean_n``): a mean over
+those berries, not over the scene's others (a cap too low to show above the
+surface band is not measured; the warnings list the red regions that could
+not be, on the ray-traced scenes most of them no berry). Its uncertainty
+(:func:`mean_h_over_R`) counts the level's error once: the waterline (its fit
+and, with the camera off level, the band it lies in) is common to all
+berries, so that part of the h/R errors, ``h_over_R_level_err`` =
+sigma_level cos(slope) / R, adds linearly, the rest in quadrature; the
+berries differ in density, so their spread is no measurement error.
 
 The stage writes nothing: it returns ``berries.csv`` (one row per berry, the
 fields above less the warnings) and ``annotated.png`` (the first frame with
@@ -92,6 +99,18 @@ def surface_tension_density(
         ) / 2
     d_t = (rho(h_over_R, radius_m, theta + theta_err) - rho(h_over_R, radius_m, theta - theta_err)) / 2
     return centre, math.sqrt(d_h**2 + d_r**2 + d_t**2)
+
+
+def mean_h_over_R(h_over_R: np.ndarray, err: np.ndarray, level_err: np.ndarray) -> tuple[float, float]:
+    """The mean of n berries' h/R and its error: sigma^2 = sum(err_i^2 - l_i^2) / n^2 + (sum l_i / n)^2.
+
+    ``level_err`` l_i is the part of berry i's error ``err`` that is the level's
+    (sigma_level cos(slope) / R_i): the same waterline for all berries, fully
+    correlated; the rest (outline, R, edge floor) independent.
+    """
+    n = h_over_R.size
+    own2 = np.maximum(err**2 - level_err**2, 0.0)
+    return float(np.mean(h_over_R)), float(math.sqrt(np.sum(own2) / n**2 + np.mean(level_err) ** 2))
 
 
 def unseen_meniscus_warning(h_over_R: float, radius_px: float, ell_px: float, cover_px: float) -> list[str]:
@@ -220,6 +239,8 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
                 "density_ratio_surface_tension": rho_st,
                 "density_ratio_surface_tension_err": rho_st_err,
                 "waterline_y_px": b["waterline_y_px"],
+                "waterline_err_px": b["waterline_err_px"],
+                "h_over_R_level_err": b["h_over_R_level_err"],
                 "waterline_slope": b["waterline_slope"],
                 "n_frames": b["n_frames"],
                 "n_points": b["n_points"],
@@ -245,14 +266,15 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
             "film with the camera level with the water surface"
         )
     # the mean is of the berries measured as floating spheres: whole, h/R in [0, 2], a good circle fit
-    whole = [
-        b
-        for b in out_berries
-        if not b["cut_by_edge"] and 0.0 <= b["h_over_R"] <= 2.0 and b["rms_px"] <= POOR_FIT_RMS_PX
-    ]
+    for b in out_berries:
+        b["in_h_over_R_mean"] = bool(
+            not b["cut_by_edge"] and 0.0 <= b["h_over_R"] <= 2.0 and b["rms_px"] <= POOR_FIT_RMS_PX
+        )
+    whole = [b for b in out_berries if b["in_h_over_R_mean"]]
     if whole:
-        hr_mean = float(np.mean([b["h_over_R"] for b in whole]))
-        hr_mean_err = math.sqrt(sum(b["h_over_R_err"] ** 2 for b in whole)) / len(whole)
+        hr_mean, hr_mean_err = mean_h_over_R(
+            *(np.array([b[k] for b in whole]) for k in ("h_over_R", "h_over_R_err", "h_over_R_level_err"))
+        )
     else:
         hr_mean = hr_mean_err = None
         warnings.append(
@@ -267,6 +289,7 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
             "n_berries": len(out_berries),
             "h_over_R_mean": hr_mean,
             "h_over_R_mean_err": hr_mean_err,
+            "h_over_R_mean_n": len(whole),
             "contact_angle_assumed_deg": CONTACT_ANGLE_DEG,
             "contact_angle_assumed_deg_err": CONTACT_ANGLE_ERR_DEG,
             "contact_angle_deg": theta,

@@ -4,7 +4,11 @@ Each berry's h/R, R and position are the means over the frames it was
 measured in. The statistical uncertainty of the mean is the larger of the
 typical per-frame fit error and the frame-to-frame scatter, each divided by
 sqrt(n_frames) (frames of berries at rest differ by noise only; the larger
-one also covers fits whose error estimate is optimistic). To h/R's error an
+one also covers fits whose error estimate is optimistic). The level's part
+of h/R's error, ``h_over_R_level_err`` = sigma_level cos(slope) / R (R the one
+h/R is in), is the same waterline in every frame (with the camera off level,
+where in the surface band the level lies): no averaging removes it, so it is
+taken out of the frames' errors before and added back after. To h/R's error an
 edge-location floor of ``EDGE_FLOOR_PX`` / R is added in quadrature, which no
 averaging removes: where the outline and the waterline lie within a blurred,
 compressed edge depends on colours and on how a surface line or wall band is
@@ -61,6 +65,15 @@ def _vertical(rows) -> dict:
     return {"radius_vertical_px": rv, "radius_vertical_err_px": rv_err}
 
 
+def _level_err(rows) -> np.ndarray:
+    """Per frame, the level's part of h/R's error: sigma_level cos(slope) / R, R the vertical semi-axis where
+    h/R is in it (detect.py), else the cap's circle."""
+    rv = rows["radius_vertical_px"].to_numpy(float) if "radius_vertical_px" in rows else np.full(len(rows), np.nan)
+    r = np.where(np.isfinite(rv), rv, rows["radius_px"].to_numpy(float))
+    slope = rows["waterline_slope"].to_numpy(float)
+    return rows["waterline_err_px"].to_numpy(float) / np.sqrt(1.0 + slope**2) / r
+
+
 def measure(scene: Scene, detections: Detections) -> list[dict]:
     """One dict per berry, left to right: position, R, h/R with errors, frame count and flags."""
     table = detections.table
@@ -69,9 +82,11 @@ def measure(scene: Scene, detections: Detections) -> list[dict]:
         raise CranberryError(f"float detections need the columns {', '.join(sorted(needed))}", scene.media)
     berries = []
     for _, rows in table.groupby("berry"):
-        hr, hr_err = _mean_err(rows["h_over_R"].to_numpy(float), rows["h_over_R_err"].to_numpy(float))
+        level = _level_err(rows)
+        own = np.sqrt(np.maximum(rows["h_over_R_err"].to_numpy(float) ** 2 - level**2, 0.0))
+        hr, hr_err = _mean_err(rows["h_over_R"].to_numpy(float), own)
         r, r_err = _mean_err(rows["radius_px"].to_numpy(float), rows["radius_err_px"].to_numpy(float))
-        hr_err = math.hypot(hr_err, EDGE_FLOOR_PX / r)
+        hr_err = math.sqrt(hr_err**2 + (EDGE_FLOOR_PX / r) ** 2 + float(np.mean(level)) ** 2)
         berries.append(
             {
                 "x_px": float(rows["x_px"].mean()),
@@ -81,6 +96,8 @@ def measure(scene: Scene, detections: Detections) -> list[dict]:
                 "h_over_R": hr,
                 "h_over_R_err": hr_err,
                 "waterline_y_px": float(rows["waterline_y_px"].mean()),
+                "waterline_err_px": float(rows["waterline_err_px"].mean()),
+                "h_over_R_level_err": float(np.mean(level)),
                 "waterline_slope": float(rows["waterline_slope"].mean()),
                 "n_frames": len(rows),
                 "n_points": int(rows["n_points"].median()),
