@@ -8,15 +8,15 @@ import cv2
 import numpy as np
 import pytest
 
-from pipeline.kinds.float.detect import convex_excess, measure_frame
+from pipeline.kinds.float.detect import LEVEL_BAND_MAX_L, convex_excess, measure_frame
 
 AIR, BAND, WATER = (200.0, 210.0, 215.0), (170.0, 195.0, 215.0), (150.0, 195.0, 220.0)
 CAP, SUBMERGED = (150.0, 40.0, 50.0), (90.0, 35.0, 60.0)
 LEVEL, BAND_PX, ELL_PX = 180.0, 15.0, 15.0
 
 
-def _band_scene(radius: float, h_over_r: float, seed: int = 0) -> np.ndarray:
-    """RGB float32 image (360 x 640): air, a BAND_PX band above the level in front of everything, water;
+def _band_scene(radius: float, h_over_r: float, seed: int = 0, band_px: float = BAND_PX) -> np.ndarray:
+    """RGB float32 image (360 x 640): air, a ``band_px`` band above the level in front of everything, water;
     one berry at x = 320 whose cap shows above the band and whose lower part shows through the water."""
     h, w, k = 360, 640, 4  # drawn at 4x and shrunk: anti-aliased edges
     yy, xx = (np.mgrid[0 : h * k, 0 : w * k] + 0.5) / k - 0.5
@@ -27,7 +27,7 @@ def _band_scene(radius: float, h_over_r: float, seed: int = 0) -> np.ndarray:
     img[yy >= LEVEL] = WATER
     img[disc & (yy < LEVEL)] = CAP
     img[disc & (yy >= LEVEL)] = SUBMERGED
-    img[(yy >= LEVEL - BAND_PX) & (yy < LEVEL)] = BAND
+    img[(yy >= LEVEL - band_px) & (yy < LEVEL)] = BAND
     img = cv2.resize(img, (w, h), interpolation=cv2.INTER_AREA)
     img = cv2.GaussianBlur(img, (0, 0), 0.7)
     return (img + np.random.default_rng(seed).normal(0.0, 1.0, img.shape)).astype(np.float32)
@@ -55,3 +55,19 @@ def test_convex_excess():
     assert total == pytest.approx(h / (r - s) - h / r)
     # R's interval reaching h / 2 (h <= 2 R): the top end is h/R = 2
     assert math.hypot(h * 30.0 / 25.0**2, convex_excess(h, 25.0, 30.0)) == pytest.approx(2.0 - h / 25.0)
+
+
+def test_band_taller_than_a_level_meniscus_makes_the_level_uncertain():
+    # POV-Ray float seed 60001 (camera 1 cm below the water): a band of 1.36 capillary lengths, under the
+    # sqrt(2) a wetting glass can raise, was taken for a level view and the level came out 2.9 px off with
+    # an error of 0.00 px (h/R z +3.6); such a band may be either, so the level's error grows with it
+    def level_err(band_px):
+        line, fits, *_ = measure_frame(_band_scene(38.0, 0.9, band_px=band_px), ELL_PX, "band.png")
+        (fit,) = [f for f in fits if not isinstance(f, str)]
+        return line.surface_band_px, fit.waterline_err_px
+
+    band, err = level_err(BAND_PX)  # a level camera's glass meniscus (1 capillary length)
+    assert band < LEVEL_BAND_MAX_L * ELL_PX and err < 0.5
+    band, err = level_err(20.0)
+    assert LEVEL_BAND_MAX_L * ELL_PX < band < math.sqrt(2.0) * ELL_PX
+    assert err > 3.0  # 0.25 of the band, 0.7 of the way from a level camera's band to sqrt(2) ell

@@ -125,6 +125,10 @@ R_WARN_REL = 0.05
 TOP_AIR_DEG = 40.0
 #: level uncertainty, as a fraction of the surface band's height, when the camera is above or below the surface
 OFF_LEVEL_ERR_BAND = 0.25
+#: the tallest band (capillary lengths) that a camera level with the surface sees between air and water (the
+#: glass meniscus): set on the ray-traced floor seeds 60000+ (0.74-1.07 with the camera level, 1.36-1.47 with it
+#: 1 cm below, where a band under sqrt(2) capillary lengths left the level 2.9 px off, h/R z +3.6)
+LEVEL_BAND_MAX_L = 1.1
 #: the least colour contrast (RGB levels) of the submerged berry over the water below it
 MIN_SUBMERGED_CONTRAST = 20.0
 #: the submerged bottom: columns within this fraction of the visible cap's half-width (at most R) of the centre;
@@ -554,6 +558,15 @@ def camera_off_level(line: Waterline, ell_px: float) -> bool:
     return line.surface_band_px > math.sqrt(2.0) * ell_px
 
 
+def off_level_err_px(band_px: float, ell_px: float) -> float:
+    """The level's uncertainty (px) from a surface band ``band_px`` tall: OFF_LEVEL_ERR_BAND of it where the
+    camera is surely off level (taller than sqrt(2) capillary lengths ``ell_px``, :func:`camera_off_level`),
+    none up to LEVEL_BAND_MAX_L ell (a level camera's glass meniscus) and rising linearly in between, where
+    the band may be a wetting glass's meniscus or the surface seen from just above or below."""
+    lo, hi = LEVEL_BAND_MAX_L * ell_px, math.sqrt(2.0) * ell_px
+    return OFF_LEVEL_ERR_BAND * band_px * min(max((band_px - lo) / (hi - lo), 0.0), 1.0)
+
+
 def _water_beside(strip: np.ndarray, cols: np.ndarray, clean: np.ndarray) -> np.ndarray | None:
     """Per row of an RGB ``strip`` of rows (rows x W x 3), the water's colour beside columns ``cols``: the
     median over the BESIDE_COLUMNS clean columns nearest to them on either side (light and depth vary the
@@ -730,9 +743,8 @@ def fit_berry(
     cov = fit.cov * inflate**2
     cosb = 1.0 / math.sqrt(1 + line.c1**2)
     y_line = float(line.y(cx))
-    wl_err = line.err(cx)
-    if camera_off_level(line, ell_px):  # the level at the berry lies somewhere in the surface band
-        wl_err = math.hypot(wl_err, OFF_LEVEL_ERR_BAND * line.surface_band_px)
+    # off level, the level at the berry lies somewhere in the surface band
+    wl_err = math.hypot(line.err(cx), off_level_err_px(line.surface_band_px, ell_px))
     dist = (cy - y_line) * cosb  # centre below the level (px)
     h_px = r - dist
     hr = h_px / r

@@ -60,7 +60,7 @@ from pipeline.core.kind import Analysis
 from pipeline.core.media import Media
 from pipeline.core.scene import Scene
 from pipeline.kinds.float import contact
-from pipeline.kinds.float.detect import OBLONG_REL, OFF_LEVEL_ERR_BAND
+from pipeline.kinds.float.detect import LEVEL_BAND_MAX_L, OBLONG_REL, off_level_err_px
 from pipeline.kinds.float.figures import plot_annotated
 from pipeline.kinds.float.measure import measure
 
@@ -258,11 +258,20 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
             }
         )
     band = float(detections.table["surface_band_px"].median()) if "surface_band_px" in detections.table else 0.0
+    level_err = off_level_err_px(band, ell_px)
     if band > math.sqrt(2.0) * ell_px:
         warnings.append(
             f"the water surface is seen as a band {band:.0f} px tall, taller than any meniscus on the "
             f"glass ({math.sqrt(2.0) * ell_px:.0f} px): the camera is above or below the surface, so the "
-            f"level at each berry is uncertain by {OFF_LEVEL_ERR_BAND * band:.0f} px (in the h/R errors); "
+            f"level at each berry is uncertain by {level_err:.0f} px (in the h/R errors); "
+            "film with the camera level with the water surface"
+        )
+    elif level_err > 0:
+        warnings.append(
+            f"the water surface is seen as a band {band:.0f} px tall, taller than the glass meniscus a camera "
+            f"level with the surface sees ({LEVEL_BAND_MAX_L * ell_px:.0f} px) though no taller than a wetting "
+            f"glass can raise one ({math.sqrt(2.0) * ell_px:.0f} px): the camera may be above or below the "
+            f"surface, so the level at each berry is uncertain by {level_err:.1f} px (in the h/R errors); "
             "film with the camera level with the water surface"
         )
     # the mean is of the berries measured as floating spheres: whole, h/R in [0, 2], a good circle fit
