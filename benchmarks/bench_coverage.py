@@ -7,7 +7,8 @@ as ``cranberry analyze`` does) and writes ``results/bench/coverage_<kind>.csv``:
 
     scene, seed, quantity, truth, measured, quoted_err, z
 
-one row per measured quantity with a truth (float: per berry ``h_over_R[i]``,
+one row per measured quantity with a truth (pile: also the outline's height, toe-to-toe width and
+berry radius, :data:`EXTRA_Q`; float: per berry ``h_over_R[i]``,
 ``radius_m[i]``, ``density_ratio[i]`` (buoyancy only, against the cubic at the true h/R) and
 ``density_ratio_surface_tension[i]`` (where the scene models the berry's meniscus), matched to the truth by x;
 values the measurement marks ``model``, ``assumed`` or ``given`` in its ``sources``
@@ -62,6 +63,8 @@ SEED_BASE = {"check": 20000, "floor": 30000, "test": 40000}
 RAYTRACED_SEED_BASE = {"check": 50000, "floor": 60000, "test": 70000}
 COLUMNS = ["scene", "seed", "quantity", "truth", "measured", "quoted_err", "z"]
 CLUSTER_DETECTION_Q = ("n_berries", "boom_radius_px", "g_r_peak_r_over_R")
+#: measured quantities scored beside the kind's own (``Kind.quantities``): the pile outline's
+EXTRA_Q = {"pile": ("height_px", "base_diameter_px", "radius_px", "height_m", "base_diameter_m")}
 
 
 def _rise(folder: Path, rng: np.random.Generator, seed: int) -> Path:
@@ -174,7 +177,7 @@ def quantity_rows(kind: str, m: dict, truth: dict, only: tuple[str, ...] | None 
     """(quantity, truth, measured, quoted_err) for every measured quantity of ``m`` with a truth."""
     sources = m.get("sources") or {}
     rows = []
-    for q in only or get_kind(kind).quantities:
+    for q in only or get_kind(kind).quantities + EXTRA_Q.get(kind, ()):
         if m.get(q) is not None and q in truth and sources.get(q, "measured") == "measured" and f"{q}_err" in m:
             rows.append((q, float(truth[q]), float(m[q]), float(m[f"{q}_err"])))
     if kind == "float":

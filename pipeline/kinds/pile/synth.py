@@ -95,6 +95,12 @@ def _flank_normals(left: float, right: float) -> tuple[np.ndarray, np.ndarray]:
     return np.array([np.sin(a), np.cos(a)]), np.array([-np.sin(b), np.cos(b)])
 
 
+def _downhill(left: float, right: float) -> tuple[np.ndarray, np.ndarray]:
+    """Unit vectors down the left and right flanks (y down)."""
+    a, b = np.radians(left), np.radians(right)
+    return np.array([-np.cos(a), np.sin(a)]), np.array([np.cos(b), np.sin(b)])
+
+
 def heap_layout(
     spec: PileSpec, apex_x: float, base_y: float, height: float, left: float, right: float, rng: np.random.Generator
 ) -> list[tuple[float, float, float, float]]:
@@ -103,10 +109,20 @@ def heap_layout(
     ``rng`` should be seeded identically for every frame of a video, so the
     berries keep their sizes and shades while the heap grows.
     """
+    parts = heap_parts(spec, apex_x, base_y, height, left, right, rng)
+    return parts["inside"] + parts["surface"] + parts["loose"]
+
+
+def heap_parts(
+    spec: PileSpec, apex_x: float, base_y: float, height: float, left: float, right: float, rng: np.random.Generator
+) -> dict[str, list]:
+    """:func:`heap_layout`'s berries by part: ``inside``, ``surface`` (the apex berry, then each flank's from
+    the apex down, the last ones on the plate), ``loose`` (beyond the toes); and ``flank_side`` (per surface
+    berry: 0 left, 1 right, -1 the apex berry; ``on_plate``: pushed down onto the plate)."""
     r0, s = spec.radius_px, spec.size_spread
     apex = np.array([apex_x, base_y - height])
     a, b = np.radians(left), np.radians(right)
-    dirs = (np.array([-np.cos(a), np.sin(a)]), np.array([np.cos(b), np.sin(b)]))  # downhill along the flanks
+    dirs = _downhill(left, right)
     normals = _flank_normals(left, right)
     toes = (apex_x - height / np.tan(a), apex_x + height / np.tan(b))
     draws = rng.random((4096, 4))  # fixed per-index draws: radius, jitter, shade, lattice jitter
@@ -130,6 +146,7 @@ def heap_layout(
     half_open = 0.5 * (np.pi - a - b)
     top = apex + r0 / np.sin(half_open) * np.array([np.cos(np.pi / 2 + (b - a) / 2), np.sin(np.pi / 2 + (b - a) / 2)])
     surface.append((top[0], top[1], r0, shade[0]))
+    flank_side, on_plate = [-1], [False]
     k = 1
     for side in (0, 1):
         length = abs(toes[side] - apex_x) / abs(dirs[side][0])
@@ -137,20 +154,60 @@ def heap_layout(
         while pos < length:
             rk = radius[k]
             c = apex + dirs[side] * pos + normals[side] * rk * (1 + spec.surface_jitter * draws[k, 1])
-            if c[1] > base_y - rk:
+            flank_side.append(side)
+            on_plate.append(bool(c[1] > base_y - rk))
+            if on_plate[-1]:
                 c[1] = base_y - rk
                 c[0] += (-1 if side == 0 else 1) * 0.3 * rk
             surface.append((c[0], c[1], rk, shade[k]))
             pos += 2 * rk * (0.92 + 0.08 * draws[k, 3])
             k += 1
-    # the bottom row on the plate, and loose berries beyond the toes
+    # loose berries on the plate beyond the toes
+    loose = []
     for side, sign in ((0, -1), (1, 1)):
         for j in range(spec.loose_berries):
             rk = radius[k]
             x = toes[side] + sign * (2.2 + 2.5 * j + draws[k, 1]) * r0
-            surface.append((x, base_y - rk, rk, shade[k]))
+            loose.append((x, base_y - rk, rk, shade[k]))
             k += 1
-    return inside + surface
+    return {"inside": inside, "surface": surface, "loose": loose, "flank_side": flank_side, "on_plate": on_plate}
+
+
+def outline_truth(parts: dict, base_y: float, left: float, right: float) -> dict:
+    """The heap's outline as :mod:`pipeline.kinds.pile.detect` and ``measure`` define it, from the berries (px).
+
+    The silhouette is the heap's berries and every loose berry whose gap g
+    to them is at most its own radius r less 1/2 px (the detector joins a
+    region lying closer to the heap than its inscribed radius, both on pixel
+    centres: the nearest pixel centres g + 1 apart, the middle pixel's centre
+    r + 1/2 from the nearest one outside). ``height_px``: its highest point
+    above the plate's drawn top edge (:func:`_canvas` fills the plate from
+    pixel row round(base_y), whose top lies at round(base_y) - 1/2 in the
+    pixel-centre coordinates the berries are drawn in): max(round(base_y) -
+    1/2 - y + r); ``base_diameter_px``: its extent
+    along the plate, max(x + r) - min(x - r) (toe to toe); ``radius_px``: half
+    the median spacing along the flank of adjacent surface berries tangent to
+    the flank (the detector's berry radius: half the spacing of adjacent
+    tops), the toe berries pushed onto the plate left out; ``mean_radius_px``:
+    the surface berries' mean radius.
+    """
+    heap = np.array([b[:3] for b in parts["inside"] + parts["surface"]])
+    for x, y, r, _ in parts["loose"]:
+        gap = float(np.min(np.hypot(heap[:, 0] - x, heap[:, 1] - y) - heap[:, 2])) - r
+        if gap <= r - 0.5:
+            heap = np.vstack([heap, [x, y, r]])
+    dirs = _downhill(left, right)
+    spacing = []
+    surface = np.array([b[:3] for b in parts["surface"]])
+    for side in (0, 1):
+        sel = [i for i, (s, p) in enumerate(zip(parts["flank_side"], parts["on_plate"])) if s == side and not p]
+        spacing += list(np.abs(np.diff(surface[sel, :2] @ dirs[side])))
+    return {
+        "height_px": float(np.max(round(base_y) - 0.5 - heap[:, 1] + heap[:, 2])),
+        "base_diameter_px": float(np.max(heap[:, 0] + heap[:, 2]) - np.min(heap[:, 0] - heap[:, 2])),
+        "radius_px": 0.5 * float(np.median(spacing)),
+        "mean_radius_px": float(np.mean(surface[:, 2])),
+    }
 
 
 def _canvas(spec: PileSpec, base_y: float, rng: np.random.Generator) -> np.ndarray:
@@ -314,6 +371,19 @@ def render_pile(folder: str | Path, spec: PileSpec) -> Path:
             params = [cv2.IMWRITE_JPEG_QUALITY, spec.jpeg_quality] if spec.media.endswith(".jpg") else []
             if not cv2.imwrite(str(tmp), bgr, params):
                 raise OSError(f"could not write {tmp}")
+    if spec.n_piles == 1:  # the outline of the (final) heap, in the detector's terms
+        left = truth["left_deg"]
+        right = truth["right_deg"]
+        height = (
+            float(np.sqrt(history["area_px2"][-1] * np.tan(np.radians(left))))
+            if spec.media.endswith(".mp4")
+            else spec.heap_height_px
+        )
+        apex_x = spec.apex_x_frac * spec.width
+        parts = heap_parts(spec, apex_x, base_y, height, left, right, np.random.default_rng(spec.seed))
+        outline = outline_truth(parts, base_y, left, right)
+        truth.update(outline, height_m=outline["height_px"] / spec.px_per_m)
+        truth["base_diameter_m"] = outline["base_diameter_px"] / spec.px_per_m
     truth["spec"] = asdict(spec)
     scene = {
         "kind": "pile",
