@@ -209,3 +209,48 @@ def test_tangent_error_scales_with_the_berry_radius_and_widens_for_few_tops(n_to
     scattered = tangent_line(u, bumpy, tops, outer, 6.0)
     unwidened = huber_line(u[tops], bumpy[tops], floor=0.0)
     assert scattered.slope_err >= widen * unwidened.slope_err * (1 - 1e-9)  # the tops' own scatter is widened
+
+
+#: the outline's measured values, each with its ``_err`` (docs/scenes.md, pile keys)
+OUTLINE_KEYS = ("height_px", "base_diameter_px", "radius_px", "height_m", "base_diameter_m")
+
+
+def test_outline_values_have_errors_that_cover_the_truth(tmp_path):
+    """Height, toe-to-toe width and berry radius of a fresh heap: each has its ``_err``, the rendered outline
+    (truth.json) lies within 3 of them, and a stated scale error enters the lengths in metres once."""
+    folder = render_preset(tmp_path / "heap", seed=24)
+    truth = json.loads((folder / "truth.json").read_text())
+    m = analyze(folder, tmp_path / "out")
+    for key in OUTLINE_KEYS:
+        assert m[f"{key}_err"] > 0, key
+        assert abs(m[key] - truth[key]) < 3 * m[f"{key}_err"], (key, m[key], truth[key], m[f"{key}_err"])
+    assert m["scale_rel_err"] == 0.0
+    assert m["height_m_err"] == pytest.approx(m["height_px_err"] / truth["spec"]["px_per_m"])
+    yaml = (folder / "scene.yaml").read_text()
+    (folder / "scene.yaml").write_text(yaml + f"px_per_m_err: {0.02 * truth['spec']['px_per_m']}\n")
+    s = analyze(folder, tmp_path / "out-scaled")
+    assert s["scale_rel_err"] == pytest.approx(0.02)
+    for key, px in (("height_m", "height_px"), ("base_diameter_m", "base_diameter_px")):
+        assert s[f"{key}_err"] == pytest.approx(np.hypot(s[f"{px}_err"], 0.02 * s[px]) / truth["spec"]["px_per_m"])
+    assert s["radius_px_err"] == m["radius_px_err"]  # pixels: no scale
+
+
+def test_heap_joins_berries_touching_joined_ones_and_doubts_marginal_ones():
+    """A toe berry set off the heap by a dark contact is joined, and so is a loose berry touching it (not
+    the heap itself); a berry whose gap is within JOIN_DOUBT_PX of its inscribed radius could have gone either
+    way: the extent it adds or would add is the toe doubt (zero for clear cases)."""
+    from pipeline.kinds.pile.detect import _heap_region
+
+    yy, xx = np.mgrid[0:120, 0:300]
+    weight = ((xx >= 100) & (xx < 200) & (yy >= 40) & (yy < 100)).astype(np.float32)  # the heap
+    disc = lambda x, y: (xx - x) ** 2 + (yy - y) ** 2 <= 36  # noqa: E731 (a berry of radius 6 px)
+    weight[disc(207, 92)] = 1.0  # a toe berry 1 px off the heap
+    weight[disc(222, 92)] = 1.0  # a loose berry 2 px off that toe berry, 16 px off the heap
+    heap, rest, doubt = _heap_region(weight)
+    assert rest == [] and heap[92, 225] and doubt == 0.0
+    for x, joined, marginal in ((236, True, False), (238, True, True), (241, False, True), (244, False, False)):
+        w = weight.copy()
+        w[disc(x, 92)] = 1.0
+        heap, rest, doubt = _heap_region(w)
+        assert heap[92, x] == joined and (rest == []) == joined, x
+        assert (doubt > 0) == marginal, (x, doubt)

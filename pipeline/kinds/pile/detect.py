@@ -35,7 +35,9 @@ Per frame (photo: one frame):
    above the base line.
 
 Output rows (one per profile column): ``frame, t_s, x_px, y_px, u_px, h_px,
-roll_deg, roll_deg_err, base_x_px, base_y_px, plate_edge``; x, y in image pixels of the
+roll_deg, roll_deg_err, base_err_px, toe_doubt_px, base_x_px, base_y_px, plate_edge``; ``base_err_px``: the
+base line's height error below the heap's middle (px), ``toe_doubt_px``: the heap's extent's doubt from
+regions that could have been joined either way (px, :func:`_heap_region`); x, y in image pixels of the
 upright picture (the media's when ``up`` is the default).
 """
 
@@ -78,6 +80,13 @@ EDGE_SNR, MIN_STRIPS, REFINE_PX, EDGE_FLOOR_PX = 6.0, 2, 3.0, 0.2
 REFOUND = 0.5
 #: the first search window widens away from the heap by this many of the supporting line's slope errors
 SEARCH_SD = 2.0
+#: an outline edge's location (px): the half level of the redness, not linear in a pixel's coverage (a
+#: half-covered pixel before a brighter background is less than half as red), lies off the geometric edge;
+#: set on the coverage benchmark's floor seeds (``benchmarks/bench_coverage.py --split floor``)
+EDGE_LOC_PX = 0.65
+#: a region this near the joining threshold (gap - inscribed radius, px) could have been joined either way:
+#: 2 standard errors of that margin, whose three edges (the gap's two, the inscribed radius's) are EDGE_LOC_PX each
+JOIN_DOUBT_PX = 2 * math.sqrt(3) * EDGE_LOC_PX
 
 
 class Profile:
@@ -129,34 +138,52 @@ def _separated(levels, snr: float = MIN_SNR) -> bool:
     return levels is not None and levels[2] - levels[1] >= max(snr * levels[3], MIN_CONTRAST)
 
 
-def _heap_region(weight: np.ndarray) -> tuple[np.ndarray, list[int]]:
-    """(heap mask, areas of the other regions, largest first) of the soft weight's half level.
+def _heap_region(weight: np.ndarray) -> tuple[np.ndarray, list[int], float]:
+    """(heap mask, areas of the other regions, largest first, toe doubt in px) of the soft weight's half level.
 
     The heap is the largest connected region together with every region
     that lies closer to it than its own inscribed radius (the maximum of its
-    distance transform): a berry or two at the toe that touch the heap only
+    distance transform), again with the regions so joined until none is
+    added: a berry or two at the toe that touch the heap only
     at points where the weight dips below 1/2 (highlights, dark contacts),
     whereas a second heap or a loose berry stands off by more than its own
-    size.
+    size. A region whose gap lies within JOIN_DOUBT_PX of its inscribed
+    radius could have gone either way (both are measured on edges located
+    to EDGE_LOC_PX each); the toe doubt is the rms change of the heap's
+    extent (columns) had each such region gone the other way:
+    sqrt((E_left^2 + E_right^2) / 2) for the largest change E on each side
+    (the true extent is the measured one or E away, alike likely).
     """
     mask = cv2.morphologyEx((weight > 0.5).astype(np.uint8), cv2.MORPH_CLOSE, np.ones((3, 3), np.uint8))
     mask = ndimage.binary_fill_holes(mask).astype(np.uint8)
     n, labels, st, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
     if n < 2:
-        return np.zeros(mask.shape, bool), []
+        return np.zeros(mask.shape, bool), [], 0.0
     order = np.argsort(st[1:, cv2.CC_STAT_AREA])[::-1] + 1
     heap = labels == order[0]
-    gap = cv2.distanceTransform((~heap).astype(np.uint8), cv2.DIST_L2, 5)
-    inscribed = ndimage.maximum(cv2.distanceTransform(mask, cv2.DIST_L2, 5), labels, order[1:])
-    near = ndimage.minimum(gap, labels, order[1:])
-    joined = order[1:][np.asarray(near) <= np.asarray(inscribed)]
-    heap |= np.isin(labels, joined)
-    rest = [int(st[k, cv2.CC_STAT_AREA]) for k in order[1:] if k not in set(joined)]
-    return heap, rest
+    inscribed = dict(zip(order[1:], ndimage.maximum(cv2.distanceTransform(mask, cv2.DIST_L2, 5), labels, order[1:])))
+    margin, joined = {}, set()  # gap - inscribed radius of each region, when last measured
+    while left := [k for k in order[1:] if k not in joined]:
+        gap = cv2.distanceTransform((~heap).astype(np.uint8), cv2.DIST_L2, 5)
+        margin.update((k, d - inscribed[k]) for k, d in zip(left, ndimage.minimum(gap, labels, left)))
+        new = [k for k in left if margin[k] <= 0]
+        if not new:
+            break
+        joined.update(new)
+        heap |= np.isin(labels, new)
+    rest = [int(st[k, cv2.CC_STAT_AREA]) for k in order[1:] if k not in joined]
+    cols = np.flatnonzero(heap.any(axis=0))
+    change = [0.0, 0.0]
+    for k in (k for k, d in margin.items() if abs(d) <= JOIN_DOUBT_PX):
+        other = np.flatnonzero((heap ^ (labels == k) if k in joined else heap | (labels == k)).any(axis=0))
+        change[0] = max(change[0], abs(float(other[0] - cols[0])))
+        change[1] = max(change[1], abs(float(other[-1] - cols[-1])))
+    return heap, rest, math.sqrt(0.5 * (change[0] ** 2 + change[1] ** 2))
 
 
-def segment(rgb: np.ndarray, where) -> tuple[np.ndarray, np.ndarray]:
-    """(heap mask, soft berry weight) of one picture; CranberryError when no single whole heap is seen.
+def segment(rgb: np.ndarray, where) -> tuple[np.ndarray, np.ndarray, float]:
+    """(heap mask, soft berry weight, toe doubt in px: :func:`_heap_region`) of one picture; CranberryError
+    when no single whole heap is seen.
 
     The redder Otsu class is split once more, and its redder part taken as
     the berries, when the first split does not stand out of the noise (two
@@ -184,7 +211,7 @@ def segment(rgb: np.ndarray, where) -> tuple[np.ndarray, np.ndarray]:
                 where,
             )
         weight = np.clip((q - bg) / (berry - bg), 0.0, 1.0)
-        heap, rest = _heap_region(weight)
+        heap, rest, toe_doubt = _heap_region(weight)
         if not heap.any():
             raise CranberryError("no pile found", where)
         side = _touches(heap)
@@ -200,7 +227,7 @@ def segment(rgb: np.ndarray, where) -> tuple[np.ndarray, np.ndarray]:
         raise CranberryError(
             f"two piles found (red regions of {area} and {rest[0]} px): frame one heap per scene, or set 'roi'", where
         )
-    return heap, weight
+    return heap, weight, toe_doubt
 
 
 def _strips(columns: np.ndarray, width: int) -> list[np.ndarray]:
@@ -300,8 +327,9 @@ def _support_line(cols: np.ndarray, rows: np.ndarray) -> tuple[float, float, flo
     return float(s), float(i), max(0.5 * float(hi - lo), math.sqrt(2.0) / span)
 
 
-def base_line(rgb: np.ndarray, mask: np.ndarray, weight: np.ndarray) -> tuple[float, float, float, bool, float]:
-    """(x, y, roll in rad, found, roll error in rad): a point of the plate's top edge and its inclination atan(dy/dx).
+def base_line(rgb: np.ndarray, mask: np.ndarray, weight: np.ndarray) -> tuple[float, float, float, bool, float, float]:
+    """(x, y, roll in rad, found, roll error in rad, y error in px): a point of the plate's top edge below the
+    heap's middle column x, its inclination atan(dy/dx) and their errors.
 
     The plate edge is searched near the line the heap rests on, in strips
     of background columns on both sides of the heap (:func:`_strip_edges`),
@@ -315,7 +343,10 @@ def base_line(rgb: np.ndarray, mask: np.ndarray, weight: np.ndarray) -> tuple[fl
     strips on each side of the heap and, at the heap, lies within the first
     search window of the supporting line.
     Otherwise the supporting line is the base line. The roll error is the
-    fitted line's slope error.
+    fitted line's slope error; the y error, its intercept's at x (the
+    plate-edge line's, the strips' edges on both sides of the heap; the
+    supporting line's: one pixel's doubt at each end of the supported span,
+    1 / sqrt(2) px, as its slope error).
     """
     rows, cols = np.nonzero(mask)
     x_lo, x_hi = int(cols.min()), int(cols.max())
@@ -356,12 +387,13 @@ def base_line(rgb: np.ndarray, mask: np.ndarray, weight: np.ndarray) -> tuple[fl
             if abs(i - support[1]) > wide:
                 break
             slope, icpt, edge_err, search, spread, passes = s, i, err, REFINE_PX, 0.0, passes + 1
+            offset_err = math.sqrt(float(line.cov[0, 0]))
         if passes == 2:  # a step that stays sharp on the refined line, not a broad shading change
             slope_err, found = edge_err, True
             break
     if not found:
-        slope, icpt = support
-    return x_c, icpt, math.atan(slope), found, slope_err / (1 + slope * slope)
+        slope, icpt, offset_err = *support, math.sqrt(0.5)
+    return x_c, icpt, math.atan(slope), found, slope_err / (1 + slope * slope), offset_err
 
 
 def top_profile(mask: np.ndarray, weight: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -406,15 +438,15 @@ def _check_single_summit(p: Profile, where) -> None:
 
 def profile_of(rgb: np.ndarray, where) -> tuple[Profile, list[str]]:
     """The heap profile of one upright picture (see the module docstring)."""
-    mask, weight = segment(rgb, where)
+    mask, weight, toe_doubt = segment(rgb, where)
     warnings = []
-    bx, by, roll, found, roll_err = base_line(rgb, mask, weight)
+    bx, by, roll, found, roll_err, base_err = base_line(rgb, mask, weight)
     if not found:
         warnings.append("no plate edge found beside the pile: the base line is the line the lowest pile pixels rest on")
     xs, ys = top_profile(mask, weight)
     rows, cols = np.nonzero(mask)
     p = Profile(xs, ys, bx, by, roll, found, (int(cols.min()), int(rows.min()), int(cols.max()), int(rows.max())))
-    p.roll_err = roll_err
+    p.roll_err, p.base_err, p.toe_doubt = roll_err, base_err, toe_doubt
     _check_single_summit(p, where)
     return p, warnings
 
@@ -460,6 +492,8 @@ def detect(scene: Scene, progress: bool = False) -> Detections:
                     "h_px": p.h,
                     "roll_deg": math.degrees(p.roll),
                     "roll_deg_err": math.degrees(p.roll_err),
+                    "base_err_px": p.base_err,
+                    "toe_doubt_px": p.toe_doubt,
                     "base_x_px": p.base_x + ox,
                     "base_y_px": p.base_y + oy,
                     "plate_edge": p.plate_edge,
@@ -476,7 +510,8 @@ def detect(scene: Scene, progress: bool = False) -> Detections:
             f"{failures[0][1].split(': ', 1)[-1]})"
         )
     table = pd.concat(rows, ignore_index=True).round(
-        {c: 3 for c in ("x_px", "y_px", "u_px", "h_px", "base_x_px", "base_y_px")} | {"roll_deg": 5, "roll_deg_err": 5}
+        {c: 3 for c in ("x_px", "y_px", "u_px", "h_px", "base_x_px", "base_y_px")}
+        | {"roll_deg": 5, "roll_deg_err": 5, "base_err_px": 3, "toe_doubt_px": 3}
     )
     return Detections(
         table=table,

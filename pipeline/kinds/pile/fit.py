@@ -77,7 +77,7 @@ def _combine(value: float, stat: float, others: list[tuple[float, float]]) -> tu
 def frame_angles(u: np.ndarray, h: np.ndarray) -> dict:
     """One profile's angles (deg) with statistical, systematic and total errors, and the estimators."""
     m = measure_profile(u, h)
-    out = {"H_px": m["H_px"], "D_px": m["D_px"]}
+    out = {k: m[k] for k in ("H_px", "D_px", "H_px_err", "D_px_err", "radius_px_err")}
     reported, others = ESTIMATORS[0], SAME_LINE
     for side in ("left", "right"):
         f = m[side]
@@ -183,6 +183,11 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
         for side in ("left", "right"):  # a base line turned by d turns the flanks by +d and -d: not the mean
             a[f"{side}_deg_roll_err"] = roll_err
             a[f"{side}_deg_err"] = math.hypot(a[f"{side}_deg_err"], roll_err)
+        base_err = float(g["base_err_px"].iloc[0]) if "base_err_px" in g else 0.0
+        turn = math.radians(roll_err)  # a base line turned by d about its point lifts the apex by d u_apex
+        a["H_px_err"] = math.hypot(a["H_px_err"], base_err, turn * a["profile"]["apex_u_px"])
+        doubt = float(g["toe_doubt_px"].iloc[0]) if "toe_doubt_px" in g else 0.0
+        a["D_px_err"] = math.hypot(a["D_px_err"], turn * a["profile"]["toe_dh_px"], doubt)
         frames.append(a)
     if not frames:
         raise CranberryError("no frame gave a flank fit (too few profile points on the flanks)", scene.media)
@@ -240,17 +245,23 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
         for suffix in ("_err", "_stat_err", "_syst_err", "_roll_err"):
             if k + suffix in chosen:
                 result[k + suffix] = chosen[k + suffix]
-    px = scene.px_per_m
+    px, rel = scene.px_per_m, scene.scale_rel_err
     mu, theta = pile.friction_coefficient(result["angle_deg"]), math.radians(result["angle_deg"])
     geometric = pile.geometric_angle_deg()
     out = {
         **result,
         "estimators": chosen["estimators"],
         "height_m": chosen["H_px"] / px,
+        "height_m_err": math.hypot(chosen["H_px_err"], chosen["H_px"] * rel) / px,  # the scale's too
         "base_diameter_m": chosen["D_px"] / px,
+        "base_diameter_m_err": math.hypot(chosen["D_px_err"], chosen["D_px"] * rel) / px,
         "height_px": chosen["H_px"],
+        "height_px_err": chosen["H_px_err"],
         "base_diameter_px": chosen["D_px"],
+        "base_diameter_px_err": chosen["D_px_err"],
         "radius_px": chosen["radius_px"],
+        "radius_px_err": chosen["radius_px_err"],
+        "scale_rel_err": rel,
         "roll_deg": chosen["roll_deg"],
         "roll_deg_err": chosen["roll_deg_err"],
         "plate_edge_found": chosen["plate_edge"],

@@ -71,6 +71,7 @@ import numpy as np
 from scipy import ndimage, optimize, signal, stats
 
 from pipeline._shared.numerics import Line, correlation_length, huber_line, line_errors, robust_sigma, weighted_line
+from pipeline.kinds.pile.detect import EDGE_LOC_PX
 
 TOE, APEX, CORE = 0.15, 0.15, 0.4
 WINDOW = 0.4
@@ -81,6 +82,8 @@ SAME_LINE = ("envelope",)
 ENVELOPE_QUANTILE, TOP_PROMINENCE_PX = 0.9, 0.5
 #: the least scatter of the berry tops about the tangent line, in berry radii (module docstring)
 TOP_SCATTER_R = 0.05
+#: the least error of the berry radius from the tops' spacing, in berry radii (:func:`radius_error`)
+RADIUS_FLOOR_R = 0.03
 
 
 def _correlated(line: Line) -> Line:
@@ -234,11 +237,46 @@ def flank(
     return out
 
 
+def radius_error(flanks: list[tuple[np.ndarray, np.ndarray, float]], radius: float) -> float:
+    """Standard error (px) of :func:`berry_radius`: half the median's, sqrt(pi/2) s / sqrt(n) for n spacings
+    of robust scatter s (at least TOP_SCATTER_R R each, a top's least scatter), in quadrature with
+    RADIUS_FLOOR_R R (a top missed between two berries doubles a spacing and moves the median up; set on the
+    coverage benchmark's floor seeds); ``radius`` itself (nothing measured) when fewer than 2 spacings."""
+    spacing = np.concatenate([np.diff(u[t]) * math.sqrt(1 + b * b) for u, t, b in flanks if t.size > 1])
+    if spacing.size < 2:
+        return radius
+    scatter = max(robust_sigma(spacing), TOP_SCATTER_R * radius)
+    return math.hypot(0.5 * math.sqrt(math.pi / 2) * scatter / math.sqrt(spacing.size), RADIUS_FLOOR_R * radius)
+
+
+def outline_errors(h: np.ndarray, radius: float) -> tuple[float, float]:
+    """(H error, D error) in px of the profile alone (the base line's and the toes' doubt are added by the fit).
+
+    A profile point's location noise is sigma_p = robust sigma of the second
+    differences / sqrt(6); an outline edge's location, EDGE_LOC_PX
+    (:mod:`pipeline.kinds.pile.detect`). H, the highest point of the 5-px
+    smoothed profile: the top edge's location, sigma_p / sqrt(5) and the
+    summit berry's curvature, which that smoothing lowers by
+    mean(k^2) / (2R) = 1/R px (k = -2..2; a berry-scale term, quoted as an
+    error, not corrected). D: at each toe the edge's location, the outermost
+    column (integer, the outline's edge anywhere within its pixel:
+    1/sqrt(12) px) and sigma_p.
+    """
+    noise = robust_sigma(np.diff(h, 2), center=0.0) / math.sqrt(6) if h.size > 2 else 0.0
+    top = math.sqrt(EDGE_LOC_PX**2 + noise**2 / 5 + 1.0 / radius**2)
+    return top, math.sqrt(2 * (EDGE_LOC_PX**2 + 1 / 12 + noise**2))
+
+
 def measure_profile(u: np.ndarray, h: np.ndarray) -> dict:
     """Left, right and mean flank angles (deg) of one profile, each estimator with its error.
 
-    Returns a dict with ``H_px``, ``D_px``, ``apex_u_px``, ``radius_px``
-    (the berry radius measured from the tops), ``left`` and ``right``
+    Returns a dict with ``H_px``, ``D_px`` (the outline's extent along the
+    base line: from the outer edge of one outermost column's pixel to the
+    other's, u_max - u_min + 1), ``apex_u_px``, ``radius_px`` (the berry
+    radius measured from the tops), their errors ``H_px_err``, ``D_px_err``
+    (the profile's alone: :func:`outline_errors`) and ``radius_px_err``
+    (:func:`radius_error`), ``toe_dh_px`` (the toes' height difference: a
+    base line turned by d changes D by d times it), ``left`` and ``right``
     (per-flank estimator dicts, see :func:`flank`) and, for each estimator,
     ``mean_<name>`` = the mean of both flanks and ``mean_<name>_err`` =
     half the quadrature sum of theirs (``mean_height`` is arctan(2H/D)).
@@ -254,22 +292,28 @@ def measure_profile(u: np.ndarray, h: np.ndarray) -> dict:
     toe_l, toe_r = float(u[0]), float(u[-1])
     sides = ((u[: i + 1], h[: i + 1], +1.0), (u[i:], h[i:], -1.0))
     tops = [berry_tops(fu, fh, height, apex_u) for fu, fh, _ in sides]
-    radius = berry_radius([(fu, t, b) for (fu, _, _), (t, b) in zip(sides, tops)], height)
+    spaced = [(fu, t, b) for (fu, _, _), (t, b) in zip(sides, tops)]
+    radius = berry_radius(spaced, height)
     left, right = (flank(fu, fh, height, sign, apex_u, t, radius) for (fu, fh, sign), (t, _) in zip(sides, tops))
     for f, run in ((left, apex_u - toe_l), (right, toe_r - apex_u)):
         run = max(run, 1e-9)
         f["height"] = math.degrees(math.atan(height / run))
         f["height_err"] = math.degrees(radius / math.hypot(height, run))
+    h_err, d_err = outline_errors(h, radius)
     out = {
         "H_px": height,
-        "D_px": toe_r - toe_l,
+        "D_px": toe_r - toe_l + 1.0,
+        "H_px_err": h_err,
+        "D_px_err": d_err,
         "apex_u_px": apex_u,
         "radius_px": radius,
+        "radius_px_err": radius_error(spaced, radius),
+        "toe_dh_px": float(h[-1] - h[0]),
         "left": left,
         "right": right,
     }
     for name in ESTIMATORS:
         out[f"mean_{name}"] = 0.5 * (left[name] + right[name])
         out[f"mean_{name}_err"] = 0.5 * math.hypot(left[f"{name}_err"], right[f"{name}_err"])
-    out["mean_height"] = math.degrees(math.atan(2 * height / (toe_r - toe_l)))
+    out["mean_height"] = math.degrees(math.atan(2 * height / out["D_px"]))
     return out
