@@ -237,8 +237,8 @@ def test_outline_values_have_errors_that_cover_the_truth(tmp_path):
 
 def test_heap_joins_berries_touching_joined_ones_and_doubts_marginal_ones():
     """A toe berry set off the heap by a dark contact is joined, and so is a loose berry touching it (not
-    the heap itself); a berry whose gap is within JOIN_DOUBT_PX of its inscribed radius could have gone either
-    way: the extent it adds or would add is the toe doubt (zero for clear cases)."""
+    the heap itself); a berry whose margin (gap less radius, :func:`_heap_region`) is within JOIN_DOUBT_PX of 0
+    could have gone either way: the extent it adds or would add is the toe doubt (zero for clear cases)."""
     from pipeline.kinds.pile.detect import _heap_region
 
     yy, xx = np.mgrid[0:120, 0:300]
@@ -248,9 +248,32 @@ def test_heap_joins_berries_touching_joined_ones_and_doubts_marginal_ones():
     weight[disc(222, 92)] = 1.0  # a loose berry 2 px off that toe berry, 16 px off the heap
     heap, rest, doubt = _heap_region(weight)
     assert rest == [] and heap[92, 225] and doubt == 0.0
-    for x, joined, marginal in ((236, True, False), (238, True, True), (241, False, True), (244, False, False)):
+    for x, joined, marginal in ((238, True, False), (242, True, True), (243, False, True), (246, False, False)):
         w = weight.copy()
         w[disc(x, 92)] = 1.0
         heap, rest, doubt = _heap_region(w)
         assert heap[92, x] == joined and (rest == []) == joined, x
         assert (doubt > 0) == marginal, (x, doubt)
+
+
+@pytest.mark.parametrize("suffix", [".png", ".jpg"])
+def test_heap_joins_a_rendered_berry_closer_than_its_radius(suffix, tmp_path):
+    """A shaded berry (r 6.5 px) whose gap to the heap is 5.8 px (less than its radius: joined, as the rendered
+    outline in truth.json joins it) is part of the heap, one 8 px off is not: the mask widens a gap and shrinks
+    a radius (JOIN_OFFSET_PX), which a margin taken on the mask as it stands missed (2.4 px instead of -0.7)."""
+    import cv2
+
+    from pipeline._shared.camera import CRANBERRY_RGB, draw_sphere, to_uint8
+    from pipeline.kinds.pile.detect import segment
+
+    r, big = 6.5, 60.0
+    for gap, joined in ((5.8, True), (8.0, False)):
+        img = np.ones((200, 320, 3), np.float32) * np.array([196.0, 202.0, 210.0], np.float32)
+        draw_sphere(img, 120.0, 130.0, big, color=CRANBERRY_RGB)
+        x = 120.0 + big + gap + r
+        draw_sphere(img, x, 130.0, r, color=CRANBERRY_RGB)
+        rgb = to_uint8(img, np.random.default_rng(1), 2.0)
+        path = tmp_path / f"heap{suffix}"
+        cv2.imwrite(str(path), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR))
+        heap, _, _ = segment(cv2.cvtColor(cv2.imread(str(path)), cv2.COLOR_BGR2RGB), path)
+        assert heap[130, int(round(x))] == joined, gap

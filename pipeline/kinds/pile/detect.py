@@ -10,8 +10,8 @@ Per frame (photo: one frame):
    surroundings"; a reddish background (the redder class reaching the
    border) or two background levels (the first split not standing out) are
    split off once more. Holes (highlights, gaps) are filled; the heap is the
-   largest connected region with the regions closer to it than their own
-   inscribed radius (berries touching it at a point); other regions smaller
+   largest connected region with the regions whose gap to it is at most
+   their own radius (berries touching it at a point); other regions smaller
    than a fifth of it (loose berries, a berry in flight) are left out.
 2. Checks, each a one-line error: no heap; two heaps (a second region of
    comparable size, or a second summit behind a deep valley in the profile);
@@ -84,9 +84,15 @@ SEARCH_SD = 2.0
 #: half-covered pixel before a brighter background is less than half as red), lies off the geometric edge;
 #: set on the coverage benchmark's floor seeds (``benchmarks/bench_coverage.py --split floor``)
 EDGE_LOC_PX = 0.65
-#: a region this near the joining threshold (gap - inscribed radius, px) could have been joined either way:
-#: 2 standard errors of that margin, whose three edges (the gap's two, the inscribed radius's) are EDGE_LOC_PX each
-JOIN_DOUBT_PX = 2 * math.sqrt(3) * EDGE_LOC_PX
+#: a region's gap to the heap less its inscribed radius, both read off the mask (pixel centre to pixel centre,
+#: the maximum of the distance transform), exceeds the berry's geometric gap less its radius by JOIN_OFFSET_PX on
+#: average, with a scatter of JOIN_SD_PX: the mask's edges lie inside the berry's (:data:`EDGE_LOC_PX`: they widen
+#: the gap twice and shrink the radius once) and the distance transform's maximum lies about 1 px below r + 1/2
+#: (the disc's centre off the pixel grid, the nearest outside pixel centre just beyond the edge); both set on
+#: the coverage benchmark's floor seeds (120 loose berries of seeds 30000-30059: 2.71 and 0.64 px; JPEG 2.80, PNG 2.18,
+#: video 3.21); a region within JOIN_DOUBT_PX (2 JOIN_SD_PX) of the join could have been joined either way
+JOIN_OFFSET_PX, JOIN_SD_PX = 2.71, 0.64
+JOIN_DOUBT_PX = 2 * JOIN_SD_PX
 
 
 class Profile:
@@ -142,14 +148,16 @@ def _heap_region(weight: np.ndarray) -> tuple[np.ndarray, list[int], float]:
     """(heap mask, areas of the other regions, largest first, toe doubt in px) of the soft weight's half level.
 
     The heap is the largest connected region together with every region
-    that lies closer to it than its own inscribed radius (the maximum of its
-    distance transform), again with the regions so joined until none is
-    added: a berry or two at the toe that touch the heap only
-    at points where the weight dips below 1/2 (highlights, dark contacts),
-    whereas a second heap or a loose berry stands off by more than its own
-    size. A region whose gap lies within JOIN_DOUBT_PX of its inscribed
-    radius could have gone either way (both are measured on edges located
-    to EDGE_LOC_PX each); the toe doubt is the rms change of the heap's
+    whose gap to it (edge to edge) is at most its own radius, again with the
+    regions so joined until none is added: a berry or two at the toe that
+    touch the heap only at points where the weight dips below 1/2
+    (highlights, dark contacts), whereas a second heap or a loose berry
+    stands off by more than its own size. On the mask that margin, gap less
+    radius, is the distance transform's: the least distance of the region's
+    pixels to the heap's less the region's inscribed radius (the maximum of
+    its distance transform), less JOIN_OFFSET_PX (what that exceeds the
+    berry's own gap less radius by). A region whose margin lies within
+    JOIN_DOUBT_PX of 0 could have gone either way; the toe doubt is the rms change of the heap's
     extent (columns) had each such region gone the other way:
     sqrt((E_left^2 + E_right^2) / 2) for the largest change E on each side
     (the true extent is the measured one or E away, alike likely).
@@ -162,10 +170,10 @@ def _heap_region(weight: np.ndarray) -> tuple[np.ndarray, list[int], float]:
     order = np.argsort(st[1:, cv2.CC_STAT_AREA])[::-1] + 1
     heap = labels == order[0]
     inscribed = dict(zip(order[1:], ndimage.maximum(cv2.distanceTransform(mask, cv2.DIST_L2, 5), labels, order[1:])))
-    margin, joined = {}, set()  # gap - inscribed radius of each region, when last measured
+    margin, joined = {}, set()  # gap - radius of each region, when last measured
     while left := [k for k in order[1:] if k not in joined]:
         gap = cv2.distanceTransform((~heap).astype(np.uint8), cv2.DIST_L2, 5)
-        margin.update((k, d - inscribed[k]) for k, d in zip(left, ndimage.minimum(gap, labels, left)))
+        margin.update((k, d - inscribed[k] - JOIN_OFFSET_PX) for k, d in zip(left, ndimage.minimum(gap, labels, left)))
         new = [k for k in left if margin[k] <= 0]
         if not new:
             break

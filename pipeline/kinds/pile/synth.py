@@ -177,10 +177,8 @@ def outline_truth(parts: dict, base_y: float, left: float, right: float) -> dict
     """The heap's outline as :mod:`pipeline.kinds.pile.detect` and ``measure`` define it, from the berries (px).
 
     The silhouette is the heap's berries and every loose berry whose gap g
-    to them is at most its own radius r less 1/2 px (the detector joins a
-    region lying closer to the heap than its inscribed radius, both on pixel
-    centres: the nearest pixel centres g + 1 apart, the middle pixel's centre
-    r + 1/2 from the nearest one outside). ``height_px``: its highest point
+    to them is at most its own radius r (the detector's joining rule:
+    :func:`pipeline.kinds.pile.detect._heap_region`). ``height_px``: its highest point
     above the plate's drawn top edge (:func:`_canvas` fills the plate from
     pixel row round(base_y), whose top lies at round(base_y) - 1/2 in the
     pixel-centre coordinates the berries are drawn in): max(round(base_y) -
@@ -194,7 +192,7 @@ def outline_truth(parts: dict, base_y: float, left: float, right: float) -> dict
     heap = np.array([b[:3] for b in parts["inside"] + parts["surface"]])
     for x, y, r, _ in parts["loose"]:
         gap = float(np.min(np.hypot(heap[:, 0] - x, heap[:, 1] - y) - heap[:, 2])) - r
-        if gap <= r - 0.5:
+        if gap <= r:
             heap = np.vstack([heap, [x, y, r]])
     dirs = _downhill(left, right)
     spacing = []
