@@ -882,6 +882,47 @@ def _chain(phi: float, theta: float, height_m: float, R: float, elong: float, rn
     return out
 
 
+def pile_outline_truth(cam: Camera, centres, yaws_deg, radius: float, elong: float, chains, feet) -> dict:
+    """The heap's outline in the delivered picture as :mod:`pipeline.kinds.pile` measures it (px).
+
+    The base line runs through the pictures of the two silhouette generators' feet on the plate (``feet``,
+    world points); every berry (``centres``, semi-axes elong r along the horizontal axis at ``yaws_deg``, r
+    across) is sampled on its surface and seen directly (no refraction). ``height_px``: the highest picture
+    point's distance above that line; ``base_diameter_px``: the berries' extent along it; ``radius_px``: half
+    the median picture spacing of adjacent berries along each silhouette generator (``chains``: index lists
+    into ``centres``, from the apex down), the detector's berry radius (half the spacing of adjacent tops).
+    """
+    a, b = np.meshgrid(np.linspace(0, 2 * np.pi, 96, endpoint=False), np.linspace(0, np.pi, 49))
+    unit = np.stack([np.cos(a) * np.sin(b), np.cos(b), np.sin(a) * np.sin(b)], -1).reshape(-1, 3)
+    pts = []
+    for c, yaw in zip(centres, yaws_deg):
+        y = math.radians(yaw)  # POV-Ray's rotate y: x -> (cos, 0, -sin), z -> (sin, 0, cos)
+        axes = np.array(
+            [
+                [elong * radius * math.cos(y), 0.0, -elong * radius * math.sin(y)],
+                [0, radius, 0],
+                [radius * math.sin(y), 0.0, radius * math.cos(y)],
+            ]
+        )
+        pts.append(np.asarray(c, float) + unit @ axes)
+    loc = np.asarray(cam.location, float)
+
+    def picture(p):
+        return cam.distort(cam._pixel(np.asarray(p, float) - loc))
+
+    img = picture(np.concatenate(pts))
+    f0, f1 = picture(np.asarray(feet, float))
+    along = (f1 - f0) / np.linalg.norm(f1 - f0)
+    up = np.array([along[1], -along[0]]) * (1 if along[0] > 0 else -1)  # image up: negative y
+    rel = img - f0
+    spacing = [np.linalg.norm(np.diff(picture(np.asarray(centres, float)[list(ch)]), axis=0), axis=1) for ch in chains]
+    return {
+        "height_px": float(np.max(rel @ up)),
+        "base_diameter_px": float(np.ptp(rel @ along)),
+        "radius_px": 0.5 * float(np.median(np.concatenate(spacing))),
+    }
+
+
 def make_pile(
     folder: Path,
     seed: int,
@@ -921,7 +962,9 @@ def make_pile(
     if camera_height_m is None:
         camera_height_m = float(cam_rng.uniform(0.3, 0.7)) * H
     loc = (float(cam_rng.uniform(-0.01, 0.01)), camera_height_m, -distance_m)
-    chains = [b for phi in silhouette_azimuths(loc, H, theta) for b in _chain(phi, theta, H, R, elong, cam_rng)]
+    phis = silhouette_azimuths(loc, H, theta)
+    per_phi = [_chain(phi, theta, H, R, elong, cam_rng) for phi in phis]
+    chains = [b for chain in per_phi for b in chain]
     centres, axes = [c for c, _ in chains], [a for _, a in chains]
     tries = 0
     while tries < 200000:
@@ -982,6 +1025,16 @@ def make_pile(
             m = sel & (hgt > 0.2 * hmax) & (hgt < 0.8 * hmax)
             slope = np.polyfit(top[m, 0], top[m, 1], 1)[0]
             img_angles[f"image_{side}_deg{name}"] = float(math.degrees(math.atan(abs(slope))))
+    first = len(per_phi[0])
+    outline = pile_outline_truth(
+        cam,
+        centres,
+        axes,
+        R,
+        elong,
+        [range(first), range(first, len(chains))],
+        [(rb * math.cos(phi), plate_top, rb * math.sin(phi)) for phi in phis],
+    )
     scene = {
         "kind": "pile",
         "media": media,
@@ -999,6 +1052,7 @@ def make_pile(
         "n_berries_rendered": len(centres),
         "n_berries_on_silhouette": len(chains),
         **img_angles,
+        **outline,
         "image": "angle_deg/left_deg/right_deg: the 3-D cone tangent to the berry tops, touched along the two "
         "generators seen edge-on; image_*_deg: its silhouette "
         "in the delivered picture (perspective + barrel, fitted between 20 % and 80 % of the height)",
