@@ -277,3 +277,26 @@ def test_heap_joins_a_rendered_berry_closer_than_its_radius(suffix, tmp_path):
         cv2.imwrite(str(path), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR))
         heap, _, _ = segment(cv2.cvtColor(cv2.imread(str(path)), cv2.COLOR_BGR2RGB), path)
         assert heap[130, int(round(x))] == joined, gap
+
+
+def test_outline_height_and_width_are_not_biased_low(tmp_path):
+    """The half level of the redness lies inside the berries' edge (EDGE_INSET_PX at the top, TOE_INSET_PX at
+    each toe) and the 5-px smoothing lowers the summit by 1/R: corrected, the height and the toe-to-toe width of
+    fresh heaps lie, in the median, within 0.25 and 0.5 px of the rendered outline (they were 0.47 and 1.0 px low
+    on the floor seeds)."""
+    import cv2
+
+    from pipeline.kinds.pile.detect import profile_of
+    from pipeline.kinds.pile.measure import measure_profile
+
+    dh, dd = [], []
+    for seed in range(101, 109):
+        folder = render_preset(tmp_path / f"heap{seed}", seed=seed)
+        truth = json.loads((folder / "truth.json").read_text())
+        rgb = cv2.cvtColor(cv2.imread(str(folder / truth["spec"]["media"])), cv2.COLOR_BGR2RGB)
+        p, _ = profile_of(rgb, folder)
+        m = measure_profile(p.u, p.h)
+        dh.append(m["H_px"] - truth["height_px"])
+        dd.append(m["D_px"] - truth["base_diameter_px"])
+    assert abs(np.median(dh)) < 0.25, dh
+    assert abs(np.median(dd)) < 0.5, dd

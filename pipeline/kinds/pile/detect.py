@@ -80,13 +80,17 @@ EDGE_SNR, MIN_STRIPS, REFINE_PX, EDGE_FLOOR_PX = 6.0, 2, 3.0, 0.2
 REFOUND = 0.5
 #: the first search window widens away from the heap by this many of the supporting line's slope errors
 SEARCH_SD = 2.0
-#: an outline edge's location (px): the half level of the redness, not linear in a pixel's coverage (a
-#: half-covered pixel before a brighter background is less than half as red), lies off the geometric edge;
-#: set on the coverage benchmark's floor seeds (``benchmarks/bench_coverage.py --split floor``)
-EDGE_LOC_PX = 0.65
+#: an outline edge (px): the half level of the redness, not linear in a pixel's coverage (a half-covered pixel
+#: before a brighter background is less than half as red), lies inside the geometric edge, by EDGE_INSET_PX on
+#: average at the heap's top (before the wall, past the summit smoothing's 1/R: :mod:`~pipeline.kinds.pile.measure`)
+#: and TOE_INSET_PX at each toe (before the brighter plate), and scatters by EDGE_LOC_PX about that; set on the
+#: coverage benchmark's floor seeds 30000-30023 (``benchmarks/bench_coverage.py --split floor``: the height 0.30 px
+#: low past 1/R, scatter 0.24 px; the width 1.04 px low where no toe was in doubt, scatter 0.37 px, that of the
+#: outermost columns' quantisation, 0.41 px)
+EDGE_INSET_PX, TOE_INSET_PX, EDGE_LOC_PX = 0.30, 0.52, 0.25
 #: a region's gap to the heap less its inscribed radius, both read off the mask (pixel centre to pixel centre,
 #: the maximum of the distance transform), exceeds the berry's geometric gap less its radius by JOIN_OFFSET_PX on
-#: average, with a scatter of JOIN_SD_PX: the mask's edges lie inside the berry's (:data:`EDGE_LOC_PX`: they widen
+#: average, with a scatter of JOIN_SD_PX: the mask's edges lie inside the berry's (:data:`EDGE_INSET_PX`: they widen
 #: the gap twice and shrink the radius once) and the distance transform's maximum lies about 1 px below r + 1/2
 #: (the disc's centre off the pixel grid, the nearest outside pixel centre just beyond the edge); both set on
 #: the coverage benchmark's floor seeds (120 loose berries of seeds 30000-30059: 2.71 and 0.64 px; JPEG 2.80, PNG 2.18,
