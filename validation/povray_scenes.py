@@ -882,19 +882,22 @@ def _chain(phi: float, theta: float, height_m: float, R: float, elong: float, rn
     return out
 
 
-def pile_outline_truth(cam: Camera, centres, yaws_deg, radius: float, elong: float, chains, feet) -> dict:
+def pile_outline_truth(cam: Camera, centres, yaws_deg, radius: float, elong: float, chains, feet, core=None) -> dict:
     """The heap's outline in the delivered picture as :mod:`pipeline.kinds.pile` measures it (px).
 
     The base line runs through the pictures of the two silhouette generators' feet on the plate (``feet``,
     world points); every berry (``centres``, semi-axes elong r along the horizontal axis at ``yaws_deg``, r
     across) is sampled on its surface and seen directly (no refraction). ``height_px``: the highest picture
-    point's distance above that line; ``base_diameter_px``: the berries' extent along it; ``radius_px``: half
+    point's distance above that line; ``base_diameter_px``: the extent along it of the berries and of the red
+    core cone (``core``: its base radius on the plate and its apex height, m; seen between the lowest
+    berries at the toes) where the core's picture is at least 1.5 px thick (its foot tapers to nothing: the
+    detector's 3 x 3 px smoothing of the redness brings a thinner sliver below half weight); ``radius_px``: half
     the median picture spacing of adjacent berries along each silhouette generator (``chains``: index lists
     into ``centres``, from the apex down), the detector's berry radius (half the spacing of adjacent tops).
     """
     a, b = np.meshgrid(np.linspace(0, 2 * np.pi, 96, endpoint=False), np.linspace(0, np.pi, 49))
     unit = np.stack([np.cos(a) * np.sin(b), np.cos(b), np.sin(a) * np.sin(b)], -1).reshape(-1, 3)
-    pts = []
+    pts, core_pts = [], np.zeros((0, 3))
     for c, yaw in zip(centres, yaws_deg):
         y = math.radians(yaw)  # POV-Ray's rotate y: x -> (cos, 0, -sin), z -> (sin, 0, cos)
         axes = np.array(
@@ -905,20 +908,31 @@ def pile_outline_truth(cam: Camera, centres, yaws_deg, radius: float, elong: flo
             ]
         )
         pts.append(np.asarray(c, float) + unit @ axes)
+    if core is not None:
+        rc, hc = core
+        levels = np.r_[np.linspace(0.0, 0.1, 41), np.linspace(0.1, 1.0, 46)[1:]]
+        t, az = np.meshgrid(levels, np.linspace(0, 2 * np.pi, 2880, endpoint=False))
+        core_pts = np.stack([(1 - t) * rc * np.cos(az), t * hc, (1 - t) * rc * np.sin(az)], -1).reshape(-1, 3)
     loc = np.asarray(cam.location, float)
 
     def picture(p):
         return cam.distort(cam._pixel(np.asarray(p, float) - loc))
 
-    img = picture(np.concatenate(pts))
     f0, f1 = picture(np.asarray(feet, float))
     along = (f1 - f0) / np.linalg.norm(f1 - f0)
     up = np.array([along[1], -along[0]]) * (1 if along[0] > 0 else -1)  # image up: negative y
-    rel = img - f0
+    rel = picture(np.concatenate(pts)) - f0
+    core_rel = picture(core_pts) - f0 if core_pts.size else np.zeros((0, 2))
+    bins = np.floor(core_rel @ along / 0.25).astype(int)  # the core's thickness in 1/4-px columns
+    _, inv = np.unique(bins, return_inverse=True)
+    top, bottom = np.full(inv.max() + 1 if inv.size else 0, -np.inf), np.full(inv.max() + 1 if inv.size else 0, np.inf)
+    np.maximum.at(top, inv, core_rel @ up)
+    np.minimum.at(bottom, inv, core_rel @ up)
+    extent = np.concatenate([rel @ along, (core_rel @ along)[(top - bottom)[inv] >= 1.5]])
     spacing = [np.linalg.norm(np.diff(picture(np.asarray(centres, float)[list(ch)]), axis=0), axis=1) for ch in chains]
     return {
         "height_px": float(np.max(rel @ up)),
-        "base_diameter_px": float(np.ptp(rel @ along)),
+        "base_diameter_px": float(np.ptp(extent)),
         "radius_px": 0.5 * float(np.median(np.concatenate(spacing))),
     }
 
@@ -986,8 +1000,9 @@ def make_pile(
     # toe ring: berries resting on the plate around the base, tangent to the cone too
     core_drop = 1.6 * R / cs
     pov_b = "".join(berry(tuple(c), R, a, elong, spin=tuple(rng.uniform(0, 360, 3))) for c, a in zip(centres, axes))
+    core_r = max(rb - core_drop / math.tan(theta), 0.01)
     core = (
-        f"cone {{ <0,{plate_top:.6f},0>, {max(rb - core_drop / math.tan(theta), 0.01):.6f}, "
+        f"cone {{ <0,{plate_top:.6f},0>, {core_r:.6f}, "
         f"<0,{H - core_drop:.6f},0>, 0.0 texture {{ T_Berry scale 0.5 }} }}\n"
     )
     fwd, up = _aim(loc, (0.0, 0.4 * H, 0.0))
@@ -1034,6 +1049,7 @@ def make_pile(
         elong,
         [range(first), range(first, len(chains))],
         [(rb * math.cos(phi), plate_top, rb * math.sin(phi)) for phi in phis],
+        core=(core_r, H - core_drop),
     )
     scene = {
         "kind": "pile",
