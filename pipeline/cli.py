@@ -4,7 +4,7 @@ Each subcommand lives in its own module exposing ``add_arguments(parser)``
 and ``run(args) -> int``; this file only dispatches. A
 :class:`~pipeline.core.errors.CranberryError`, or an OSError writing the results (a
 read-only, full or missing folder), becomes one line on stderr and exit status 2; so does an argument
-error (an unknown option, a missing or malformed value).
+error (an unknown option, a missing or malformed value), named by the subcommand whose parser found it.
 """
 
 from __future__ import annotations
@@ -68,7 +68,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, help="the step to run (cranberry COMMAND --help)")
     for name, (module, help_text) in COMMANDS.items():
         p = sub.add_parser(name, help=help_text, description=help_text)
-        p.set_defaults(_module=module)
+        p.set_defaults(_module=module, _parser=p)
         if name == command:
             importlib.import_module(module).add_arguments(p)
     return parser
@@ -83,7 +83,9 @@ def main(argv: list[str] | None = None) -> int:
 
     argv = sys.argv[1:] if argv is None else argv
     command = next((a for a in argv if not a.startswith("-")), None)
-    args = build_parser(command if command in COMMANDS else None).parse_args(argv)
+    args, extra = build_parser(command if command in COMMANDS else None).parse_known_args(argv)
+    if extra:  # argparse leaves them to the top-level parser, which would not name the subcommand
+        args._parser.error(f"unrecognized arguments: {' '.join(extra)}")
     try:
         return int(importlib.import_module(args._module).run(args) or 0)
     except CranberryError as exc:
