@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pytest
 
+from models import bobbing, rise
 from pipeline.calibrate.yamledit import updated_text
 from pipeline.core.analysis import track
 from pipeline.core.errors import CranberryError
@@ -21,6 +22,7 @@ from pipeline.core.scene import Cranberry, load_scene
 from pipeline.kinds.cluster.fit import detection_fields
 from pipeline.kinds.cluster.measure import measure as cluster_measure
 from pipeline.kinds.float.fit import analyze as float_analyze
+from pipeline.kinds.rise.fit import ASSUMED_CD, ASSUMED_CD_ERR
 from pipeline.kinds.rise.fit import analyze as rise_analyze
 
 VIDEOS = Path(__file__).resolve().parents[1] / "videos"
@@ -129,3 +131,46 @@ def test_a_ruler_marked_in_place_of_px_per_m_takes_its_error_away():
     text = "kind: float\nmedia: float.png\npx_per_m: 6000  # from the renderer\npx_per_m_err: 30\n"
     new = updated_text(text, {"reference": {"a": [0, 0], "b": [0, 100], "length_m": 0.01}})
     assert "px_per_m" not in new and "reference: {a: [0, 0], b: [0, 100], length_m: 0.01}" in new
+
+
+@pytest.fixture(scope="module")
+def terminal_tracked(tmp_path_factory):
+    scene = load_scene(VIDEOS / "rise-terminal-start")
+    return scene, track(scene, tmp_path_factory.mktemp("terminal"))
+
+
+def test_a_terminal_start_density_and_tau_carry_v_T_R_and_the_scale(terminal_tracked, tmp_path):
+    """At the assumed c_D (terminal from the first frame), 1 - rho = 3 c_D v_T^2 / (8 g R) and tau_s =
+    v_T (rho + 1/2) / ((1 - rho) g) carry v_T's and R's own errors besides c_D's spread, and the scale once
+    (v_T and a measured R share it): rho by (1 - rho) REL, tau_s by |1 - c| REL, c = 3 / (2 rho + 1)."""
+    scene, detections = terminal_tracked
+    plain, scaled = (_rise_fields(scene, detections, tmp_path, rel) for rel in (0.0, REL))
+    assert plain["sources"]["drag_coefficient"] == "assumed"
+    v, r, rho, tau = plain["v_T_m_s"], plain["radius_m"], plain["density_ratio"], plain["tau_s_s"]
+    cd, cd_err = ASSUMED_CD, ASSUMED_CD_ERR
+    from_cd = abs(
+        rise.density_ratio_from_terminal(v, r, cd - cd_err) - rise.density_ratio_from_terminal(v, r, cd + cd_err)
+    )
+    own = (1 - rho) * math.hypot(2 * plain["v_T_m_s_err"] / v, plain["radius_m_err"] / r)
+    assert _added(plain["density_ratio_err"], from_cd / 2) == pytest.approx(own, rel=0.1)
+    assert _added(scaled["density_ratio_err"], plain["density_ratio_err"]) == pytest.approx((1 - rho) * REL, rel=0.1)
+    c = 3 / (2 * rho + 1)
+    assert _added(scaled["tau_s_s_err"], plain["tau_s_s_err"]) == pytest.approx(abs(1 - c) * REL * tau, rel=0.1)
+
+
+def test_the_bobbing_model_moves_R_and_rho_with_the_scale_together(rise_tracked, tmp_path):
+    """f_0 of the bobbing model depends on R and rho; the scale moves both (R = R_px / px_per_m, and rho through
+    v_T: rho = (k - 1/2) / (k + 1), k = g tau_s / v_T), so its share is |a + b| REL f_0 with a = d ln f_0 / d ln R
+    and b = (d ln f_0 / d rho) (d rho / d ln v_T), not their quadrature sum."""
+    scene, detections = rise_tracked
+    plain, scaled = (_rise_fields(scene, detections, tmp_path, rel) for rel in (0.0, REL))
+    r, rho, f0 = plain["radius_m"], plain["density_ratio"], plain["bob_model_natural_frequency_hz"]
+    k = 9.81 * plain["tau_s_s"] / plain["v_T_m_s"]
+    h = 1e-4
+    a = (
+        math.log(bobbing.natural_frequency(r * (1 + h), rho)) - math.log(bobbing.natural_frequency(r * (1 - h), rho))
+    ) / (2 * h)
+    b = (math.log(bobbing.natural_frequency(r, rho + h)) - math.log(bobbing.natural_frequency(r, rho - h))) / (2 * h)
+    b *= -1.5 * k / (k + 1) ** 2
+    share = _added(scaled["bob_model_natural_frequency_hz_err"], plain["bob_model_natural_frequency_hz_err"])
+    assert share == pytest.approx(abs(a + b) * REL * f0, rel=0.1)

@@ -218,7 +218,21 @@ def test_implausible_scale_is_warned_about(cranberry, scene, tmp_path):
     assert proc.returncode == 0, proc.stderr
     m = json.loads((out / "measurement.json").read_text())
     assert m["radius_m"] > 0.02
-    assert any("outside the 2-20 mm of a cranberry: check the scale" in w for w in m["warnings"]), m["warnings"]
+    assert any(
+        "outside the 2-20 mm of a cranberry: check the scale (px_per_m 10 times too small" in w for w in m["warnings"]
+    ), m["warnings"]
+
+
+def test_a_terminal_start_too_fast_for_the_assumed_drag_is_one_line(cranberry, rise_scenes, tmp_path):
+    """Terminal from the first frame, a caliper radius and a scale that makes v_T too fast for the berry at
+    the assumed c_D (1 - rho = 3 c_D v_T^2 / (8 g R) > 1): one line naming the scale, not a ValueError."""
+    folder = tmp_path / "scene"
+    shutil.copytree(rise_scenes["terminal"], folder)
+    text = (folder / "scene.yaml").read_text()
+    scale = next(ln for ln in text.splitlines() if ln.startswith("px_per_m"))
+    px_per_m = float(scale.split(":")[1])
+    write_yaml(folder, f"kind: rise\nmedia: rise.mp4\npx_per_m: {px_per_m / 3}\ncranberry: {{radius_m: 0.0075}}\n")
+    assert_cli_error(cranberry, folder, tmp_path, "scene.yaml", "too fast for a berry", "at the assumed c_D")
 
 
 @pytest.mark.parametrize(

@@ -74,17 +74,23 @@ def _model(radius_m: float, rho: float, u: float = 0.0) -> np.ndarray:
     )
 
 
-def model_prediction(radius_m: float, radius_err: float, rho: float, rho_err: float) -> dict:
-    """The model's omega_0 (as Hz) and damping ratio at (R, rho); errors by central differences over R and rho."""
+def model_prediction(radius_m: float, radius_err: float, rho: float, rho_err: float, scaled=()) -> dict:
+    """The model's omega_0 (as Hz) and damping ratio at (R, rho); errors by central differences over R and rho.
+
+    ``radius_err`` and ``rho_err`` are their own errors, without the scene's scale's; ``scaled`` holds the
+    two (R, rho) at the scale +- its error (the scale moves a measured R and, through v_T, rho together), whose
+    half difference is added in quadrature (none: an exact scale).
+    """
     f0, z0, cm = _model(radius_m, rho)
     d_r = (_model(radius_m + radius_err, rho) - _model(radius_m - radius_err, rho)) / 2
     d_rho = (_model(radius_m, rho + rho_err) - _model(radius_m, rho - rho_err)) / 2
+    d_s = (_model(*scaled[0]) - _model(*scaled[1])) / 2 if scaled else np.zeros(3)
     return {
         "bob_model_natural_frequency_hz": f0,
-        "bob_model_natural_frequency_hz_err": math.hypot(d_r[0], d_rho[0]),
+        "bob_model_natural_frequency_hz_err": math.hypot(d_r[0], d_rho[0], d_s[0]),
         "bob_model_frequency_hz": f0 * math.sqrt(max(1.0 - z0**2, 0.0)),
         "bob_model_damping_ratio": z0,
-        "bob_model_damping_ratio_err": math.hypot(d_r[1], d_rho[1]),
+        "bob_model_damping_ratio_err": math.hypot(d_r[1], d_rho[1], d_s[1]),
         "bob_model_added_mass_coefficient": cm,
     }
 
@@ -113,10 +119,17 @@ def _fit(t: np.ndarray, z: np.ndarray, omega_guess: float, zeta_guess: float) ->
 
 
 def measure_bobbing(
-    table: pd.DataFrame, t_arrival: float | None, radius_m: float, radius_err: float, rho: float, rho_err: float
+    table: pd.DataFrame,
+    t_arrival: float | None,
+    radius_m: float,
+    radius_err: float,
+    rho: float,
+    rho_err: float,
+    scaled=(),
 ) -> dict:
-    """The ``bob_*`` measurement fields (module docstring) from the rise track ``table`` (t_s, z_m, usable)."""
-    model = model_prediction(radius_m, radius_err, rho, rho_err)
+    """The ``bob_*`` measurement fields (module docstring) from the rise track ``table`` (t_s, z_m, usable);
+    ``radius_err``, ``rho_err`` and ``scaled`` as in :func:`model_prediction`."""
+    model = model_prediction(radius_m, radius_err, rho, rho_err, scaled)
     omega_m = 2 * math.pi * model["bob_model_frequency_hz"]
     if not omega_m > 0:
         zeta = model["bob_model_damping_ratio"]

@@ -79,6 +79,8 @@ EDGE_COMMON_SPREAD = 2.0
 RADIUS_SHAPE_REL = 0.03
 #: typing slips of the scale and their factors (the measured size is this many times too large)
 SCALE_SLIPS = {
+    "px_per_m 10 times too small (a digit dropped?)": 10.0,
+    "px_per_m 10 times too large (a digit added?)": 0.1,
     "pixels per cm typed as px_per_m": 100.0,
     "pixels per mm typed as px_per_m": 1000.0,
     "px_per_m 100 times too large (per m typed as per cm?)": 0.01,
@@ -294,6 +296,7 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
                 scene.yaml_path,
             )
         rho, rho_err, cd, cd_err = _infer(v_t, tau, cov, radius, radius_own_err, radius_scaled, rel, rho_known)
+        rho_own_err = _infer(v_t, tau, cov, radius, radius_own_err, radius_scaled, 0.0, rho_known)[1]
         tau_source = "fit"
         curve = partial(z_model, **result.best_values)  # z_m of t_s, drawn in fit.png
     else:
@@ -303,7 +306,7 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
         v_err = math.hypot(v_own_err, v_t * rel)
         curve = Polynomial([z_at_0, v_t])
         if rho_known is not None:
-            rho, rho_err = rho_known, 0.0
+            rho, rho_err, rho_own_err = rho_known, 0.0, 0.0
             cd = float(rise.drag_coefficient_from_rise(v_t, radius, rho))
             # c_D ~ R / v_T^2: the scale's part is rel (a measured R shares it) or 2 rel (a caliper's R)
             cd_scale = (1.0 if radius_scaled else 2.0) * rel
@@ -312,17 +315,8 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
             tau_err = tau * v_err / v_t
         else:
             cd, cd_err = ASSUMED_CD, ASSUMED_CD_ERR
-            rho = float(rise.density_ratio_from_terminal(v_t, radius, cd))
-            lo = float(rise.density_ratio_from_terminal(v_t, radius, cd - cd_err))
-            hi = float(rise.density_ratio_from_terminal(v_t, radius, cd + cd_err))
-            rho_err = abs(lo - hi) / 2
-            tau = float(rise.transient_time(radius, rho, cd))
-            tau_err = (
-                abs(
-                    float(rise.transient_time(radius, lo, cd - cd_err))
-                    - float(rise.transient_time(radius, hi, cd + cd_err))
-                )
-                / 2
+            (rho, tau), (rho_err, tau_err), rho_own_err = assumed_drag_rise(
+                v_t, v_own_err, radius, radius_own_err, radius_scaled, rel, scene
             )
         t0 = math.nan
         tau_source = "model"
@@ -331,7 +325,23 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
             "from the model, not measured"
         )
     warnings.extend(plausibility_warnings(v_t, radius, scene.cranberry.radius_m is not None))
-    out.update(measure_bobbing(track.table, track.t_arrival_s, radius, radius_err, rho, rho_err))
+
+    def rho_at(v, r):
+        """rho with v_T and R moved by the scale: given, from (v_T, tau_s) (tau_s in s has no scale), or at
+        the assumed c_D; 0 where none is positive (the bobbing model clips rho into (0, 1))."""
+        if rho_known is not None:
+            return rho
+        try:
+            return float(
+                rise.density_ratio_from_rise(v, tau) if tau_source == "fit" else _terminal_model(v, r, ASSUMED_CD)[0]
+            )
+        except ValueError:
+            return 0.0
+
+    # the scale moves v_T and a measured R together, and with them the density ratio: one shift of the pair
+    at_scale = [(radius * f if radius_scaled else radius, f) for f in (1.0 + rel, 1.0 - rel)] if rel > 0 else []
+    scaled = [(r, rho_at(v_t * f, r)) for r, f in at_scale]
+    out.update(measure_bobbing(track.table, track.t_arrival_s, radius, radius_own_err, rho, rho_own_err, scaled))
     if scene.cranberry.radius_m is not None:
         check, notes = berry_scale_check(v_t, v_own_err, measured, measured_err, scene.cranberry.radius_m, rel)
         out.update(check)
@@ -376,6 +386,62 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
         fields=out,
         outputs={"track.csv": table, "fit.png": partial(plot_fit, scene.name, table, curve, out), ANNOTATED: video},
     )
+
+
+def _terminal_model(v_t: float, radius_m: float, cd: float) -> np.ndarray:
+    """(density ratio, tau_s in s) of a berry rising at v_T (m/s) with drag coefficient c_D:
+    rho = 1 - 3 c_D v_T^2 / (8 g R), tau_s = v_T (rho + 1/2) / ((1 - rho) g) (:mod:`models.rise`)."""
+    rho = float(rise.density_ratio_from_terminal(v_t, radius_m, cd))
+    return np.array([rho, float(rise.transient_time(radius_m, rho, cd))])
+
+
+def _half_difference(f, lo: tuple, hi: tuple, centre: np.ndarray) -> np.ndarray:
+    """|f(*hi) - f(*lo)| / 2, or the one side's |f - centre| where f has no value (ValueError) on the other."""
+    values = []
+    for args in (lo, hi):
+        try:
+            values.append(f(*args))
+        except ValueError:
+            values.append(None)
+    if values[0] is not None and values[1] is not None:
+        return np.abs(values[1] - values[0]) / 2
+    one = values[0] if values[0] is not None else values[1]
+    return np.abs(one - centre) if one is not None else np.full_like(centre, np.inf)
+
+
+def assumed_drag_rise(v_t, v_err, radius, radius_err, radius_scaled, scale_rel_err, scene):
+    """((rho, tau_s), (their errors), rho's error without the scale's) of a berry at terminal velocity from
+    the first frame, at the assumed c_D = ASSUMED_CD +- ASSUMED_CD_ERR (:func:`_terminal_model`).
+
+    ``v_err`` and ``radius_err`` (m/s, m) leave out the scale's relative error ``scale_rel_err``. Each
+    independent input moves rho and tau_s together; half the difference at +- its error, added in quadrature:
+    c_D's spread, v_T's own error, R's own error, and the scale, which divides v_T and (a measured R,
+    ``radius_scaled``) R alike. To first order 1 - rho ~ c_D v_T^2 / R carries the scale's error once with a
+    measured R and twice with a caliper's, and tau_s in s carries |1 - c| or |1 - 2 c| of it,
+    c = 3 / (2 rho + 1). A v_T too fast for a berry at c_D (rho <= 0) is a one-line error naming the scale.
+    """
+    cd, cd_err = ASSUMED_CD, ASSUMED_CD_ERR
+    try:
+        centre = _terminal_model(v_t, radius, cd)
+    except ValueError:
+        raise CranberryError(
+            f"v_T = {v_t:.3g} m/s is too fast for a berry of radius {radius * 1e3:.3g} mm at the assumed c_D = "
+            f"{cd:g} (density ratio <= 0): check 'px_per_m' (pixels per metre), 'frame_rate' and "
+            "'cranberry.radius_m' (metres)",
+            scene.yaml_path,
+        ) from None
+    f = _terminal_model
+    r_s = radius * scale_rel_err if radius_scaled else 0.0
+    own = [
+        _half_difference(f, (v_t, radius, cd - cd_err), (v_t, radius, cd + cd_err), centre),
+        _half_difference(f, (v_t - v_err, radius, cd), (v_t + v_err, radius, cd), centre),
+        _half_difference(f, (v_t, radius - radius_err, cd), (v_t, radius + radius_err, cd), centre),
+    ]
+    rel = scale_rel_err
+    scale = _half_difference(f, (v_t * (1 - rel), radius - r_s, cd), (v_t * (1 + rel), radius + r_s, cd), centre)
+    own_err = np.sqrt(sum(d**2 for d in own))
+    err = np.hypot(own_err, scale)
+    return (float(centre[0]), float(centre[1])), (float(err[0]), float(err[1])), float(own_err[0])
 
 
 def _infer(v_t, tau, cov, radius, radius_err, radius_scaled, scale_rel_err, rho_known, n=4000, seed=0):
