@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 import numpy as np
@@ -59,3 +60,38 @@ def test_error_refits_simulate_at_the_coarse_step_and_the_fit_at_its_own(monkeyp
     assert coarse.dt == pytest.approx(cluster_fit.REFIT_DT_SCALE * fine.dt, rel=0.02)
     moved = np.hypot(*(coarse.snapshots[-1] - fine.snapshots[-1]).T)  # R, after 11 frames (2.75 tau)
     assert np.median(moved) < 2e-3  # a collision may move one berry by a few 0.01 R
+
+
+def test_a_given_radius_carries_the_scale_into_A_bond_and_tau(monkeypatch):
+    """With cranberry.radius_m the unit R in px is radius_m px_per_m: the scale's error e divides every length
+    in R by 1 + e (centres, boom, video alike). Two whole-video refits with the lengths divided by 1 +- e give
+    ``<key>_scale_err``, in ``<key>_err``; without e (the berries' own radius as R) there are none."""
+    truth = {"A": 1.2, "bond": 12.0, "tau_s": 0.4}
+    setup, video = _model_video(truth, 0.005, 1)
+    solved = []
+
+    def solve(problem, start, tol=None):  # no optimisation: answers that follow the lengths' dilation
+        q = problem.setup.r0 / setup.r0
+        solved.append(
+            (
+                q,
+                float(np.nanmedian(problem.video / video[: len(problem.video)])),
+                float(np.median(problem.setup.x0 / setup.x0)),
+            )
+        )
+        return {"cost": 0.0, "A": truth["A"] * q, "bond": truth["bond"] * q**2, "tau_s": truth["tau_s"] / q}
+
+    monkeypatch.setattr(cluster_fit._Problem, "solve", solve)
+    monkeypatch.setattr(cluster_fit, "X0_REFITS", 0)
+    plain = cluster_fit.fit_parameters(setup, video, truth, boom_err=0.0)
+    assert all(plain[f"{k}_scale_err"] == 0.0 for k in cluster_fit.PARAMETERS) and len(solved) == 2
+    e = 0.02
+    fit = cluster_fit.fit_parameters(setup, video, truth, boom_err=0.0, unit_rel_err=e)
+    for q, video_q, x0_q in solved[-2:]:
+        assert video_q == pytest.approx(q) and x0_q == pytest.approx(q)
+    assert sorted(q for q, _, _ in solved[-2:]) == pytest.approx([1 / (1 + e), 1 / (1 - e)])
+    half = 0.5 * (1 / (1 - e) - 1 / (1 + e))  # about e
+    assert fit["A_scale_err"] == pytest.approx(truth["A"] * half)
+    assert fit["tau_s_scale_err"] == pytest.approx(0.5 * truth["tau_s"] * 2 * e)
+    for k in cluster_fit.PARAMETERS:
+        assert fit[f"{k}_err"] == pytest.approx(math.hypot(plain[f"{k}_err"], fit[f"{k}_scale_err"]))

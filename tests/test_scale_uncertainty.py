@@ -104,6 +104,27 @@ def test_cluster_boom_radius_in_metres_carries_the_scale(tmp_path):
     assert scaled["boom_radius_px_err"] == plain["boom_radius_px_err"]
 
 
+def test_a_given_cluster_radius_puts_the_scale_into_the_lengths_in_R(tmp_path):
+    """R in px is cranberry.radius_m px_per_m when given: g(r)'s peak in R carries the scale's error once and
+    the area fraction N / r0^2 (r0 in R) twice; with the berries' own radius as R (pixels over pixels) none."""
+    scene = load_scene(VIDEOS / "cluster-sample")
+    assert scene.cranberry.radius_m is not None
+    detections = track(scene, tmp_path)
+    own = replace(scene, cranberry=replace(scene.cranberry, radius_m=None))
+    for base, unit in ((scene, REL), (own, 0.0)):
+        plain, scaled = (
+            detection_fields(s, cluster_measure(s, detections)) for s in (base, replace(base, scale_rel_err=REL))
+        )
+        assert scaled["unit_rel_err"] == unit and plain["unit_rel_err"] == 0.0
+        af, peak = plain["area_fraction"], plain["g_r_peak_r_over_R"]
+        assert _added(scaled["area_fraction_err"], plain["area_fraction_err"]) == pytest.approx(
+            2 * unit * af, abs=1e-12
+        )
+        assert _added(scaled["g_r_peak_r_over_R_err"], plain["g_r_peak_r_over_R_err"]) == pytest.approx(
+            unit * peak, abs=1e-12
+        )
+
+
 def _float_scene(tmp_path, scale: str) -> Path:
     folder = tmp_path / "scene"
     folder.mkdir(parents=True)

@@ -97,6 +97,7 @@ from pipeline.kinds.cluster.measure import (
     given_boom,
     measure,
     model_radius_px,
+    model_radius_rel_err,
 )
 
 #: the (A, Bo) grid of a fit without a Snakemake sweep (no ``sweep/sweep.csv``); config/config.yaml's
@@ -296,7 +297,9 @@ def sweep_landscape(setup: SimSetup, video: np.ndarray, out_dir: Path) -> pd.Dat
     return pd.DataFrame(rows)
 
 
-def fit_parameters(setup: SimSetup, video: np.ndarray, start: dict, boom_err: float = 0.0) -> dict:
+def fit_parameters(
+    setup: SimSetup, video: np.ndarray, start: dict, boom_err: float = 0.0, unit_rel_err: float = 0.0
+) -> dict:
     """Robust least-squares A, Bo, tau from ``start`` (step 2 of the module docstring), in two stages.
 
     First on the first third of the frames (at least 5), where the
@@ -313,6 +316,15 @@ def fit_parameters(setup: SimSetup, video: np.ndarray, start: dict, boom_err: fl
     raft, so A and tau move by a lot per R of boom radius (e.g. dA / dr0 ~ -10
     per R on a 53-berry raft at area fraction 0.52): a 0.5 px edge error moves
     A by more than the berries' scatter does.
+
+    ``unit_rel_err`` is the relative error of the unit R in pixels (the scale's, when scene.yaml gives
+    ``cranberry.radius_m``: :func:`~pipeline.kinds.cluster.measure.model_radius_rel_err`). R_px
+    (1 + e) divides every length in R, the first frame's centres, the boom's radii and the video's
+    centres, by 1 + e: the same raft with its berries closer to contact or further from it, which the
+    model reads as another A and Bo, and whose speeds in R/s change too, so tau_s in s moves as well
+    although no length enters its unit (with the berries' own radius as R no length's scale enters at all).
+    The whole-video fit is repeated with the lengths divided by 1 +- e, and half the difference of the
+    answers is ``<key>_scale_err``, added in quadrature.
 
     ``simulations`` in the answer counts the model runs of the whole fit.
     """
@@ -335,16 +347,25 @@ def fit_parameters(setup: SimSetup, video: np.ndarray, start: dict, boom_err: fl
                 setup, r0=setup.r0 + sign * boom_err, r1=None if setup.r1 is None else setup.r1 + sign * boom_err
             )
             boom[sign] = _Problem(shifted, video, tally).solve(fit, REFIT_TOL)
+    unit = {}
+    if unit_rel_err > 0:
+        for sign in (1.0, -1.0):
+            q = 1.0 / (1.0 + sign * unit_rel_err)
+            dilated = replace(setup, x0=setup.x0 * q, r0=setup.r0 * q, r1=None if setup.r1 is None else setup.r1 * q)
+            unit[sign] = _Problem(dilated, video * q, tally).solve(fit, REFIT_TOL)
     for key, stat in zip(PARAMETERS, stat_err):
         stat = float(stat)
         horizon = 0.0 if short is None else 0.5 * abs(fit[key] - short[key])
         boom_syst = 0.5 * abs(boom[1.0][key] - boom[-1.0][key]) if boom else 0.0
+        scale_syst = 0.5 * abs(unit[1.0][key] - unit[-1.0][key]) if unit else 0.0
         fit[f"{key}_stat_err"] = stat
         fit[f"{key}_horizon_err"] = horizon
         fit[f"{key}_boom_err"] = boom_syst
         fit[f"{key}_x0_err"] = x0_refits.get(key, 0.0)
-        fit[f"{key}_err"] = math.sqrt(stat**2 + horizon**2 + boom_syst**2 + fit[f"{key}_x0_err"] ** 2)
+        fit[f"{key}_scale_err"] = scale_syst
+        fit[f"{key}_err"] = math.sqrt(stat**2 + horizon**2 + boom_syst**2 + fit[f"{key}_x0_err"] ** 2 + scale_syst**2)
     fit["boom_radius_err_R"] = float(boom_err)
+    fit["unit_rel_err"] = float(unit_rel_err)
     fit["x0_localisation_R"] = float(x0_sd)
     fit["simulations"] = tally["simulations"]
     return fit
@@ -530,7 +551,13 @@ def analyze(scene: Scene, detections: Detections, results_dir: Path) -> Analysis
     landscape = sweep_landscape(setup, video, Path(results_dir))
     best = landscape.loc[landscape["cost"].idxmin()].to_dict()
     detected = detection_fields(scene, m)
-    fit = fit_parameters(setup, video, best, boom_err=detected["boom_radius_px_err"] / m.radius_px)
+    fit = fit_parameters(
+        setup,
+        video,
+        best,
+        boom_err=detected["boom_radius_px_err"] / m.radius_px,
+        unit_rel_err=model_radius_rel_err(scene),
+    )
     window = np.arange(len(setup.t_s))
     sim_series, sim_g, sim_x = simulated_observables(setup, fit, window)
     frames = np.sort(m.tracks["frame"].unique())
@@ -572,7 +599,7 @@ def analyze(scene: Scene, detections: Detections, results_dir: Path) -> Analysis
         **{
             f"{k}_{part}_err": fit[f"{k}_{part}_err"]
             for k in ("A", "bond", "tau_s")
-            for part in ("stat", "horizon", "boom", "x0")
+            for part in ("stat", "horizon", "boom", "x0", "scale")
         },
         "x0_localisation_R": fit["x0_localisation_R"],
         "fit_cost_R2": fit["cost"],
@@ -586,6 +613,9 @@ def detection_fields(scene: Scene, m: ClusterMeasurement) -> dict:
 
     n_berries is the median count over the frames (error: their standard deviation); the boom's
     radius and error as in the module docstring (px; in m with the scale's ``scale_rel_err`` too); g(r)'s first peak (r / R) with its error.
+    With a given ``cranberry.radius_m`` the unit R carries the scale's error (``unit_rel_err``:
+    :func:`~pipeline.kinds.cluster.measure.model_radius_rel_err`), and so do the lengths in R: the peak's
+    r / R by that relative error, the area fraction N / r0^2 (r0 in R) by twice it.
     """
     boom = m.boom
     n_frames = len(boom)
@@ -594,6 +624,8 @@ def detection_fields(scene: Scene, m: ClusterMeasurement) -> dict:
     r0, r1, ts, scatter = boom_schedule(boom["t_s"].to_numpy(), boom["r_px"].to_numpy())
     r_stat = scatter / math.sqrt(n_frames)
     r_err = math.hypot(r_stat, BOOM_EDGE_SYST_PX)
+    unit = model_radius_rel_err(scene)
+    area = float(m.series["area_fraction"].iloc[0])
     out = {
         "n_berries": int(np.median(counts)),
         "n_berries_err": float(np.std(counts)),
@@ -609,9 +641,10 @@ def detection_fields(scene: Scene, m: ClusterMeasurement) -> dict:
         "radius_px": float(m.radius_px),
         "g_r": {k: [float(v) for v in m.g_r[k]] for k in ("r_over_R", "g", "g_err")},
         "g_r_peak_r_over_R": m.peak,
-        "g_r_peak_r_over_R_err": m.peak_err,
-        "area_fraction": float(m.series["area_fraction"].iloc[0]),
-        "area_fraction_err": float(m.series["area_fraction"].iloc[0] * 2 * r_err / max(r0, 1e-9)),
+        "g_r_peak_r_over_R_err": math.hypot(m.peak_err, m.peak * unit),
+        "unit_rel_err": unit,
+        "area_fraction": area,
+        "area_fraction_err": area * 2 * math.hypot(r_err / max(r0, 1e-9), unit),
     }
     if r1 is not None:
         out.update(boom_final_radius_px=float(r1), boom_shrink_time_s=float(ts))

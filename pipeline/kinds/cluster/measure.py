@@ -232,6 +232,13 @@ def model_radius_px(scene: Scene, table: pd.DataFrame) -> float:
     return radius_px
 
 
+def model_radius_rel_err(scene: Scene) -> float:
+    """The relative error of the model's unit R that the scale brings: ``scale_rel_err`` when scene.yaml gives
+    ``cranberry.radius_m`` (R in px = radius_m px_per_m), none for the berries' own radius (pixels over pixels).
+    """
+    return scene.scale_rel_err if scene.cranberry.radius_m is not None else 0.0
+
+
 def measure(scene: Scene, detections: Detections, window_s: tuple[float, float] | None = None) -> ClusterMeasurement:
     """Tracks and observables of a cluster scene; g(r) over ``window_s`` (default: the whole video)."""
     need = {"frame", "t_s", "x_px", "y_px", "r_px", "boom_cx_px", "boom_cy_px", "boom_r_px"}
