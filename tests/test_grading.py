@@ -243,3 +243,43 @@ def test_spreadsheet_exports_trailing_commas_and_ragged_rows(tmp_path, results):
     g = grade_rows(rows, measurement_reference(results), lambda kind: KINDS[kind].quantities)
     assert g["status"].tolist() == ["graded", "error", "graded"]
     assert g["message"][1].startswith("export.csv line 3: 7 cells for the 5 columns of the header")
+
+
+def test_names_that_slug_and_hash_alike_get_their_own_files(tmp_path):
+    """'annA +smITh.' and 'anNa .sMith?' share the slug and the first 6 hex digits of SHA-256: each still gets
+    its own feedback page and practice scene (the whole digest then), the others keep their short names."""
+    from pipeline.classroom.feedback import write_feedback
+    from pipeline.classroom.html import safe_name, safe_names
+    from pipeline.classroom.practice import scene_names
+
+    twins = ["annA +smITh.", "anNa .sMith?"]
+    assert safe_name(twins[0]) == safe_name(twins[1])  # the collision this guards against
+    names = safe_names([*twins, "Bo Li"])
+    assert len(set(names.values())) == 3 and names["Bo Li"] == safe_name("Bo Li")
+    assert all(len(names[t].rsplit("-", 1)[1]) == 64 for t in twins)
+    assert len(set(scene_names("rise", twins).values())) == 2
+    grades = pd.DataFrame(
+        [
+            {"student": s, "scene": "tank 1", "quantity": "v_T_m_s", "unit": "m/s", "value": 0.25}
+            | {"uncertainty": None, "reference": 0.25, "reference_err": 0.001, "difference": 0.0, "z": 0.0}
+            | {"tolerance_rel": 0.05, "pass": True, "status": "graded", "message": ""}
+            for s in twins
+        ]
+    )
+    pages = write_feedback(grades, tmp_path / "feedback")
+    assert len(set(pages)) == 2 and all(p.is_file() for p in pages)
+    assert {p.read_text().count("Feedback for ") for p in pages} == {1}
+
+
+def test_a_roster_row_with_more_cells_than_its_header_is_refused(tmp_path):
+    """An unquoted comma in a name would shift it (pandas took the first cell as the index and dropped the
+    other students); trailing commas and a quoted comma are fine."""
+    from pipeline.commands.practice import read_students
+    from pipeline.core.errors import CranberryError
+
+    ok = write(tmp_path / "ok.csv", 'student,\nAnn,\n"Li, Bo",\n')
+    assert read_students(str(ok)) == ["Ann", "Li, Bo"]
+    bad = write(tmp_path / "bad.csv", 'student\n=HYPERLINK("http://x","y")\nAnn\nBo\n')
+    with pytest.raises(CranberryError, match="line 2: 2 cells for the 1 columns") as info:
+        read_students(str(bad))
+    assert "bad.csv" in str(info.value)

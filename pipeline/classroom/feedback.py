@@ -16,7 +16,7 @@ from pathlib import Path
 import pandas as pd
 
 from pipeline.classroom.grading import Z_PASS
-from pipeline.classroom.html import esc, figure, fmt, images, page, safe_name, table
+from pipeline.classroom.html import esc, figure, fmt, images, page, safe_names, table
 from pipeline.core.atomic import atomic_path
 
 
@@ -76,8 +76,9 @@ def write_feedback(grades: pd.DataFrame, out_dir: str | Path, results_dir: str |
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     pages = []
+    names = safe_names(str(s) for s in grades["student"].unique())  # one page per student, never shared
     for student, rows in grades.groupby("student", sort=True):
-        name = safe_name(str(student))
+        name = names[str(student)]
         graded = rows[rows["status"] == "graded"]
         body = [
             f"<h1>Feedback for {esc(student)}</h1>",

@@ -13,6 +13,7 @@ import html
 import math
 import re
 import unicodedata
+from collections import Counter
 from pathlib import Path
 
 STYLE = """
@@ -31,12 +32,22 @@ nav a { margin-right: .8em; }
 """
 
 
-def safe_name(text: str) -> str:
-    """A file-name-safe, unique form of ``text``: ascii slug plus 6 hex digits of its SHA-256."""
+def safe_name(text: str, digits: int = 6) -> str:
+    """A file-name-safe form of ``text``: its ascii slug (lower case, at most 40 characters) plus the first
+    ``digits`` hex digits of its SHA-256 (unique in a set of texts only with :func:`safe_names`)."""
     ascii_name = unicodedata.normalize("NFKD", text).encode("ascii", "ignore").decode()
     slug = re.sub(r"[^A-Za-z0-9]+", "-", ascii_name).strip("-").lower()[:40]
-    tag = hashlib.sha256(text.encode("utf-8")).hexdigest()[:6]
+    tag = hashlib.sha256(text.encode("utf-8")).hexdigest()[:digits]
     return f"{slug}-{tag}" if slug else tag
+
+
+def safe_names(texts) -> dict[str, str]:
+    """One :func:`safe_name` per distinct text, one-to-one: texts whose 6-digit names coincide (the slug
+    and 6 hex digits alike, as "annA +smITh." and "anNa .sMith?" do) carry the whole SHA-256 instead."""
+    texts = list(dict.fromkeys(texts))
+    short = {t: safe_name(t) for t in texts}
+    taken = Counter(short.values())
+    return {t: safe_name(t, 64) if taken[name] > 1 else name for t, name in short.items()}
 
 
 def esc(x) -> str:

@@ -29,7 +29,7 @@ import pandas as pd
 import yaml
 
 from pipeline.classroom.grading import grade_rows, read_submissions, unit_of
-from pipeline.classroom.html import safe_name
+from pipeline.classroom.html import safe_names
 from pipeline.core.atomic import atomic_path, write_csv, write_json
 from pipeline.core.errors import CranberryError
 from pipeline.kinds import get_kind
@@ -41,9 +41,10 @@ def student_seed(student: str, kind: str, secret: str) -> int:
     return int.from_bytes(digest[:4], "big") & 0x7FFFFFFF
 
 
-def scene_name(kind: str, student: str) -> str:
-    """A folder-safe, unique scene name: ``<kind>-<ascii slug>-<6 hex of the id>``."""
-    return f"{kind}-{safe_name(student)}"
+def scene_names(kind: str, students: list[str]) -> dict[str, str]:
+    """A folder-safe scene name per student, one-to-one: ``<kind>-<ascii slug>-<6 hex of the id>`` (the whole
+    SHA-256 where two ids' would coincide: :func:`~pipeline.classroom.html.safe_names`)."""
+    return {student: f"{kind}-{name}" for student, name in safe_names(students).items()}
 
 
 def gradable(kind: str, truth: dict) -> tuple[str, ...]:
@@ -79,8 +80,9 @@ def make_practice_set(
         secret = json.loads(settings_path.read_text()).get("secret")
     secret = secret or secrets.token_hex(16)
     rows, template = [], []
+    names = scene_names(kind, students)
     for student in students:
-        name = scene_name(kind, student)
+        name = names[student]
         folder = out_dir / "scenes" / name
         if folder.exists():
             shutil.rmtree(folder)

@@ -35,14 +35,43 @@ def read_students(spec: str) -> list[str]:
             return [s for s in spec.split(",")]
         raise CranberryError("student roster does not exist", path)
     try:
-        lines = path.read_text(encoding="utf-8").splitlines()
+        text = path.read_text(encoding="utf-8-sig")
     except (OSError, UnicodeDecodeError) as exc:
         raise CranberryError(f"unreadable student roster ({exc})", path) from exc
+    lines = text.splitlines()
     if lines and "student" in [c.strip().lower() for c in lines[0].split(",")]:
-        import pandas as pd
-
-        return pd.read_csv(path, dtype=str, keep_default_na=False)["student"].tolist()
+        return _student_column(text, path)
     return lines
+
+
+def _student_column(text: str, path: Path) -> list[str]:
+    """The ``student`` column of a roster CSV. Empty cells past the header's columns (a spreadsheet's trailing
+    commas) are dropped; a row with values beyond them (an unquoted comma in a name) is a one-line error
+    naming the file and line: a practice set must not leave a student out, nor shift one into another's id."""
+    import csv
+    import io
+
+    from pipeline.core.errors import CranberryError
+
+    reader = csv.reader(io.StringIO(text, newline=""), skipinitialspace=True)
+    try:
+        records = [(reader.line_num, row) for row in reader]
+    except csv.Error as exc:
+        raise CranberryError(f"unreadable student roster ({exc})", path) from exc
+    header = [c.strip().lower() for c in records[0][1]]
+    while header and not header[-1]:
+        header.pop()
+    column = header.index("student")
+    students = []
+    for line, cells in records[1:]:
+        if any(c.strip() for c in cells[len(header) :]):
+            raise CranberryError(
+                f"line {line}: {len(cells)} cells for the {len(header)} columns of the header "
+                "(a comma in a name? quote it)",
+                path,
+            )
+        students.append(cells[column] if column < len(cells) else "")
+    return students
 
 
 def run(args: argparse.Namespace) -> int:
