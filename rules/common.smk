@@ -7,6 +7,7 @@ from pathlib import Path
 
 from pipeline.core.errors import CranberryError
 from pipeline.core.scenefiles import scene_files
+from pipeline.core.section import folder_name_problem
 from pipeline.core.yamlio import SCENE_YAML_BYTES, read_yaml
 from pipeline.simulation.figures import FIGURE_FILES
 from pipeline.kinds import KINDS
@@ -40,8 +41,8 @@ def left_out(scenes):
     """The scenes the workflow cannot run, with why: an unknown or unreadable kind, or braces in the folder name."""
     out = {}
     for name, kind in scenes.items():
-        if "{" in name or "}" in name:
-            out[name] = "braces in the folder name (Snakemake wildcards): rename the folder"
+        if folder_name_problem(name):
+            out[name] = folder_name_problem(name)
         elif kind not in KINDS:
             out[name] = (f"kind {kind!r} is not one of {', '.join(KINDS)}" if kind else "no readable 'kind'")
     return out

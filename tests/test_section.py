@@ -25,7 +25,7 @@ def _scene(root, name, kind="rise"):
 
 def test_section_state_tells_current_from_failed_and_stale(tmp_path):
     scenes, res = tmp_path / "scenes", tmp_path / "res"
-    for name in ("good", "failed-now", "never", "typo"):
+    for name in ("good", "failed-now", "never", "typo", "a{b}"):
         _scene(scenes, name, "rsie" if name == "typo" else "rise")
     old = time.time() - 100
     for name in ("good", "failed-now"):
@@ -42,6 +42,7 @@ def test_section_state_tells_current_from_failed_and_stale(tmp_path):
     assert "not a readable video" in failed["failed-now"] and str(log) in failed["failed-now"]  # stale result hidden
     assert "'kind' must be one of" in failed["typo"]
     assert failed["never"] == "not run"
+    assert failed["a{b}"].startswith("braces in the folder name")  # the workflow cannot run it: why, not "not run"
     assert scene_failure(res, scenes, "good") is None
 
 

@@ -26,6 +26,13 @@ def last_line(log: Path) -> str:
     return lines[-1].strip() if lines else ""
 
 
+def folder_name_problem(name: str) -> str | None:
+    """Why the workflow cannot run a scene folder of this name, or None: braces are Snakemake's wildcards."""
+    if "{" in name or "}" in name:
+        return "braces in the folder name (Snakemake wildcards): rename the folder"
+    return None
+
+
 def scene_failure(results_dir: Path, scenes_dir: Path | None, name: str) -> str | None:
     """Why ``name`` has no current measurement (its failed step's one line and log), or None when it has one."""
     results_dir = Path(results_dir)
@@ -48,7 +55,7 @@ def scene_failure(results_dir: Path, scenes_dir: Path | None, name: str) -> str 
         except CranberryError as exc:
             return str(exc)
     if made is None:
-        return "not run"
+        return folder_name_problem(name) or "not run"
     if folder is not None and folder.is_dir() and any(p.stat().st_mtime > made for p in scene_files(folder)):
         return "its scene files (or its lens file) changed after the measurement: run it again"
     return None
