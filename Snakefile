@@ -9,6 +9,7 @@ them. Parsing imports only the light kind registry: no stage module.
 """
 
 import subprocess
+import sys
 
 from snakemake.utils import validate
 
@@ -28,6 +29,19 @@ include: "rules/common.smk"
 localrules:
     summary,
     report,
+
+
+onsuccess:
+    # every scene the workflow could run is measured, but a scene it left out (an unknown or unreadable kind,
+    # braces in the folder name) leaves the section incomplete: the report lists it with why; say so at the
+    # end too and exit 1, as for a failed scene (not for other targets, e.g. `snakemake sweep`)
+    if LEFT_OUT and "all" in (getattr(getattr(workflow, "dag_settings", None), "targets", None) or {"all"}):
+        print(
+            f"cranberry-bog: {len(LEFT_OUT)} scene(s) of {SCENES_DIR} left out, listed in the report: "
+            + "; ".join(f"{name}: {why}" for name, why in LEFT_OUT.items()),
+            file=sys.stderr,
+        )
+        sys.exit(1)
 
 
 onerror:

@@ -282,3 +282,19 @@ def test_an_edited_lens_file_reruns_the_scenes_that_use_it(tmp_path):
     assert proc.returncode == 0, proc.stdout + proc.stderr
     blocks = rule_blocks(proc.stdout, "track")
     assert len(blocks) == 1 and "with-lens" in blocks[0]["output"], proc.stdout
+
+
+def test_a_run_that_left_a_scene_out_says_so_and_exits_1(tmp_path):
+    """A scene the workflow cannot run (kind 'rsie') is no failed job: the run finishes, the summary and the
+    report are written, and the exit status still says the section is not whole (1), naming the scene."""
+    scenes = tmp_path / "scenes"
+    (scenes / "typo").mkdir(parents=True)
+    (scenes / "typo" / "scene.yaml").write_text(BAD_SCENE_YAML["typo"])
+    res = tmp_path / "res"
+    proc = snakemake("--cores", "1", "--config", f"scenes_dir={scenes}", f"results_dir={res}")
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    assert (res / "summary.csv").is_file() and "typo" in (res / "report.html").read_text()
+    last = [ln for ln in proc.stderr.splitlines() if "left out, listed in the report" in ln]
+    assert len(last) == 1 and "typo: kind 'rsie' is not one of" in last[0]
+    dry = snakemake("-n", "--cores", "1", "--config", f"scenes_dir={scenes}", f"results_dir={res}")
+    assert dry.returncode == 0, dry.stdout + dry.stderr

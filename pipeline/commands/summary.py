@@ -7,7 +7,9 @@ from pathlib import Path
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("measurements", type=Path, nargs="+", help="measurement.json files")
+    p.add_argument(
+        "measurements", type=Path, nargs="*", help="measurement.json files (none: a summary of no scenes, its header)"
+    )
     p.add_argument("--out", type=Path, required=True, help="summary CSV to write")
     p.add_argument(
         "--scenes", type=Path, default=Path("videos"), help="folder holding the scene folders (for truth.json)"
