@@ -42,7 +42,9 @@ steps:
    a berry's residuals in successive frames are strongly correlated,
    berries are close to independent. Three systematic errors are added in
    quadrature (each kept in ``fit.json`` and ``measurement.json`` as
-   ``<key>_stat_err``, ``_horizon_err``, ``_boom_err``, ``_x0_err``):
+   ``<key>_stat_err``, ``_horizon_err``, ``_boom_err``, ``_x0_err``; a fourth,
+   ``_scale_err``, where a given ``cranberry.radius_m`` puts the scale's error
+   into the unit R: :func:`fit_parameters`):
    half the difference between the two stages' values (how much the answer
    depends on the horizon); half the difference of whole-video refits with
    the boom's radius moved by +- its uncertainty (below; a raft pressed
