@@ -289,7 +289,7 @@ def kernel_child(n: int) -> dict:
     import numba
 
     from models.aggregation import Dynamics
-    from models.aggregation.forces import PAD, cut_forces
+    from models.aggregation.forces import cut_forces
 
     numba.set_num_threads(1)
     model = Model()
@@ -300,25 +300,18 @@ def kernel_child(n: int) -> dict:
     nl, f = dyn.ff.nlist, np.empty_like(dyn.x)
     reps = max(3, int(2e6 / n))
     best = _best_cpu_s(lambda: cut_forces(dyn.x, nl, *dyn.ff.args, radius, f, None), reps)
-    # the pairs a per-berry half list would hold (closer than r_list): the unit of the per-pair figures
-    from scipy.spatial import cKDTree
-
-    i, j = cKDTree(dyn.x).query_pairs(nl.r_list, output_type="ndarray").T
-    pairs = len(i)
-    padded = np.maximum((nl.count + PAD - 1) // PAD * PAD, PAD)  # each berry of a cluster takes its whole padded list
-    evaluated = int((np.diff(nl.clusters) * padded).sum())
+    pairs = int(nl.count.sum())
+    i = np.repeat(np.arange(n), nl.count)
+    j = np.concatenate([nl.index[a : a + c] for a, c in zip(nl.start, nl.count)]).astype(np.int64)
     bx, by = ((dyn.x[i, d] - dyn.x[j, d]).astype(np.float32) for d in (0, 1))
     arith = _arithmetic_only(bx, by, *dyn.ff.args[:4], np.empty_like(bx), np.empty_like(by))
     f64 = dyn.ff.compute(dyn.x, radius, energy=True)[0]
-    build = _best_cpu_s(lambda: nl.build(dyn.x), 1)
     return {
         "n": n,
         "listed_per_berry": pairs / n,
-        "evaluated_per_berry": evaluated / n,
         "ns_per_berry": 1e9 * best / n,
         "ns_per_pair": 1e9 * best / pairs,
         "arithmetic_only_ns_per_pair": 1e9 * _best_cpu_s(arith, reps) / pairs,
-        "build_ns_per_berry": 1e9 * build / n,
         "max_force_error_vs_float64": float(np.abs(f - f64).max()),
         "max_force": float(np.abs(f64).max()),
     }

@@ -70,8 +70,7 @@ def test_list_independent_of_cell_size_and_threads(packed):
     ref = runs[2, None]
     assert np.array_equal(runs[1, None], ref)  # thread count: bit for bit
     for key, x in runs.items():
-        # cell size: float32 round-off (the clusters, their reference points and partial sums change): 2e-7 measured
-        assert np.max(np.abs(x - ref)) < 1e-6, key
+        assert np.max(np.abs(x - ref)) < 1e-11, key  # cell size: round-off
     assert np.max(np.abs(ref - packed)) > 0.01  # the berries did move
 
 
@@ -99,50 +98,36 @@ def test_many_stripes_are_bit_identical_across_threads():
     assert runs[2, 3.0][4].colours == 4
 
 
-def _listed_pairs(nl):
-    """The pairs (i, j), i < j, a cluster half list hands the force loop (berry ``lane`` takes entries from ``lane``)."""
-    out = []
-    for c in range(len(nl.clusters) - 1):
-        run = nl.index[nl.start[c] : nl.start[c] + nl.count[c]]
-        for lane, p in enumerate(range(nl.clusters[c], nl.clusters[c + 1])):
-            out += [(min(nl.order[p], nl.order[q]), max(nl.order[p], nl.order[q])) for q in run[lane:]]
-    return out
-
-
 def test_half_list_holds_each_close_pair_once():
     from scipy.spatial import cKDTree
-
-    from models.aggregation.neighbors import LANES
 
     x = place_berries(600, 30.0, seed=7) + np.random.default_rng(7).normal(0.0, 0.3, (600, 2))
     for cell in (None, 2.0):
         nl = NeighborList(5.0, skin=0.5, cell_size=cell, half=True)
         nl.build(x)
-        listed = _listed_pairs(nl)
+        listed = [
+            (min(i, j), max(i, j)) for i in range(len(x)) for j in nl.index[nl.start[i] : nl.start[i] + nl.count[i]]
+        ]
         assert len(listed) == len(set(listed))  # each pair once
-        assert set(map(tuple, cKDTree(x).query_pairs(5.5, output_type="ndarray"))) <= set(listed)
-        sizes = np.diff(nl.clusters)
-        assert sizes.min() >= 1 and sizes.max() <= LANES and nl.clusters[-1] == len(x)
-        assert np.all(np.diff(nl.stripes) >= 0) and nl.stripes[-1] == len(sizes)
-        for c in range(len(sizes)):  # a cluster's own later berries are its first entries
-            own = np.arange(nl.clusters[c] + 1, nl.clusters[c + 1])
-            assert np.array_equal(nl.index[nl.start[c] : nl.start[c] + len(own)], own)
+        assert set(listed) == set(map(tuple, cKDTree(x).query_pairs(5.5, output_type="ndarray")))
+        assert np.all(np.diff(nl.stripes) >= 0) and nl.stripes[-1] == len(x)
         xs = x[nl.cell_sort(x)]  # rows in the list's order: the kept binning gives the list a fresh one gives
         nl.build(xs, presorted=True)
         fresh = NeighborList(5.0, skin=0.5, cell_size=cell, half=True)
         fresh.build(xs)
-        assert nl.presorted and not fresh.presorted
         assert np.array_equal(fresh.order, np.arange(len(x)))
-        for key in ("start", "count", "order", "clusters", "stripes"):
+        for key in ("start", "count", "order", "stripes"):
             assert np.array_equal(getattr(nl, key), getattr(fresh, key)), key
-        assert _listed_pairs(nl) == _listed_pairs(fresh)
+        for i in range(len(x)):  # the runs (slots past a chunk's last run are never read)
+            run = slice(nl.start[i], nl.start[i] + nl.count[i])
+            assert np.array_equal(nl.index[run], fresh.index[run])
 
 
 def test_skin_changes_only_round_off(packed):
     a = simulate(packed, 1.0, Boom(15.0), Model(), dt=0.005, skin=0.3, observe_every=0)
     b = simulate(packed, 1.0, Boom(15.0), Model(), dt=0.005, skin=1.5, observe_every=0)
     assert a.neighbor_builds > b.neighbor_builds
-    assert np.max(np.abs(a.positions - b.positions)) < 1e-6  # float32 round-off of the pair pass (2e-7 measured)
+    assert np.max(np.abs(a.positions - b.positions)) < 1e-11
 
 
 def test_contact_pairs_from_the_list_equal_the_kd_tree_and_observables_agree(packed):

@@ -7,26 +7,29 @@ units: lengths in R, forces in the paper's units where the drag coefficient
 is 1). Per-berry energies hold half of each pair energy plus the boom energy,
 so their sum is the total potential energy.
 
-The O(N) kernel reads a cluster half list (:mod:`.neighbors`): each pair
+The O(N) kernel reads a half neighbour list (:mod:`.neighbors`): each pair
 (i, j) is computed once and F_ij added to i, -F_ij to j (Newton's third
 law), stripe colour by stripe colour, so the sums are formed in one fixed
-order for any number of threads. For each cluster of up to
-:data:`~.neighbors.LANES` berries the positions of its listed berries are
-gathered once into a buffer; each of the cluster's berries then runs one
-contiguous vector loop over the whole (padded) buffer, keeping its own sum
-and adding the reactions into a second buffer, which is scattered once per
-cluster: one gather and one scatter per listed berry and cluster, not per
-pair.
+order for any number of threads. Berries are taken in groups of
+:data:`GROUP`: their separations are gathered into one buffer, the pair
+arithmetic runs over the whole buffer (one long vector loop, no remainder per
+berry), then the reactions are scattered.
 
-Precision: the force pass of the dynamics (no energies) forms the
-positions relative to a point of the cluster in float64, rounds them to
-float32, and takes the separations, the pair force (:func:`_pair_force32`,
-8 lanes per AVX2 register, the exp of :mod:`.exp32`) and the partial sums
-over one cluster's list in float32; the partial sums are added to float64
-forces. Its error against the float64 pass stays within the rounding bound
-of the separations times the stiffness plus a few ulp of each pair force
-(tested). The pass with energies (observables, tests) is float64
-throughout.
+Precision: the force pass of the dynamics (no energies) rounds each pair
+separation x_i - x_j (formed in float64) to float32, evaluates the pair
+force in float32 (:func:`_pair_force32`, 8 lanes per AVX2 register, the
+exp of :mod:`.exp32`) and accumulates the forces in float64. Its error
+against the float64 pass is bounded by the rounding of the separations
+times the stiffness (tested): 1.6e-5 at a largest force of 19.8 at N = 1e5
+(benchmarks/bench_aggregation.py --only kernel). The pass with energies
+(observables, tests) is float64 throughout.
+
+Single-thread force pass at N = 1e5 (shared 2-core Zen 3, load 8-12,
+alternated with the float64 per-berry pass it replaced): 159 -> 110 ns per
+berry, 8.4 -> 5.8 ns per listed pair (119 -> 172 Mpairs/s per core), against
+a ceiling of ~900 Mpairs/s for the float32 arithmetic alone: the gather of
+the neighbours' positions and the scatter of the reactions are now ~80 % of
+the pass.
 """
 
 from __future__ import annotations
@@ -39,7 +42,7 @@ from numba.extending import overload
 
 from ._vectors import FASTMATH
 from .exp32 import exp32
-from .neighbors import LANES, NeighborList
+from .neighbors import NeighborList
 from .potentials import Model
 
 #: |z| up to which :func:`fast_exp` is accurate to 2e-13 relative (checked in the tests)
@@ -119,6 +122,10 @@ def boom_init(x, lo, hi, s, B, boom_radius, f, e):
             e[i] = _boom_energy(x[i, 0], x[i, 1], s, B, boom_radius)
 
 
+#: berries per group of the pair pass (~19 pairs each at the paper's density: buffers of a few kB, in L1)
+GROUP = 32
+
+
 @njit(inline="always", fastmath=FASTMATH, cache=True)
 def _pair_force32(r2, A, s, f_shift):
     """dU_s/dr / r of one pair at squared distance ``r2`` (float32 arguments and arithmetic)."""
@@ -129,114 +136,81 @@ def _pair_force32(r2, A, s, f_shift):
     return (two * A * s * y * (one - y) - f_shift) / r
 
 
-#: the buffers of a cluster's list are padded to whole multiples of this many entries (no scalar remainders)
-PAD = LANES
-#: a padding entry's coordinates relative to the cluster (R): beyond any cut, so its pair force is masked out
-FAR = 1e6
-
-
 @njit(inline="always", fastmath=FASTMATH, cache=True)
-def _lane_pairs32(xi, yi, cx, cy, qx, qy, lane, A32, s32, rc2, fs32):
-    """Float32 pair forces of one berry at (xi, yi) against the buffers' entries (views from 0, which LLVM knows
-    non-negative: no wrap-around selects) but the first ``lane``. Adds the reactions into ``qx``, ``qy``;
-    returns the berry's (fx, fy)."""
-    zero = np.float32(0.0)
-    fx, fy = zero, zero
-    for k in range(cx.size):
-        dx = xi - cx[k]
-        dy = yi - cy[k]
-        r2 = dx * dx + dy * dy
-        g = _pair_force32(r2, A32, s32, fs32)
-        inside = (r2 < rc2) & (k >= lane)  # selects, not branches: the loop vectorises
-        gx = g * dx if inside else zero
-        gy = g * dy if inside else zero
-        fx -= gx
-        fy -= gy
-        qx[k] += gx
-        qy[k] += gy
-    return fx, fy
+def _group_pair_forces(p0, p1, x, start, count, index, order, A, s, r_cut, f_shift, u_shift, f, e, bx, by, bu):
+    """Add the pair forces (and half pair energies) of the half lists of berries ``order[p0:p1]``.
 
-
-@njit(inline="always", fastmath=FASTMATH, cache=True)
-def _cluster_pair_forces(c, x, clusters, start, count, index, A, s, r_cut, f_shift, u_shift, f, e, bx, by, rx, ry, ru):
-    """Add the pair forces (and half pair energies) of cluster ``c``'s list (rows of ``x`` in the list's order).
-
-    Three loops: the positions of the listed berries relative to a point
-    ``(x0, y0)`` of the cluster into the buffers ``bx``, ``by`` (the only index
-    traffic: once per cluster, not once per pair), padded with far entries
-    to a multiple of :data:`PAD`; the cluster's berries one after the other
-    against the whole buffer (contiguous loops, so they vectorise), the
-    berry's own sum kept and each listed berry's reaction (Newton's third
-    law) summed over the cluster into ``rx``, ``ry``; then the scatter of the
-    reactions. Berry ``lane`` of the cluster takes the entries from ``lane``
-    on: the first entries are the cluster's own later berries (fewer than
-    :data:`PAD`; :mod:`.neighbors`), so each pair is taken once. Without
-    energies the buffers, the separations, the arithmetic and these partial
-    sums are float32 (all of one width: 8 lanes on AVX2), added to the
-    float64 forces; with energies all is float64.
+    Three loops: the separations of all the group's pairs into the buffers
+    ``bx``, ``by`` (index traffic; float32 buffers round them), the pair
+    arithmetic over the buffers (contiguous, so it vectorises; float32
+    without energies, float64 with), and the sums onto i and the scatter of
+    -F_ij onto the neighbours j (Newton's third law), in float64.
     """
-    p0, p1 = clusters[c], clusters[c + 1]
-    x0 = 0.5 * (x[p0, 0] + x[p1 - 1, 0])  # lanes run by x within a cell: near the cluster's middle
-    y0 = 0.5 * (x[p0, 1] + x[p1 - 1, 1])
-    run = index[start[c] : start[c] + count[c]]
-    width = max(PAD, (run.size + PAD - 1) // PAD * PAD)
-    for k in range(run.size):
-        j = run[k]
-        bx[k] = x[j, 0] - x0  # rounded to float32 without energies
-        by[k] = x[j, 1] - y0
-    for k in range(run.size, width):
-        bx[k] = FAR
-        by[k] = FAR
-    for k in range(width):
-        rx[k] = 0.0
-        ry[k] = 0.0
+    q = 0
+    for p in range(p0, p1):
+        i = order[p]
+        xi = x[i, 0]
+        yi = x[i, 1]
+        # a run of its own from 0: indices LLVM knows non-negative, so index loads are contiguous
+        run = index[start[i] : start[i] + count[i]]
+        cx = bx[q : q + run.size]  # views from 0 and unsigned j: no negative-index wrap-around checks
+        cy = by[q : q + run.size]
+        for k in range(run.size):
+            j = run[k]
+            cx[k] = xi - x[j, 0]
+            cy[k] = yi - x[j, 1]
+        q += run.size
+    if e is None:
+        rc2 = np.float32(r_cut * r_cut)
+        A32, s32, fs32, zero = np.float32(A), np.float32(s), np.float32(f_shift), np.float32(0.0)
+        for k in range(q):
+            dx = bx[k]
+            dy = by[k]
+            r2 = dx * dx + dy * dy
+            g = _pair_force32(r2, A32, s32, fs32)
+            inside = r2 < rc2  # a select, not a branch: the loop vectorises
+            bx[k] = g * dx if inside else zero
+            by[k] = g * dy if inside else zero
+    else:
+        rc2 = r_cut * r_cut
+        for k in range(q):
+            dx = bx[k]
+            dy = by[k]
+            r2 = dx * dx + dy * dy
+            g, u = _pair(r2, A, s, r_cut, f_shift, u_shift)
+            inside = r2 < rc2
+            bx[k] = g * dx if inside else 0.0
+            by[k] = g * dy if inside else 0.0
+            bu[k] = 0.5 * u if inside else 0.0
+    q = 0
+    for p in range(p0, p1):
+        i = order[p]
+        run = index[start[i] : start[i] + count[i]]
+        cx = bx[q : q + run.size]
+        cy = by[q : q + run.size]
+        fx = 0.0
+        fy = 0.0
+        for k in range(run.size):
+            j = run[k]
+            gx = np.float64(cx[k])
+            gy = np.float64(cy[k])
+            fx -= gx
+            fy -= gy
+            f[j, 0] += gx
+            f[j, 1] += gy
+        f[i, 0] += fx
+        f[i, 1] += fy
         if e is not None:
-            ru[k] = 0.0
-    for lane in range(p1 - p0):
-        i = p0 + lane
-        if e is None:
-            A32, s32, fs32 = np.float32(A), np.float32(s), np.float32(f_shift)
-            rc2 = np.float32(r_cut * r_cut)
-            xi, yi = np.float32(x[i, 0] - x0), np.float32(x[i, 1] - y0)
-            # the first PAD entries (the cluster's own among them) masked by lane, then the rest unmasked
-            fx, fy = _lane_pairs32(xi, yi, bx[:PAD], by[:PAD], rx[:PAD], ry[:PAD], lane, A32, s32, rc2, fs32)
-            gx, gy = _lane_pairs32(
-                xi, yi, bx[PAD:width], by[PAD:width], rx[PAD:width], ry[PAD:width], 0, A32, s32, rc2, fs32
-            )
-            fx += gx
-            fy += gy
-        else:
-            rc2 = r_cut * r_cut
-            xi, yi = x[i, 0] - x0, x[i, 1] - y0
-            fx, fy, ei = 0.0, 0.0, 0.0
-            for k in range(lane, run.size):
-                dx = xi - bx[k]
-                dy = yi - by[k]
-                r2 = dx * dx + dy * dy
-                g, u = _pair(r2, A, s, r_cut, f_shift, u_shift)
-                inside = r2 < rc2
-                gx = g * dx if inside else 0.0
-                gy = g * dy if inside else 0.0
-                hu = 0.5 * u if inside else 0.0
-                fx -= gx
-                fy -= gy
-                ei += hu
-                rx[k] += gx
-                ry[k] += gy
-                ru[k] += hu
+            ei = 0.0
+            for k in range(run.size):
+                ei += bu[q + k]
+                e[run[k]] += bu[q + k]
             e[i] += ei
-        f[i, 0] += np.float64(fx)
-        f[i, 1] += np.float64(fy)
-    for k in range(run.size):
-        j = run[k]
-        f[j, 0] += np.float64(rx[k])
-        f[j, 1] += np.float64(ry[k])
-        if e is not None:
-            e[j] += ru[k]
+        q += run.size
 
 
 def separation_buffer(width, e):
-    """An empty buffer for ``width`` pair separations or sums: float32 without energies (``e`` None), else float64."""
+    """An empty buffer for ``width`` pair separations: float32 without energies (``e`` None), else float64."""
     return np.empty(width, np.float32 if e is None else np.float64)
 
 
@@ -249,31 +223,32 @@ def _separation_buffer(width, e):
 
 
 @njit(parallel=True, fastmath=FASTMATH, cache=True)
-def add_pair_forces(x, start, count, index, clusters, stripes, colours, A, s, r_cut, f_shift, u_shift, f, e):
-    """Add all pair forces (and half pair energies into ``e`` unless None) of a cluster half list to ``f``.
+def add_pair_forces(x, start, count, index, order, stripes, colours, A, s, r_cut, f_shift, u_shift, f, e):
+    """Add all pair forces (and half pair energies into ``e`` unless None) of a half list to ``f``.
 
-    ``x``, ``f`` and ``e`` have their rows in the list's order (its
-    ``presorted`` build). The stripes of one colour write disjoint berries
-    (see :mod:`.neighbors`) and run in parallel, the colours one after the
-    other; each stripe's clusters are taken in order, so every sum is formed
-    in the same order for any number of threads. Without energies the pair
-    arithmetic is float32 (module docstring).
+    The stripes of one colour write disjoint berries (see
+    :mod:`.neighbors`) and run in parallel, the colours one after the other;
+    each stripe's berries are taken in the list's order, in groups of
+    :data:`GROUP`, so every sum is formed in the same order for any number of
+    threads. Without energies the pair arithmetic is float32 (module docstring).
     """
     n_stripes = stripes.size - 1
     for c in range(colours):
         for q in prange((n_stripes - c + colours - 1) // colours):
             k = c + q * colours
-            width = PAD
-            for cl in range(stripes[k], stripes[k + 1]):
-                width = max(width, (count[cl] + PAD - 1) // PAD * PAD)
+            width = 0
+            for p0 in range(stripes[k], stripes[k + 1], GROUP):
+                pairs = 0
+                for p in range(p0, min(p0 + GROUP, stripes[k + 1])):
+                    pairs += count[order[p]]
+                width = max(width, pairs)
             bx = separation_buffer(width, e)
             by = separation_buffer(width, e)
-            rx = separation_buffer(width, e)
-            ry = separation_buffer(width, e)
-            ru = np.empty(width if e is not None else 0)
-            for cl in range(stripes[k], stripes[k + 1]):
-                _cluster_pair_forces(
-                    cl, x, clusters, start, count, index, A, s, r_cut, f_shift, u_shift, f, e, bx, by, rx, ry, ru
+            bu = np.empty(width if e is not None else 0)
+            for p0 in range(stripes[k], stripes[k + 1], GROUP):
+                p1 = min(p0 + GROUP, stripes[k + 1])
+                _group_pair_forces(
+                    p0, p1, x, start, count, index, order, A, s, r_cut, f_shift, u_shift, f, e, bx, by, bu
                 )
 
 
@@ -289,26 +264,11 @@ def cut_forces(x, nl: NeighborList, A, s, r_cut, f_shift, u_shift, B, boom_radiu
     """Forces into ``f`` (and per-berry energies into ``e`` unless None) from the half list ``nl``.
 
     ``e`` None skips the energies (pruned at compile time: a run-time energy
-    flag alone cost ~15 % of the force pass). Rows of ``x`` in any order:
-    where the list was not built on rows in its own order, they are permuted
-    into it and the results back.
+    flag alone cost ~15 % of the force pass).
     """
-    if nl.presorted:
-        _sorted_cut_forces(x, nl, A, s, r_cut, f_shift, u_shift, B, boom_radius, f, e)
-        return
-    rows = np.take(x, nl.order, axis=0)
-    f_rows, e_rows = np.empty_like(rows), None if e is None else np.empty(len(rows))
-    _sorted_cut_forces(rows, nl, A, s, r_cut, f_shift, u_shift, B, boom_radius, f_rows, e_rows)
-    f[nl.order] = f_rows
-    if e is not None:
-        e[nl.order] = e_rows
-
-
-def _sorted_cut_forces(x, nl, A, s, r_cut, f_shift, u_shift, B, boom_radius, f, e):
-    """:func:`cut_forces` on rows in the list's order."""
     init_boom(x, s, B, boom_radius, f, e)
     add_pair_forces(
-        x, nl.start, nl.count, nl.index, nl.clusters, nl.stripes, nl.colours, A, s, r_cut, f_shift, u_shift, f, e
+        x, nl.start, nl.count, nl.index, nl.order, nl.stripes, nl.colours, A, s, r_cut, f_shift, u_shift, f, e
     )
 
 

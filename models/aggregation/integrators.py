@@ -129,7 +129,7 @@ def _advance(
     start,
     count,
     index,
-    clusters,
+    order,
     stripes,
     colours,
     A,
@@ -166,7 +166,7 @@ def _advance(
         if not m <= lim2:
             done, stale = k, True
             break
-        add_pair_forces(cur, start, count, index, clusters, stripes, colours, A, s, r_cut, f_shift, u_shift, f, None)
+        add_pair_forces(cur, start, count, index, order, stripes, colours, A, s, r_cut, f_shift, u_shift, f, None)
         if k == nsteps - 1:
             _kick(v, f, 0.5 * dt)
         else:
@@ -187,10 +187,8 @@ def _boom_at(r0, r1, t_shrink, t):
 class Dynamics:
     """State (x, v, F, t) of N berries under the model, advanced by the schemes above.
 
-    Rows are kept in the neighbour list's cell order (re-sorted at each
-    rebuild: the fused step's kernels take the list's rows as they are, and
-    memory is read in order); ``ids[k]`` is the original index of row k and
-    :meth:`positions` returns the original order.
+    Rows are kept sorted by cell for memory locality; ``ids[k]`` is the
+    original index of row k and :meth:`positions` returns the original order.
 
     Parameters
     ----------
@@ -199,16 +197,18 @@ class Dynamics:
     forcefield : ForceField
     boom : Boom
     scheme : {"exp-verlet", "baoab"}
+    sort : bool
+        Reorder rows by cell at each list rebuild (round-off-level effect only).
     """
 
-    def __init__(self, x, v, forcefield: ForceField, boom: Boom, scheme="exp-verlet", t0=0.0):
+    def __init__(self, x, v, forcefield: ForceField, boom: Boom, scheme="exp-verlet", sort=True, t0=0.0):
         if scheme not in SCHEMES:
             raise ValueError(f"scheme={scheme!r}: choose one of {sorted(SCHEMES)}")
         self.x = np.array(x, dtype=float, order="C")
         self.v = np.array(v, dtype=float, order="C")
         self.ids = np.arange(len(self.x))
         self.scratch = np.empty_like(self.x)  # second position buffer of the fused step
-        self.ff, self.boom, self.scheme = forcefield, boom, SCHEMES[scheme]
+        self.ff, self.boom, self.scheme, self.sort = forcefield, boom, SCHEMES[scheme], sort
         self.t = float(t0)
         self.steps = 0
         self.f = None
@@ -226,12 +226,13 @@ class Dynamics:
 
     def rebuild(self):
         """Rebuild the neighbour list at the current positions (sorting rows by cell first)."""
-        p = self.ff.nlist.cell_sort(self.x)
-        # np.take: ~4x faster than fancy indexing x[p] of (N, 2) rows at N = 1e6
-        self.x, self.v, self.ids = (np.take(a, p, axis=0) for a in (self.x, self.v, self.ids))
-        if self.f is not None:
-            self.f = np.take(self.f, p, axis=0)
-        self.ff.nlist.build(self.x, presorted=True)
+        if self.sort:
+            p = self.ff.nlist.cell_sort(self.x)
+            # np.take: ~4x faster than fancy indexing x[p] of (N, 2) rows at N = 1e6
+            self.x, self.v, self.ids = (np.take(a, p, axis=0) for a in (self.x, self.v, self.ids))
+            if self.f is not None:
+                self.f = np.take(self.f, p, axis=0)
+        self.ff.nlist.build(self.x, presorted=self.sort)
 
     def positions(self) -> np.ndarray:
         """Positions in the original order of the berries."""
@@ -260,7 +261,7 @@ class Dynamics:
                 nl.start,
                 nl.count,
                 nl.index,
-                nl.clusters,
+                nl.order,
                 nl.stripes,
                 nl.colours,
                 *ff.args,
@@ -335,7 +336,7 @@ class Dynamics:
             nl.start,
             nl.count,
             nl.index,
-            nl.clusters,
+            nl.order,
             nl.stripes,
             nl.colours,
             *ff.args,

@@ -1,40 +1,29 @@
 """Cell lists and Verlet neighbour lists with a skin (numba, both cores).
 
-A :class:`NeighborList` stores neighbours closer than ``r_list = r_cut +
-skin`` at the positions where it was built, in one of two kinds. A *full*
-list (``half=False``; the placement's soft discs) holds, for every berry, all
-of them: the neighbours of ``i`` are ``index[start[i]:start[i] + count[i]]``.
-A *half* list (``half=True``; the force field) is a list of *clusters*
-(the GROMACS nbnxm idea, Pall & Hess 2013, in 2D): up to :data:`LANES`
-consecutive berries of the cell order, and each cluster's list
-``index[start[c]:start[c] + count[c]]`` holds the berries after the
-cluster's first (positions in ``order``) closer than ``r_list`` to the
-cluster's bounding box, its own later berries first. Every pair closer than
-``r_list`` is then taken exactly once by the force loop (cluster berry
-``lane`` takes the entries from ``lane`` on), which reads one index per
-listed berry and cluster instead of one per pair; the price is the pairs
-between the box's reach and each berry's own (~48 evaluated per berry
-against ~19 within ``r_list`` at the paper's density). The runs are written
-in one pass, in fixed chunks, each chunk's runs back to back, so the force
-loop reads the list as a nearly compact array with no compaction pass. A
-list stays exact for the pair force with cut ``r_cut`` while no berry has
-moved more than ``skin / 2`` since it was built.
+A :class:`NeighborList` stores, for every berry, others closer than
+``r_list = r_cut + skin`` at the positions where it was built, in one of two
+kinds. A *full* list (``half=False``; the placement's soft discs) holds all
+of them; a *half* list (``half=True``; the force field) holds each pair once,
+so the force loop computes each pair once and applies it to both berries
+(Newton's third law). Either way the neighbours of ``i`` are
+``index[start[i]:start[i] + count[i]]``. The runs are written in one pass, in
+fixed chunks of berries, each chunk's runs back to back, so the force loop
+reads the list as a nearly compact array (~1.8x faster than from per-berry
+slots) with no compaction pass. It stays exact for the pair force
+with cut ``r_cut`` while no berry has moved more than ``skin / 2`` since then.
 
 Half list and stripes: cells of edge ``cell_size`` are binned row by row
-(``order`` lists the berries by cell, row-major, by x within a cell, so
-each cell row runs left to right and a cluster is a compact patch of it); a
-cluster's list holds later berries of its own cell row and berries of the
-``reach`` cell rows above, so a cell row (a *stripe*) receives pair forces
-only from itself and the ``reach`` stripes below it. Stripes of one of the
-``reach + 1`` colours (stripe index mod ``reach + 1``) never write the same
-berry and run in parallel, colour after colour; each berry's force is
+(``order`` lists the berries by cell, row-major); a berry's half list holds
+the later berries of its own cell row within ``reach`` cells and all berries
+of the ``reach`` cell rows above, so a cell row (a *stripe*) receives pair
+forces only from itself and the ``reach`` stripes below it. Stripes of one
+of the ``reach + 1`` colours (stripe index mod ``reach + 1``) never write the
+same berry and run in parallel, colour after colour; each berry's force is
 summed in a fixed order whatever the number of threads.
 
-Each list is filled by one thread in a fixed order, so the lists and every
-force built on them do not depend on the number of threads. A different
-cell size or skin changes the clusters, so the float32 pass of the dynamics
-(:mod:`.forces`) changes at float32 round-off (2e-7 R in positions after
-200 steps, tested), the float64 pass at float64 round-off.
+Each berry's list is filled by one thread in a fixed order, so the lists and
+every force built on them do not depend on the number of threads; a
+different cell size only reorders a list, changing force sums by round-off.
 """
 
 from __future__ import annotations
@@ -72,18 +61,25 @@ FILL_CHUNKS = 256
 
 
 @njit(cache=True)
-def _capacity(cell, start, ncx, ncy, reach):
-    """Offsets of per-berry slots of the full list: each berry's block of (2 reach + 1)^2 cells bounds its list."""
+def _capacity(cell, start, members, ncx, ncy, reach, half):
+    """Offsets of per-berry slots, in the fill's order, bounding each berry's list.
+
+    Full list (rows in order): the berry's block of (2 reach + 1)^2 cells;
+    half list (in ``members`` order): the later berries of its cell row's
+    block and the (2 reach + 1) wide blocks of the ``reach`` rows above.
+    """
     n = cell.shape[0]
     cap = np.zeros(n + 1, np.int64)
-    for i in range(n):
+    for p in range(n):
+        i = members[p] if half else p
         cx = cell[i] % ncx
         cy = cell[i] // ncx
         c = 0
-        for oy in range(max(cy - reach, 0), min(cy + reach + 1, ncy)):
+        for oy in range(cy if half else max(cy - reach, 0), min(cy + reach + 1, ncy)):
             row = oy * ncx
-            c += start[row + min(cx + reach + 1, ncx)] - start[row + max(cx - reach, 0)]
-        cap[i + 1] = cap[i] + c
+            lo = p + 1 if half and oy == cy else start[row + max(cx - reach, 0)]
+            c += start[row + min(cx + reach + 1, ncx)] - lo
+        cap[p + 1] = cap[p] + c
     return cap
 
 
@@ -117,113 +113,34 @@ def _fill(x, cell, start, members, ncx, ncy, reach, r2max, cap, index, first, co
             count[i] = k - first[i]
 
 
-#: berries per cluster of the half list: the force loop takes a cluster's berries one after the other
-#: against its whole list (one vector loop over the shared list; 8 float32 lanes of AVX2)
-LANES = 8
-
-
-@njit(cache=True)
-def _sort_cells_by_x(x, start, members):
-    """Each cell's berries in ``members`` sorted by x in place (a stable insertion sort; ~10 per cell)."""
-    for c in range(start.size - 1):
-        for a in range(start[c] + 1, start[c + 1]):
-            m = members[a]
-            xm = x[m, 0]
-            b = a
-            while b > start[c] and x[members[b - 1], 0] > xm:
-                members[b] = members[b - 1]
-                b -= 1
-            members[b] = m
-
-
-def _clusters(rows):
-    """Clusters of at most :data:`LANES` consecutive berries of each stripe, from the stripes' offsets ``rows``.
-
-    Returns (clusters, stripes, stripe): the clusters' offsets in the cell
-    order (size C + 1), the stripes' offsets in clusters, and each cluster's stripe.
-    """
-    per = (np.diff(rows) + LANES - 1) // LANES
-    stripes = np.concatenate([[0], np.cumsum(per)])
-    stripe = np.repeat(np.arange(per.size), per)
-    first = np.repeat(rows[:-1], per) + LANES * (np.arange(stripes[-1]) - np.repeat(stripes[:-1], per))
-    return np.append(first, rows[-1]), stripes, stripe
-
-
 @njit(parallel=True, cache=True)
-def _boxes(x, members, clusters):
-    """Bounding box (x_lo, x_hi, y_lo, y_hi) of each cluster's berries."""
-    box = np.empty((clusters.size - 1, 4))
-    for c in prange(clusters.size - 1):
-        i = members[clusters[c]]
-        x_lo = x_hi = x[i, 0]
-        y_lo = y_hi = x[i, 1]
-        for p in range(clusters[c] + 1, clusters[c + 1]):
-            i = members[p]
-            x_lo, x_hi = min(x_lo, x[i, 0]), max(x_hi, x[i, 0])
-            y_lo, y_hi = min(y_lo, x[i, 1]), max(y_hi, x[i, 1])
-        box[c, 0], box[c, 1], box[c, 2], box[c, 3] = x_lo, x_hi, y_lo, y_hi
-    return box
+def _fill_half(x, cell, start, members, ncx, ncy, reach, r2max, cap, index, first, count):
+    """The half lists (see the module docstring) into ``index``, chunk by chunk in ``members`` order.
 
-
-@njit(inline="always", cache=True)
-def _candidates(box, c, p0, oy, cy, start, x0, cell_size, ncx, r_list):
-    """Positions [lo, hi) in the cell order of cell row ``oy`` within ``r_list`` of cluster ``c``'s box in x.
-
-    In the cluster's own row ``cy`` only the berries after its first
-    (position ``p0``), so its own later berries come first.
+    As :func:`_fill`, but a pair is kept only by the berry that comes first in
+    the cell order when both lie in one cell row, else by the lower row's
+    berry: each pair once, and about half the candidates scanned.
     """
-    row = oy * ncx
-    lo = start[row + min(max(int((box[c, 0] - r_list - x0) / cell_size), 0), ncx - 1)]
-    hi = start[row + min(max(int((box[c, 1] + r_list - x0) / cell_size), 0), ncx - 1) + 1]
-    if oy == cy:
-        lo = max(lo, p0 + 1)
-    return lo, max(hi, lo)
-
-
-@njit(cache=True)
-def _cluster_capacity(box, clusters, stripe, start, x0, cell_size, ncx, ncy, reach, r_list):
-    """Offsets of per-cluster slots bounding each cluster's list (all its candidates)."""
-    cap = np.zeros(clusters.size, np.int64)
-    for c in range(clusters.size - 1):
-        cy = stripe[c]
-        k = 0
-        for oy in range(cy, min(cy + reach + 1, ncy)):
-            lo, hi = _candidates(box, c, clusters[c], oy, cy, start, x0, cell_size, ncx, r_list)
-            k += hi - lo
-        cap[c + 1] = cap[c] + k
-    return cap
-
-
-@njit(parallel=True, cache=True)
-def _fill_clusters(
-    x, members, box, clusters, stripe, start, x0, cell_size, ncx, ncy, reach, r_list, cap, index, first, count
-):
-    """The cluster half lists (module docstring) into ``index``, chunk by chunk of clusters.
-
-    A berry is listed for a cluster if it is closer than ``r_list`` to the
-    cluster's bounding box (so to every berry the cluster's berries are
-    within ``r_list`` of) and comes after the cluster's first berry in the
-    cell order; entries are positions in the cell order. The cluster's own
-    later berries are its first entries. Written as :func:`_fill`.
-    """
-    n_cl = clusters.size - 1
-    r2max = r_list * r_list
+    n = x.shape[0]
     for ch in prange(FILL_CHUNKS):
-        lo_c = ch * n_cl // FILL_CHUNKS
-        k = cap[lo_c]
-        for c in range(lo_c, (ch + 1) * n_cl // FILL_CHUNKS):
-            x_lo, x_hi, y_lo, y_hi = box[c, 0], box[c, 1], box[c, 2], box[c, 3]
-            cy = stripe[c]
-            first[c] = k
+        lo = ch * n // FILL_CHUNKS
+        k = cap[lo]
+        for p in range(lo, (ch + 1) * n // FILL_CHUNKS):
+            i = members[p]
+            cx = cell[i] % ncx
+            cy = cell[i] // ncx
+            xi, yi = x[i, 0], x[i, 1]
+            first[i] = k
             for oy in range(cy, min(cy + reach + 1, ncy)):
-                lo, hi = _candidates(box, c, clusters[c], oy, cy, start, x0, cell_size, ncx, r_list)
-                for m in range(lo, hi):
+                row = oy * ncx
+                lo_m = p + 1 if oy == cy else start[row + max(cx - reach, 0)]
+                for m in range(lo_m, start[row + min(cx + reach + 1, ncx)]):
                     j = members[m]
-                    ex = max(max(x_lo - x[j, 0], x[j, 0] - x_hi), 0.0)
-                    ey = max(max(y_lo - x[j, 1], x[j, 1] - y_hi), 0.0)
-                    index[k] = m  # written always, kept only if close: no unpredictable branch
-                    k += ex * ex + ey * ey < r2max
-            count[c] = k - first[c]
+                    dx = xi - x[j, 0]
+                    dy = yi - x[j, 1]
+                    index[k] = j  # written always, kept only if close: no unpredictable branch
+                    k += dx * dx + dy * dy < r2max
+            count[i] = k - first[i]
 
 
 @njit(parallel=True, cache=True)
@@ -243,42 +160,35 @@ def max_displacement2(x, x_ref, n_chunks):
 
 
 @njit(inline="always", cache=True)
-def _close_pairs_of(x, order, clusters, start, count, index, r2max, c, out, k):
-    """The pairs (i, j), i < j, of cluster ``c``'s list closer than sqrt(r2max) into ``out`` from row ``k``
-    (only counted where ``out`` is None); returns the row after them.
-
-    ``x`` in its caller's order, ``order`` the berries by cell (the list's entries are positions in it).
-    """
-    run = index[start[c] : start[c] + count[c]]
-    for lane in range(clusters[c + 1] - clusters[c]):
-        i = order[clusters[c] + lane]
-        for m in range(lane, run.size):  # the cluster's later berries, then all the others
-            j = order[run[m]]
-            if (x[i, 0] - x[j, 0]) ** 2 + (x[i, 1] - x[j, 1]) ** 2 < r2max:
-                if out is not None:
-                    out[k, 0] = min(i, j)
-                    out[k, 1] = max(i, j)
-                k += 1
-    return k
+def _close_later(x, i, j, r2max, half):
+    """Whether the listed pair (i, j) is counted (j > i, or any j of a half list) and closer than sqrt(r2max)."""
+    return (half | (j > i)) & ((x[i, 0] - x[j, 0]) ** 2 + (x[i, 1] - x[j, 1]) ** 2 < r2max)
 
 
 @njit(parallel=True, cache=True)
-def _pairs_within(x, order, clusters, start, count, index, r2max, n_chunks):
-    """All pairs (i, j), i < j, of the cluster lists closer than sqrt(r2max); two passes over fixed chunks."""
-    n_cl = clusters.size - 1
+def _pairs_within(x, start, count, index, r2max, half, n_chunks):
+    """Pairs (i, j), i < j, of the list closer than sqrt(r2max); two passes over fixed chunks (deterministic)."""
+    n = x.shape[0]
     offset = np.zeros(n_chunks + 1, np.int64)
-    for ch in prange(n_chunks):
+    for c in prange(n_chunks):
         k = 0
-        for c in range(ch * n_cl // n_chunks, (ch + 1) * n_cl // n_chunks):
-            k = _close_pairs_of(x, order, clusters, start, count, index, r2max, c, None, k)
-        offset[ch + 1] = k
-    for ch in range(n_chunks):
-        offset[ch + 1] += offset[ch]
+        for i in range(c * n // n_chunks, (c + 1) * n // n_chunks):
+            run = index[start[i] : start[i] + count[i]]
+            for m in range(run.size):
+                k += _close_later(x, i, run[m], r2max, half)
+        offset[c + 1] = k
+    for c in range(n_chunks):
+        offset[c + 1] += offset[c]
     out = np.empty((offset[n_chunks], 2), np.int64)
-    for ch in prange(n_chunks):
-        k = offset[ch]
-        for c in range(ch * n_cl // n_chunks, (ch + 1) * n_cl // n_chunks):
-            k = _close_pairs_of(x, order, clusters, start, count, index, r2max, c, out, k)
+    for c in prange(n_chunks):
+        k = offset[c]
+        for i in range(c * n // n_chunks, (c + 1) * n // n_chunks):
+            run = index[start[i] : start[i] + count[i]]
+            for m in range(run.size):
+                if _close_later(x, i, run[m], r2max, half):
+                    out[k, 0] = min(i, run[m])
+                    out[k, 1] = max(i, run[m])
+                    k += 1
     return out
 
 
@@ -378,14 +288,11 @@ class NeighborList:
         of full-size cells built fastest here). Cells are enlarged when the
         berries spread over more than ~4 N cells.
     half : bool
-        Each pair once, as cluster lists in stripes of ``colours = reach + 1`` colours (module docstring).
+        Each pair once, in stripes of ``colours = reach + 1`` colours (module docstring).
 
-    After :meth:`build`: ``start``, ``count``, ``index`` (the runs: of each
-    berry for a full list, of each cluster for a half list), ``x_ref``; for a
-    half list also ``order`` (berries by cell, row-major, by x within a cell;
-    the half list's entries are positions in it), ``presorted`` (whether
-    ``order`` is the identity), ``clusters`` (offsets of the clusters in
-    ``order``), ``stripes`` (offsets of the cell rows in clusters), ``colours``.
+    After :meth:`build`: ``start``, ``count``, ``index`` (the runs), ``order``
+    (berries by cell, row-major), ``stripes`` (offsets of the cell rows in
+    ``order``), ``colours``.
     """
 
     def __init__(self, r_cut: float, skin: float = 0.5, cell_size: float | None = None, half: bool = False):
@@ -399,64 +306,48 @@ class NeighborList:
             raise ValueError(f"cell_size={cell_size} must be positive")
         self.half = bool(half)
         self.builds = 0
-        self.start = self.count = self.index = self.x_ref = self.order = self.stripes = self.clusters = None
+        self.start = self.count = self.index = self.x_ref = self.order = self.stripes = None
         self.colours = 1
-        self.presorted = False
         self._binned = None  # the last cell_sort's binning, for a presorted build
 
     def cell_sort(self, x: np.ndarray) -> np.ndarray:
         """Permutation putting the rows of ``x`` in this list's cell order (rebuilding there reads memory in order).
 
-        Half list: its own cell order (row-major cells, by x within a cell:
-        the stripes become consecutive rows, the force loop streams through
-        memory), and the binning is kept for ``build(x[p], presorted=True)``,
-        which then skips binning again; full list: :func:`cell_order`.
+        Half list: its own row-major cell order (the stripes become
+        consecutive rows, the force loop streams through memory), and the
+        binning is kept for ``build(x[p], presorted=True)``, which then skips
+        binning again; full list: :func:`cell_order`.
         """
         if not self.half:
             return cell_order(x, self.cell_size)
         grid = _grid(x, self.cell_size, 4 * len(x) + 16)
-        _, start, members = _bin(x, *grid)
-        _sort_cells_by_x(x, start, members)
-        self._binned = (grid, start)
+        cell, start, members = _bin(x, *grid)
+        self._binned = (grid, cell[members], start)
         return members
 
     def build(self, x: np.ndarray, presorted: bool = False) -> None:
         """(Re)build the list at positions ``x`` (shape (N, 2), float64, C order).
 
-        ``presorted`` (half list): ``x`` is the last :meth:`cell_sort`'s input
-        permuted by its result, so its binning is reused (cells in order, no
-        second sort) and ``order`` is the identity.
+        ``presorted``: ``x`` is the last :meth:`cell_sort`'s input permuted by
+        its result, so its binning is reused (cells in order, no second sort).
         """
         n = len(x)
         kept, self._binned = self._binned, None
-        self.presorted = presorted and self.half and kept is not None and kept[1][-1] == n
-        if self.presorted:
-            (origin, size, ncx, ncy), start = kept
+        if presorted and kept is not None and len(kept[1]) == n:
+            (origin, size, ncx, ncy), cell, start = kept
             members = np.arange(n)
         else:
             origin, size, ncx, ncy = _grid(x, self.cell_size, 4 * n + 16)
             cell, start, members = _bin(x, origin, size, ncx, ncy)
         reach = int(np.ceil(self.r_list / size))
-        if self.half:
-            if not self.presorted:
-                _sort_cells_by_x(x, start, members)
-            clusters, stripes, stripe = _clusters(start[::ncx])
-            box = _boxes(x, members, clusters)
-            geometry = (start, origin[0], size, ncx, ncy, reach, self.r_list)
-            cap = _cluster_capacity(box, clusters, stripe, *geometry)
-            rows = len(clusters) - 1
-        else:
-            cap = _capacity(cell, start, ncx, ncy, reach)
-            rows = n
+        cap = _capacity(cell, start, members, ncx, ncy, reach, self.half)
         index = self._buffer("_index", cap[-1])
-        first = np.empty(rows, np.int64)
-        count = np.empty(rows, np.int64)
-        if self.half:
-            _fill_clusters(x, members, box, clusters, stripe, *geometry, cap, index, first, count)
-            self.order, self.clusters, self.stripes, self.colours = members, clusters, stripes, reach + 1
-        else:
-            _fill(x, cell, start, members, ncx, ncy, reach, self.r_list**2, cap, index, first, count)
+        first = np.empty(n, np.int64)
+        count = np.empty(n, np.int64)
+        fill = _fill_half if self.half else _fill
+        fill(x, cell, start, members, ncx, ncy, reach, self.r_list**2, cap, index, first, count)
         self.start, self.count, self.index, self.x_ref = first, count, index, x.copy()
+        self.order, self.stripes, self.colours = members, start[::ncx].copy(), reach + 1
         self.builds += 1
 
     def _buffer(self, name: str, size: int) -> np.ndarray:
@@ -476,20 +367,18 @@ class NeighborList:
         return max_displacement2(x, self.x_ref, 64)
 
     def pairs_within(self, x: np.ndarray, r: float) -> np.ndarray:
-        """All pairs (i, j), i < j, closer than ``r`` <= r_cut at positions ``x``, shape (P, 2) (half list).
+        """All pairs (i, j), i < j, closer than ``r`` <= r_cut at positions ``x``, shape (P, 2).
 
         Raises
         ------
         ValueError
-            If ``r`` exceeds the cut, the list is not valid at ``x`` or is a full list.
+            If ``r`` exceeds the cut or the list is not valid at ``x``.
         """
-        if not self.half:
-            raise ValueError("pairs_within needs a half list")
         if r > self.r_cut:
             raise ValueError(f"r={r} beyond the list's cut-off {self.r_cut}")
         if not self.valid_for(x):
             raise ValueError("neighbour list is stale for these positions: rebuild it first")
-        return _pairs_within(x, self.order, self.clusters, self.start, self.count, self.index, float(r) ** 2, 64)
+        return _pairs_within(x, self.start, self.count, self.index, float(r) ** 2, self.half, 64)
 
     def valid_for(self, x: np.ndarray) -> bool:
         """Whether the list is still exact at positions ``x``."""

@@ -109,7 +109,7 @@ def simulate(
     tol : float
         Adaptive mode: RMS local error allowed per step in (x, v) (R, R / tau).
     skin, cell_size : float
-        Neighbour list parameters (results independent of them to float32 round-off of the pair pass).
+        Neighbour list parameters (results independent of them to round-off).
     velocities : array_like, shape (N, 2), optional
         Initial velocities (default rest).
     observe_every : float, optional
