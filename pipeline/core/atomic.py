@@ -128,5 +128,19 @@ def write_output(path: str | Path, content: Any) -> Path:
 
 
 def write_outputs(out_dir: str | Path, outputs: dict) -> list[Path]:
-    """:func:`write_output` of each ``name -> content`` of ``outputs`` into ``out_dir``; the paths."""
-    return [write_output(Path(out_dir) / name, content) for name, content in outputs.items()]
+    """:func:`write_output` of each ``name -> content`` of ``outputs`` into ``out_dir``; the paths.
+
+    The videos (contents with a ``write_video`` method) are encoded in a second thread while the
+    other outputs (figures) are drawn in this one: the encoder and OpenCV's drawing release the
+    GIL, matplotlib holds it, so the two overlap on a second core. An error of either is raised
+    here, after both are done.
+    """
+    from concurrent.futures import ThreadPoolExecutor
+
+    out_dir = Path(out_dir)
+    videos = {n: c for n, c in outputs.items() if hasattr(c, "write_video") and not callable(c)}
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        encoded = [pool.submit(write_output, out_dir / name, content) for name, content in videos.items()]
+        written = {n: write_output(out_dir / n, c) for n, c in outputs.items() if n not in videos}
+        written |= {name: job.result() for name, job in zip(videos, encoded)}
+    return [written[name] for name in outputs]

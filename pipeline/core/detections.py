@@ -42,12 +42,13 @@ class Detections:
 
         out_dir = Path(out_dir)
         write_csv(out_dir / "detections.csv", self.table)
-        write_outputs(out_dir, self.outputs)
         info = {"meta": self.meta, "warnings": self.warnings, "runtime_s": self.runtime_s}
         (out_dir / KEPT_FILE).unlink(missing_ok=True)
+        outputs = dict(self.outputs)
         if frames and self.kept_frames is not None and self.kept_frames.frames:
-            write_outputs(out_dir, {KEPT_FILE: self.kept_frames})
+            outputs[KEPT_FILE] = self.kept_frames  # encoded while the outputs' figures are drawn
             info["kept_frames"] = self.kept_frames.facts()
+        write_outputs(out_dir, outputs)
         write_json(out_dir / "detections.json", info)
 
     @classmethod
