@@ -39,15 +39,19 @@ class Blob:
     touches_edge: bool  # the region reaches the border of the searched window
 
 
-def _background(img: np.ndarray, max_samples: int = 1024) -> tuple[float, float]:
-    """Robust level and noise (median, :func:`robust_sigma` + 0.5) of a map, from a regular subsample.
+def _sample(img: np.ndarray, max_samples: int = 1024) -> np.ndarray:
+    """A regular subsample of a map, about ``max_samples`` values (a view)."""
+    stride = max(1, int(np.sqrt(img.size / max_samples)))
+    return img[::stride, ::stride]
+
+
+def _background(img: np.ndarray) -> tuple[float, float]:
+    """Robust level and noise (median, :func:`robust_sigma` + 0.5) of a map, from :func:`_sample`.
 
     The berry covers a small part of the map, so it does not move the median.
     """
-    stride = max(1, int(np.sqrt(img.size / max_samples)))
-    sample = img[::stride, ::stride]
-    level = float(median(sample))
-    return level, robust_sigma(sample) + 0.5
+    sample = _sample(img)
+    return float(median(sample)), robust_sigma(sample) + 0.5
 
 
 #: 4-neighbourhood structuring element: two dilations by it reach the pixels within city-block distance 2
@@ -93,22 +97,23 @@ def find_blob(
         at_peak = int(labels.flat[int(np.argmax(smooth))])
         best = at_peak if at_peak in ok else ok[int(np.argmax(stats[ok, cv2.CC_STAT_AREA]))]
     x0, y0, w, h = stats[best, :4]
-    # interior level from the region itself, then the half-level contour again
-    region = labels == best
-    interior = float(median(smooth[region]))
-    level = bg + 0.5 * (interior - bg)
     pad = 3
     ys0, xs0 = max(y0 - pad, 0), max(x0 - pad, 0)
     ys1, xs1 = min(y0 + h + pad, red.shape[0]), min(x0 + w + pad, red.shape[1])
+    # interior level from the region itself (inside its padded bounding box: the same values in the same
+    # order as over the whole window, at a fraction of the cost), then the half-level contour again
+    region = labels[ys0:ys1, xs0:xs1] == best
+    interior = float(median(smooth[ys0:ys1, xs0:xs1][region]))
+    level = bg + 0.5 * (interior - bg)
     sub = red[ys0:ys1, xs0:xs1]
-    core = fill_holes(region[ys0:ys1, xs0:xs1])
+    core = fill_holes(region)
     near = cv2.dilate(core.view(np.uint8), CROSS, iterations=2).view(bool)
     if luma is None:
         weight = np.clip((sub - bg) / max(interior - bg, 1e-6), 0.0, 1.0)
     else:
         lsub = luma[ys0:ys1, xs0:xs1]
         y_b = float(median(lsub[core])) if core.any() else float(median(lsub))
-        y_w = _background(luma)[0]
+        y_w = float(median(_sample(luma)))  # the water's level (its noise is not needed)
         q = np.clip(sub, bg, interior)
         weight = y_w * (q - bg) / np.maximum(y_b * (interior - q) + y_w * (q - bg), 1e-6)
     weight = weight * near
