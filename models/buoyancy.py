@@ -49,6 +49,28 @@ def density_ratio_derivative(h_over_R):
     return scalar_or_array(-0.75 * x * (2.0 - x))
 
 
+def density_ratio_error(h_over_R, h_over_R_err):
+    """The error of rho_c/rho_f = f(h/R) (the cubic above) from h/R's error, through the cubic itself.
+
+    f is monotone (falling) on [0, 2] and flat at both ends (f' = -3/4 x (2 - x)
+    vanishes at x = 0 and 2), so near an end the linear |f'| err misses most of
+    interval: at h/R = 1.87 +- 0.34 it gives 0.062 where f(1.53) - f(1.87) is
+    0.128 (and f(1.19) - f(1.87) 0.347). The density's two-sigma interval is the image of h/R's,
+    [f(min(x + 2 err, 2)), f(max(x - 2 err, 0))]; returned is half its wider
+    side from f(x), max(f(x - 2 err) - f(x), f(x) - f(x + 2 err)) / 2 (ends
+    clipped to [0, 2]), which is |f'(x)| err for a small err. Dimensionless;
+    ``h_over_R`` in [0, 2], ``h_over_R_err`` >= 0.
+    """
+    x = np.asarray(h_over_R, dtype=float)
+    e = np.asarray(h_over_R_err, dtype=float)
+    if not np.all(np.isfinite(e)) or np.any(e < 0):
+        raise ValueError(f"h_over_R_err must be finite and >= 0, got {h_over_R_err!r}")
+    centre = np.asarray(density_ratio_from_cap(x))
+    lo = np.asarray(density_ratio_from_cap(np.minimum(x + 2.0 * e, 2.0)))  # f falls: the upper h/R end
+    hi = np.asarray(density_ratio_from_cap(np.maximum(x - 2.0 * e, 0.0)))
+    return scalar_or_array(0.5 * np.maximum(hi - centre, centre - lo))
+
+
 def cap_height_derivative(density_ratio):
     """d(h/R)/d(rho_c/rho_f) = -4 / (3 x (2 - x)) at x = h/R(rho); infinite at rho = 0 and 1."""
     x = np.asarray(cap_height_ratio(density_ratio), dtype=float)

@@ -74,6 +74,7 @@ from models._validate import positive, scalar_or_array
 from models.buoyancy import cap_height_derivative as cap_height_derivative  # the cubic, re-exported
 from models.buoyancy import cap_height_ratio as cap_height_ratio
 from models.buoyancy import density_ratio_derivative as density_ratio_derivative
+from models.buoyancy import density_ratio_error as density_ratio_error
 from models.buoyancy import density_ratio_from_cap as density_ratio_from_cap
 from models.constants import STANDARD_GRAVITY
 

@@ -76,6 +76,28 @@ def test_round_trip_and_vectorised():
     assert floating.cap_height_ratio(0.0) == pytest.approx(2.0) and floating.cap_height_ratio(1.0) == 0.0
 
 
+def test_density_error_goes_through_the_cubic():
+    # a small error: the linear step |f'| err
+    assert floating.density_ratio_error(0.8, 1e-4) == pytest.approx(
+        abs(floating.density_ratio_derivative(0.8)) * 1e-4, rel=1e-3
+    )
+    # POV-Ray float floor 60009 (camera 1 cm below): h/R 1.875 +- 0.336 for 1.223, h/R z +1.94; the
+    # cubic is flat at 2, so the linear error (0.059) put the density's truth (0.336 for 0.012) at z -5.5
+    x, err, truth = 1.875, 0.336, 1.223
+    rho_err = floating.density_ratio_error(x, err)
+    z = (floating.density_ratio_from_cap(x) - floating.density_ratio_from_cap(truth)) / rho_err
+    assert abs(z) < 2.0
+    # half the wider side of the image of h/R +- 2 errors, the ends clipped to [0, 2]; vectorised
+    assert floating.density_ratio_error(2.0, 0.1) == pytest.approx(floating.density_ratio_from_cap(1.8) / 2)
+    assert floating.density_ratio_error(0.0, 0.1) == pytest.approx((1.0 - floating.density_ratio_from_cap(0.2)) / 2)
+    np.testing.assert_allclose(
+        floating.density_ratio_error(np.array([0.5, 1.9]), np.array([0.0, 0.05])),
+        [0.0, floating.density_ratio_from_cap(1.8) / 2 - floating.density_ratio_from_cap(1.9) / 2],
+    )
+    with pytest.raises(ValueError):
+        floating.density_ratio_error(1.0, -0.1)
+
+
 @pytest.mark.parametrize(
     "call",
     [

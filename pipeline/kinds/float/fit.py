@@ -4,7 +4,10 @@ Per berry (left to right):
 
 * ``density_ratio`` = (2 - h/R)^2 (1 + h/R) / 4, the paper's pure-buoyancy
   cubic (:func:`models.floating.density_ratio_from_cap`), with
-  ``density_ratio_err`` = |d rho / d(h/R)| * h_over_R_err;
+  ``density_ratio_err`` propagated through the cubic itself
+  (:func:`models.floating.density_ratio_error`: half the wider side of the
+  image of h/R +- 2 errors, |d rho / d(h/R)| * h_over_R_err for a small error;
+  the cubic is flat at h/R = 0 and 2, where the linear step misses most of it);
 * ``density_ratio_surface_tension``: the force balance with meniscus and
   contact-line force at the berry's Bond number and the scene's water
   temperature (:func:`models.floating.density_ratio_surface_tension`), for
@@ -207,7 +210,7 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
             notes.extend(unseen_meniscus_warning(hr, b["radius_px"], ell_px, b["meniscus_cover_px"]))
         if 0.0 <= hr <= 2.0:
             rho = float(floating.density_ratio_from_cap(hr))
-            rho_err = abs(float(floating.density_ratio_derivative(hr))) * hr_err
+            rho_err = float(floating.density_ratio_error(hr, hr_err))
             try:
                 rho_st, rho_st_err = surface_tension_density(
                     hr, hr_err, radius_m, radius_err, scene.water_temperature_c, theta, theta_err
