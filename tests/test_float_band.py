@@ -15,18 +15,21 @@ CAP, SUBMERGED = (150.0, 40.0, 50.0), (90.0, 35.0, 60.0)
 LEVEL, BAND_PX, ELL_PX = 180.0, 15.0, 15.0
 
 
-def _band_scene(radius: float, h_over_r: float, seed: int = 0, band_px: float = BAND_PX) -> np.ndarray:
+def _band_scene(
+    radius: float, h_over_r: float, seed: int = 0, band_px: float = BAND_PX, others: tuple = ()
+) -> np.ndarray:
     """RGB float32 image (360 x 640): air, a ``band_px`` band above the level in front of everything, water;
-    one berry at x = 320 whose cap shows above the band and whose lower part shows through the water."""
+    one berry at x = 320 whose cap shows above the band and whose lower part shows through the water, and
+    ``others`` (x, R, h/R) drawn alike."""
     h, w, k = 360, 640, 4  # drawn at 4x and shrunk: anti-aliased edges
     yy, xx = (np.mgrid[0 : h * k, 0 : w * k] + 0.5) / k - 0.5
-    cy = LEVEL + radius * (1.0 - h_over_r)
-    disc = (xx - 320.0) ** 2 + (yy - cy) ** 2 <= radius**2
     img = np.empty((h * k, w * k, 3))
     img[:] = AIR
     img[yy >= LEVEL] = WATER
-    img[disc & (yy < LEVEL)] = CAP
-    img[disc & (yy >= LEVEL)] = SUBMERGED
+    for x, r, hr in ((320.0, radius, h_over_r), *others):
+        disc = (xx - x) ** 2 + (yy - (LEVEL + r * (1.0 - hr))) ** 2 <= r**2
+        img[disc & (yy < LEVEL)] = CAP
+        img[disc & (yy >= LEVEL)] = SUBMERGED
     img[(yy >= LEVEL - band_px) & (yy < LEVEL)] = BAND
     img = cv2.resize(img, (w, h), interpolation=cv2.INTER_AREA)
     img = cv2.GaussianBlur(img, (0, 0), 0.7)
@@ -43,6 +46,20 @@ def test_short_cap_above_a_band(radius, h_over_r):
     assert fit.radius_vertical_px == pytest.approx(radius, abs=1.0)
     assert abs(fit.h_over_R - h_over_r) < 0.05
     assert abs(fit.h_over_R - h_over_r) < 3.0 * fit.h_over_R_err
+
+
+def test_water_beside_a_berry_is_not_a_hidden_neighbour():
+    # POV-Ray float check 50017: the water columns nearest a berry showed the submerged bodies of
+    # neighbours whose caps the surface band hides (no red region above the level), so the "water" colour
+    # beside it was theirs, its bottom was read at their bottom (225.5 px for 217) and h/R came out
+    # 0.77 +- 0.02 for 0.86; the columns showing red below the level are no clean water
+    # (here the bottom read 9 px low was refused as no outline and h/R came out 0.57 +- 0.09 for 0.70)
+    hidden = ((240.0, 30.0, 0.4), (400.0, 30.0, 0.4))  # caps 12 px tall, inside the 15 px band
+    _, fits, *_ = measure_frame(_band_scene(30.0, 0.7, others=hidden), ELL_PX, "band.png")
+    (fit,) = [f for f in fits if not isinstance(f, str)]
+    assert fit.radius_vertical_px == pytest.approx(30.0, abs=1.0)
+    assert abs(fit.h_over_R - 0.7) < 0.05
+    assert abs(fit.h_over_R - 0.7) < 3.0 * fit.h_over_R_err
 
 
 def test_convex_excess():

@@ -47,7 +47,9 @@ Per frame (image pixels, y down):
    propagate the circle covariance and the waterline's error at the berry,
    with the convexity of h/R in a poorly known R (:func:`convex_excess`). The
    berry's bottom seen through the water (:func:`submerged_bottom`, found
-   without the circle) gives the vertical semi-axis, which h/R is in wherever
+   without the circle, against the water of the clean columns that show no
+   red below the level, :func:`submerged_red_regions`: a neighbour whose cap
+   the surface band hides has no region above it) gives the vertical semi-axis, which h/R is in wherever
    it is seen; else the circle's R carries the berry's shape (``SHAPE_REL``).
 
 5. **Contact angle.** On the first frame, the water's top above the level in
@@ -129,6 +131,8 @@ OFF_LEVEL_ERR_BAND = 0.25
 #: glass meniscus): set on the ray-traced floor seeds 60000+ (0.74-1.07 with the camera level, 1.36-1.47 with it
 #: 1 cm below, where a band under sqrt(2) capillary lengths left the level 2.9 px off, h/R z +3.6)
 LEVEL_BAND_MAX_L = 1.1
+#: red seen this far (px) below the waterline is a berry through the water (the blurred surface lies above it)
+SUBMERGED_GAP_PX = 2.0
 #: the least colour contrast (RGB levels) of the submerged berry over the water below it
 MIN_SUBMERGED_CONTRAST = 20.0
 #: the submerged bottom: columns within this fraction of the visible cap's half-width (at most R) of the centre;
@@ -430,34 +434,65 @@ def find_waterline(
     return line, edges, top
 
 
-def find_berry_regions(img: np.ndarray, line: Waterline, min_area: int, where) -> list[np.ndarray]:
-    """Boolean masks of the red regions above the waterline (one per berry), left to right."""
-    h, w = img.shape[:2]
+def _redness_map(img: np.ndarray) -> np.ndarray:
+    """The shading-invariant redness 64 (Cr - Cb) / (Y + 16) of an RGB image, 3 x 3 box-smoothed (float32)."""
     ycc = cv2.cvtColor(np.clip(img, 0, 255).astype(np.float32), cv2.COLOR_RGB2YCrCb)
-    q = cv2.blur(redness(ycc[..., 0], ycc[..., 1], ycc[..., 2]), (3, 3))
-    yy, xx = np.mgrid[0:h, 0:w]
-    above = yy < line.y(xx) - 1.0
-    if above.sum() < 100:
-        raise CranberryError("the waterline is at the top of the image: no air above it to see berries in", where)
-    bg = float(np.median(q[above]))
-    sigma = robust_sigma(q[above]) + 0.5
-    strong = above & (q > bg + max(10.0 * sigma, 8.0))
+    return cv2.blur(redness(ycc[..., 0], ycc[..., 1], ycc[..., 2]), (3, 3))
+
+
+def _red_regions(q: np.ndarray, zone: np.ndarray, min_area: int) -> list[np.ndarray] | None:
+    """Boolean masks of the red regions of the boolean mask ``zone`` of the redness map ``q``, left to right;
+    None where nothing red stands out.
+
+    Levels from the zone itself: its median (the air, or the water) and robust
+    sigma; strongly red pixels stand out by max(10 sigma, 8); each connected
+    region of the zone above half way from the median to the strongly red
+    pixels' median is one region (holes filled: a specular highlight is not
+    red) if it has ``min_area`` pixels.
+    """
+    bg = float(np.median(q[zone]))
+    sigma = robust_sigma(q[zone]) + 0.5
+    strong = zone & (q > bg + max(10.0 * sigma, 8.0))
     if strong.sum() < min_area:
-        raise CranberryError("no berry found above the waterline (nothing red stands out from the air)", where)
+        return None
     interior = float(np.median(q[strong]))
-    mask = above & (q > bg + 0.5 * (interior - bg))
-    labels, _ = ndimage.label(mask)
+    labels, _ = ndimage.label(zone & (q > bg + 0.5 * (interior - bg)))
     regions = []
     for i, sl in enumerate(ndimage.find_objects(labels), start=1):
         if sl is None:
             continue
-        region = ndimage.binary_fill_holes(labels == i)  # the specular highlight is not red
+        region = ndimage.binary_fill_holes(labels == i)
         if region.sum() >= min_area:
             regions.append(region)
-    if not regions:
-        raise CranberryError("no berry found above the waterline (red regions too small)", where)
     regions.sort(key=lambda r: float(np.mean(np.nonzero(r)[1])))
     return regions
+
+
+def find_berry_regions(img: np.ndarray, line: Waterline, min_area: int, where) -> list[np.ndarray]:
+    """Boolean masks of the red regions above the waterline (one per berry), left to right."""
+    h, w = img.shape[:2]
+    yy, xx = np.mgrid[0:h, 0:w]
+    above = yy < line.y(xx) - 1.0
+    if above.sum() < 100:
+        raise CranberryError("the waterline is at the top of the image: no air above it to see berries in", where)
+    regions = _red_regions(_redness_map(img), above, min_area)
+    if regions is None:
+        raise CranberryError("no berry found above the waterline (nothing red stands out from the air)", where)
+    if not regions:
+        raise CranberryError("no berry found above the waterline (red regions too small)", where)
+    return regions
+
+
+def submerged_red_regions(img: np.ndarray, line: Waterline, min_area: int) -> list[np.ndarray]:
+    """Boolean masks of the red regions below the waterline (from SUBMERGED_GAP_PX under it): berries seen
+    through the water, also those whose cap a surface band hides (no region above the level), left to right.
+    Their columns show no clean water: their colour is no reference for the water beside another berry."""
+    h, w = img.shape[:2]
+    yy, xx = np.mgrid[0:h, 0:w]
+    below = yy > line.y(xx) + SUBMERGED_GAP_PX
+    if below.sum() < 100:
+        return []
+    return _red_regions(_redness_map(img), below, min_area) or []
 
 
 def _edge_points(img, circle, line: Waterline, band_px: float, noise: float):
@@ -850,7 +885,11 @@ def measure_frame(
             cols = np.flatnonzero(region.any(axis=0))
             exclude[max(int(cols.min() - reach / 2), 0) : min(int(cols.max() + reach / 2) + 1, w)] = True
     line, _, top = find_waterline(img, exclude, where, level)
+    # the water beside a berry (its colour under the level) is in none of the columns showing a berry through
+    # the water: one whose cap the surface band hides has no region above the level
     beside = ~exclude
+    for region in submerged_red_regions(img, rough, min_area=20):
+        beside &= ~region.any(axis=0)
     wall = max(1, int(WALL_FRACTION * w))
     beside[:wall] = beside[-wall:] = False
     fits = [fit_berry(img, region, line, noise, ell_px, beside) for region in regions]
