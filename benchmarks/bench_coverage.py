@@ -183,7 +183,7 @@ def _true_berry(b: dict, true_berries: list[dict]) -> dict | None:
     return t if abs(t["x_px"] - b["x_px"]) <= t["radius_px"] else None
 
 
-def _float_mean_truth(m: dict, truth: dict) -> float | None:
+def float_mean_truth(m: dict, truth: dict) -> float | None:
     """The true h/R mean of the berries a float measurement's ``h_over_R_mean`` is over (``in_h_over_R_mean``):
     the scene's own over all its berries is another quantity where some are not measured. The scene's
     ``h_over_R_mean`` for a measurement without the flags; None where one of its berries matches no true one."""
@@ -199,7 +199,7 @@ def quantity_rows(kind: str, m: dict, truth: dict, only: tuple[str, ...] | None 
     """(quantity, truth, measured, quoted_err) for every measured quantity of ``m`` with a truth."""
     sources = m.get("sources") or {}
     if kind == "float":
-        truth = {**truth, "h_over_R_mean": _float_mean_truth(m, truth)}
+        truth = {**truth, "h_over_R_mean": float_mean_truth(m, truth)}
     rows = []
     for q in only or get_kind(kind).quantities + EXTRA_Q.get(kind, ()):
         if (

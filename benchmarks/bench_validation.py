@@ -36,6 +36,9 @@ import pandas as pd
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))  # for bench_coverage's scoring of the float mean
+
+from bench_coverage import float_mean_truth  # noqa: E402
 
 from validation import povray_scenes as ps  # noqa: E402
 from validation.measure import analyze  # noqa: E402
@@ -195,18 +198,18 @@ def rows_for(scene: str, kind: str, m: dict, truth: dict, folder: Path, out: Pat
                 rows.append(_row(scene, f"h_over_R[{i}]", b["h_over_R"], mb["h_over_R"], mb["h_over_R_err"], rt, split))
             else:
                 rows.append(_row(scene, f"h_over_R[{i}]", b["h_over_R"], None, None, rt, split, "berry not measured"))
-        # the mean over the berries the pipeline measured, against the truth mean of the same berries
-        meas = [b for b in m.get("berries", []) if b.get("h_over_R") is not None and math.isfinite(b["h_over_R"])]
+        # the mean over the berries it is over (in_h_over_R_mean), against the truth mean of the same berries
+        meas = [b for b in m.get("berries", []) if b.get("in_h_over_R_mean")]
         rows.append(
             _row(
                 scene,
                 "h_over_R_mean",
-                truth["h_over_R_mean"],
+                float_mean_truth(m, truth),
                 m.get("h_over_R_mean"),
                 m.get("h_over_R_mean_err"),
                 rt,
                 split,
-                f"{len(meas)} of {len(tb)} berries measured; {warn}",
+                f"over {len(meas)} of {len(tb)} berries (truth: their mean); {warn}",
             )
         )
     elif kind == "cluster":
