@@ -2,13 +2,16 @@
 the band's own top edge is no outline, the submerged bottom is found without the cap's circle, and
 h/R's error covers a poorly known R."""
 
+import json
 import math
 
 import cv2
 import numpy as np
 import pytest
 
-from pipeline.kinds.float.detect import LEVEL_BAND_MAX_L, convex_excess, measure_frame
+from pipeline.core.scene import load_scene
+from pipeline.kinds.float.detect import LEVEL_BAND_MAX_L, capillary_length_px, convex_excess, measure_frame
+from tests.helpers import ROOT
 
 AIR, BAND, WATER = (200.0, 210.0, 215.0), (170.0, 195.0, 215.0), (150.0, 195.0, 220.0)
 CAP, SUBMERGED = (150.0, 40.0, 50.0), (90.0, 35.0, 60.0)
@@ -88,3 +91,19 @@ def test_band_taller_than_a_level_meniscus_makes_the_level_uncertain():
     band, err = level_err(20.0)
     assert LEVEL_BAND_MAX_L * ELL_PX < band < math.sqrt(2.0) * ELL_PX
     assert err > 3.0  # 0.25 of the band, 0.7 of the way from a level camera's band to sqrt(2) ell
+
+
+def test_one_dry_looking_point_at_the_top_is_no_meniscus():
+    # POV-Ray float floor 60013 (clear water, air and water 10 levels apart, JPEG): one outline point at the
+    # top of each measurable cap had an outside unlike the column's air, and the meniscus band was taken up
+    # to it (24 px), leaving no outline above it: no berry measured. The band rises from the level
+    folder = ROOT / "tests" / "data" / "float-rt-60013"
+    scene = load_scene(folder)
+    img = cv2.cvtColor(cv2.imread(str(scene.media)), cv2.COLOR_BGR2RGB).astype(np.float32)
+    _, fits, *_ = measure_frame(img, capillary_length_px(scene), folder)
+    truth = json.loads((folder / "truth.json").read_text())["berries"]
+    measured = [f for f in fits if not isinstance(f, str)]
+    assert len(measured) == 2  # the middle berry's cap (h/R 0.39) hides in the 16 px band
+    for fit in measured:
+        (t,) = [b for b in truth if abs(b["x_px"] - fit.x_px) < b["radius_px"]]
+        assert abs(fit.h_over_R - t["h_over_R"]) < 2.0 * fit.h_over_R_err

@@ -29,9 +29,10 @@ Per frame (image pixels, y down):
    is the edge (sub-pixel, again exact for a symmetric blur). Edge points
    whose outside is not air (the meniscus climbing the berry, a band at the
    tank wall; judged against the air and water colours of the point's own
-   column), and all points up to the highest of them (within 2 capillary
-   lengths of the waterline) or at least ``MIN_BAND_PX`` above it, are left
-   out: the meniscus band; so are the points below where the red region ends
+   column), and all points up to the highest of them that rise from the
+   level without ``DRY_RUN_POINTS`` points in a row seen against the air
+   (within 2 capillary lengths of the waterline; :func:`_wet_top`) or at
+   least ``MIN_BAND_PX`` above it, are left out: the meniscus band; so are the points below where the red region ends
    above the level (a band in front of the berry hides it there) and those
    farther than ``EDGE_REGION_PX`` from the region (the band's own top edge
    beside a short cap, a neighbour). A geometric circle fit (orthogonal distances,
@@ -112,6 +113,9 @@ THIN_LINE_PX = 4.0
 MIN_BAND_PX, MIN_BAND_R = 1.5, 0.03
 #: a meniscus rises at most 2 capillary lengths (the 2-D limit sqrt(2 (1 - cos psi))): water seen higher is not one
 MENISCUS_MAX_L = 2.0
+#: the meniscus band seen at a berry ends at this many outline points in a row (in order of height) whose
+#: outside is air
+DRY_RUN_POINTS = 4
 #: margin above the highest meniscus point seen at a berry (px)
 BAND_MARGIN_PX = 2.0
 #: how the reason starts for a region that is something else (a ruler, a wall): listed in the measurement's
@@ -672,6 +676,27 @@ def _short_arc_r_err(r: float, arc_deg: float) -> float:
     return weight * r * EDGE_SYST_PX / sagitta if weight > 0 and sagitta > 0 else 0.0
 
 
+def _wet_top(height: np.ndarray, wet: np.ndarray, limit: float) -> float | None:
+    """The top (px above the level) of the wet points rising from the level, None where none is wet.
+
+    Taken over the outline points below ``limit`` in order of height (both
+    sides of the berry interleaved): the wet run ends at the first
+    ``DRY_RUN_POINTS`` dry ones in a row. A wet point above that is no
+    meniscus (a meniscus climbs from the level; one point whose outside
+    looks unlike the air, e.g. where air and water look alike, would
+    otherwise take the whole cap into the band).
+    """
+    order = np.argsort(height)
+    h, w = height[order], wet[order]
+    below = h < limit
+    h, w = h[below], w[below]
+    c = np.concatenate([[0], np.cumsum(~w)])
+    dry = c[DRY_RUN_POINTS:] - c[:-DRY_RUN_POINTS] == DRY_RUN_POINTS  # a dry run starts here
+    end = int(np.argmax(dry)) if dry.any() else h.size
+    wet_h = h[:end][w[:end]]
+    return float(wet_h.max()) if wet_h.size else None
+
+
 def _near_region(region: np.ndarray, ex: np.ndarray, ey: np.ndarray) -> np.ndarray:
     """True for the points (x, y px) within EDGE_REGION_PX of the boundary of the boolean mask ``region``."""
     h, w = region.shape
@@ -743,11 +768,11 @@ def fit_berry(
             return "too few outline points above the waterline"
         ex, ey, wet, n_clipped = pts
         height = (line.y(ex) - ey) / math.sqrt(1 + line.c1**2)
-        wet_h = height[wet & (height < MENISCUS_MAX_L * ell_px)]
+        wet_top = _wet_top(height, wet, MENISCUS_MAX_L * ell_px)
         band = max(
             MIN_BAND_PX,
             MIN_BAND_R * circle[2],
-            (wet_h.max() + BAND_MARGIN_PX) if wet_h.size else 0.0,
+            wet_top + BAND_MARGIN_PX if wet_top is not None else 0.0,
             hidden + BAND_MARGIN_PX if hidden > MIN_BAND_PX else 0.0,
         )
         use = (~wet) & (height > band) & _near_region(region, ex, ey)
