@@ -2,31 +2,37 @@
 the band's own top edge is no outline, the submerged bottom is found without the cap's circle, and
 h/R's error covers a poorly known R."""
 
+import json
 import math
 
 import cv2
 import numpy as np
 import pytest
 
-from pipeline.kinds.float.detect import LEVEL_BAND_MAX_L, convex_excess, measure_frame
+from pipeline.core.scene import load_scene
+from pipeline.kinds.float.detect import LEVEL_BAND_MAX_L, capillary_length_px, convex_excess, measure_frame
+from tests.helpers import ROOT
 
 AIR, BAND, WATER = (200.0, 210.0, 215.0), (170.0, 195.0, 215.0), (150.0, 195.0, 220.0)
 CAP, SUBMERGED = (150.0, 40.0, 50.0), (90.0, 35.0, 60.0)
 LEVEL, BAND_PX, ELL_PX = 180.0, 15.0, 15.0
 
 
-def _band_scene(radius: float, h_over_r: float, seed: int = 0, band_px: float = BAND_PX) -> np.ndarray:
+def _band_scene(
+    radius: float, h_over_r: float, seed: int = 0, band_px: float = BAND_PX, others: tuple = ()
+) -> np.ndarray:
     """RGB float32 image (360 x 640): air, a ``band_px`` band above the level in front of everything, water;
-    one berry at x = 320 whose cap shows above the band and whose lower part shows through the water."""
+    one berry at x = 320 whose cap shows above the band and whose lower part shows through the water, and
+    ``others`` (x, R, h/R) drawn alike."""
     h, w, k = 360, 640, 4  # drawn at 4x and shrunk: anti-aliased edges
     yy, xx = (np.mgrid[0 : h * k, 0 : w * k] + 0.5) / k - 0.5
-    cy = LEVEL + radius * (1.0 - h_over_r)
-    disc = (xx - 320.0) ** 2 + (yy - cy) ** 2 <= radius**2
     img = np.empty((h * k, w * k, 3))
     img[:] = AIR
     img[yy >= LEVEL] = WATER
-    img[disc & (yy < LEVEL)] = CAP
-    img[disc & (yy >= LEVEL)] = SUBMERGED
+    for x, r, hr in ((320.0, radius, h_over_r), *others):
+        disc = (xx - x) ** 2 + (yy - (LEVEL + r * (1.0 - hr))) ** 2 <= r**2
+        img[disc & (yy < LEVEL)] = CAP
+        img[disc & (yy >= LEVEL)] = SUBMERGED
     img[(yy >= LEVEL - band_px) & (yy < LEVEL)] = BAND
     img = cv2.resize(img, (w, h), interpolation=cv2.INTER_AREA)
     img = cv2.GaussianBlur(img, (0, 0), 0.7)
@@ -43,6 +49,20 @@ def test_short_cap_above_a_band(radius, h_over_r):
     assert fit.radius_vertical_px == pytest.approx(radius, abs=1.0)
     assert abs(fit.h_over_R - h_over_r) < 0.05
     assert abs(fit.h_over_R - h_over_r) < 3.0 * fit.h_over_R_err
+
+
+def test_water_beside_a_berry_is_not_a_hidden_neighbour():
+    # POV-Ray float check 50017: the water columns nearest a berry showed the submerged bodies of
+    # neighbours whose caps the surface band hides (no red region above the level), so the "water" colour
+    # beside it was theirs, its bottom was read at their bottom (225.5 px for 217) and h/R came out
+    # 0.77 +- 0.02 for 0.86; the columns showing red below the level are no clean water
+    # (here the bottom read 9 px low was refused as no outline and h/R came out 0.57 +- 0.09 for 0.70)
+    hidden = ((240.0, 30.0, 0.4), (400.0, 30.0, 0.4))  # caps 12 px tall, inside the 15 px band
+    _, fits, *_ = measure_frame(_band_scene(30.0, 0.7, others=hidden), ELL_PX, "band.png")
+    (fit,) = [f for f in fits if not isinstance(f, str)]
+    assert fit.radius_vertical_px == pytest.approx(30.0, abs=1.0)
+    assert abs(fit.h_over_R - 0.7) < 0.05
+    assert abs(fit.h_over_R - 0.7) < 3.0 * fit.h_over_R_err
 
 
 def test_convex_excess():
@@ -71,3 +91,19 @@ def test_band_taller_than_a_level_meniscus_makes_the_level_uncertain():
     band, err = level_err(20.0)
     assert LEVEL_BAND_MAX_L * ELL_PX < band < math.sqrt(2.0) * ELL_PX
     assert err > 3.0  # 0.25 of the band, 0.7 of the way from a level camera's band to sqrt(2) ell
+
+
+def test_one_dry_looking_point_at_the_top_is_no_meniscus():
+    # POV-Ray float floor 60013 (clear water, air and water 10 levels apart, JPEG): one outline point at the
+    # top of each measurable cap had an outside unlike the column's air, and the meniscus band was taken up
+    # to it (24 px), leaving no outline above it: no berry measured. The band rises from the level
+    folder = ROOT / "tests" / "data" / "float-rt-60013"
+    scene = load_scene(folder)
+    img = cv2.cvtColor(cv2.imread(str(scene.media)), cv2.COLOR_BGR2RGB).astype(np.float32)
+    _, fits, *_ = measure_frame(img, capillary_length_px(scene), folder)
+    truth = json.loads((folder / "truth.json").read_text())["berries"]
+    measured = [f for f in fits if not isinstance(f, str)]
+    assert len(measured) == 2  # the middle berry's cap (h/R 0.39) hides in the 16 px band
+    for fit in measured:
+        (t,) = [b for b in truth if abs(b["x_px"] - fit.x_px) < b["radius_px"]]
+        assert abs(fit.h_over_R - t["h_over_R"]) < 2.0 * fit.h_over_R_err
