@@ -27,8 +27,14 @@ Per frame (photo: one frame):
    outliers cut, least squares) is refined within a few pixels; it is the
    plate edge when strips on both sides of the heap hold it, on the
    refined search too; its slope is the camera roll, with the fit's slope
-   error. Without such an edge the supporting line is used, with a
-   warning and its own (larger) slope error.
+   error. Without an edge there it is looked for again in a window reaching
+   higher above that line (a camera above the plate sees its far rim above
+   the heap's foot). When the heap's lowest pixels lie below the edge, the
+   camera looks down on the plate and the edge is its far rim: the heap's
+   foot lies between the two, and the base line is taken midway, its error
+   that of a uniform doubt over the gap (gap / sqrt(12)). Without such an
+   edge the supporting line is used, with a warning and its own (larger)
+   slope error.
 4. The profile: in each column of the heap the first crossing (from the top)
    of the half level of the soft berry weight clip((q - bg) / (berry - bg), 0, 1),
    interpolated to sub-pixel, converted to (u, h): distance along and height
@@ -80,6 +86,9 @@ EDGE_SNR, MIN_STRIPS, REFINE_PX, EDGE_FLOOR_PX = 6.0, 2, 3.0, 0.2
 REFOUND = 0.5
 #: the first search window widens away from the heap by this many of the supporting line's slope errors
 SEARCH_SD = 2.0
+#: without an edge there, the plate's edge is looked for again up to this many first windows above the
+#: supporting line, below one window under it (a camera above the plate sees the far rim above the heap's foot)
+FAR_RIM_REACH = 2.0
 #: an outline edge (px): the half level of the redness, not linear in a pixel's coverage (a half-covered pixel
 #: before a brighter background is less than half as red), lies inside the geometric edge, by EDGE_INSET_PX on
 #: average at the heap's top (before the wall, past the summit smoothing's 1/R: :mod:`~pipeline.kinds.pile.measure`)
@@ -353,7 +362,11 @@ def base_line(rgb: np.ndarray, mask: np.ndarray, weight: np.ndarray) -> tuple[fl
     the rest, its residual scale at least EDGE_FLOOR_PX, one edge's
     location) counts as the plate edge when it holds at least MIN_STRIPS
     strips on each side of the heap and, at the heap, lies within the first
-    search window of the supporting line.
+    search window of the supporting line; without one, the same search runs
+    once more from one window below that line to FAR_RIM_REACH windows above
+    it. An edge above the supporting line is the plate's far rim seen from
+    above: the base line is moved midway down to the supporting line, and
+    the gap's uniform doubt (gap / sqrt(12)) joins its y error.
     Otherwise the supporting line is the base line. The roll error is the
     fitted line's slope error; the y error, its intercept's at x (the
     plate-edge line's, the strips' edges on both sides of the heap; the
@@ -380,29 +393,40 @@ def base_line(rgb: np.ndarray, mask: np.ndarray, weight: np.ndarray) -> tuple[fl
         np.ascontiguousarray(ycc[..., 0]),
         ycc[..., 0] + 2.0 * (np.abs(ycc[..., 1] - 128) + np.abs(ycc[..., 2] - 128)),
     )
-    for feature in features:
-        slope, icpt = support
-        search, spread, passes = wide, SEARCH_SD * slope_err, 0
-        first = np.zeros(2)  # the strips re-found on each side by the first pass
-        for _ in range(2):
-            xs, ys = _strip_edges(
-                feature, strips, lambda x, a=icpt, b=slope: a + b * (x - x_c), wide, search, x_c, spread
-            )
-            if (xs < x_lo).sum() < MIN_STRIPS or (xs > x_hi).sum() < MIN_STRIPS:
+    # the window about the supporting line first (a camera level with the plate: its edge meets the heap's
+    # foot), then one reaching FAR_RIM_REACH windows above it (a camera above the plate sees its far rim there)
+    for shift, reach in ((0.0, 1.0), (-0.5 * (FAR_RIM_REACH - 1.0), 0.5 * (FAR_RIM_REACH + 1.0))):
+        centre = (support[0], support[1] + shift * wide)
+        for feature in features:
+            slope, icpt = centre
+            search, spread, passes = reach * wide, SEARCH_SD * slope_err, 0
+            first = np.zeros(2)  # the strips re-found on each side by the first pass
+            for _ in range(2):
+                xs, ys = _strip_edges(
+                    feature, strips, lambda x, a=icpt, b=slope: a + b * (x - x_c), reach * wide, search, x_c, spread
+                )
+                if (xs < x_lo).sum() < MIN_STRIPS or (xs > x_hi).sum() < MIN_STRIPS:
+                    break
+                line = theil_sen_line(xs - x_c, ys, pad=0.5, floor=EDGE_FLOOR_PX)
+                s, i, err, good = line.slope, line.intercept, line.slope_err, line.weights > 0
+                n_sides = np.array([(xs[good] < x_lo).sum(), (xs[good] > x_hi).sum()])
+                if (n_sides < MIN_STRIPS).any() or (passes and (n_sides < REFOUND * first).any()):
+                    break
+                first = n_sides
+                if abs(i - centre[1]) > reach * wide:
+                    break
+                slope, icpt, edge_err, search, spread, passes = s, i, err, REFINE_PX, 0.0, passes + 1
+                offset_err = math.sqrt(float(line.cov[0, 0]))
+            if passes == 2:  # a step that stays sharp on the refined line, not a broad shading change
+                slope_err, found = edge_err, True
                 break
-            line = theil_sen_line(xs - x_c, ys, pad=0.5, floor=EDGE_FLOOR_PX)
-            s, i, err, good = line.slope, line.intercept, line.slope_err, line.weights > 0
-            n_sides = np.array([(xs[good] < x_lo).sum(), (xs[good] > x_hi).sum()])
-            if (n_sides < MIN_STRIPS).any() or (passes and (n_sides < REFOUND * first).any()):
-                break
-            first = n_sides
-            if abs(i - support[1]) > wide:
-                break
-            slope, icpt, edge_err, search, spread, passes = s, i, err, REFINE_PX, 0.0, passes + 1
-            offset_err = math.sqrt(float(line.cov[0, 0]))
-        if passes == 2:  # a step that stays sharp on the refined line, not a broad shading change
-            slope_err, found = edge_err, True
+        if found:
             break
+    if found and support[1] > icpt:
+        # the heap's lowest pixels below the plate's edge: the camera looks down on the plate and the edge is
+        # its far rim; the heap's foot at its silhouette lies between the two, taken as uniform there
+        gap = support[1] - icpt
+        icpt, offset_err = icpt + 0.5 * gap, math.hypot(offset_err, gap / math.sqrt(12.0))
     if not found:
         slope, icpt, offset_err = *support, math.sqrt(0.5)
     return x_c, icpt, math.atan(slope), found, slope_err / (1 + slope * slope), offset_err

@@ -1,0 +1,31 @@
+"""A heap on a plate seen from above (POV-Ray heaps, camera 1.7-2.8 cm above the plate at 0.7 m): the plate's
+edge beside the heap is its far rim, above the heap's foot; the height is measured from between the two."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from pipeline.core.analysis import analyze
+
+DATA = Path(__file__).parent / "data"
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        "pile-rt-50006",  # the far rim found beside the heap: the height was 3.9 px (3.7 %) low, error 0.3 px
+        "pile-rt-50014",  # the far rim 15 px above the heap's lowest pixels: no edge was found, the base line
+        # through the front toes, the height 6.4 px high with an error of 0.7 px
+    ],
+)
+def test_the_height_stands_on_the_foot_between_the_far_rim_and_the_front_toes(name, tmp_path):
+    folder = DATA / name
+    truth = json.loads((folder / "truth.json").read_text())
+    m = analyze(folder, tmp_path / "out")
+    assert abs(m["height_px"] - truth["height_px"]) < 2.0 * m["height_px_err"]
+    # the foot's doubt is part of the error, not all of it hidden in it: a few per cent of the height at most
+    assert m["height_px_err"] < 0.05 * truth["height_px"]
+    assert not any("no plate edge" in w for w in m.get("warnings", []))
