@@ -28,6 +28,7 @@ from numba import njit, prange
 
 from .forces import BLOCK, FASTMATH, ForceField, add_pair_forces, boom_forces
 from .potentials import Boom
+from .serial import serial
 
 #: integrator name -> kernel code
 SCHEMES = {"exp-verlet": 0, "baoab": 1}
@@ -209,6 +210,7 @@ class Dynamics:
         self.ids = np.arange(len(self.x))
         self.scratch = np.empty_like(self.x)  # second position buffer of the fused step
         self.ff, self.boom, self.scheme, self.sort = forcefield, boom, SCHEMES[scheme], sort
+        self._advance = _advance_serial if len(self.x) < SERIAL_BELOW else _advance
         self.t = float(t0)
         self.steps = 0
         self.f = None
@@ -218,7 +220,9 @@ class Dynamics:
 
     # -- state ---------------------------------------------------------------
     def _check_finite(self):
-        if not (np.isfinite(self.x).all() and np.isfinite(self.v).all()):
+        # a sum is finite exactly when every entry is (or it overflows, at |x| ~ 1e308: no sane state); it costs
+        # a third of isfinite().all() on both arrays, and runs after every chunk of steps (at each snapshot)
+        if not math.isfinite(float(self.x.sum()) + float(self.v.sum())):
             raise SimulationError(
                 f"state became non-finite at t={self.t:.6g} after {self.steps} steps "
                 "(time step too large for the stiffness?)"
@@ -252,7 +256,7 @@ class Dynamics:
         nl, ff, b = self.ff.nlist, self.ff, self.boom
         lim2 = (nl.skin / 2) ** 2
         while nsteps > 0:
-            done, stale = _advance(
+            done, stale = self._advance(
                 self.x,
                 self.scratch,
                 self.v,
@@ -327,7 +331,7 @@ class Dynamics:
 
     def _trial(self, dt, nsteps) -> bool:
         nl, ff, b = self.ff.nlist, self.ff, self.boom
-        done, stale = _advance(
+        done, stale = self._advance(
             self.x,
             self.scratch,
             self.v,
@@ -351,3 +355,14 @@ class Dynamics:
         )
         self.t += done * dt
         return not stale
+
+
+# at the end: a serial build takes its globals as they are when it is made
+#: :func:`_advance` without OpenMP regions (:mod:`.serial`): the same positions bit for bit
+_advance_serial = serial(
+    _advance, _kick_drift=serial(_kick_drift), _kick=serial(_kick), add_pair_forces=serial(add_pair_forces)
+)
+
+#: below this many berries a run steps with :data:`_advance_serial`: CPU per step serial / parallel on one thread
+#: 0.59 at N = 60, 0.88 at 300, 1.05 at 1000, 1.01 at 4000 (benchmarks/bench_serial.py, one run, loaded machine)
+SERIAL_BELOW = 1000
