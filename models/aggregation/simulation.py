@@ -215,7 +215,9 @@ def _simulate(
             series[k].append(row[k])
 
     adaptive = _Adaptive(dyn, dt, tol, max_steps) if integrator == "adaptive" else None
-    for target in sorted(set(obs_times) | set(save_times)):
+    obs_times, save_times = set(obs_times), set(save_times)  # membership tests at every event
+    rows = []  # the row order (ids) of each snapshot: frames are put in the initial order once, at the end
+    for target in sorted(obs_times | save_times):
         t_start = time.perf_counter()
         if adaptive:
             adaptive.advance_to(target)
@@ -227,7 +229,8 @@ def _simulate(
             observe()
         if target in save_times:
             snaps_t.append(dyn.t)
-            snaps.append(dyn.positions())
+            snaps.append(dyn.x.copy())
+            rows.append(dyn.ids)  # a rebuild replaces ids (never edits it): kept without a copy
         if progress is not None:
             progress(dyn.t)
     if adaptive and dyn.steps:
@@ -243,7 +246,7 @@ def _simulate(
         energy_final=series["energy"][-1],
         series={k: np.asarray(v) for k, v in series.items()},
         snapshot_t=np.asarray(snaps_t),
-        snapshots=np.asarray(snaps),
+        snapshots=_in_initial_order(snaps, rows),
         cluster_sizes=clusters(dyn.positions(), cluster_delta)[1],
         neighbor_builds=ff.nlist.builds,
         rejected_steps=adaptive.rejected if adaptive else 0,
@@ -316,6 +319,16 @@ def measure(
         "largest_cluster": int(sizes.max()),
         "psi6": psi6(x, contact, pairs)[1],
     }
+
+
+def _in_initial_order(frames: list, rows: list) -> np.ndarray:
+    """Frames of the dynamics' rows, shape (K, N, 2), with frame k's row j moved to berry ``rows[k][j]``."""
+    x = np.asarray(frames)
+    if not len(frames):
+        return x
+    out = np.empty_like(x)
+    out[np.arange(len(x))[:, None], np.asarray(rows)] = x
+    return out
 
 
 def _grid(end, every, unit=None):
