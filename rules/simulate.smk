@@ -26,8 +26,8 @@ localrules:
 
 
 rule kernels:
-    # a 30-berry run that compiles the N-body kernels into numba's cache (the package's __pycache__, shared
-    # by every job) before any job that simulates starts: jobs started together each compiled them (about
+    # a 30-berry run that compiles the N-body kernels into numba's cache (one folder per version of their
+    # sources, shared by every job: pipeline/kernel_cache.py) before any job that simulates starts: jobs started together each compiled them (about
     # 25 s of CPU each, 100 s of wall time on a busy machine) before the first had written the cache
     conda:
         "../envs/cranberry.yaml"

@@ -10,6 +10,8 @@ from pathlib import Path
 
 import pytest
 
+import pipeline  # noqa: F401  (first: numba's cache keyed by the kernels' sources, pipeline/kernel_cache.py)
+
 
 @dataclass
 class CliResult:
