@@ -10,13 +10,15 @@ on the same machine load. The values replace
 :data:`~pipeline.kinds.cluster.fit.REFIT_TOL` and
 :data:`~pipeline.kinds.cluster.fit.REFIT_DT_SCALE` for that run only
 (defaults: the module's tolerance, and the refits' time step before and after
-REFIT_DT_SCALE, 1 and the module's value).
+REFIT_DT_SCALE, 1 and the module's value). ``--serial-below`` values replace
+:data:`~models.aggregation.integrators.SERIAL_BELOW` (0: every run steps with
+the parallel kernels), each with a sweep of its own.
 
     nice -n 10 python benchmarks/bench_cluster_fit.py [--scenes default:1 default:2 shrink:3] \\
-        [--refit-tol 1e-4] [--refit-dt-scale 1 3]
+        [--refit-tol 1e-4] [--refit-dt-scale 1 3] [--serial-below 0 1000]
 
-writes results/bench/cluster_fit.csv: scene, refit_tol, refit_dt_scale, compile_cpu_s (the process's first
-simulation: numba's compile, or the load of its cache), sweep_cpu_s, fit_cpu_s, fit_wall_s, simulations, the
+writes results/bench/cluster_fit.csv: scene, serial_below, refit_tol, refit_dt_scale, compile_cpu_s (the process's first
+simulation: numba's compile, or the load of its cache), sweep_cpu_s, sweep_best (its best grid point), fit_cpu_s, fit_wall_s, simulations, the
 stages of the fit (main: the two-stage least squares; x0: the first-frame refits; boom: the boom refits; each
 <stage>_cpu_s and <stage>_sims; the rest of fit_cpu_s is the sandwich Jacobian and the run for the localisation
 error), and per parameter its value, quoted error, error terms and the truth.
@@ -38,6 +40,7 @@ import pandas as pd
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from models.aggregation import integrators  # noqa: E402
 from pipeline.core.analysis import track  # noqa: E402
 from pipeline.core.scene import load_scene  # noqa: E402
 from pipeline.kinds.cluster import fit as cluster_fit  # noqa: E402
@@ -83,8 +86,10 @@ class _StageClock:
         return out
 
 
-def bench_scene(preset: str, seed: int, tols: list[float], scales: list[float], compile_cpu: float) -> list[dict]:
-    """One scene's rows, one per (refit tolerance, refit time-step scale)."""
+def bench_scene(
+    preset: str, seed: int, tols: list[float], scales: list[float], serial_below: list[float], compile_cpu: float
+) -> list[dict]:
+    """One scene's rows, one per (serial threshold, refit tolerance, refit time-step scale); sweep per threshold."""
     folder = OUT / "cluster_fit_scenes" / f"{preset}-{seed}"
     if not (folder / "truth.json").is_file():
         render_preset(folder, seed=seed, preset=preset)
@@ -95,39 +100,54 @@ def bench_scene(preset: str, seed: int, tols: list[float], scales: list[float], 
     m = measure(scene, detections)
     setup = cluster_fit.setup_from(scene, detections)
     video = cluster_fit.video_positions(m, setup)
-    cpu = time.process_time()
-    landscape = cluster_fit.sweep_landscape(setup, video, folder)  # no sweep/sweep.csv there: simulated here
-    sweep_cpu = time.process_time() - cpu
-    start = landscape.loc[landscape["cost"].idxmin()].to_dict()
     boom_err = cluster_fit.detection_fields(scene, m)["boom_radius_px_err"] / m.radius_px
-    rows, default = [], (cluster_fit.REFIT_TOL, cluster_fit.REFIT_DT_SCALE)
-    for tol, scale in itertools.product(tols, scales):
-        cluster_fit.REFIT_TOL, cluster_fit.REFIT_DT_SCALE = tol, scale
+    rows, default = [], (cluster_fit.REFIT_TOL, cluster_fit.REFIT_DT_SCALE, integrators.SERIAL_BELOW)
+    for below in serial_below:
+        integrators.SERIAL_BELOW = below
         try:
-            with _StageClock() as clock:
-                cpu, wall = time.process_time(), time.perf_counter()
-                fit = cluster_fit.fit_parameters(setup, video, start, boom_err=boom_err)
-                fit_cpu, fit_wall = time.process_time() - cpu, time.perf_counter() - wall
+            cpu = time.process_time()
+            landscape = cluster_fit.sweep_landscape(setup, video, folder)  # no sweep/sweep.csv there: simulated here
+            sweep_cpu = time.process_time() - cpu
+            start = landscape.loc[landscape["cost"].idxmin()].to_dict()
+            for tol, scale in itertools.product(tols, scales):
+                cluster_fit.REFIT_TOL, cluster_fit.REFIT_DT_SCALE = tol, scale
+                with _StageClock() as clock:
+                    cpu, wall = time.process_time(), time.perf_counter()
+                    fit = cluster_fit.fit_parameters(setup, video, start, boom_err=boom_err)
+                    fit_cpu, fit_wall = time.process_time() - cpu, time.perf_counter() - wall
+                rows.append(
+                    _row(folder, setup, below, tol, scale, compile_cpu, sweep_cpu, start, fit, fit_cpu, fit_wall)
+                )
+                rows[-1].update(clock.row())
+                rows[-1].update(_answers(fit, truth))
+                print(pd.DataFrame(rows[-1:]).to_string(index=False), flush=True)
         finally:
-            cluster_fit.REFIT_TOL, cluster_fit.REFIT_DT_SCALE = default
-        row = {
-            "scene": folder.name,
-            "n_berries": len(setup.x0),
-            "refit_tol": tol,
-            "refit_dt_scale": scale,
-            "compile_cpu_s": round(compile_cpu, 2),
-            "sweep_cpu_s": round(sweep_cpu, 2),
-            "fit_cpu_s": round(fit_cpu, 2),
-            "fit_wall_s": round(fit_wall, 2),
-            "simulations": fit["simulations"],
-            **clock.row(),
-        }
-        for k in cluster_fit.PARAMETERS:
-            row.update({k: fit[k], f"{k}_err": fit[f"{k}_err"], f"{k}_truth": truth[k]})
-            row.update({f"{k}_{part}_err": fit[f"{k}_{part}_err"] for part in ("stat", "horizon", "boom", "x0")})
-        rows.append(row)
-        print(pd.DataFrame([row]).to_string(index=False), flush=True)
+            cluster_fit.REFIT_TOL, cluster_fit.REFIT_DT_SCALE, integrators.SERIAL_BELOW = default
     return rows
+
+
+def _row(folder, setup, below, tol, scale, compile_cpu, sweep_cpu, start, fit, fit_cpu, fit_wall) -> dict:
+    return {
+        "scene": folder.name,
+        "n_berries": len(setup.x0),
+        "serial_below": below,
+        "refit_tol": tol,
+        "refit_dt_scale": scale,
+        "compile_cpu_s": round(compile_cpu, 2),
+        "sweep_cpu_s": round(sweep_cpu, 2),
+        "sweep_best": f"A={start['A']:g} bond={start['bond']:g} tau_s={start['tau_s']:g}",
+        "fit_cpu_s": round(fit_cpu, 2),
+        "fit_wall_s": round(fit_wall, 2),
+        "simulations": fit["simulations"],
+    }
+
+
+def _answers(fit: dict, truth: dict) -> dict:
+    out = {}
+    for k in cluster_fit.PARAMETERS:
+        out.update({k: fit[k], f"{k}_err": fit[f"{k}_err"], f"{k}_truth": truth[k]})
+        out.update({f"{k}_{part}_err": fit[f"{k}_{part}_err"] for part in ("stat", "horizon", "boom", "x0")})
+    return out
 
 
 def first_simulation_cpu() -> float:
@@ -144,13 +164,16 @@ def main(argv=None) -> int:
     p.add_argument("--scenes", nargs="+", default=["default:1", "default:2", "shrink:3"])
     p.add_argument("--refit-tol", nargs="+", type=float, default=[cluster_fit.REFIT_TOL])
     p.add_argument("--refit-dt-scale", nargs="+", type=float, default=[1.0, cluster_fit.REFIT_DT_SCALE])
+    p.add_argument(
+        "--serial-below", nargs="+", type=float, default=[integrators.SERIAL_BELOW], help="0: no serial stepping"
+    )
     a = p.parse_args(argv)
     OUT.mkdir(parents=True, exist_ok=True)
     compile_cpu = first_simulation_cpu()
     rows = []
     for item in a.scenes:
         preset, seed = item.split(":")
-        rows += bench_scene(preset, int(seed), a.refit_tol, a.refit_dt_scale, compile_cpu)
+        rows += bench_scene(preset, int(seed), a.refit_tol, a.refit_dt_scale, a.serial_below, compile_cpu)
         pd.DataFrame(rows).to_csv(OUT / "cluster_fit.csv", index=False)
     print(pd.DataFrame(rows).to_string(index=False))
     return 0
