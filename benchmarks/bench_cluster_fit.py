@@ -12,12 +12,14 @@ on the same machine load. The values replace
 (defaults: the module's tolerance, and the refits' time step before and after
 REFIT_DT_SCALE, 1 and the module's value). ``--serial-below`` values replace
 :data:`~models.aggregation.integrators.SERIAL_BELOW` (0: every run steps with
-the parallel kernels), each with a sweep of its own.
+the parallel kernels), ``--sweep-dt-scale`` values
+:data:`~pipeline.kinds.cluster.fit.SWEEP_DT_SCALE`, each pair with a sweep
+of its own.
 
     nice -n 10 python benchmarks/bench_cluster_fit.py [--scenes default:1 default:2 shrink:3] \\
-        [--refit-tol 1e-4] [--refit-dt-scale 1 3] [--serial-below 0 1000]
+        [--refit-tol 1e-4] [--refit-dt-scale 1 3] [--serial-below 0 1000] [--sweep-dt-scale 1 3]
 
-writes results/bench/cluster_fit.csv: scene, serial_below, refit_tol, refit_dt_scale, compile_cpu_s (the process's first
+writes results/bench/cluster_fit.csv: scene, serial_below, sweep_dt_scale, refit_tol, refit_dt_scale, compile_cpu_s (the process's first
 simulation: numba's compile, or the load of its cache), sweep_cpu_s, sweep_best (its best grid point), fit_cpu_s, fit_wall_s, simulations, the
 stages of the fit (main: the two-stage least squares; x0: the first-frame refits; boom: the boom refits; each
 <stage>_cpu_s and <stage>_sims; the rest of fit_cpu_s is the sandwich Jacobian and the run for the localisation
@@ -87,9 +89,19 @@ class _StageClock:
 
 
 def bench_scene(
-    preset: str, seed: int, tols: list[float], scales: list[float], serial_below: list[float], compile_cpu: float
+    preset: str,
+    seed: int,
+    tols: list[float],
+    scales: list[float],
+    serial_below: list[float],
+    sweep_scales: list[float],
+    compile_cpu: float,
 ) -> list[dict]:
-    """One scene's rows, one per (serial threshold, refit tolerance, refit time-step scale); sweep per threshold."""
+    """One scene's rows, one per (serial threshold, sweep step, refit tolerance, refit step); a sweep per the first two.
+
+    A fit whose sweep gave the same start as an earlier one of the same threshold is not run again (its row repeats
+    that fit's numbers and times).
+    """
     folder = OUT / "cluster_fit_scenes" / f"{preset}-{seed}"
     if not (folder / "truth.json").is_file():
         render_preset(folder, seed=seed, preset=preset)
@@ -101,9 +113,10 @@ def bench_scene(
     setup = cluster_fit.setup_from(scene, detections)
     video = cluster_fit.video_positions(m, setup)
     boom_err = cluster_fit.detection_fields(scene, m)["boom_radius_px_err"] / m.radius_px
-    rows, default = [], (cluster_fit.REFIT_TOL, cluster_fit.REFIT_DT_SCALE, integrators.SERIAL_BELOW)
-    for below in serial_below:
-        integrators.SERIAL_BELOW = below
+    rows, fits = [], {}
+    default = (cluster_fit.REFIT_TOL, cluster_fit.REFIT_DT_SCALE, cluster_fit.SWEEP_DT_SCALE, integrators.SERIAL_BELOW)
+    for below, sweep_scale in itertools.product(serial_below, sweep_scales):
+        integrators.SERIAL_BELOW, cluster_fit.SWEEP_DT_SCALE = below, sweep_scale
         try:
             cpu = time.process_time()
             landscape = cluster_fit.sweep_landscape(setup, video, folder)  # no sweep/sweep.csv there: simulated here
@@ -111,35 +124,36 @@ def bench_scene(
             start = landscape.loc[landscape["cost"].idxmin()].to_dict()
             for tol, scale in itertools.product(tols, scales):
                 cluster_fit.REFIT_TOL, cluster_fit.REFIT_DT_SCALE = tol, scale
-                with _StageClock() as clock:
-                    cpu, wall = time.process_time(), time.perf_counter()
-                    fit = cluster_fit.fit_parameters(setup, video, start, boom_err=boom_err)
-                    fit_cpu, fit_wall = time.process_time() - cpu, time.perf_counter() - wall
+                key = (below, tol, scale, *(start[k] for k in cluster_fit.PARAMETERS))
+                if key not in fits:  # a sweep that starts the fit from the same point: the same fit (deterministic)
+                    with _StageClock() as clock:
+                        cpu, wall = time.process_time(), time.perf_counter()
+                        fit = cluster_fit.fit_parameters(setup, video, start, boom_err=boom_err)
+                        fits[key] = (fit, time.process_time() - cpu, time.perf_counter() - wall, clock.row())
+                fit, fit_cpu, fit_wall, stages = fits[key]
                 rows.append(
-                    _row(folder, setup, below, tol, scale, compile_cpu, sweep_cpu, start, fit, fit_cpu, fit_wall)
+                    {
+                        "scene": folder.name,
+                        "n_berries": len(setup.x0),
+                        "serial_below": below,
+                        "sweep_dt_scale": sweep_scale,
+                        "refit_tol": tol,
+                        "refit_dt_scale": scale,
+                        "compile_cpu_s": round(compile_cpu, 2),
+                        "sweep_cpu_s": round(sweep_cpu, 2),
+                        "sweep_best": f"A={start['A']:g} bond={start['bond']:g} tau_s={start['tau_s']:g}",
+                        "fit_cpu_s": round(fit_cpu, 2),
+                        "fit_wall_s": round(fit_wall, 2),
+                        "simulations": fit["simulations"],
+                        **stages,
+                        **_answers(fit, truth),
+                    }
                 )
-                rows[-1].update(clock.row())
-                rows[-1].update(_answers(fit, truth))
                 print(pd.DataFrame(rows[-1:]).to_string(index=False), flush=True)
         finally:
-            cluster_fit.REFIT_TOL, cluster_fit.REFIT_DT_SCALE, integrators.SERIAL_BELOW = default
+            cluster_fit.REFIT_TOL, cluster_fit.REFIT_DT_SCALE, cluster_fit.SWEEP_DT_SCALE = default[:3]
+            integrators.SERIAL_BELOW = default[3]
     return rows
-
-
-def _row(folder, setup, below, tol, scale, compile_cpu, sweep_cpu, start, fit, fit_cpu, fit_wall) -> dict:
-    return {
-        "scene": folder.name,
-        "n_berries": len(setup.x0),
-        "serial_below": below,
-        "refit_tol": tol,
-        "refit_dt_scale": scale,
-        "compile_cpu_s": round(compile_cpu, 2),
-        "sweep_cpu_s": round(sweep_cpu, 2),
-        "sweep_best": f"A={start['A']:g} bond={start['bond']:g} tau_s={start['tau_s']:g}",
-        "fit_cpu_s": round(fit_cpu, 2),
-        "fit_wall_s": round(fit_wall, 2),
-        "simulations": fit["simulations"],
-    }
 
 
 def _answers(fit: dict, truth: dict) -> dict:
@@ -167,13 +181,16 @@ def main(argv=None) -> int:
     p.add_argument(
         "--serial-below", nargs="+", type=float, default=[integrators.SERIAL_BELOW], help="0: no serial stepping"
     )
+    p.add_argument("--sweep-dt-scale", nargs="+", type=float, default=[cluster_fit.SWEEP_DT_SCALE])
     a = p.parse_args(argv)
     OUT.mkdir(parents=True, exist_ok=True)
     compile_cpu = first_simulation_cpu()
     rows = []
     for item in a.scenes:
         preset, seed = item.split(":")
-        rows += bench_scene(preset, int(seed), a.refit_tol, a.refit_dt_scale, a.serial_below, compile_cpu)
+        rows += bench_scene(
+            preset, int(seed), a.refit_tol, a.refit_dt_scale, a.serial_below, a.sweep_dt_scale, compile_cpu
+        )
         pd.DataFrame(rows).to_csv(OUT / "cluster_fit.csv", index=False)
     print(pd.DataFrame(rows).to_string(index=False))
     return 0

@@ -48,6 +48,17 @@ def test_simulate_writes_the_contract_files(simulate, tmp_path):
     assert np.allclose(traj["x"][-1], final[["x", "y"]].to_numpy())
 
 
+def test_dt_scale_multiplies_the_chosen_step(simulate, tmp_path):
+    """--dt-scale S: S times the step chosen from the stiffness (a cluster sweep's args.txt gives it every point)."""
+    info = {}
+    for scale in (1, 3):
+        args = ("--n", 20, "--boom-radius", 8, "--t-end", 2, "--seed", 3, "--out", f"run{scale}")
+        assert simulate(*args, "--dt-scale", scale, cwd=tmp_path).returncode == 0
+        info[scale] = json.loads((tmp_path / f"run{scale}" / "run.json").read_text())
+    assert info[3]["dt_scale"] == 3 and info[1]["dt_scale"] == 1
+    assert info[3]["dt"] == pytest.approx(3 * info[1]["dt"], rel=0.02)  # each rounded to whole steps of t_end
+
+
 @pytest.mark.slow
 def test_raft_figure_from_a_simulate_folder(simulate, cranberry, tmp_path):
     args = ("--n", 30, "--boom-radius", 10, "--boom-final", 6, "--shrink-time", 1, "--t-end", 0.2, "--out", "run")
@@ -118,6 +129,9 @@ def test_bad_init_file_exits_2_with_one_line(simulate, tmp_path, content, needle
         (("--B", 1e300), "berry-steps, more than --max-work"),  # the stable step underflows: astronomically many
         (("--t-end", 1e12), "berry-steps, more than --max-work"),
         (("--dt", 1e-12), "berry-steps, more than --max-work"),
+        (("--dt-scale", 0), "--dt-scale 0.0 must be positive"),
+        (("--dt-scale", "nan"), "--dt-scale nan must be positive"),
+        (("--dt-scale", 1e-12), "berry-steps, more than --max-work"),
         (("--n", 10**9), "GiB, more than 80 % of this machine"),
     ],
 )

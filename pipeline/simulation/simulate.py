@@ -42,6 +42,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--shrink-time", type=float, help="time over which the boom goes to --boom-final (tau)")
     p.add_argument("--t-end", type=float, help="duration, viscous times tau")
     p.add_argument("--dt", type=float, help="time step (default: chosen from the stiffness)")
+    p.add_argument(
+        "--dt-scale",
+        type=float,
+        default=1.0,
+        help="multiply the time step (--dt, or the one chosen from the stiffness) by this (default 1)",
+    )
     p.add_argument("--A", type=float, default=MORSE_A, help="Morse well depth A (default 1)")
     p.add_argument("--bond", type=float, default=BOND_NUMBER, help="Bond number Bo (default 10)")
     p.add_argument("--B", type=float, default=BOOM_B, help="boom strength B (default 10)")
@@ -138,6 +144,8 @@ def run(args: argparse.Namespace) -> int:
         raise CranberryError(f"--t-end {args.t_end} must be finite and non-negative")
     if args.dt is not None and not args.dt > 0:
         raise CranberryError(f"--dt {args.dt} must be positive")
+    if not (args.dt_scale > 0 and np.isfinite(args.dt_scale)):
+        raise CranberryError(f"--dt-scale {args.dt_scale} must be positive and finite")
     if args.n is not None:
         _check_memory(args.n, 0)
     out = Path(args.out)
@@ -154,6 +162,10 @@ def run(args: argparse.Namespace) -> int:
             x0 = place_berries(args.n, args.boom_radius, seed=args.seed)
         except ValueError as exc:
             raise CranberryError(str(exc), path="--n") from None
+    if args.dt_scale != 1.0:  # one step for every engine and check: the scale times the given or chosen one
+        from models.aggregation import closest_distance
+
+        args.dt = args.dt_scale * (args.dt if args.dt is not None else model.stable_dt(closest_distance(x0)))
     _check_work(args, x0, model)
     if args.engine == "lammps":
         return _run_lammps(args, x0, model, boom, out)
@@ -356,6 +368,7 @@ def _write(out, args, model, boom, x0, final, series, snap_t, snaps, info) -> No
         "force_tol": model.force_tol,
         "r_cut": model.r_cut,
         "skin": args.skin,
+        "dt_scale": args.dt_scale,
         "seed": None if args.init else args.seed,
         "init": str(args.init) if args.init else None,
         "area_fraction_final": float(series["area_fraction"][-1]),

@@ -20,7 +20,8 @@ statistics are compared with the video's side by side. The fit has two
 steps:
 
 1. a sweep over a grid of (A, Bo), one simulation per point run to
-   (t_end - t_0) / tau_min with dense snapshots, so that C can be evaluated
+   (t_end - t_0) / tau_min with dense snapshots at :data:`SWEEP_DT_SCALE`
+   times the fit's time step, so that C can be evaluated
    for every tau of :data:`TAU_GRID_S` by interpolation in time; the
    landscape is min over tau of C. The sweep's simulations come from the
    Snakemake jobs of ``rules/cluster.smk`` (``cranberry simulate`` into
@@ -187,6 +188,7 @@ def setup_outputs(setup: SimSetup) -> dict:
         f"--t-end {t_end!r}",
         f"--save-every {every!r}",
         f"--B {BOOM_B!r}",
+        f"--dt-scale {SWEEP_DT_SCALE!r}",
         "--observe-every 0",
         "--quiet",
     ]
@@ -285,7 +287,7 @@ def sweep_landscape(setup: SimSetup, video: np.ndarray, out_dir: Path) -> pd.Dat
                 sim_t, sim_x = z["t"], z["x"]
         else:
             try:
-                res = run_model(setup, a, b, 1.0, t_end, every)
+                res = run_model(replace(setup, dt_scale=SWEEP_DT_SCALE), a, b, 1.0, t_end, every)
             except SimulationError:
                 rows.append({"A": a, "bond": b, "tau_s": np.nan, "cost": np.inf})
                 continue
@@ -413,6 +415,9 @@ REFIT_TOL = 1e-4
 #: -26 % on the default preset's seed 1, -74 % on videos/cluster-sample), where at the fit's step it agrees
 #: within 2 % between refit tolerances 1e-8 and 1e-4 (seed 1)
 REFIT_DT_SCALE = 3.0
+#: time step of the sweep's runs in units of the fit's (``cranberry simulate --dt-scale`` in ``sim/args.txt``,
+#: :attr:`SimSetup.dt_scale` in memory): the sweep only picks the grid point the least squares starts from
+SWEEP_DT_SCALE = 3.0
 
 
 class _Problem:
