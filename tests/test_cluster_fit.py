@@ -59,3 +59,23 @@ def test_error_refits_simulate_at_the_coarse_step_and_the_fit_at_its_own(monkeyp
     assert coarse.dt == pytest.approx(cluster_fit.REFIT_DT_SCALE * fine.dt, rel=0.02)
     moved = np.hypot(*(coarse.snapshots[-1] - fine.snapshots[-1]).T)  # R, after 11 frames (2.75 tau)
     assert np.median(moved) < 2e-3  # a collision may move one berry by a few 0.01 R
+
+
+def test_snakemake_sweep_point_is_the_in_memory_one(cranberry, tmp_path):
+    """A sweep point run by ``cranberry simulate`` from the track step's sim/args.txt and sim/init.csv (the
+    Snakemake sweep) is the in-memory sweep's run bit for bit, both at SWEEP_DT_SCALE times the fit's step."""
+    from pipeline.core.atomic import write_csv
+
+    setup, _ = _model_video({"A": 1.2, "bond": 12.0, "tau_s": 0.4}, 0.0, 1)
+    files = cluster_fit.setup_outputs(setup)
+    write_csv(tmp_path / "init.csv", files["sim/init.csv"])
+    (tmp_path / "args.txt").write_text(files["sim/args.txt"])
+    assert f"--dt-scale {cluster_fit.SWEEP_DT_SCALE!r}" in files["sim/args.txt"] and cluster_fit.SWEEP_DT_SCALE > 1
+    opts = ("--options-file", "args.txt", "--init", "init.csv", "--A", "1.2", "--bond", "12.0", "--out", "point")
+    proc = cranberry("simulate", *opts, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    t_end, every = setup.sweep_run()
+    mine = cluster_fit.run_model(replace(setup, dt_scale=cluster_fit.SWEEP_DT_SCALE), 1.2, 12.0, 1.0, t_end, every)
+    with np.load(tmp_path / "point" / "trajectory.npz") as z:
+        np.testing.assert_array_equal(z["t"], mine.snapshot_t)
+        np.testing.assert_array_equal(z["x"], mine.snapshots)
