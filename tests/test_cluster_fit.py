@@ -61,16 +61,20 @@ def test_error_refits_simulate_at_the_coarse_step_and_the_fit_at_its_own(monkeyp
     assert np.median(moved) < 2e-3  # a collision may move one berry by a few 0.01 R
 
 
-def test_snakemake_sweep_point_is_the_in_memory_one(cranberry, tmp_path):
+@pytest.mark.parametrize("scale", [None, 3.0])
+def test_snakemake_sweep_point_is_the_in_memory_one(cranberry, tmp_path, monkeypatch, scale):
     """A sweep point run by ``cranberry simulate`` from the track step's sim/args.txt and sim/init.csv (the
-    Snakemake sweep) is the in-memory sweep's run bit for bit, both at SWEEP_DT_SCALE times the fit's step."""
+    Snakemake sweep) is the in-memory sweep's run bit for bit, both at SWEEP_DT_SCALE times the fit's step
+    (the module's, and a coarser one)."""
     from pipeline.core.atomic import write_csv
 
+    if scale is not None:
+        monkeypatch.setattr(cluster_fit, "SWEEP_DT_SCALE", scale)
     setup, _ = _model_video({"A": 1.2, "bond": 12.0, "tau_s": 0.4}, 0.0, 1)
     files = cluster_fit.setup_outputs(setup)
     write_csv(tmp_path / "init.csv", files["sim/init.csv"])
     (tmp_path / "args.txt").write_text(files["sim/args.txt"])
-    assert f"--dt-scale {cluster_fit.SWEEP_DT_SCALE!r}" in files["sim/args.txt"] and cluster_fit.SWEEP_DT_SCALE > 1
+    assert f"--dt-scale {cluster_fit.SWEEP_DT_SCALE!r}" in files["sim/args.txt"]
     opts = ("--options-file", "args.txt", "--init", "init.csv", "--A", "1.2", "--bond", "12.0", "--out", "point")
     proc = cranberry("simulate", *opts, cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr

@@ -20,8 +20,8 @@ statistics are compared with the video's side by side. The fit has two
 steps:
 
 1. a sweep over a grid of (A, Bo), one simulation per point run to
-   (t_end - t_0) / tau_min with dense snapshots at :data:`SWEEP_DT_SCALE`
-   times the fit's time step, so that C can be evaluated
+   (t_end - t_0) / tau_min with dense snapshots (at :data:`SWEEP_DT_SCALE`
+   times the fit's time step), so that C can be evaluated
    for every tau of :data:`TAU_GRID_S` by interpolation in time; the
    landscape is min over tau of C. The sweep's simulations come from the
    Snakemake jobs of ``rules/cluster.smk`` (``cranberry simulate`` into
@@ -416,8 +416,13 @@ REFIT_TOL = 1e-4
 #: within 2 % between refit tolerances 1e-8 and 1e-4 (seed 1)
 REFIT_DT_SCALE = 3.0
 #: time step of the sweep's runs in units of the fit's (``cranberry simulate --dt-scale`` in ``sim/args.txt``,
-#: :attr:`SimSetup.dt_scale` in memory): the sweep only picks the grid point the least squares starts from
-SWEEP_DT_SCALE = 3.0
+#: :attr:`SimSetup.dt_scale` in memory); the sweep only picks the grid point the least squares starts from. Kept
+#: at 1: at 3 (in-memory sweep CPU 1.6-2x less) the bench scenes default-1, default-2, shrink-3 kept their best
+#: (A, Bo, tau) grid point, but videos/cluster-sample's best tau moved from 0.329 to 0.358 s (at 2 too, not at 1.5;
+#: cost 0.019 -> 0.046: the chaotic run drifts at the coarser step), and its fit from there gave
+#: A = 1.4238 +- 0.0371 against 1.4256 +- 0.0512 (fresh-clone snakemake runs); a Snakemake sweep job is mostly
+#: start-up and kernel loading (2.3 s CPU, 0.25 s of it stepping at 3)
+SWEEP_DT_SCALE = 1.0
 
 
 class _Problem:
