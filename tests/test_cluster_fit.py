@@ -95,3 +95,27 @@ def test_a_given_radius_carries_the_scale_into_A_bond_and_tau(monkeypatch):
     assert fit["tau_s_scale_err"] == pytest.approx(0.5 * truth["tau_s"] * 2 * e)
     for k in cluster_fit.PARAMETERS:
         assert fit[f"{k}_err"] == pytest.approx(math.hypot(plain[f"{k}_err"], fit[f"{k}_scale_err"]))
+
+
+@pytest.mark.parametrize("scale", [None, 3.0])
+def test_snakemake_sweep_point_is_the_in_memory_one(cranberry, tmp_path, monkeypatch, scale):
+    """A sweep point run by ``cranberry simulate`` from the track step's sim/args.txt and sim/init.csv (the
+    Snakemake sweep) is the in-memory sweep's run bit for bit, both at SWEEP_DT_SCALE times the fit's step
+    (the module's, and a coarser one)."""
+    from pipeline.core.atomic import write_csv
+
+    if scale is not None:
+        monkeypatch.setattr(cluster_fit, "SWEEP_DT_SCALE", scale)
+    setup, _ = _model_video({"A": 1.2, "bond": 12.0, "tau_s": 0.4}, 0.0, 1)
+    files = cluster_fit.setup_outputs(setup)
+    write_csv(tmp_path / "init.csv", files["sim/init.csv"])
+    (tmp_path / "args.txt").write_text(files["sim/args.txt"])
+    assert f"--dt-scale {cluster_fit.SWEEP_DT_SCALE!r}" in files["sim/args.txt"]
+    opts = ("--options-file", "args.txt", "--init", "init.csv", "--A", "1.2", "--bond", "12.0", "--out", "point")
+    proc = cranberry("simulate", *opts, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    t_end, every = setup.sweep_run()
+    mine = cluster_fit.run_model(replace(setup, dt_scale=cluster_fit.SWEEP_DT_SCALE), 1.2, 12.0, 1.0, t_end, every)
+    with np.load(tmp_path / "point" / "trajectory.npz") as z:
+        np.testing.assert_array_equal(z["t"], mine.snapshot_t)
+        np.testing.assert_array_equal(z["x"], mine.snapshots)
