@@ -195,3 +195,36 @@ def test_the_bobbing_model_moves_R_and_rho_with_the_scale_together(rise_tracked,
     b *= -1.5 * k / (k + 1) ** 2
     share = _added(scaled["bob_model_natural_frequency_hz_err"], plain["bob_model_natural_frequency_hz_err"])
     assert share == pytest.approx(abs(a + b) * REL * f0, rel=0.1)
+
+
+@pytest.mark.slow
+def test_a_measured_contact_angle_carries_the_scale(tmp_path):
+    """The meniscus beside a berry is fitted in capillary lengths in px (ell_m px_per_m): the scale's error
+    moves the angle as re-tracking the scene at px_per_m (1 +- 1 %) does; an assumed angle does not move."""
+    from pipeline.kinds.float.synth import FloatSpec, render_float
+
+    spec = FloatSpec(
+        seed=3, radii_m=(0.007, 0.006, 0.0065), h_over_R=(0.6, 0.8, 0.6), contact_angles_deg=(30.0, 55.0, 100.0)
+    )
+    scene = load_scene(render_float(tmp_path / "scene", spec))
+    detections = track(scene, tmp_path / "t")
+    plain, scaled = (
+        float_analyze(replace(scene, scale_rel_err=rel), replace(detections, warnings=[]), tmp_path).fields["berries"]
+        for rel in (0.0, REL)
+    )
+    stepped = []
+    for k in (1.01, 0.99):
+        s = replace(scene, px_per_m=scene.px_per_m * k)
+        d = track(s, tmp_path / f"t{k}")
+        stepped.append(
+            [b["contact_angle_deg"] for b in float_analyze(s, replace(d, warnings=[]), tmp_path).fields["berries"]]
+        )
+    for a, b, up, down in zip(plain, scaled, *stepped):
+        if a["contact_angle_source"] == "assumed":
+            assert b["contact_angle_deg_err"] == a["contact_angle_deg_err"]
+            continue
+        slope = (up - down) / 0.02
+        assert abs(slope) > 10.0  # the angle depends on the scale at all
+        assert _added(b["contact_angle_deg_err"], a["contact_angle_deg_err"]) == pytest.approx(
+            REL * abs(slope), rel=0.15
+        )

@@ -65,7 +65,8 @@ y_px, radius_px, radius_err_px, h_px, h_over_R, h_over_R_err, waterline_y_px,
 waterline_err_px, waterline_slope, n_points, arc_deg, band_px, rms_px,
 cut_by_edge, thin_cap, radius_vertical_px, radius_vertical_err_px (the vertical semi-axis where h/R is in it,
 else NaN), surface_band_px, contact_angle_deg,
-contact_angle_err_deg, contact_angle_note, meniscus_cover_px``.
+contact_angle_err_deg, contact_angle_scale_deg (theta's change per unit relative change of the scale, which
+sets the capillary length in px; NaN without a measured angle), contact_angle_note, meniscus_cover_px``.
 """
 
 from __future__ import annotations
@@ -970,26 +971,45 @@ COLUMNS = [
     "surface_band_px",
     "contact_angle_deg",
     "contact_angle_err_deg",
+    "contact_angle_scale_deg",
     "contact_angle_note",
     "meniscus_cover_px",
 ]
 
 
+#: relative step of the capillary length in px for the contact angle's sensitivity to the scale
+SCALE_STEP = 0.01
+
+
 def _contact_angle(fit: BerryFit, rise: np.ndarray, cover: float, usable: np.ndarray, ell_px: float):
-    """(theta, error, "") in degrees from the meniscus beside the berry (:mod:`contact`), or (NaN, NaN, why)."""
+    """(theta, error, d theta / d ln(scale), "") in degrees from the meniscus beside the berry (:mod:`contact`),
+    or (NaN, NaN, NaN, why).
+
+    The meniscus profile is fitted in capillary lengths, ell_px = ell_m px_per_m: a scale off by a fraction e
+    moves theta by about e d theta / d ln(ell_px), the central difference at ell_px (1 +- SCALE_STEP) (0
+    where a stepped fit finds no angle); the fit adds it with the scale's error (:mod:`~pipeline.kinds.float.fit`).
+    """
     cols = contact.berry_columns(fit.x_px, fit.radius_px, ell_px, usable)
-    theta, err, why = contact.contact_angle(
-        np.abs(cols - fit.x_px),
-        rise[cols],
-        cover,
-        fit.h_over_R,
-        fit.h_over_R_err,
-        fit.radius_px,
-        ell_px,
-        fit.waterline_err_px,
-        contact.FLOOR_PX,
-    )
-    return (math.nan, math.nan, why) if theta is None else (theta, err, "")
+
+    def angle(ell: float):
+        return contact.contact_angle(
+            np.abs(cols - fit.x_px),
+            rise[cols],
+            cover,
+            fit.h_over_R,
+            fit.h_over_R_err,
+            fit.radius_px,
+            ell,
+            fit.waterline_err_px,
+            contact.FLOOR_PX,
+        )
+
+    theta, err, why = angle(ell_px)
+    if theta is None:
+        return math.nan, math.nan, math.nan, why
+    up, down = angle(ell_px * (1 + SCALE_STEP))[0], angle(ell_px * (1 - SCALE_STEP))[0]
+    slope = (up - down) / (2 * SCALE_STEP) if up is not None and down is not None else 0.0
+    return theta, err, slope, ""
 
 
 def detect(scene: Scene, progress: bool = False) -> Detections:
@@ -1029,8 +1049,10 @@ def detect(scene: Scene, progress: bool = False) -> Detections:
                     line_k = f"berry region {k + 1} (left to right) not measured: {fit}"
                     (left_out if fit.startswith(NOT_A_BERRY) else warnings).append(line_k)
                 continue
-            theta, theta_err, why = (
-                _contact_angle(fit, rise, cover, columns[k], ell_px) if frame.index == 0 else (math.nan, math.nan, "")
+            theta, theta_err, theta_scale, why = (
+                _contact_angle(fit, rise, cover, columns[k], ell_px)
+                if frame.index == 0
+                else (math.nan, math.nan, math.nan, "")
             )
             x = fit.x_px + x_off
             if not refs or frame.index == 0:
@@ -1070,6 +1092,7 @@ def detect(scene: Scene, progress: bool = False) -> Detections:
                     line.surface_band_px,
                     theta,
                     theta_err,
+                    theta_scale,
                     why,
                     cover,
                 )

@@ -25,7 +25,9 @@ Per berry (left to right):
   ``sources`` says which.
 
 Each radius in metres also carries the scale's relative uncertainty (``scale_rel_err``:
-the ``reference`` reading and ``optics``; h/R, a ratio, does not). Each radius carries a systematic floor of :data:`RADIUS_SYST_PX` in quadrature with the
+the ``reference`` reading and ``optics``; h/R, a ratio, does not), and so does a measured contact angle:
+the meniscus is fitted in capillary lengths in px, which the scale sets (``contact_angle_scale_deg``, the
+angle's change per unit relative scale error, times ``scale_rel_err``, in quadrature with its error). Each radius carries a systematic floor of :data:`RADIUS_SYST_PX` in quadrature with the
 circle fit's own error (which sees only the outline points' scatter): set on the coverage
 benchmark's floor split (``benchmarks/bench_coverage.py --split floor``, seeds 30000-30018,
 63 berries) as the floor that makes the rms of (measured - truth) / error 1 there; the fit's
@@ -203,7 +205,10 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
             )
         rho = rho_err = rho_st = rho_st_err = None
         if math.isfinite(b["contact_angle_deg"]):
-            theta, theta_err, theta_source = b["contact_angle_deg"], b["contact_angle_err_deg"], "measured"
+            # the meniscus was fitted in capillary lengths in px, which the scale sets: its error moves theta
+            scale_part = b.get("contact_angle_scale_deg", 0.0) * scene.scale_rel_err
+            theta, theta_source = b["contact_angle_deg"], "measured"
+            theta_err = math.hypot(b["contact_angle_err_deg"], scale_part if math.isfinite(scale_part) else 0.0)
         else:
             theta, theta_err, theta_source = CONTACT_ANGLE_DEG, CONTACT_ANGLE_ERR_DEG, "assumed"
         if theta_source == "assumed" and b["contact_angle_note"].startswith("no raised meniscus"):

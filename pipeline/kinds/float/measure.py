@@ -42,6 +42,7 @@ def _contact(rows) -> dict:
         return {
             "contact_angle_deg": math.nan,
             "contact_angle_err_deg": math.nan,
+            "contact_angle_scale_deg": math.nan,
             "contact_angle_note": "not measured",
             "meniscus_cover_px": math.nan,
         }
@@ -50,6 +51,8 @@ def _contact(rows) -> dict:
     return {
         "contact_angle_deg": float(first["contact_angle_deg"]),
         "contact_angle_err_deg": float(first["contact_angle_err_deg"]),
+        # detections of an older version have no sensitivity to the scale: none counted
+        "contact_angle_scale_deg": float(first.get("contact_angle_scale_deg", 0.0)),
         "contact_angle_note": note if isinstance(note, str) else "",
         "meniscus_cover_px": float(first["meniscus_cover_px"]),
     }
