@@ -144,6 +144,19 @@ def test_impossible_runs_are_refused_before_they_start(simulate, tmp_path, extra
     assert len(lines) == 1 and needle in lines[0], proc.stderr
 
 
+def test_a_bad_skin_is_refused_before_the_placement(simulate, tmp_path, monkeypatch):
+    """The skin is checked with the other numbers, not by the neighbour list after the berries are placed
+    (the placement's kernels compiled and ran first: ~37 s on a fresh clone)."""
+    import models.aggregation
+
+    def placement(*args, **kwargs):
+        raise AssertionError("placed before the skin was checked")
+
+    monkeypatch.setattr(models.aggregation, "place_berries", placement)
+    proc = simulate("--n", 20, "--boom-radius", 8, "--t-end", 0.5, "--skin", -1, "--out", "run", cwd=tmp_path)
+    assert proc.returncode == 2 and "skin=-1.0 must be positive" in proc.stderr, proc.stderr
+
+
 def test_too_many_berries_is_a_clear_error(tmp_path):
     """The real process: exit status 2 and one line on its stderr."""
     proc = run_process(

@@ -14,7 +14,7 @@ Typical use::
 from . import _vectors  # noqa: F401  (first: numba's vector width, before any kernel is compiled)
 from .forces import ForceField, all_pairs_forces
 from .integrators import SCHEMES, Dynamics, SimulationError
-from .neighbors import NeighborList
+from .neighbors import NeighborList, check_skin
 from .observables import (
     area_fraction,
     closest_distance,
@@ -56,6 +56,7 @@ __all__ = [
     "area_fraction",
     "boom_derivative",
     "boom_energy",
+    "check_skin",
     "closest_distance",
     "cluster_size_distribution",
     "clusters",

@@ -272,6 +272,12 @@ def cell_order(x, cell_size):
     return stable_argsort(_morton_keys(x, origin, size, ncx, ncy))
 
 
+def check_skin(skin: float) -> None:
+    """ValueError unless 0 < ``skin`` <= MAX_SKIN (berry radii): the list's margin beyond the cut-off."""
+    if not 0 < skin <= MAX_SKIN:
+        raise ValueError(f"skin={skin} must be positive and at most {MAX_SKIN:g} R")
+
+
 class NeighborList:
     """Full or half Verlet list with skin, built from a cell list.
 
@@ -296,8 +302,7 @@ class NeighborList:
     """
 
     def __init__(self, r_cut: float, skin: float = 0.5, cell_size: float | None = None, half: bool = False):
-        if not 0 < skin <= MAX_SKIN:
-            raise ValueError(f"skin={skin} must be positive and at most {MAX_SKIN:g} R")
+        check_skin(skin)
         self.r_cut = float(r_cut)
         self.skin = float(skin)
         self.r_list = self.r_cut + self.skin

@@ -128,7 +128,7 @@ def run(args: argparse.Namespace) -> int:
     os.environ.setdefault("OMP_WAIT_POLICY", "passive")
     import numpy as np
 
-    from models.aggregation import Boom, Model, place_berries
+    from models.aggregation import Boom, Model, check_skin, place_berries
 
     if args.threads:
         import numba
@@ -138,6 +138,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         model = Model(A=args.A, bond=args.bond, B=args.B, force_tol=args.force_tol)
         boom = Boom(args.boom_radius, args.boom_final, args.shrink_time)
+        check_skin(args.skin)  # here, not after the placement has compiled and run
     except ValueError as exc:
         raise CranberryError(str(exc)) from None
     if not (args.t_end >= 0 and np.isfinite(args.t_end)):
