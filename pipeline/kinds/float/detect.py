@@ -473,14 +473,15 @@ def _red_regions(q: np.ndarray, zone: np.ndarray, min_area: int) -> list[np.ndar
     return regions
 
 
-def find_berry_regions(img: np.ndarray, line: Waterline, min_area: int, where) -> list[np.ndarray]:
-    """Boolean masks of the red regions above the waterline (one per berry), left to right."""
-    h, w = img.shape[:2]
+def find_berry_regions(q: np.ndarray, line: Waterline, min_area: int, where) -> list[np.ndarray]:
+    """Boolean masks of the red regions above the waterline (one per berry) of the redness map ``q``
+    (:func:`_redness_map`), left to right."""
+    h, w = q.shape
     yy, xx = np.mgrid[0:h, 0:w]
     above = yy < line.y(xx) - 1.0
     if above.sum() < 100:
         raise CranberryError("the waterline is at the top of the image: no air above it to see berries in", where)
-    regions = _red_regions(_redness_map(img), above, min_area)
+    regions = _red_regions(q, above, min_area)
     if regions is None:
         raise CranberryError("no berry found above the waterline (nothing red stands out from the air)", where)
     if not regions:
@@ -488,16 +489,17 @@ def find_berry_regions(img: np.ndarray, line: Waterline, min_area: int, where) -
     return regions
 
 
-def submerged_red_regions(img: np.ndarray, line: Waterline, min_area: int) -> list[np.ndarray]:
-    """Boolean masks of the red regions below the waterline (from SUBMERGED_GAP_PX under it): berries seen
-    through the water, also those whose cap a surface band hides (no region above the level), left to right.
-    Their columns show no clean water: their colour is no reference for the water beside another berry."""
-    h, w = img.shape[:2]
+def submerged_red_regions(q: np.ndarray, line: Waterline, min_area: int) -> list[np.ndarray]:
+    """Boolean masks of the red regions of the redness map ``q`` below the waterline (from SUBMERGED_GAP_PX
+    under it): berries seen through the water, also those whose cap a surface band hides (no region above the
+    level), left to right. Their columns show no clean water: their colour is no reference for the water
+    beside another berry."""
+    h, w = q.shape
     yy, xx = np.mgrid[0:h, 0:w]
     below = yy > line.y(xx) + SUBMERGED_GAP_PX
     if below.sum() < 100:
         return []
-    return _red_regions(_redness_map(img), below, min_area) or []
+    return _red_regions(q, below, min_area) or []
 
 
 def _edge_points(img, circle, line: Waterline, band_px: float, noise: float):
@@ -899,7 +901,8 @@ def measure_frame(
     rough, _, _ = find_waterline(img, None, where, level)
     gray = img.mean(axis=2)
     noise = _noise_sigma(gray)
-    regions = find_berry_regions(img, rough, min_area=20, where=where)
+    q = _redness_map(img)  # once per frame: the regions above the level and those seen through the water
+    regions = find_berry_regions(q, rough, min_area=20, where=where)
     exclude = np.zeros(w, bool)
     reach = MENISCUS_REACH * ell_px
     for region in regions:
@@ -914,7 +917,7 @@ def measure_frame(
     # the water beside a berry (its colour under the level) is in none of the columns showing a berry through
     # the water: one whose cap the surface band hides has no region above the level
     beside = ~exclude
-    for region in submerged_red_regions(img, rough, min_area=20):
+    for region in submerged_red_regions(q, rough, min_area=20):
         beside &= ~region.any(axis=0)
     wall = max(1, int(WALL_FRACTION * w))
     beside[:wall] = beside[-wall:] = False
