@@ -12,6 +12,7 @@ from pipeline.core.yamlio import SCENE_YAML_BYTES, read_yaml
 from pipeline.simulation.figures import FIGURE_FILES
 from pipeline.kinds import KINDS
 from pipeline.kinds.cluster import SIM_DIR, SWEEP_DIR
+from pipeline.simulation.simulate import point_folder
 
 
 SCENES_DIR = config["scenes_dir"]
@@ -80,10 +81,16 @@ def figure_targets():
 
 #: the cluster scenes' model sweep (rules/cluster.smk): point folder name (e.g. A0.5335_Bo3) -> (A, Bo)
 _GRID = config["cluster"]["sweep"]
-CLUSTER_POINTS = {f"A{a:g}_Bo{b:g}": (a, b) for a in _GRID["A"] for b in _GRID["bond"]}
+CLUSTER_POINTS = {point_folder(a, b): (a, b) for a in _GRID["A"] for b in _GRID["bond"]}
 if len(CLUSTER_POINTS) < len(_GRID["A"]) * len(_GRID["bond"]):
     raise ValueError(f"config cluster: sweep: two (A, bond) points share a folder name ({', '.join(CLUSTER_POINTS)})")
+#: the grid's rows, one `cluster_simulate` job each: wildcard value (A as in the folder names) -> A
+CLUSTER_ROWS = {f"{a:g}": a for a in _GRID["A"]}
 
+
+def row_files(name):
+    """The file ``name`` of every point of the row ``{crow}`` (A) of the grid: A<crow>_Bo<bond>/name (point_folder)."""
+    return [f"{RESULTS}/{{scene}}/{SWEEP_DIR}/A{{crow}}_Bo{b:g}/{name}" for b in _GRID["bond"]]
 
 def kind_extras(wildcards):
     """What `analyze` reads beyond the detections, by kind (cluster: the sweep's table and its points' trajectories)."""

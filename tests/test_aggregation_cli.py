@@ -60,6 +60,28 @@ def test_dt_scale_multiplies_the_chosen_step(simulate, tmp_path):
 
 
 @pytest.mark.slow
+def test_several_points_in_one_process_are_the_single_runs(simulate, tmp_path):
+    """--A/--bond lists (a cluster sweep's row per job): each point's folder holds exactly its own single run."""
+    common = ("--n", 20, "--boom-radius", 8, "--t-end", 0.5, "--seed", 3, "--save-every", 0.25)
+    assert simulate(*common, "--A", 0.5, "--bond", 5, 20, "--out", "row", cwd=tmp_path).returncode == 0
+    assert sorted(p.name for p in (tmp_path / "row").iterdir()) == ["A0.5_Bo20", "A0.5_Bo5"]
+    for bond in (5, 20):
+        assert simulate(*common, "--A", 0.5, "--bond", bond, "--out", f"one{bond}", cwd=tmp_path).returncode == 0
+        a = np.load(tmp_path / "row" / f"A0.5_Bo{bond}" / "trajectory.npz")
+        b = np.load(tmp_path / f"one{bond}" / "trajectory.npz")
+        assert np.array_equal(a["x"], b["x"]) and np.array_equal(a["t"], b["t"])
+        info = json.loads((tmp_path / "row" / f"A0.5_Bo{bond}" / "run.json").read_text())
+        assert (info["A"], info["bond"]) == (0.5, bond)
+    assert simulate(*common, "--grid", "--out", "g", cwd=tmp_path).returncode == 0  # one point, still in a folder
+    assert (tmp_path / "g" / "A1_Bo10" / "run.json").is_file()
+
+
+def test_one_impossible_point_refuses_the_whole_row_before_it_starts(simulate, tmp_path):
+    proc = simulate("--n", 20, "--boom-radius", 8, "--t-end", 1e9, "--bond", 5, 10, "--out", "row", cwd=tmp_path)
+    assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1 and "--max-work" in proc.stderr
+    assert not (tmp_path / "row").exists() or not any((tmp_path / "row").rglob("run.json"))
+
+
 def test_raft_figure_from_a_simulate_folder(simulate, cranberry, tmp_path):
     args = ("--n", 30, "--boom-radius", 10, "--boom-final", 6, "--shrink-time", 1, "--t-end", 0.2, "--out", "run")
     assert simulate(*args, "--save-every", 0.1, cwd=tmp_path).returncode == 0

@@ -9,6 +9,7 @@ import sys
 import pytest
 import yaml
 
+from pipeline.simulation.simulate import point_folder
 from tests.helpers import ROOT
 
 pytestmark = pytest.mark.slow
@@ -147,7 +148,7 @@ def test_cluster_dag_runs_the_config_grid_from_declared_files(cluster_dry_run):
     assert jobs == {
         "track_cluster": 1,
         "kernels": 1,
-        "cluster_simulate": len(grid["A"]) * len(grid["bond"]),
+        "cluster_simulate": len(grid["A"]),  # a row of the grid per job
         "cluster_sweep": 1,
         "analyze": 1,
         "summary": 1,
@@ -164,12 +165,18 @@ def test_cluster_dag_runs_the_config_grid_from_declared_files(cluster_dry_run):
     for job in points:  # the track step's files are the runs' declared inputs, passed as such
         assert job["input"].split(", ") == [*sim, kernels["output"]]
         assert "$(" not in job["shell"] and f"--options-file {res}/sim/args.txt" in job["shell"]
-    ran = {tuple(float(v) for v in re.search(r"--A (\S+) --bond (\S+)", job["shell"]).groups()) for job in points}
+    ran = set()
+    for job in points:  # each row's points, and each point's files where analyze and the collection read them
+        a, bonds = re.search(r"--A (\S+) --bond ([\d. ]+?) --grid", job["shell"]).groups()
+        row = {(float(a), float(b)) for b in bonds.split()}
+        folders = {f"{res}/sweep/{point_folder(*p)}/{name}" for p in row for name in ("run.json", "trajectory.npz")}
+        assert set(job["output"].split(", ")) == folders
+        ran |= row
     assert ran == {(a, b) for a in grid["A"] for b in grid["bond"]}
     (figures,) = rule_blocks(proc.stdout, "figures_aggregation")
     assert figures["input"] == kernels["output"]
     (analyze,) = rule_blocks(proc.stdout, "analyze")  # it reads the sweep's table and every trajectory
-    assert f"{res}/sweep/sweep.csv" in analyze["input"] and analyze["input"].count("/trajectory.npz") == len(points)
+    assert f"{res}/sweep/sweep.csv" in analyze["input"] and analyze["input"].count("/trajectory.npz") == len(ran)
 
 
 def imported_by_the_project(importtime: str) -> set[str]:
@@ -229,7 +236,7 @@ def test_simulate_reads_the_track_steps_options_file(tmp_path):
     args = build_parser("simulate").parse_args(
         ["simulate", "--options-file", str(tmp_path / "args.txt"), "--A", "0.5335", "--t-end", "1.5"]
     )
-    assert (args.boom_radius, args.t_end, args.B, args.quiet, args.A) == (12.5, 1.5, 10.0, True, 0.5335)
+    assert (args.boom_radius, args.t_end, args.B, args.quiet, args.A) == (12.5, 1.5, 10.0, True, [0.5335])
 
 
 def test_the_import_attribution_counts_the_project_not_snakemakes_plugins():

@@ -8,6 +8,10 @@ parameters), ``observables.csv`` (the time series of
 shape (frames, N, 2)). ``--engine lammps`` writes the same run as a LAMMPS
 deck in ``DIR/lammps/`` and runs it (see :mod:`pipeline.simulation.lammps`).
 ``--collect RUN_JSON... --out sweep.csv`` gathers run.json files into a table.
+Several ``--A`` or ``--bond`` values (or ``--grid``) run every combination in
+one process, one after the other from the same start, each into ``DIR/A<A>_Bo<Bo>/``
+(:func:`point_folder`: a cluster scene's sweep runs a row of its grid per
+job, so the start-up and the kernels' loading are paid once a row).
 ``--options-file FILE`` reads options from a file (a cluster scene's
 ``sim/args.txt``, written by its track step); options after it on the
 command line override its values. ``--quiet`` (as for ``analyze`` and
@@ -48,8 +52,20 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         default=1.0,
         help="multiply the time step (--dt, or the one chosen from the stiffness) by this (default 1)",
     )
-    p.add_argument("--A", type=float, default=MORSE_A, help="Morse well depth A (default 1)")
-    p.add_argument("--bond", type=float, default=BOND_NUMBER, help="Bond number Bo (default 10)")
+    p.add_argument(
+        "--A",
+        type=float,
+        nargs="+",
+        default=[MORSE_A],
+        help="Morse well depth A (default 1); several values (or several --bond): one run per combination, "
+        "each into OUT/A<A>_Bo<Bo>/",
+    )
+    p.add_argument("--bond", type=float, nargs="+", default=[BOND_NUMBER], help="Bond number Bo (default 10)")
+    p.add_argument(
+        "--grid",
+        action="store_true",
+        help="each (A, Bo) point into OUT/A<A>_Bo<Bo>/ even when there is one (several values imply it)",
+    )
     p.add_argument("--B", type=float, default=BOOM_B, help="boom strength B (default 10)")
     start = p.add_mutually_exclusive_group()
     start.add_argument("--seed", type=int, default=0, help="seed of the random dense placement (default 0)")
@@ -136,7 +152,7 @@ def run(args: argparse.Namespace) -> int:
         numba.set_num_threads(max(1, min(args.threads, numba.config.NUMBA_NUM_THREADS)))
 
     try:
-        model = Model(A=args.A, bond=args.bond, B=args.B, force_tol=args.force_tol)
+        models = [Model(A=a, bond=b, B=args.B, force_tol=args.force_tol) for a in args.A for b in args.bond]
         boom = Boom(args.boom_radius, args.boom_final, args.shrink_time)
         check_skin(args.skin)  # here, not after the placement has compiled and run
     except ValueError as exc:
@@ -150,8 +166,11 @@ def run(args: argparse.Namespace) -> int:
     if args.n is not None:
         _check_memory(args.n, 0)
     out = Path(args.out)
-    for name in OUTPUTS:  # never leave a previous run's results beside a failed one
-        (out / name).unlink(missing_ok=True)
+    grid = args.grid or len(models) > 1
+    outs = [out / point_folder(m.A, m.bond) for m in models] if grid else [out]
+    for folder in outs:  # never leave a previous run's results beside a failed one
+        for name in OUTPUTS:
+            (folder / name).unlink(missing_ok=True)
     if args.init is not None:
         x0 = _read_init(args.init, args.n)
     else:
@@ -163,14 +182,30 @@ def run(args: argparse.Namespace) -> int:
             x0 = place_berries(args.n, args.boom_radius, seed=args.seed)
         except ValueError as exc:
             raise CranberryError(str(exc), path="--n") from None
-    if args.dt_scale != 1.0:  # one step for every engine and check: the scale times the given or chosen one
-        from models.aggregation import closest_distance
+    steps = [_time_step(args, model, x0) for model in models]
+    for model, dt in zip(models, steps):  # every point checked before the first runs
+        _check_work(args, x0, model, dt)
+    engine = _run_lammps if args.engine == "lammps" else _run_native
+    for k, (model, dt, folder) in enumerate(zip(models, steps, outs)):
+        if grid and not args.quiet:
+            print(f"cranberry simulate: point {k + 1}/{len(models)}, {folder.name}", file=sys.stderr, flush=True)
+        args.dt = dt
+        engine(args, x0, model, boom, folder)
+    return 0
 
-        args.dt = args.dt_scale * (args.dt if args.dt is not None else model.stable_dt(closest_distance(x0)))
-    _check_work(args, x0, model)
-    if args.engine == "lammps":
-        return _run_lammps(args, x0, model, boom, out)
-    return _run_native(args, x0, model, boom, out)
+
+def point_folder(A: float, bond: float) -> str:
+    """The folder of one (A, Bo) point of a sweep: ``A<A>_Bo<Bo>`` (``%g``: A0.5335_Bo3)."""
+    return f"A{A:g}_Bo{bond:g}"
+
+
+def _time_step(args, model, x0) -> float | None:
+    """The run's step: --dt (or None: the engine chooses the stable one) times --dt-scale (then chosen here)."""
+    if args.dt_scale == 1.0:
+        return args.dt
+    from models.aggregation import closest_distance  # one step for every engine and check
+
+    return args.dt_scale * (args.dt if args.dt is not None else model.stable_dt(closest_distance(x0)))
 
 
 def _check_memory(n: int, frames: int) -> None:
@@ -186,13 +221,13 @@ def _check_memory(n: int, frames: int) -> None:
         )
 
 
-def _check_work(args, x0, model) -> None:
+def _check_work(args, x0, model, dt) -> None:
     """Refuse a run of more than --max-work berry-steps (t_end / dt steps of N berries) before starting it."""
     import math
 
     from models.aggregation import closest_distance
 
-    dt = args.dt if args.dt is not None else model.stable_dt(closest_distance(x0))
+    dt = dt if dt is not None else model.stable_dt(closest_distance(x0))
     steps = args.t_end / dt if dt > 0 else math.inf
     work = len(x0) * steps
     if args.integrator != "adaptive" and not work <= args.max_work:
