@@ -11,7 +11,7 @@ on the same machine load. The values replace
 :data:`~pipeline.kinds.cluster.fit.REFIT_DT_SCALE` for that run only
 (defaults: the module's tolerance, and the refits' time step before and after
 REFIT_DT_SCALE, 1 and the module's value). ``--serial-below`` values replace
-:data:`~models.aggregation.integrators.SERIAL_BELOW` (0: every run steps with
+:data:`~models.aggregation.serial.SERIAL_BELOW` (0: every run steps with
 the parallel kernels), ``--sweep-dt-scale`` values
 :data:`~pipeline.kinds.cluster.fit.SWEEP_DT_SCALE`, each pair with a sweep
 of its own.
@@ -42,7 +42,7 @@ import pandas as pd
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from models.aggregation import integrators  # noqa: E402
+from models.aggregation import serial as serial_kernels  # noqa: E402
 from pipeline.core.analysis import track  # noqa: E402
 from pipeline.core.scene import load_scene  # noqa: E402
 from pipeline.kinds.cluster import fit as cluster_fit  # noqa: E402
@@ -114,9 +114,14 @@ def bench_scene(
     video = cluster_fit.video_positions(m, setup)
     boom_err = cluster_fit.detection_fields(scene, m)["boom_radius_px_err"] / m.radius_px
     rows, fits = [], {}
-    default = (cluster_fit.REFIT_TOL, cluster_fit.REFIT_DT_SCALE, cluster_fit.SWEEP_DT_SCALE, integrators.SERIAL_BELOW)
+    default = (
+        cluster_fit.REFIT_TOL,
+        cluster_fit.REFIT_DT_SCALE,
+        cluster_fit.SWEEP_DT_SCALE,
+        serial_kernels.SERIAL_BELOW,
+    )
     for below, sweep_scale in itertools.product(serial_below, sweep_scales):
-        integrators.SERIAL_BELOW, cluster_fit.SWEEP_DT_SCALE = below, sweep_scale
+        serial_kernels.SERIAL_BELOW, cluster_fit.SWEEP_DT_SCALE = below, sweep_scale
         try:
             cpu = time.process_time()
             landscape = cluster_fit.sweep_landscape(setup, video, folder)  # no sweep/sweep.csv there: simulated here
@@ -152,7 +157,7 @@ def bench_scene(
                 print(pd.DataFrame(rows[-1:]).to_string(index=False), flush=True)
         finally:
             cluster_fit.REFIT_TOL, cluster_fit.REFIT_DT_SCALE, cluster_fit.SWEEP_DT_SCALE = default[:3]
-            integrators.SERIAL_BELOW = default[3]
+            serial_kernels.SERIAL_BELOW = default[3]
     return rows
 
 
@@ -179,7 +184,7 @@ def main(argv=None) -> int:
     p.add_argument("--refit-tol", nargs="+", type=float, default=[cluster_fit.REFIT_TOL])
     p.add_argument("--refit-dt-scale", nargs="+", type=float, default=[1.0, cluster_fit.REFIT_DT_SCALE])
     p.add_argument(
-        "--serial-below", nargs="+", type=float, default=[integrators.SERIAL_BELOW], help="0: no serial stepping"
+        "--serial-below", nargs="+", type=float, default=[serial_kernels.SERIAL_BELOW], help="0: no serial stepping"
     )
     p.add_argument("--sweep-dt-scale", nargs="+", type=float, default=[cluster_fit.SWEEP_DT_SCALE])
     a = p.parse_args(argv)

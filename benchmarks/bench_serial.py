@@ -1,4 +1,4 @@
-"""Serial against parallel stepping by berry number: where :data:`~models.aggregation.integrators.SERIAL_BELOW` lies.
+"""Serial against parallel stepping by berry number: where :data:`~models.aggregation.serial.SERIAL_BELOW` lies.
 
 For each N, berries placed at area fraction 0.5 in a boom shrinking to 0.8
 of its radius, the same run is stepped by the serial build of the fused
@@ -28,6 +28,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from models.aggregation import Boom, ForceField, Model, integrators, place_berries  # noqa: E402
+from models.aggregation import serial as serial_kernels  # noqa: E402
 
 OUT = ROOT / "results" / "bench"
 DT = 0.05  # tau: omega_max dt ~ 0.2 at A = 1, Bo = 10 (the fit's scale-1 step at touching berries)
@@ -35,17 +36,17 @@ DT = 0.05  # tau: omega_max dt ~ 0.2 at A = 1, Bo = 10 (the fit's scale-1 step a
 
 def one_run(x0, radius, serial: bool, steps: int):
     """(cpu s, wall s, final positions) of ``steps`` steps after 10 warm-up steps."""
-    old = integrators.SERIAL_BELOW
-    integrators.SERIAL_BELOW = np.inf if serial else 0
+    old = serial_kernels.SERIAL_BELOW
+    serial_kernels.SERIAL_BELOW = np.inf if serial else 0  # read at every kernel call: the whole run
     try:
         dyn = integrators.Dynamics(
             x0, np.zeros_like(x0), ForceField(Model(A=1.0, bond=10.0, B=10.0)), Boom(radius, 0.8 * radius, 50.0)
         )
+        dyn.run(DT, 10)
+        cpu, wall = time.process_time(), time.perf_counter()
+        dyn.run(DT, steps)
     finally:
-        integrators.SERIAL_BELOW = old
-    dyn.run(DT, 10)
-    cpu, wall = time.process_time(), time.perf_counter()
-    dyn.run(DT, steps)
+        serial_kernels.SERIAL_BELOW = old
     return time.process_time() - cpu, time.perf_counter() - wall, dyn.positions()
 
 

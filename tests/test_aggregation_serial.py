@@ -1,16 +1,17 @@
-"""The serial build of the fused step (models/aggregation/serial.py) and the snapshots' berry order."""
+"""The serial builds of the kernels (models/aggregation/serial.py) and the snapshots' berry order."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from models.aggregation import Boom, ForceField, Model, integrators, place_berries, simulate
+from models.aggregation import Boom, ForceField, Model, forces, integrators, neighbors, place_berries, simulate
+from models.aggregation import serial as serial_kernels
 from models.aggregation.serial import serial
 
 
 def _dynamics(serial_below, monkeypatch, n=60):
-    monkeypatch.setattr(integrators, "SERIAL_BELOW", serial_below)
+    monkeypatch.setattr(serial_kernels, "SERIAL_BELOW", serial_below)
     radius = float(np.sqrt(n / 0.5))
     x0 = place_berries(n, radius, seed=3)
     return integrators.Dynamics(
@@ -40,7 +41,40 @@ def test_serial_build_calls_only_serial_kernels():
         assert integrators._advance.py_func.__globals__[name].targetoptions.get("parallel")
         assert not glb[name].targetoptions.get("parallel")
         assert glb[name].targetoptions["error_model"] == "numpy"
-    assert integrators.SERIAL_BELOW <= integrators.PARALLEL_MIN
+    assert serial_kernels.SERIAL_BELOW <= integrators.PARALLEL_MIN
+
+
+def test_forces_energies_and_lists_of_few_berries_are_the_parallel_ones_bit_for_bit(monkeypatch):
+    """The rebuild's and observation's kernels (list fill, displacement, forces with energies, contact pairs)."""
+    x = place_berries(200, float(np.sqrt(200 / 0.5)), seed=5)
+    x = x + np.random.default_rng(1).normal(scale=0.1, size=x.shape)  # within the skin: the list stays valid
+    out = {}
+    for name, below in (("serial", np.inf), ("parallel", 0)):
+        monkeypatch.setattr(serial_kernels, "SERIAL_BELOW", below)
+        ff = ForceField(Model(A=1.0, bond=10.0, B=10.0))
+        f, e = ff.compute(x, 19.0, energy=True)
+        f0, _ = ff.compute(x, 19.0)
+        nl = ff.nlist
+        runs = np.concatenate([nl.index[a : a + c] for a, c in zip(nl.start, nl.count)])  # the buffer has slack
+        out[name] = (f, e, f0, runs, nl.count.copy(), nl.displacement2(x + 0.01), nl.pairs_within(x, 2.1))
+    for a, b in zip(out["serial"], out["parallel"]):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_few_berries_call_only_serial_kernels(monkeypatch):
+    """Below SERIAL_BELOW no parallel kernel is called: a sweep process compiles or loads none of them."""
+    called = []
+    for module, name in (
+        (forces, "init_boom"),
+        (forces, "add_pair_forces"),
+        (neighbors, "_fill_half"),
+        (neighbors, "max_displacement2"),
+        (neighbors, "_pairs_within"),
+    ):
+        monkeypatch.setattr(module, name, lambda *a, _n=name: called.append(_n))
+    x0 = place_berries(60, 11.0, seed=2)
+    simulate(x0, 2.0, Boom(11.0, 10.0, 2.0), Model(A=1.0, bond=10.0, B=10.0), save_every=0.5)
+    assert called == []
 
 
 def test_serial_refuses_unknown_callee():

@@ -44,6 +44,7 @@ from ._vectors import FASTMATH
 from .exp32 import exp32
 from .neighbors import NeighborList
 from .potentials import Model
+from .serial import for_size, serial
 
 #: |z| up to which :func:`fast_exp` is accurate to 2e-13 relative (checked in the tests)
 EXP_RANGE = 48.0
@@ -260,14 +261,20 @@ def init_boom(x, s, B, boom_radius, f, e):
         boom_init(x, b * BLOCK, min((b + 1) * BLOCK, n), s, B, boom_radius, f, e)
 
 
+#: the two kernels without OpenMP regions (:mod:`.serial`), for runs of few berries
+add_pair_forces_serial = serial(add_pair_forces)
+init_boom_serial = serial(init_boom)
+
+
 def cut_forces(x, nl: NeighborList, A, s, r_cut, f_shift, u_shift, B, boom_radius, f, e):
     """Forces into ``f`` (and per-berry energies into ``e`` unless None) from the half list ``nl``.
 
     ``e`` None skips the energies (pruned at compile time: a run-time energy
     flag alone cost ~15 % of the force pass).
     """
-    init_boom(x, s, B, boom_radius, f, e)
-    add_pair_forces(
+    n = len(x)
+    for_size(n, init_boom, init_boom_serial)(x, s, B, boom_radius, f, e)
+    for_size(n, add_pair_forces, add_pair_forces_serial)(
         x, nl.start, nl.count, nl.index, nl.order, nl.stripes, nl.colours, A, s, r_cut, f_shift, u_shift, f, e
     )
 

@@ -26,9 +26,9 @@ import numba
 import numpy as np
 from numba import njit, prange
 
-from .forces import BLOCK, FASTMATH, ForceField, add_pair_forces, boom_forces
+from .forces import BLOCK, FASTMATH, ForceField, add_pair_forces, add_pair_forces_serial, boom_forces
 from .potentials import Boom
-from .serial import serial
+from .serial import for_size, serial
 
 #: integrator name -> kernel code
 SCHEMES = {"exp-verlet": 0, "baoab": 1}
@@ -210,7 +210,7 @@ class Dynamics:
         self.ids = np.arange(len(self.x))
         self.scratch = np.empty_like(self.x)  # second position buffer of the fused step
         self.ff, self.boom, self.scheme, self.sort = forcefield, boom, SCHEMES[scheme], sort
-        self._advance = _advance_serial if len(self.x) < SERIAL_BELOW else _advance
+        self._advance = for_size(len(self.x), _advance, _advance_serial)
         self.t = float(t0)
         self.steps = 0
         self.f = None
@@ -360,9 +360,5 @@ class Dynamics:
 # at the end: a serial build takes its globals as they are when it is made
 #: :func:`_advance` without OpenMP regions (:mod:`.serial`): the same positions bit for bit
 _advance_serial = serial(
-    _advance, _kick_drift=serial(_kick_drift), _kick=serial(_kick), add_pair_forces=serial(add_pair_forces)
+    _advance, _kick_drift=serial(_kick_drift), _kick=serial(_kick), add_pair_forces=add_pair_forces_serial
 )
-
-#: below this many berries a run steps with :data:`_advance_serial`: CPU per step serial / parallel on one thread
-#: 0.59 at N = 60, 0.88 at 300, 1.05 at 1000, 1.01 at 4000 (benchmarks/bench_serial.py, one run, loaded machine)
-SERIAL_BELOW = 1000

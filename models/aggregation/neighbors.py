@@ -31,6 +31,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from .serial import for_size, serial
+
 
 @njit(cache=True)
 def _bin(x, origin, cell_size, ncx, ncy):
@@ -192,6 +194,11 @@ def _pairs_within(x, start, count, index, r2max, half, n_chunks):
     return out
 
 
+#: the list's parallel kernels without OpenMP regions (:mod:`.serial`), for few berries
+_fill_serial, _fill_half_serial = serial(_fill), serial(_fill_half)
+max_displacement2_serial, _pairs_within_serial = serial(max_displacement2), serial(_pairs_within)
+
+
 def _grid(x, cell_size, max_cells):
     """Origin, cell size and cell counts of a grid covering ``x`` with at most ~max_cells cells."""
     # column by column: numpy's strided x.min(axis=0) of an (N, 2) array is ~30x slower (50 ms at N = 1e6)
@@ -349,7 +356,7 @@ class NeighborList:
         index = self._buffer("_index", cap[-1])
         first = np.empty(n, np.int64)
         count = np.empty(n, np.int64)
-        fill = _fill_half if self.half else _fill
+        fill = for_size(n, *((_fill_half, _fill_half_serial) if self.half else (_fill, _fill_serial)))
         fill(x, cell, start, members, ncx, ncy, reach, self.r_list**2, cap, index, first, count)
         self.start, self.count, self.index, self.x_ref = first, count, index, x.copy()
         self.order, self.stripes, self.colours = members, start[::ncx].copy(), reach + 1
@@ -369,7 +376,7 @@ class NeighborList:
 
     def displacement2(self, x: np.ndarray) -> float:
         """Largest squared displacement since the last build (inf for non-finite positions)."""
-        return max_displacement2(x, self.x_ref, 64)
+        return for_size(len(x), max_displacement2, max_displacement2_serial)(x, self.x_ref, 64)
 
     def pairs_within(self, x: np.ndarray, r: float) -> np.ndarray:
         """All pairs (i, j), i < j, closer than ``r`` <= r_cut at positions ``x``, shape (P, 2).
@@ -383,7 +390,8 @@ class NeighborList:
             raise ValueError(f"r={r} beyond the list's cut-off {self.r_cut}")
         if not self.valid_for(x):
             raise ValueError("neighbour list is stale for these positions: rebuild it first")
-        return _pairs_within(x, self.start, self.count, self.index, float(r) ** 2, self.half, 64)
+        pairs_within = for_size(len(x), _pairs_within, _pairs_within_serial)
+        return pairs_within(x, self.start, self.count, self.index, float(r) ** 2, self.half, 64)
 
     def valid_for(self, x: np.ndarray) -> bool:
         """Whether the list is still exact at positions ``x``."""

@@ -11,6 +11,12 @@ and the positions are identical bit for bit (tested). Nothing of the
 kernels' source is copied: the clone shares their code object, and only
 the names of the parallel kernels it calls are rebound to their serial
 builds.
+
+Every kernel with a serial build is called through :func:`for_size`: a run
+of fewer than :data:`SERIAL_BELOW` berries (the fused step, the list
+builds, the forces and energies at rebuilds and observations) opens no
+OpenMP region at all, and a process that simulates only small systems (a
+cluster scene's sweep and fit) compiles or loads none of the parallel builds.
 """
 
 from __future__ import annotations
@@ -18,6 +24,10 @@ from __future__ import annotations
 import types
 
 from numba import njit
+
+#: below this many berries the kernels run their serial builds: CPU per step serial / parallel on one thread
+#: 0.59 at N = 60, 0.88 at 300, 1.05 at 1000, 1.01 at 4000 (benchmarks/bench_serial.py, one run, loaded machine)
+SERIAL_BELOW = 1000
 
 
 def serial(kernel, **callees):
@@ -47,3 +57,8 @@ def serial(kernel, **callees):
     if options.pop("parallel", False):
         options["error_model"] = "numpy"  # what numba compiles a parallel loop's body with
     return njit(cache=True, **options)(clone)
+
+
+def for_size(n: int, kernel, serial_kernel):
+    """``serial_kernel`` for fewer than :data:`SERIAL_BELOW` berries (read at each call), else ``kernel``."""
+    return serial_kernel if n < SERIAL_BELOW else kernel
