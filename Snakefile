@@ -100,7 +100,9 @@ rule track:
 
 
 use rule track as track_cluster with:
-    # cluster scenes: `track` with the model sweep's start as extra outputs (rules/cluster.smk)
+    # cluster scenes: `track` with the model sweep's start as extra outputs (rules/cluster.smk); the chain
+    # kernels -> track_cluster -> cluster_simulate -> analyze is the run's longest: its rules start first
+    priority: CHAIN_PRIORITY
     wildcard_constraints:
         scene=one_of(name for name, kind in KNOWN.items() if "track_cluster" in KINDS[kind].rules),
     output:
@@ -194,7 +196,9 @@ rule report:
 
 
 rule figures_aggregation:
-    # the paper's Fig. 4(c), 5(a), 5(b) and its movie, from the simulator alone
+    # the paper's Fig. 4(c), 5(a), 5(b) and its movie, from the simulator alone (after the kernels: started
+    # early, so that its ~15 s do not end the run)
+    priority: CHAIN_PRIORITY
     conda:
         ENV
     input:

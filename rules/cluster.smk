@@ -25,6 +25,7 @@ localrules:
 rule cluster_simulate:
     # one row of the grid (A fixed, every bond) per job, the points one after the other in one process: a
     # point's own run is ~0.3 s at 60 berries, a process's start-up and kernel loading ~2 s
+    priority: CHAIN_PRIORITY
     conda:
         "../envs/cranberry.yaml"
     input:

@@ -15,6 +15,9 @@ from pipeline.simulation.simulate import sweep_points
 SWEEP_POINTS = sweep_points(config["sweep"])
 #: the run of rule `kernels`: every rule that simulates takes it as input (cluster.smk's, figures_aggregation)
 KERNELS = f"{RESULTS}/kernels/run.json"
+#: Snakemake priority of the rules on the run's longest chain (kernels, a cluster scene's track and sweep) and
+#: of figures_aggregation: started before the many short scene jobs, they no longer end a fresh clone's run
+CHAIN_PRIORITY = 10
 
 
 wildcard_constraints:
@@ -29,6 +32,7 @@ rule kernels:
     # a 30-berry run that compiles the N-body kernels into numba's cache (one folder per version of their
     # sources, shared by every job: pipeline/kernel_cache.py) before any job that simulates starts: jobs started together each compiled them (about
     # 25 s of CPU each, 100 s of wall time on a busy machine) before the first had written the cache
+    priority: CHAIN_PRIORITY
     conda:
         "../envs/cranberry.yaml"
     output:
