@@ -344,35 +344,45 @@ def fit_parameters(
     best = np.array([fit[k] for k in PARAMETERS])
     stat_err = _clustered_errors(full_problem.residual, best, full_problem.berry)
     x0_sd, x0_refits = _x0_spread(setup, video, start if short is None else short, fit, m, tally)
-    boom = {}
-    if boom_err > 0:
-        for sign in (1.0, -1.0):
-            shifted = replace(
-                setup, r0=setup.r0 + sign * boom_err, r1=None if setup.r1 is None else setup.r1 + sign * boom_err
-            )
-            boom[sign] = _Problem(shifted, video, tally).solve(fit, REFIT_TOL)
-    unit = {}
-    if unit_rel_err > 0:
-        for sign in (1.0, -1.0):
-            q = 1.0 / (1.0 + sign * unit_rel_err)
-            dilated = replace(setup, x0=setup.x0 * q, r0=setup.r0 * q, r1=None if setup.r1 is None else setup.r1 * q)
-            unit[sign] = _Problem(dilated, video * q, tally).solve(fit, REFIT_TOL)
+    r1 = setup.r1
+
+    def boom_moved(sign):  # both radii of a shrinking boom larger (+) or smaller (-) by boom_err
+        return replace(setup, r0=setup.r0 + sign * boom_err, r1=None if r1 is None else r1 + sign * boom_err), video
+
+    def lengths_divided(sign):  # every length in R divided by 1 +- unit_rel_err
+        q = 1.0 / (1.0 + sign * unit_rel_err)
+        return replace(setup, x0=setup.x0 * q, r0=setup.r0 * q, r1=None if r1 is None else r1 * q), video * q
+
+    boom = _refit_spread(fit, tally, boom_err, boom_moved)
+    unit = _refit_spread(fit, tally, unit_rel_err, lengths_divided)
     for key, stat in zip(PARAMETERS, stat_err):
         stat = float(stat)
         horizon = 0.0 if short is None else 0.5 * abs(fit[key] - short[key])
-        boom_syst = 0.5 * abs(boom[1.0][key] - boom[-1.0][key]) if boom else 0.0
-        scale_syst = 0.5 * abs(unit[1.0][key] - unit[-1.0][key]) if unit else 0.0
         fit[f"{key}_stat_err"] = stat
         fit[f"{key}_horizon_err"] = horizon
-        fit[f"{key}_boom_err"] = boom_syst
+        fit[f"{key}_boom_err"] = boom[key]
         fit[f"{key}_x0_err"] = x0_refits.get(key, 0.0)
-        fit[f"{key}_scale_err"] = scale_syst
-        fit[f"{key}_err"] = math.sqrt(stat**2 + horizon**2 + boom_syst**2 + fit[f"{key}_x0_err"] ** 2 + scale_syst**2)
+        fit[f"{key}_scale_err"] = unit[key]
+        fit[f"{key}_err"] = math.sqrt(
+            stat**2 + horizon**2 + boom[key] ** 2 + fit[f"{key}_x0_err"] ** 2 + unit[key] ** 2
+        )
     fit["boom_radius_err_R"] = float(boom_err)
     fit["unit_rel_err"] = float(unit_rel_err)
     fit["x0_localisation_R"] = float(x0_sd)
     fit["simulations"] = tally["simulations"]
     return fit
+
+
+def _refit_spread(fit: dict, tally: dict, err: float, changed) -> dict:
+    """Half the difference of the whole-video refits from ``fit`` at ``changed(+1)`` and ``changed(-1)``, by parameter.
+
+    ``changed(sign)`` returns the (setup, video) with the input moved by +- ``err``; no refit (zeros) when
+    ``err`` is 0.
+    """
+    if not err > 0:
+        return dict.fromkeys(PARAMETERS, 0.0)
+    plus, minus = (_Problem(*changed(sign), tally).solve(fit, REFIT_TOL) for sign in (1.0, -1.0))
+    return {key: 0.5 * abs(plus[key] - minus[key]) for key in PARAMETERS}
 
 
 def _x0_spread(setup: SimSetup, video: np.ndarray, start: dict, fit: dict, m: int, tally: dict) -> tuple[float, dict]:
