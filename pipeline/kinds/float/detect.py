@@ -11,7 +11,8 @@ Per frame (image pixels, y down):
    (the level is its centre), a wide band the meniscus climbing the tank
    wall (the level is its lower edge, see :func:`_column_edges`). Each
    step is taken above its column's own noise floor (the distance maps are
-   norms of colour noise, never zero) by ``STEP_SIGMAS`` robust sigmas, and
+   norms of colour noise, never zero) by ``STEP_SIGMAS`` robust sigmas and by
+   ``CODEC_LEVELS`` (the steps between a lossy codec's blocks of a flat colour), and
    the air and water colours of the berries' columns are interpolated from
    the clean columns beside them (:func:`_column_colours`). A straight
    line (the camera may be tilted) is fitted to the columns away from the
@@ -108,6 +109,11 @@ LEVEL_WIDTH = 6
 PERSIST_ROWS = 2 * STEP_HALF + 1
 #: a step of a colour distance map must exceed its noise floor by this many robust sigmas
 STEP_SIGMAS = 5.0
+#: and be at least this large (RGB levels): lossy codecs (JPEG, video) quantise the colour of flat areas block by
+#: block, leaving steps between blocks that no pixel noise reveals (3 levels in the clear water of the
+#: ray-traced JPEG floor seeds 60000+, 0.4 of its 7.5-level contrast with the backdrop; 3.5 and 4 measured alike
+#: there, 6 missed a true water end 6.5 levels deep)
+CODEC_LEVELS = 4.0
 #: a line between air and water at most this thick (px) is the surface seen edge-on (level at its centre)
 THIN_LINE_PX = 4.0
 #: smallest band above the waterline left out of the circle fit: max(px, fraction of R)
@@ -314,7 +320,8 @@ def _column_edges(
     from the band's rows ``air_rows`` and ``water_rows``. With
     D_a, D_w the colour distances to the air and to the water in units
     of |air - water| (linear in the mixing fraction across a blurred edge),
-    above their noise floors (:func:`_above_floor`),
+    above their noise floors (:func:`_above_floor`; a step must also reach
+    ``CODEC_LEVELS`` levels, which a codec's blocks of clear water do not),
     the air ends at e_air (first step of D_a from the top) and the water
     begins at e_water (first step of D_w from the bottom). Without a band
     between them both are the step. A thin line between them (at most
@@ -322,14 +329,17 @@ def _column_edges(
     centre; a wider band is the meniscus climbing the tank wall, above the
     undisturbed level, which is then its lower edge e_water.
     """
-    scale = np.linalg.norm(air - wat, axis=-1)[None, :]
+    # (a column whose air and water look alike has no edge: its steps, in units of a vanishing contrast, never
+    # reach the codec's)
+    scale = np.maximum(np.linalg.norm(air - wat, axis=-1), 1e-6)[None, :]
+    codec = CODEC_LEVELS / scale[0]
     d_air = np.linalg.norm(img_band - air[None], axis=-1) / scale
     d_water = np.linalg.norm(img_band - wat[None], axis=-1) / scale
     m_air, s_air = _above_floor(_along_surface(d_air), air_rows)
     m_water, s_water = _above_floor(_along_surface(d_water), water_rows)
-    e_air = _step_edges(m_air, from_top=True, threshold=np.maximum(0.5, STEP_SIGMAS * s_air))
+    e_air = _step_edges(m_air, from_top=True, threshold=np.maximum(np.maximum(0.5, STEP_SIGMAS * s_air), codec))
     # a band at the wall may look much like water: any clear change of colour ends the water
-    e_water = _step_edges(m_water, from_top=False, threshold=np.maximum(0.25, STEP_SIGMAS * s_water))
+    e_water = _step_edges(m_water, from_top=False, threshold=np.maximum(np.maximum(0.25, STEP_SIGMAS * s_water), codec))
     both = np.isfinite(e_air) & np.isfinite(e_water)
     if not both.any():
         return np.full(img_band.shape[1], np.nan), np.full(img_band.shape[1], np.nan), e_air
