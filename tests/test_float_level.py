@@ -1,5 +1,5 @@
-"""The undisturbed level in clear water behind a lossy codec, and where air and water look alike (issue 13,
-POV-Ray float scenes)."""
+"""The undisturbed level in clear water behind a lossy codec, behind berries whose caps the surface band
+hides, and where air and water look alike (issue 13, POV-Ray float scenes)."""
 
 import json
 import warnings
@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 
 from pipeline.core.scene import load_scene
-from pipeline.kinds.float.detect import _column_edges, capillary_length_px, measure_frame
+from pipeline.kinds.float.detect import _column_edges, camera_off_level, capillary_length_px, measure_frame
 from tests.helpers import ROOT
+from tests.test_float_band import ELL_PX, _band_scene
 
 
 @pytest.mark.parametrize("name", ["float-rt-60015", "float-rt-50100"])
@@ -25,6 +26,20 @@ def test_codec_blocks_in_clear_water_are_not_the_water_end(name):
     line, *_ = measure_frame(img, capillary_length_px(scene), folder)
     for berry in json.loads((folder / "truth.json").read_text())["berries"]:
         assert abs(line.y(berry["x_px"]) - berry["waterline_y_px_at_berry"]) < 1.0
+
+
+def test_hidden_caps_leave_the_waterline_fit():
+    # POV-Ray float floor 60010 (camera 2 cm above, clear water): a berry whose cap the 26 px surface band
+    # hides has no red region above the level, so its columns were taken for clean water; its top seen
+    # through the water ended the "water" there, the band measured 13 px (a level camera's) and the level,
+    # 3.3 px off, came with an error of 0.05-0.3 px (h/R z +2.6)
+    band_px = 25.0
+    hidden = tuple((x, 30.0, 0.3) for x in (80.0, 160.0, 240.0, 400.0, 480.0, 560.0))  # caps 9 px tall
+    line, fits, *_ = measure_frame(_band_scene(34.0, 0.9, band_px=band_px, others=hidden), ELL_PX, "band.png")
+    assert line.surface_band_px == pytest.approx(band_px, abs=2.0)
+    assert camera_off_level(line, ELL_PX)
+    (fit,) = [f for f in fits if not isinstance(f, str)]
+    assert fit.waterline_err_px > 3.0
 
 
 def test_air_and_water_alike_in_some_columns():

@@ -114,6 +114,8 @@ STEP_SIGMAS = 5.0
 #: ray-traced JPEG floor seeds 60000+, 0.4 of its 7.5-level contrast with the backdrop; 3.5 and 4 measured alike
 #: there, 6 missed a true water end 6.5 levels deep)
 CODEC_LEVELS = 4.0
+#: fewest columns clear of every berry's meniscus reach, hidden caps' too, to fit the waterline to (crowded berries)
+MIN_CLEAN_COLUMNS = 20
 #: a line between air and water at most this thick (px) is the surface seen edge-on (level at its centre)
 THIN_LINE_PX = 4.0
 #: smallest band above the waterline left out of the circle fit: max(px, fraction of R)
@@ -913,22 +915,23 @@ def measure_frame(
     noise = _noise_sigma(gray)
     q = _redness_map(img)  # once per frame: the regions above the level and those seen through the water
     regions = find_berry_regions(q, rough, min_area=20, where=where)
-    exclude = np.zeros(w, bool)
+    # the waterline is fitted away from every berry, also one whose cap the surface band hides: it has no region
+    # above the level (none over its columns), but it shows red through the water (no water colour there: the
+    # band seemed to end at its top) and raises a meniscus; where that leaves under a tenth of the columns, half
+    # the reach, and where even that leaves fewer than MIN_CLEAN_COLUMNS, half the reach about the caps seen only
+    sunk = submerged_red_regions(q, rough, min_area=20)
+    caps = _reach_columns(regions, 0.0, w)
+    berries = regions + [s for s in sunk if not (s.any(axis=0) & caps).any()]
     reach = MENISCUS_REACH * ell_px
-    for region in regions:
-        cols = np.flatnonzero(region.any(axis=0))
-        exclude[max(int(cols.min() - reach), 0) : min(int(cols.max() + reach) + 1, w)] = True
-    if (~exclude).sum() < 0.1 * w:  # crowded: fall back to a shorter reach
-        exclude[:] = False
-        for region in regions:
-            cols = np.flatnonzero(region.any(axis=0))
-            exclude[max(int(cols.min() - reach / 2), 0) : min(int(cols.max() + reach / 2) + 1, w)] = True
+    exclude = _reach_columns(berries, reach, w)
+    if (~exclude).sum() < 0.1 * w:
+        exclude = _reach_columns(berries, reach / 2, w)
+        if (~exclude).sum() < MIN_CLEAN_COLUMNS:
+            exclude = _reach_columns(regions, reach / 2, w)
     line, _, top = find_waterline(img, exclude, where, level)
     # the water beside a berry (its colour under the level) is in none of the columns showing a berry through
-    # the water: one whose cap the surface band hides has no region above the level
-    beside = ~exclude
-    for region in submerged_red_regions(q, rough, min_area=20):
-        beside &= ~region.any(axis=0)
+    # the water
+    beside = ~exclude & ~_reach_columns(sunk, 0.0, w)
     wall = max(1, int(WALL_FRACTION * w))
     beside[:wall] = beside[-wall:] = False
     fits = [fit_berry(img, region, line, noise, ell_px, beside) for region in regions]
@@ -941,20 +944,22 @@ def measure_frame(
     return line, fits, rise, cover, [m & np.isfinite(rise) for m in _meniscus_columns(regions, ell_px, w)]
 
 
-def _meniscus_columns(regions: list[np.ndarray], ell_px: float, w: int) -> list[np.ndarray]:
-    """Per berry region, a column mask clear of the walls and of every other berry and its meniscus reach."""
-    spans = []
+def _reach_columns(regions: list[np.ndarray], reach: float, w: int) -> np.ndarray:
+    """Column mask of the regions' column spans widened by ``reach`` (px) at each side."""
+    out = np.zeros(w, bool)
     for region in regions:
         cols = np.flatnonzero(region.any(axis=0))
-        spans.append((int(cols.min() - MENISCUS_REACH * ell_px), int(cols.max() + MENISCUS_REACH * ell_px) + 1))
+        out[max(int(cols.min() - reach), 0) : min(int(cols.max() + reach) + 1, w)] = True
+    return out
+
+
+def _meniscus_columns(regions: list[np.ndarray], ell_px: float, w: int) -> list[np.ndarray]:
+    """Per berry region, a column mask clear of the walls and of every other berry and its meniscus reach."""
     wall = max(1, int(WALL_FRACTION * w))
     masks = []
     for k in range(len(regions)):
-        m = np.ones(w, bool)
+        m = ~_reach_columns(regions[:k] + regions[k + 1 :], MENISCUS_REACH * ell_px, w)
         m[:wall] = m[-wall:] = False
-        for j, (lo, hi) in enumerate(spans):
-            if j != k:
-                m[max(lo, 0) : min(hi, w)] = False
         masks.append(m)
     return masks
 
