@@ -61,7 +61,7 @@ CROSS = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
 def fill_holes(mask: np.ndarray) -> np.ndarray:
     """``mask`` (2-D bool) with its holes filled: the pixels outside it that no 4-connected path of such
     pixels joins to the border (:func:`scipy.ndimage.binary_fill_holes`; a flood fill, a fraction of its time)."""
-    outside = np.pad((~mask).view(np.uint8), 1, constant_values=1)
+    outside = cv2.copyMakeBorder((~mask).view(np.uint8), 1, 1, 1, 1, cv2.BORDER_CONSTANT, value=1)
     cv2.floodFill(outside, None, (0, 0), 2, flags=4)
     return outside[1:-1, 1:-1] != 2
 
@@ -83,20 +83,26 @@ def find_blob(
     peak = float(smooth.max())
     if peak - bg < max(MIN_SNR * sigma, MIN_CONTRAST):
         return None
-    mask = (smooth > bg + 0.5 * (peak - bg)).astype(np.uint8)
-    n, labels, stats, cents = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    mask = (smooth > bg + 0.5 * (peak - bg)).view(np.uint8)
+    # 16-bit labels where they cannot overflow (8-connected regions are a pixel apart: one per 2 x 2
+    # block at most, and the background): OpenCV labels them in a third of the time of 32-bit ones
+    rows, cols = mask.shape
+    ltype = cv2.CV_16U if ((rows + 1) // 2) * ((cols + 1) // 2) < 2**16 - 1 else cv2.CV_32S
+    n, labels, stats, cents = cv2.connectedComponentsWithStats(mask, connectivity=8, ltype=ltype)
     if n < 2:
         return None
     areas = stats[1:, cv2.CC_STAT_AREA]
     ok = np.flatnonzero(areas >= min_area) + 1
     if ok.size == 0:
         return None
-    if guess is not None:
-        best = ok[np.argmin(np.hypot(cents[ok, 0] - guess[0], cents[ok, 1] - guess[1]))]
+    if ok.size == 1:
+        best = int(ok[0])
+    elif guess is not None:
+        best = int(ok[np.argmin(np.hypot(cents[ok, 0] - guess[0], cents[ok, 1] - guess[1]))])
     else:  # the region holding the highest peak, else the largest
         at_peak = int(labels.flat[int(np.argmax(smooth))])
-        best = at_peak if at_peak in ok else ok[int(np.argmax(stats[ok, cv2.CC_STAT_AREA]))]
-    x0, y0, w, h = stats[best, :4]
+        best = at_peak if at_peak in ok else int(ok[int(np.argmax(stats[ok, cv2.CC_STAT_AREA]))])
+    x0, y0, w, h = stats[best, :4].tolist()
     pad = 3
     ys0, xs0 = max(y0 - pad, 0), max(x0 - pad, 0)
     ys1, xs1 = min(y0 + h + pad, red.shape[0]), min(x0 + w + pad, red.shape[1])
@@ -115,21 +121,19 @@ def find_blob(
         y_b = float(median(lsub[core])) if core.any() else float(median(lsub))
         y_w = float(median(_sample(luma)))  # the water's level (its noise is not needed)
         q = np.clip(sub, bg, interior)
-        weight = y_w * (q - bg) / np.maximum(y_b * (interior - q) + y_w * (q - bg), 1e-6)
-    weight = weight * near
-    weight[core] = np.maximum(weight[core], np.where(sub[core] < level, 1.0, weight[core]))  # fill highlight holes
+        berry = y_w * (q - bg)
+        weight = berry / np.maximum(y_b * (interior - q) + berry, 1e-6)
+    weight *= near
+    weight[core & (sub < level)] = 1.0  # fill highlight holes (the weights are at most 1)
     total = float(weight.sum())
     if total < min_area:
         return None
-    yy, xx = np.mgrid[ys0:ys1, xs0:xs1]
-    cx, cy = float((weight * xx).sum() / total), float((weight * yy).sum() / total)
-    dx, dy = xx - cx, yy - cy
-    cov = (
-        np.array(
-            [[(weight * dx * dx).sum(), (weight * dx * dy).sum()], [(weight * dx * dy).sum(), (weight * dy * dy).sum()]]
-        )
-        / total
-    )
+    xs, ys = np.arange(xs0, xs1), np.arange(ys0, ys1)[:, None]  # the pixel grid, broadcast (not built)
+    cx, cy = float((weight * xs).sum() / total), float((weight * ys).sum() / total)
+    dx, dy = xs - cx, ys - cy
+    wdx, wdy = weight * dx, weight * dy
+    sxy = (wdx * dy).sum()
+    cov = np.array([[(wdx * dx).sum(), sxy], [sxy, (wdy * dy).sum()]]) / total
     lam_min = float(np.linalg.eigvalsh(cov)[0])
     touches = bool(x0 <= 0 or y0 <= 0 or x0 + w >= red.shape[1] or y0 + h >= red.shape[0])
     return Blob(cx, cy, 2.0 * np.sqrt(max(lam_min, 0.0)), np.sqrt(total / np.pi), interior - bg, touches)
