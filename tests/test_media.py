@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from pipeline._shared.camera import VideoWriter
-from pipeline.core.media import Media
+from pipeline.core.errors import CranberryError
+from pipeline.core.media import Media, read_ahead
 
 
 def _marker_frames(h=64, w=96):
@@ -77,6 +78,65 @@ def test_streaming_keeps_no_frames(tmp_path):
         refs.append(weakref.ref(frame))
     gc.collect()
     assert sum(r() is not None for r in refs) <= 1
+
+
+def _clip(path, n=30):
+    with VideoWriter(path, 30) as w:
+        for i in range(n):
+            img = _marker_frames()
+            img[40:50, 10:20] = 8 * i  # each frame its own grey
+            w.write(img, i / 30)
+    return path
+
+
+def test_read_ahead_hands_over_every_frame_in_order_and_runs_each_before(tmp_path):
+    import threading
+
+    media = Media(_clip(tmp_path / "v.mp4"))
+    seen = {}
+    direct = [(f.index, f.t_s, f.rgb().copy()) for f in Media(media.path)]
+
+    def each(frame):
+        seen[frame.index] = threading.current_thread().name
+
+    got = []
+    for frame in read_ahead(media, depth=3, each=each):
+        assert frame.index in seen  # ``each`` ran before the hand-over
+        got.append((frame.index, frame.t_s, frame.rgb().copy()))
+    assert [g[:2] for g in got] == [d[:2] for d in direct] and len(got) == 30
+    assert all(np.array_equal(g[2], d[2]) for g, d in zip(got, direct))
+    assert set(seen.values()) == {"decode"} and threading.current_thread().name != "decode"
+    assert media.timestamps == [d[1] for d in direct]  # the media's own bookkeeping, done in the thread
+
+
+def test_read_ahead_raises_the_decoders_error_after_the_frames_before_it(tmp_path):
+    frames = []
+
+    def failing():
+        yield from Media(_clip(tmp_path / "v.mp4", 5))
+        raise CranberryError("video is truncated: decoded 5 of 9 frames", tmp_path / "v.mp4")
+
+    with pytest.raises(CranberryError, match="truncated"):
+        for frame in read_ahead(failing(), depth=2):
+            frames.append(frame.index)
+    assert frames == [0, 1, 2, 3, 4]
+
+
+def test_read_ahead_stops_its_thread_when_the_caller_stops(tmp_path):
+    import threading
+
+    closed = []
+
+    def source():
+        try:
+            yield from Media(_clip(tmp_path / "v.mp4"))
+        finally:
+            closed.append(True)
+
+    for frame in read_ahead(source(), depth=2):
+        if frame.index == 3:
+            break
+    assert closed == [True] and "decode" not in [t.name for t in threading.enumerate()]
 
 
 def _png_claiming(path, width, height):

@@ -58,15 +58,17 @@ def robust_sigma(x, axis=None, center: float | None = None) -> np.ndarray | floa
     return float(s) if np.ndim(s) == 0 else s
 
 
-def redness(y, cr, cb) -> np.ndarray:
+def redness(y, cr, cb, light: np.ndarray | None = None) -> np.ndarray:
     """Shading-invariant redness 64 (Cr - Cb) / (Y + 16) of YCrCb planes (float32).
 
     Chroma scales with the light, and so does Y, so the ratio is nearly
     independent of shading; the 128 offsets of Cb and Cr cancel in the
-    difference. ``y``, ``cr``, ``cb``: 8-bit-scaled planes of any dtype.
+    difference. ``y``, ``cr``, ``cb``: 8-bit-scaled planes of any dtype;
+    ``light``: Y + 16 in float32 where the caller has it already (``y`` is then not read).
     """
-    y = np.asarray(y, np.float32)
-    return 64.0 * (np.asarray(cr, np.float32) - cb) / (y + 16.0)
+    if light is None:
+        light = np.asarray(y, np.float32) + 16.0
+    return 64.0 * (np.asarray(cr, np.float32) - cb) / light
 
 
 def autocorrelation_inflation(residuals: np.ndarray) -> float:

@@ -100,15 +100,19 @@ def to_plane(scene: Scene, detections: Detections) -> tuple[Scene, Detections]:
 
 
 def _import_analysis(kind) -> None:
-    """Import the kind's analysis stage and matplotlib's pyplot (its figures), ignoring any failure.
+    """Import pandas (the detections' table), the kind's analysis stage and matplotlib's pyplot (its figures),
+    ignoring any failure.
 
     Run in a thread while the video is decoded and tracked: the decoder's
-    threads and the tracking leave part of the cores idle, and these imports
-    take about a second that the process would otherwise spend after the
+    threads release the GIL and leave part of the cores idle, and these imports
+    take about three seconds of CPU (a rise: pandas 0.4, lmfit and the SciPy it
+    loads 1.5, pyplot 0.6) that the process would otherwise spend after the
     decoding. A failing import fails again, with its message, where the
     stage is run.
     """
     try:
+        import pandas  # noqa: F401 (the tracker's table, when it is done)
+
         _ = kind.stages().analyze  # the attribute imports the stage's module
         from pipeline._shared.plot import pyplot
 

@@ -10,11 +10,13 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
-
-import pandas as pd
+from typing import TYPE_CHECKING
 
 from pipeline.core.atomic import write_csv, write_json, write_outputs
 from pipeline.core.errors import CranberryError
+
+if TYPE_CHECKING:  # pandas is imported where a table is read: a tracker starts decoding without it
+    import pandas as pd
 
 
 @dataclass
@@ -54,6 +56,8 @@ class Detections:
     @classmethod
     def load(cls, path: str | Path) -> Detections:
         """Read ``detections.csv`` (``path``) and the ``detections.json`` beside it."""
+        import pandas as pd
+
         path = Path(path)
         side = path.with_suffix(".json")
         try:

@@ -8,12 +8,15 @@ one-frame scenes read with OpenCV (EXIF orientation applied).
 A :class:`Frame` hands out what a detector needs without converting more than
 that: ``chroma()`` gives the Cb/Cr planes (at half resolution for 4:2:0
 video, which costs nothing to extract), ``rgb()`` a full RGB image.
+:func:`read_ahead` decodes them in a second thread while the caller works on the last one.
 """
 
 from __future__ import annotations
 
+import queue
+import threading
 import warnings
-from collections.abc import Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -292,3 +295,69 @@ class Media:
     def warn(self, message: str) -> None:
         self.warnings.append(message)
         warnings.warn(f"{self.path.name}: {message}", DataWarning, stacklevel=2)
+
+
+#: frames :func:`read_ahead` decodes ahead of its caller (1080p 4:2:0: 3 MB each)
+READ_AHEAD = 8
+
+
+def read_ahead(
+    frames: Iterable[Frame], depth: int = READ_AHEAD, each: Callable[[Frame], None] | None = None
+) -> Iterator[Frame]:
+    """The frames of ``frames`` (a :class:`Media`), in order, decoded in a second thread up to ``depth`` ahead.
+
+    PyAV's decoder and its scaler release the GIL, so a video decodes on one core while the caller
+    works on the frames (a tracker holding the GIL) on the other: the pass takes about the longer of the
+    two instead of their sum. ``each`` is called on every frame in that thread before it is handed
+    over (work that releases the GIL too, such as :meth:`Frame.rgb`). An error of the decoding (or of
+    ``each``) is raised here, after the frames before it; when the caller stops early the thread stops too.
+    """
+    handoff: queue.Queue = queue.Queue(maxsize=depth)
+    stop = threading.Event()
+    done = object()
+
+    def put(item) -> bool:
+        while not stop.is_set():
+            try:
+                handoff.put(item, timeout=0.05)
+                return True
+            except queue.Full:
+                continue
+        return False
+
+    def produce() -> None:
+        source = iter(frames)
+        try:
+            for frame in source:
+                if each is not None:
+                    each(frame)
+                if not put(frame):
+                    return
+            put(done)
+        except BaseException as exc:  # handed to the caller, raised there
+            put(_Failure(exc))
+        finally:
+            close = getattr(source, "close", None)
+            if close is not None:
+                close()
+
+    thread = threading.Thread(target=produce, name="decode", daemon=True)
+    thread.start()
+    try:
+        while True:
+            item = handoff.get()
+            if item is done:
+                return
+            if isinstance(item, _Failure):
+                raise item.error
+            yield item
+    finally:
+        stop.set()
+        thread.join()
+
+
+@dataclass(frozen=True)
+class _Failure:
+    """An exception raised in :func:`read_ahead`'s thread, on its way to the caller."""
+
+    error: BaseException

@@ -15,14 +15,13 @@ radius of :mod:`pipeline.kinds.rise.edge`, on the contact-sheet frames; NaN else
 from __future__ import annotations
 
 import numpy as np
-import pandas as pd
 from tqdm import tqdm
 
 from pipeline._shared.annotate import KeptFrames
 from pipeline._shared.numerics import redness
 from pipeline.core.detections import Detections
 from pipeline.core.errors import CranberryError
-from pipeline.core.media import Media
+from pipeline.core.media import Media, read_ahead
 from pipeline.core.scene import Scene
 from pipeline.kinds.rise.blob import find_blob
 from pipeline.kinds.rise.edge import edge_radius
@@ -30,7 +29,8 @@ from pipeline.kinds.rise.edge import edge_radius
 
 def _red_map(y: np.ndarray, cb: np.ndarray, cr: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """:func:`redness` 64 (Cr - Cb) / (Y + 16) of the uint8 planes, and Y + 16 (float32, for :func:`find_blob`)."""
-    return redness(y, cr, cb), y.astype(np.float32) + 16.0
+    light = y.astype(np.float32) + 16.0
+    return redness(y, cr, cb, light), light
 
 
 def detect(scene: Scene, progress: bool = False) -> Detections:
@@ -112,9 +112,8 @@ def _track(scene: Scene, media: Media, background: np.ndarray | None, progress: 
     n_total = media.info.n_frames or None
     sheet_every = max(1, (n_total or 240) // 12)
     step = 1
-    for frame in tqdm(media, total=n_total, disable=not progress, desc=f"track {scene.name}", unit="frame"):
-        if kept is not None:
-            kept.offer(frame)
+    frames = read_ahead(media, each=None if kept is None else kept.offer)  # decoded while the last is searched
+    for frame in tqdm(frames, total=n_total, disable=not progress, desc=f"track {scene.name}", unit="frame"):
         luma, cb, cr, step = frame.chroma()
         h, w = cb.shape
         x_lo, y_lo, x_hi, y_hi = (v // step for v in scene.roi_box(w * step, h * step, min_size=8))
@@ -167,6 +166,8 @@ def _track(scene: Scene, media: Media, background: np.ndarray | None, progress: 
             crops.append(_crop(frame.rgb(), rows[-1]))
             c = crops[-1]
             r_edge[frame.index] = edge_radius(c["image"], c["x"], c["y"], c["r"])
+    import pandas as pd  # imported by the driver's preload thread meanwhile (pipeline.core.analysis)
+
     table = pd.DataFrame(
         rows, columns=["frame", "t_s", "found", "x_px", "y_px", "r_px", "r_area_px", "contrast", "edge"]
     )
