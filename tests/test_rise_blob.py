@@ -33,3 +33,23 @@ def test_fill_holes_and_the_cross_dilation_are_scipys():
     ring = np.ones((5, 5), bool)
     ring[2, 2] = False
     assert fill_holes(ring).all() and fill_holes(~ring).sum() == 1
+
+
+def test_find_blob_does_not_depend_on_the_maps_memory_layout():
+    """A rotated video's planes are views (np.rot90): the Blob of such a map is the Blob of its contiguous copy,
+    to the last bit (float32 sums run in memory order)."""
+    from pipeline.kinds.rise.blob import find_blob
+
+    rng = np.random.default_rng(5)
+    yy, xx = np.mgrid[0:90, 0:70]
+    for k in range(20):
+        cx, cy, r = rng.uniform(25, 45), rng.uniform(25, 65), rng.uniform(5, 12)
+        disc = np.clip(r + 0.5 - np.hypot(xx - cx, yy - cy), 0, 1)
+        red = (60 * disc + rng.normal(0, 2, disc.shape)).astype(np.float32)
+        light = (120 + 40 * disc + rng.normal(0, 3, disc.shape)).astype(np.float32)
+        red[int(cy), int(cx)] -= 30  # a highlight hole
+        view, lview = np.rot90(red, k % 4), np.rot90(light, k % 4)
+        assert not view.flags.c_contiguous or k % 4 == 0
+        got = find_blob(view, lview, guess=None)
+        want = find_blob(np.ascontiguousarray(view), np.ascontiguousarray(lview), guess=None)
+        assert got == want, k

@@ -123,7 +123,7 @@ def find_blob(
         q = np.clip(sub, bg, interior)
         berry = y_w * (q - bg)
         weight = berry / np.maximum(y_b * (interior - q) + berry, 1e-6)
-    weight *= near
+    weight = weight * near  # a new array (C order: the float32 sums below run in that order)
     weight[core & (sub < level)] = 1.0  # fill highlight holes (the weights are at most 1)
     total = float(weight.sum())
     if total < min_area:
