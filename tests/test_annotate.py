@@ -165,6 +165,27 @@ def test_a_rise_analysis_decodes_its_video_once(rise_scenes, tmp_path, monkeypat
     assert len(passes) == 1 and len(_decoded(tmp_path / annotate.ANNOTATED)) == annotate.MAX_FRAMES
 
 
+def test_a_rise_analysis_tracks_with_prompt_thread_switches_and_restores_them(rise_scenes, tmp_path, monkeypatch):
+    """While the analysis stage is imported in a second thread (GIL-bound), the decoding thread must get the GIL
+    after each frame within SWITCH_INTERVAL_S, not the default 5 ms; the interpreter's setting is restored."""
+    import sys
+
+    from pipeline.core import analysis
+
+    seen = []
+    track = analysis.track
+
+    def recording(*args, **kwargs):
+        seen.append(sys.getswitchinterval())
+        return track(*args, **kwargs)
+
+    monkeypatch.setattr(analysis, "track", recording)
+    before = sys.getswitchinterval()
+    analysis.analyze(rise_scenes["default"], tmp_path)
+    assert seen == [min(before, analysis.SWITCH_INTERVAL_S)] and seen[0] < 5e-3
+    assert sys.getswitchinterval() == before
+
+
 def test_track_then_analyze_detections_decodes_the_video_once(rise_scenes, tmp_path, monkeypatch):
     """The workflow's two steps (`cranberry track`, then `analyze --detections`): the track step writes the kept
     frames losslessly beside the detections, the analysis draws the same annotated video on them without

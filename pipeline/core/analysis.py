@@ -10,6 +10,7 @@ none behind (an older one from a previous run is removed first).
 from __future__ import annotations
 
 import math
+import sys
 import threading
 import time
 from dataclasses import replace
@@ -99,6 +100,10 @@ def to_plane(scene: Scene, detections: Detections) -> tuple[Scene, Detections]:
     return replace(scene, scale_rel_err=math.hypot(scene.scale_rel_err, err)), replace(detections, table=t)
 
 
+#: the interpreter's thread switch interval (s) while the analysis stage is imported during the tracking
+SWITCH_INTERVAL_S = 5e-4
+
+
 def _import_analysis(kind) -> None:
     """Import pandas (the detections' table), the kind's analysis stage and matplotlib's pyplot (its figures),
     ignoring any failure.
@@ -136,9 +141,16 @@ def analyze(
     out_dir.mkdir(parents=True, exist_ok=True)
     if detections_csv is None:
         preload = threading.Thread(target=_import_analysis, args=(kind,), daemon=True)
-        preload.start()  # while the video decodes
-        detections = track(scene, out_dir, progress)
-        preload.join()
+        switching = sys.getswitchinterval()
+        # the imports hold the GIL for long stretches and the decoding thread needs it after every frame:
+        # at the default 5 ms between forced switches it waits that long per frame, at 0.5 ms a tenth
+        sys.setswitchinterval(min(switching, SWITCH_INTERVAL_S))
+        try:
+            preload.start()  # while the video decodes
+            detections = track(scene, out_dir, progress)
+            preload.join()
+        finally:
+            sys.setswitchinterval(switching)
     else:
         detections = Detections.load(detections_csv)
     fit_start = time.perf_counter()
