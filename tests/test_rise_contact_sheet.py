@@ -31,3 +31,33 @@ def test_each_crop_is_pasted_with_its_circle_cross_and_time():
     crosses = [line.get_xydata().tolist() for line in ax.get_lines()]
     assert crosses == [[[x0 + c["x"], y0 + c["y"]]] for c, (y0, x0) in zip(crops, origins)]
     assert [t.get_text() for t in ax.texts] == ["t = 0.000 s", "t = 0.250 s", "t = 0.500 s"]
+
+
+def test_the_sheet_drawn_in_a_thread_is_the_saved_figures_file(tmp_path, monkeypatch):
+    """draw_later renders the contact sheet in a second thread while the tracker goes on; its PNG bytes are
+    those save_figure writes of the same sheet, and write_output writes them as they are."""
+    import threading
+
+    from pipeline._shared.plot import save_figure
+    from pipeline.core.atomic import write_output
+    from pipeline.kinds.rise import contact_sheet as module
+
+    rng = np.random.default_rng(1)
+    crops = [
+        {"image": rng.integers(0, 255, (30, 30, 3), dtype=np.uint8), "x": 15.0, "y": 14.0, "r": 6.0, "t_s": 0.1 * k}
+        for k in range(4)
+    ]
+    threads = []
+
+    def recording(*args, **kwargs):
+        threads.append(threading.current_thread().name)
+        return contact_sheet(*args, **kwargs)
+
+    monkeypatch.setattr(module, "contact_sheet", recording)
+    png = module.draw_later(crops, "scene: detections")
+    data = png()
+    assert len(threads) == 1 and threads[0].startswith("contact-sheet")
+    save_figure(contact_sheet(crops, title="scene: detections"), tmp_path / "saved.png")
+    assert data == (tmp_path / "saved.png").read_bytes()
+    write_output(tmp_path / "tracking.png", png)
+    assert (tmp_path / "tracking.png").read_bytes() == data

@@ -98,8 +98,9 @@ def write_output(path: str | Path, content: Any) -> Path:
     suffix; closed after), an object with a ``write_video(path)`` method (an
     :class:`~pipeline._shared.annotate.AnnotatedVideo`) by that method, an RGB
     uint8 array (H x W x 3) as a picture (PNG or JPEG quality 92 by the
-    suffix), and a callable is called first (a figure drawn only when it is
-    written).
+    suffix), bytes as they are (a file made in memory: a figure rendered in
+    another thread), and a callable is called first (a figure drawn only when
+    it is written, or the result of a drawing under way).
     """
     path = Path(path)
     if callable(content):
@@ -115,6 +116,9 @@ def write_output(path: str | Path, content: Any) -> Path:
     elif isinstance(content, str):
         with atomic_path(path) as tmp:
             tmp.write_text(content)
+    elif isinstance(content, bytes):
+        with atomic_path(path) as tmp:
+            tmp.write_bytes(content)
     elif hasattr(content, "to_csv"):
         write_csv(path, content)
     elif getattr(content, "ndim", 0) == 3 and getattr(content, "dtype", None) == "uint8":

@@ -1,10 +1,21 @@
-"""Contact sheet: crops of the media with each detection drawn on it."""
+"""Contact sheet: crops of the media with each detection drawn on it.
+
+:func:`draw_later` renders it in a second thread while the tracker decodes the
+rest of the video (its crops are all taken by 11/12 of the frames), so that the
+PNG is ready, or nearly, when the tracking ends.
+"""
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+
 import numpy as np
 
-from pipeline._shared.plot import pyplot
+from pipeline._shared.plot import figure_png, pyplot
+
+#: crops on a contact sheet (spread evenly over the frames)
+SHEET_CROPS = 12
 
 #: grey (0-255) between the cells of the mosaic
 GAP_GREY = 255
@@ -41,3 +52,12 @@ def contact_sheet(crops: list[dict], title: str, columns: int = 6):
     ax.set_title(title, fontsize=9)
     fig.subplots_adjust(left=0.01, right=0.99, bottom=0.01, top=0.94)
     return fig
+
+
+def draw_later(crops: list[dict], title: str) -> Callable[[], bytes]:
+    """Start rendering :func:`contact_sheet` of ``crops`` (no longer changed) to PNG in a second thread; the
+    function returning its bytes (waiting for them; an error of the drawing is raised there)."""
+    pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="contact-sheet")
+    job = pool.submit(lambda: figure_png(contact_sheet(crops, title=title)))
+    pool.shutdown(wait=False)  # the thread ends with its one job
+    return job.result

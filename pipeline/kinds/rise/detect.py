@@ -36,14 +36,14 @@ def _red_map(y: np.ndarray, cb: np.ndarray, cr: np.ndarray) -> tuple[np.ndarray,
 def detect(scene: Scene, progress: bool = False) -> Detections:
     media = Media(scene.media, scene.frame_rate)
     kept = KeptFrames(media)  # the annotated video's frames, from this pass (the only one, mostly)
-    table, crops = _track(scene, media, None, progress, kept)
+    table, sheet = _track(scene, media, None, progress, kept)
     warnings = list(media.warnings)
     if table["found"].mean() < MIN_FOUND_FRACTION:  # a busy backdrop hides the berry: subtract it
         background = static_background(Media(scene.media, scene.frame_rate))
         if background is not None:
-            table_bg, crops_bg = _track(scene, Media(scene.media, scene.frame_rate), background, progress)
+            table_bg, sheet_bg = _track(scene, Media(scene.media, scene.frame_rate), background, progress)
             if table_bg["found"].sum() > table["found"].sum():
-                table, crops = table_bg, crops_bg
+                table, sheet = table_bg, sheet_bg
                 warnings.append(
                     "berry found only against the static backdrop subtracted (a busy or red "
                     "background): keep the camera still"
@@ -60,10 +60,8 @@ def detect(scene: Scene, progress: bool = False) -> Detections:
         },
         kept_frames=kept,
     )
-    if crops:
-        from pipeline.kinds.rise.contact_sheet import contact_sheet
-
-        det.outputs["tracking.png"] = lambda: contact_sheet(crops, title=f"{scene.name}: detections")
+    if sheet is not None:
+        det.outputs["tracking.png"] = sheet  # rendered meanwhile: its PNG bytes
     return det
 
 
@@ -102,15 +100,20 @@ def static_background(media: Media) -> np.ndarray | None:
 
 
 def _track(scene: Scene, media: Media, background: np.ndarray | None, progress: bool, kept: KeptFrames | None = None):
-    """(detections table, contact-sheet crops) of one pass; ``background`` is subtracted from the redness;
-    ``kept`` keeps the annotated video's frames."""
+    """(detections table, the contact sheet's PNG bytes as a function, or None) of one pass; ``background`` is
+    subtracted from the redness; ``kept`` keeps the annotated video's frames. The contact sheet is rendered
+    in a second thread once its crops are taken (:func:`~pipeline.kinds.rise.contact_sheet.draw_later`)."""
+    from pipeline.kinds.rise.contact_sheet import SHEET_CROPS, draw_later
+
     rows = []
     last: list[tuple[float, float, float]] = []  # (t, x, y) in plane pixels
     radius = None
     crops = []  # for the contact sheet
+    sheet = None
+    title = f"{scene.name}: detections"
     r_edge: dict[int, float] = {}  # silhouette radius (px) of the contact-sheet frames, at full resolution
     n_total = media.info.n_frames or None
-    sheet_every = max(1, (n_total or 240) // 12)
+    sheet_every = max(1, (n_total or 240) // SHEET_CROPS)
     step = 1
     frames = read_ahead(media, each=None if kept is None else kept.offer)  # decoded while the last is searched
     for frame in tqdm(frames, total=n_total, disable=not progress, desc=f"track {scene.name}", unit="frame"):
@@ -162,10 +165,14 @@ def _track(scene: Scene, media: Media, background: np.ndarray | None, progress: 
                 bool(at_edge),
             )
         )
-        if frame.index % sheet_every == 0 and len(crops) < 12:
+        if frame.index % sheet_every == 0 and len(crops) < SHEET_CROPS:
             crops.append(_crop(frame.rgb(), rows[-1]))
             c = crops[-1]
             r_edge[frame.index] = edge_radius(c["image"], c["x"], c["y"], c["r"])
+            if len(crops) == SHEET_CROPS:  # all taken: drawn while the rest of the video decodes
+                sheet = draw_later(crops, title)
+    if sheet is None and crops:
+        sheet = draw_later(crops, title)
     import pandas as pd  # imported by the driver's preload thread meanwhile (pipeline.core.analysis)
 
     table = pd.DataFrame(
@@ -173,7 +180,7 @@ def _track(scene: Scene, media: Media, background: np.ndarray | None, progress: 
     )
     table["r_edge_px"] = table["frame"].map(r_edge).astype(float)
     table.attrs["chroma_step"] = step
-    return table, crops
+    return table, sheet
 
 
 def _search(luma, cb, cr, window, guess, background=None):
