@@ -92,6 +92,6 @@ def test_berry_outline_has_the_true_cone_slope_on_both_flanks(heap):
     base_y = cam.project((0.0, 0.0, 0.0))[0][1]
     u = np.array(sorted(berry_top), float)
     h = base_y - np.array([berry_top[c] for c in sorted(berry_top)])
-    m = measure_profile(u[h > 0.5], h[h > 0.5])
+    m = measure_profile(u[h > 0.5], h[h > 0.5], 0.0)  # the exact outline: no inset
     for side in ("left", "right"):
         assert abs(m[side]["tangent"] - truth[f"image_{side}_deg_undistorted"]) < 0.5, side

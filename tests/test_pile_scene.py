@@ -1,6 +1,7 @@
 """Pile scenes end to end: rendered heaps (photos and a growing-heap video) analysed against their truth."""
 
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -280,23 +281,25 @@ def test_heap_joins_a_rendered_berry_closer_than_its_radius(suffix, tmp_path):
 
 
 def test_outline_height_and_width_are_not_biased_low(tmp_path):
-    """The half level of the redness lies inside the berries' edge (EDGE_INSET_PX at the top, TOE_INSET_PX at
-    each toe) and the 5-px smoothing lowers the summit by 1/R: corrected, the height and the toe-to-toe width of
-    fresh heaps lie, in the median, within 0.25 and 0.5 px of the rendered outline (they were 0.47 and 1.0 px low
-    on the floor seeds)."""
+    """The half level of the redness lies inside the berries' edge (EDGE_INSET_PX at the top, measured at each
+    toe: detect.toe_insets) and the 5-px smoothing lowers the summit by 1/R: corrected, the height and the
+    toe-to-toe width of fresh heaps lie, in the median, within 0.25 px and within the width's error of the rendered outline (they were
+    0.47 and 1.0 px low on the floor seeds)."""
     import cv2
 
     from pipeline.kinds.pile.detect import profile_of
     from pipeline.kinds.pile.measure import measure_profile
 
-    dh, dd = [], []
+    dh, dd, d_err = [], [], []
     for seed in range(101, 109):
         folder = render_preset(tmp_path / f"heap{seed}", seed=seed)
         truth = json.loads((folder / "truth.json").read_text())
         rgb = cv2.cvtColor(cv2.imread(str(folder / truth["spec"]["media"])), cv2.COLOR_BGR2RGB)
         p, _ = profile_of(rgb, folder)
-        m = measure_profile(p.u, p.h)
+        m = measure_profile(p.u, p.h, p.toe_inset)
         dh.append(m["H_px"] - truth["height_px"])
         dd.append(m["D_px"] - truth["base_diameter_px"])
+        d_err.append(math.hypot(m["D_px_err"], p.toe_inset_err))
     assert abs(np.median(dh)) < 0.25, dh
-    assert abs(np.median(dd)) < 0.5, dd
+    # the toes' measured inset brackets the tone curve (encoded or linear light): the width within its error
+    assert -0.25 < np.median(dd) < np.median(d_err), (dd, d_err)

@@ -41,10 +41,12 @@ Per frame (photo: one frame):
    above the base line.
 
 Output rows (one per profile column): ``frame, t_s, x_px, y_px, u_px, h_px,
-roll_deg, roll_deg_err, base_err_px, toe_doubt_px, base_x_px, base_y_px, plate_edge``; ``base_err_px``: the
-base line's height error below the heap's middle (px), ``toe_doubt_px``: the heap's extent's doubt from
-regions that could have been joined either way (px, :func:`_heap_region`); x, y in image pixels of the
-upright picture (the media's when ``up`` is the default).
+roll_deg, roll_deg_err, base_err_px, toe_doubt_px, toe_inset_px, toe_inset_err_px, base_x_px, base_y_px,
+plate_edge``; ``base_err_px``: the base line's height error below the heap's middle (px), ``toe_doubt_px``: the
+heap's extent's doubt from regions that could have been joined either way (px, :func:`_heap_region`),
+``toe_inset_px``, ``toe_inset_err_px``: how far the outermost columns lie inside the outline's edges, both toes
+together, and its error (px, measured: :func:`toe_insets`); x, y in image pixels of the upright picture (the
+media's when ``up`` is the default).
 """
 
 from __future__ import annotations
@@ -92,11 +94,20 @@ FAR_RIM_REACH = 2.0
 #: an outline edge (px): the half level of the redness, not linear in a pixel's coverage (a half-covered pixel
 #: before a brighter background is less than half as red), lies inside the geometric edge, by EDGE_INSET_PX on
 #: average at the heap's top (before the wall, past the summit smoothing's 1/R: :mod:`~pipeline.kinds.pile.measure`)
-#: and TOE_INSET_PX at each toe (before the brighter plate), and scatters by EDGE_LOC_PX about that; set on the
-#: coverage benchmark's floor seeds 30000-30023 (``benchmarks/bench_coverage.py --split floor``: the height 0.30 px
-#: low past 1/R, scatter 0.24 px; the width 1.04 px low where no toe was in doubt, scatter 0.37 px, that of the
-#: outermost columns' quantisation, 0.41 px)
+#: and scatters by EDGE_LOC_PX about that; set on the coverage benchmark's floor seeds 30000-30023
+#: (``benchmarks/bench_coverage.py --split floor``: the height 0.30 px low past 1/R, scatter 0.24 px). At the toes
+#: the inset is measured in the picture (:func:`toe_insets`); TOE_INSET_PX (the width 1.04 px low on those seeds,
+#: two toes) stands in, with its own size as error, for a toe where no row shows a luma step
 EDGE_INSET_PX, TOE_INSET_PX, EDGE_LOC_PX = 0.30, 0.52, 0.25
+#: a toe row: the outline within TOE_VERTICAL_PX of vertical over 5 rows, in the lowest TOE_BAND of the heap;
+#: sampled TOE_REACH px either side of its edge, the levels the medians of the 3 outermost samples on each side,
+#: counted where the luma steps by at least TOE_STEP levels (1/16 of the range: noise and 8-bit rounding of a few
+#: levels move its half crossing by well under 0.1 px)
+TOE_VERTICAL_PX, TOE_BAND, TOE_REACH, TOE_STEP = 1.5, 0.3, 6, 16.0
+#: a toe whose outermost column is at most SLIVER_ROWS thick and whose 3 next columns thicken by less than
+#: SLIVER_TAPER rows a column is a thin sliver (the red core's foot), no berry: a berry of radius r >= 3 px
+#: thickens by 2 sqrt(2 r) (sqrt(3.5) - sqrt(0.5)) / 3 >= 1.9 rows a column there
+SLIVER_ROWS, SLIVER_TAPER = 2, 1.5
 #: a region's gap to the heap less its inscribed radius, both read off the mask (pixel centre to pixel centre,
 #: the maximum of the distance transform), exceeds the berry's geometric gap less its radius by JOIN_OFFSET_PX on
 #: average, with a scatter of JOIN_SD_PX: the mask's edges lie inside the berry's (:data:`EDGE_INSET_PX`: they widen
@@ -200,6 +211,96 @@ def _heap_region(weight: np.ndarray) -> tuple[np.ndarray, list[int], float]:
         change[0] = max(change[0], abs(float(other[0] - cols[0])))
         change[1] = max(change[1], abs(float(other[-1] - cols[-1])))
     return heap, rest, math.sqrt(0.5 * (change[0] ** 2 + change[1] ** 2))
+
+
+def _rise_at(prof: np.ndarray, level: float) -> float:
+    """Sub-pixel index where ``prof`` (rising from index 0) first reaches ``level``; NaN if at 0 or never."""
+    k = np.flatnonzero(prof >= level)
+    if k.size == 0 or k[0] == 0:
+        return math.nan
+    a, b = prof[k[0] - 1], prof[k[0]]
+    return k[0] - 1 + (level - a) / max(b - a, 1e-9)
+
+
+def _linear_light(rgb: np.ndarray) -> np.ndarray:
+    """sRGB-encoded 8-bit ``rgb`` decoded to linear light, 0..255 (IEC 61966-2-1)."""
+    v = rgb.astype(np.float32) / 255.0
+    return 255.0 * np.where(v <= 0.04045, v / 12.92, ((v + 0.055) / 1.055) ** 2.4)
+
+
+def _toe_rows(mask: np.ndarray, side: int) -> list[tuple[int, int]]:
+    """(row, outermost column) of the rows where the heap's outline on ``side`` (-1 left, +1 right) is near
+    vertical (within TOE_VERTICAL_PX over 5 rows) in the lowest TOE_BAND of its height."""
+    rows = np.flatnonzero(mask.any(axis=1))
+    edge = np.full(mask.shape[0], np.nan)
+    for r in rows:
+        cols = np.flatnonzero(mask[r])
+        edge[r] = cols[0] if side < 0 else cols[-1]
+    low = rows[rows > rows.max() - TOE_BAND * (rows.max() - rows.min())]
+    out = []
+    for r in low:
+        near = edge[max(r - 2, 0) : r + 3]
+        c = int(edge[r])
+        if near.size == 5 and np.isfinite(near).all() and np.ptp(near) <= TOE_VERTICAL_PX:
+            if TOE_REACH <= c < mask.shape[1] - TOE_REACH:
+                out.append((int(r), c))
+    return out
+
+
+def _sliver(mask: np.ndarray, side: int, inset: float) -> float:
+    """The doubt (px) of a toe that is a thin sliver (SLIVER_ROWS, SLIVER_TAPER), else 0.
+
+    Its picture thins to nothing over L = (t_0 + 2 inset) / taper beyond the outermost column (t_0 rows thick,
+    the mask inset on both of its edges; the taper in rows a column over the 3 next columns, at least one row
+    over them): where its end counts is uncertain over L, taken as L / 2 (either end alike likely).
+    """
+    cols = np.flatnonzero(mask.any(axis=0))
+    outer = cols[:4] if side < 0 else cols[::-1][:4]
+    thick = mask[:, outer].sum(axis=0).astype(float)
+    if thick.size < 4:
+        return 0.0
+    taper = (thick[3] - thick[0]) / 3.0
+    if thick[0] > SLIVER_ROWS or taper >= SLIVER_TAPER:
+        return 0.0
+    return 0.5 * (thick[0] + 2.0 * inset) / max(taper, 1.0 / 3.0)
+
+
+def toe_insets(rgb: np.ndarray, mask: np.ndarray, weight: np.ndarray) -> tuple[float, float]:
+    """(sum over both toes of the inset of the heap's outermost columns, its error), px, measured in the picture.
+
+    On the toe rows (:func:`_toe_rows`, each berry's outermost edge) the soft weight's half level (the mask's edge)
+    is compared with the luma's half level between the background's and the berry's level (the geometric edge,
+    where a pixel is half covered: luma mixes linearly with the coverage, the redness does not). Where the light
+    mixed, before the picture was encoded (a camera's optics and pixels; a ray tracer's antialiasing) or after
+    (a picture composited or resampled in its encoded values), is not seen in the picture, so the luma's half level
+    is taken both in the encoded values and in linear light (sRGB decoded); a toe's inset is the mean of the
+    two medians over its rows, and its error combines half their difference (alike on both toes: added), the
+    medians' standard errors sqrt(pi / 2) s / sqrt(n) (s their rows' robust scatter) and a sliver toe's doubt
+    (:func:`_sliver`). A toe without such a row takes TOE_INSET_PX +- TOE_INSET_PX.
+    """
+    y = cv2.cvtColor(rgb, cv2.COLOR_RGB2YCrCb)[..., 0].astype(np.float32)
+    lin = _linear_light(rgb) @ np.array([0.299, 0.587, 0.114], np.float32)
+    total, tone, var = 0.0, 0.0, 0.0
+    for side in (-1, 1):
+        found = {0: [], 1: []}
+        for r, c in _toe_rows(mask, side):
+            xs = np.arange(c - TOE_REACH, c + TOE_REACH + 1)[::-side]  # from outside in
+            at_half = _rise_at(weight[r, xs], 0.5)
+            for k, luma in enumerate((y, lin)):
+                f = luma[r, xs]
+                out, inside = float(np.median(f[:3])), float(np.median(f[-3:]))
+                if abs(inside - out) >= TOE_STEP:
+                    found[k].append(at_half - _rise_at((f - out) / (inside - out), 0.5))
+        ok = [np.asarray(v)[np.isfinite(v)] for v in found.values()]
+        if min(v.size for v in ok) == 0:
+            total, var = total + TOE_INSET_PX, var + TOE_INSET_PX**2
+            continue
+        enc, lit = (float(np.median(v)) for v in ok)
+        inset = 0.5 * (enc + lit)
+        total, tone = total + inset, tone + 0.5 * (lit - enc)
+        stat = [math.pi / 2 * robust_sigma(v) ** 2 / v.size if v.size > 1 else 0.25 for v in ok]
+        var += 0.25 * sum(stat) + _sliver(mask, side, inset) ** 2
+    return total, math.sqrt(tone * tone + var)
 
 
 def segment(rgb: np.ndarray, where) -> tuple[np.ndarray, np.ndarray, float]:
@@ -483,6 +584,7 @@ def profile_of(rgb: np.ndarray, where) -> tuple[Profile, list[str]]:
     rows, cols = np.nonzero(mask)
     p = Profile(xs, ys, bx, by, roll, found, (int(cols.min()), int(rows.min()), int(cols.max()), int(rows.max())))
     p.roll_err, p.base_err, p.toe_doubt = roll_err, base_err, toe_doubt
+    p.toe_inset, p.toe_inset_err = toe_insets(rgb, mask, weight)
     _check_single_summit(p, where)
     return p, warnings
 
@@ -530,6 +632,8 @@ def detect(scene: Scene, progress: bool = False) -> Detections:
                     "roll_deg_err": math.degrees(p.roll_err),
                     "base_err_px": p.base_err,
                     "toe_doubt_px": p.toe_doubt,
+                    "toe_inset_px": p.toe_inset,
+                    "toe_inset_err_px": p.toe_inset_err,
                     "base_x_px": p.base_x + ox,
                     "base_y_px": p.base_y + oy,
                     "plate_edge": p.plate_edge,
@@ -548,6 +652,7 @@ def detect(scene: Scene, progress: bool = False) -> Detections:
     table = pd.concat(rows, ignore_index=True).round(
         {c: 3 for c in ("x_px", "y_px", "u_px", "h_px", "base_x_px", "base_y_px")}
         | {"roll_deg": 5, "roll_deg_err": 5, "base_err_px": 3, "toe_doubt_px": 3}
+        | {"toe_inset_px": 3, "toe_inset_err_px": 3}
     )
     return Detections(
         table=table,

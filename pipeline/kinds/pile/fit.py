@@ -74,9 +74,10 @@ def _combine(value: float, stat: float, others: list[tuple[float, float]]) -> tu
     return syst, math.hypot(stat, syst)
 
 
-def frame_angles(u: np.ndarray, h: np.ndarray) -> dict:
-    """One profile's angles (deg) with statistical, systematic and total errors, and the estimators."""
-    m = measure_profile(u, h)
+def frame_angles(u: np.ndarray, h: np.ndarray, toe_inset: float) -> dict:
+    """One profile's angles (deg) with statistical, systematic and total errors, and the estimators; ``toe_inset``
+    (px): the toes' (:func:`~pipeline.kinds.pile.measure.measure_profile`)."""
+    m = measure_profile(u, h, toe_inset)
     out = {k: m[k] for k in ("H_px", "D_px", "H_px_err", "D_px_err", "radius_px_err")}
     reported, others = ESTIMATORS[0], SAME_LINE
     for side in ("left", "right"):
@@ -168,7 +169,7 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
     frames = []
     for frame, g in table.groupby("frame", sort=True):
         try:
-            a = frame_angles(g["u_px"].to_numpy(), g["h_px"].to_numpy())
+            a = frame_angles(g["u_px"].to_numpy(), g["h_px"].to_numpy(), float(g["toe_inset_px"].iloc[0]))
         except ValueError as exc:
             warnings.append(f"frame {frame}: no flank fit ({exc})")
             continue
@@ -187,7 +188,8 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
         turn = math.radians(roll_err)  # a base line turned by d about its point lifts the apex by d u_apex
         a["H_px_err"] = math.hypot(a["H_px_err"], base_err, turn * a["profile"]["apex_u_px"])
         doubt = float(g["toe_doubt_px"].iloc[0]) if "toe_doubt_px" in g else 0.0
-        a["D_px_err"] = math.hypot(a["D_px_err"], turn * a["profile"]["toe_dh_px"], doubt)
+        inset_err = float(g["toe_inset_err_px"].iloc[0])
+        a["D_px_err"] = math.hypot(a["D_px_err"], turn * a["profile"]["toe_dh_px"], doubt, inset_err)
         frames.append(a)
     if not frames:
         raise CranberryError("no frame gave a flank fit (too few profile points on the flanks)", scene.media)

@@ -71,7 +71,7 @@ import numpy as np
 from scipy import ndimage, optimize, signal, stats
 
 from pipeline._shared.numerics import Line, correlation_length, huber_line, line_errors, robust_sigma, weighted_line
-from pipeline.kinds.pile.detect import EDGE_INSET_PX, EDGE_LOC_PX, TOE_INSET_PX
+from pipeline.kinds.pile.detect import EDGE_INSET_PX, EDGE_LOC_PX
 
 TOE, APEX, CORE = 0.15, 0.15, 0.4
 WINDOW = 0.4
@@ -265,7 +265,7 @@ def outline_errors(h: np.ndarray) -> tuple[float, float]:
     return math.sqrt(EDGE_LOC_PX**2 + noise**2 / 5), math.sqrt(2 * (EDGE_LOC_PX**2 + 1 / 12 + noise**2))
 
 
-def measure_profile(u: np.ndarray, h: np.ndarray) -> dict:
+def measure_profile(u: np.ndarray, h: np.ndarray, toe_inset: float) -> dict:
     """Left, right and mean flank angles (deg) of one profile, each estimator with its error.
 
     Returns a dict with ``H_px`` (the smoothed profile's highest point, raised
@@ -273,7 +273,8 @@ def measure_profile(u: np.ndarray, h: np.ndarray) -> dict:
     mean(k^2) / (2R) for k = -2..2, and by the top edge's inset EDGE_INSET_PX),
     ``D_px`` (the outline's extent along the base line: from the outer edge of
     one outermost column's pixel to the other's, u_max - u_min + 1, widened by
-    each toe's inset TOE_INSET_PX), ``apex_u_px``, ``radius_px`` (the berry
+    ``toe_inset``, the toes' insets measured in the picture:
+    :func:`~pipeline.kinds.pile.detect.toe_insets`), ``apex_u_px``, ``radius_px`` (the berry
     radius measured from the tops), their errors ``H_px_err``, ``D_px_err``
     (the profile's alone: :func:`outline_errors`) and ``radius_px_err``
     (:func:`radius_error`), ``toe_dh_px`` (the toes' height difference: a
@@ -303,7 +304,7 @@ def measure_profile(u: np.ndarray, h: np.ndarray) -> dict:
     h_err, d_err = outline_errors(h)
     out = {
         "H_px": height + 1.0 / radius + EDGE_INSET_PX,
-        "D_px": toe_r - toe_l + 1.0 + 2 * TOE_INSET_PX,
+        "D_px": toe_r - toe_l + 1.0 + toe_inset,
         "H_px_err": h_err,
         "D_px_err": d_err,
         "apex_u_px": apex_u,

@@ -1,0 +1,40 @@
+"""The toes' inset measured in the picture (POV-Ray heaps, floor seeds): the soft weight's half level lies
+about 1 px inside a ray-traced toe's edge, twice the synthetic renderer's, and a toe can be the red core's
+thin foot (a sliver) reaching past the berries."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from pipeline.core.analysis import analyze
+
+DATA = Path(__file__).parent / "data"
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        "pile-rt-60000",  # berry toes: 1.4 px narrow with the fixed 2 x 0.52 px inset, error 0.55 px (z -2.6)
+        "pile-rt-60001",  # the left toe a sliver: 2.8 px narrow, error 0.55 px (z -5.1)
+    ],
+)
+def test_the_width_reaches_the_toes_edges_or_says_it_may_not(name, tmp_path):
+    folder = DATA / name
+    truth = json.loads((folder / "truth.json").read_text())
+    m = analyze(folder, tmp_path / "out")
+    assert abs(m["base_diameter_px"] - truth["base_diameter_px"]) < 2.0 * m["base_diameter_px_err"]
+    assert m["base_diameter_px_err"] < 0.01 * truth["base_diameter_px"]  # a doubt of a few px, not of the heap
+
+
+def test_a_berry_toe_is_no_sliver_and_a_core_foot_is():
+    import cv2
+
+    from pipeline.kinds.pile.detect import _sliver, segment
+
+    rgb = cv2.cvtColor(cv2.imread(str(DATA / "pile-rt-60001" / "pile.jpg")), cv2.COLOR_BGR2RGB)
+    mask, _, _ = segment(rgb, "pile-rt-60001")
+    assert _sliver(mask, -1, 1.0) > 1.0  # the core's foot: 2 rows thick, thickening by a row a column
+    assert _sliver(mask, +1, 1.0) == 0.0  # a berry
