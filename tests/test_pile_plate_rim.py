@@ -29,3 +29,16 @@ def test_the_height_stands_on_the_foot_between_the_far_rim_and_the_front_toes(na
     # the foot's doubt is part of the error, not all of it hidden in it: a few per cent of the height at most
     assert m["height_px_err"] < 0.05 * truth["height_px"]
     assert not any("no plate edge" in w for w in m.get("warnings", []))
+
+
+def test_a_line_through_two_edges_is_no_plate_edge(tmp_path):
+    """pile-rt-60016: beside the heap's left the strongest step is the plate's far rim (dark table band above,
+    light plate below), beside its right the band's top (light wall above, dark band below), 7 px higher; the
+    line through both was the plate's edge, turned by 0.87 deg (roll error 0.016 deg): the flanks came out
+    0.9 and 1.0 deg off, z -4.0 and +5.4. Steps of one sign give the rim on both sides."""
+    folder = DATA / "pile-rt-60016"
+    truth = json.loads((folder / "truth.json").read_text())
+    m = analyze(folder, tmp_path / "out")
+    assert abs(m["roll_deg"] - truth["roll_deg"]) < 2.0 * m["roll_deg_err"]
+    for side in ("left_deg", "right_deg"):
+        assert abs(m[side] - truth[side]) < 2.0 * m[f"{side}_err"], side

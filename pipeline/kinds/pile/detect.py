@@ -27,7 +27,9 @@ Per frame (photo: one frame):
    outliers cut, least squares) is refined within a few pixels; it is the
    plate edge when strips on both sides of the heap hold it, on the
    refined search too; its slope is the camera roll, with the fit's slope
-   error. Without an edge there it is looked for again in a window reaching
+   error. Where the steps on the two sides go opposite ways (light below
+   dark on one, dark below light on the other: two edges, a line through
+   them turned), only steps of one sign count. Without an edge there it is looked for again in a window reaching
    higher above that line (a camera above the plate sees its far rim above
    the heap's foot). When the heap's lowest pixels lie below the edge, the
    camera looks down on the plate and the edge is its far rim: the heap's
@@ -367,8 +369,15 @@ def _strips(columns: np.ndarray, width: int) -> list[np.ndarray]:
 
 
 def _strip_edges(
-    feature: np.ndarray, strips: list[np.ndarray], predict, wide: float, search, x_c: float = 0.0, spread: float = 0.0
-) -> tuple[np.ndarray, np.ndarray]:
+    feature: np.ndarray,
+    strips: list[np.ndarray],
+    predict,
+    wide: float,
+    search,
+    x_c: float = 0.0,
+    spread: float = 0.0,
+    sign: int = 0,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Sub-pixel rows of the strongest step of ``feature`` within ``search`` px of ``predict(x)``, one per strip.
 
     Each strip's columns are sampled along the predicted line (offsets
@@ -380,10 +389,11 @@ def _strip_edges(
     the 8-bit rounding noise of the mean): a threshold relative to the
     strip's own noise, independent of the window the peak is searched in.
     Both windows widen by ``spread`` |x - x_c| away from the heap (the
-    predicted line's slope uncertainty). Returns (x, y) of the strips that
-    count.
+    predicted line's slope uncertainty); ``sign`` +1 (-1) takes only steps up
+    (down) the rows, 0 either. Returns x, y and the step's sign (+1 up the
+    rows) of the strips that count.
     """
-    xs, ys = [], []
+    xs, ys, signs = [], [], []
     for cols in strips:
         x = cols.astype(float)
         extra = spread * abs(float(x.mean()) - x_c)
@@ -400,7 +410,7 @@ def _strip_edges(
             .reshape(rows.shape)
             .mean(axis=1)
         )
-        g = np.abs(np.diff(prof))
+        g = np.abs(np.diff(prof)) if sign == 0 else sign * np.diff(prof)
         inside = np.flatnonzero(np.abs(mid) <= search + extra)
         if inside.size < 3:
             continue
@@ -419,8 +429,9 @@ def _strip_edges(
         curv = a - 2 * b + c
         shift = 0.5 * (a - c) / curv if curv != 0 else 0.0
         xs.append(float(x.mean()))
+        signs.append(1.0 if prof[k + 1] > prof[k] else -1.0)
         ys.append(float(predict(np.array([x.mean()]))[0]) + mid[k] + float(np.clip(shift, -0.5, 0.5)))
-    return np.asarray(xs), np.asarray(ys)
+    return np.asarray(xs), np.asarray(ys), np.asarray(signs)
 
 
 def _support_line(cols: np.ndarray, rows: np.ndarray) -> tuple[float, float, float]:
@@ -449,6 +460,53 @@ def _support_line(cols: np.ndarray, rows: np.ndarray) -> tuple[float, float, flo
     return float(s), float(i), max(0.5 * float(hi - lo), math.sqrt(2.0) / span)
 
 
+def _edge_pass(feature, strips, centre, window, spread, x_c, heap, sign):
+    """The line (:class:`~pipeline._shared.numerics.Line`, x about x_c), its edges' sides (-1 left, +1 right) and
+    steps' signs of the two-pass search of :func:`base_line` about ``centre`` (slope, y at x_c) within ``window`` px, steps of
+    ``sign`` (0: either); None without MIN_STRIPS edges kept on each side of the ``heap`` (x_lo, x_hi), on the
+    refined line too (REFOUND of the first pass's), within ``window`` of ``centre``."""
+    slope, icpt = centre
+    search, first = window, np.zeros(2)
+    for passes in range(2):
+        xs, ys, signs = _strip_edges(
+            feature, strips, lambda x, a=icpt, b=slope: a + b * (x - x_c), window, search, x_c, spread, sign
+        )
+        side = np.where(xs < heap[0], -1, np.where(xs > heap[1], 1, 0))
+        if (side < 0).sum() < MIN_STRIPS or (side > 0).sum() < MIN_STRIPS:
+            return None
+        line = theil_sen_line(xs - x_c, ys, pad=0.5, floor=EDGE_FLOOR_PX)
+        good = line.weights > 0
+        n_sides = np.array([(good & (side < 0)).sum(), (good & (side > 0)).sum()])
+        if (n_sides < MIN_STRIPS).any() or (passes and (n_sides < REFOUND * first).any()):
+            return None
+        if abs(line.intercept - centre[1]) > window:
+            return None
+        first, slope, icpt, search, spread = n_sides, line.slope, line.intercept, REFINE_PX, 0.0
+    return line, side, signs
+
+
+def _plate_edge(feature, strips, centre, window, spread, x_c, heap) -> tuple[float, float, float, float] | None:
+    """(slope, y at x_c, slope error, y error) of the plate's edge found by :func:`_edge_pass`, or None.
+
+    Steps of either sign first; where most kept steps on one side of the heap go up the rows and most on the
+    other go down, the strongest step is another edge on each side (a table's back edge above the plate's
+    rim on one, the rim on the other: a line through both is tilted), and steps of each sign alone are
+    searched, the line nearest ``centre`` kept; None where neither sign gives one (no one edge on both sides).
+    """
+    first = _edge_pass(feature, strips, centre, window, spread, x_c, heap, 0)
+    if first is None:
+        return None
+    line, side, signs = first
+    good = line.weights > 0
+    if np.sign(signs[good & (side < 0)].sum()) * np.sign(signs[good & (side > 0)].sum()) < 0:
+        one_sign = [_edge_pass(feature, strips, centre, window, spread, x_c, heap, sign) for sign in (1, -1)]
+        lines = [one[0] for one in one_sign if one is not None]
+        if not lines:
+            return None
+        line = min(lines, key=lambda ln: abs(ln.intercept - centre[1]))
+    return line.slope, line.intercept, line.slope_err, math.sqrt(float(line.cov[0, 0]))
+
+
 def base_line(rgb: np.ndarray, mask: np.ndarray, weight: np.ndarray) -> tuple[float, float, float, bool, float, float]:
     """(x, y, roll in rad, found, roll error in rad, y error in px): a point of the plate's top edge below the
     heap's middle column x, its inclination atan(dy/dx) and their errors.
@@ -465,7 +523,10 @@ def base_line(rgb: np.ndarray, mask: np.ndarray, weight: np.ndarray) -> tuple[fl
     strips on each side of the heap and, at the heap, lies within the first
     search window of the supporting line; without one, the same search runs
     once more from one window below that line to FAR_RIM_REACH windows above
-    it. An edge above the supporting line is the plate's far rim seen from
+    it. A line whose strips on the two sides disagree (:func:`_plate_edge`:
+    two edges, one on each side) is looked for again in steps of one sign
+    only (light below dark, dark below light), the agreeing line nearest
+    the supporting line kept. An edge above the supporting line is the plate's far rim seen from
     above: the base line is moved midway down to the supporting line, and
     the gap's uniform doubt (gap / sqrt(12)) joins its y error.
     Otherwise the supporting line is the base line. The roll error is the
@@ -486,7 +547,6 @@ def base_line(rgb: np.ndarray, mask: np.ndarray, weight: np.ndarray) -> tuple[fl
     columns = np.flatnonzero(~red)
     columns = columns[(columns > 1) & (columns < mask.shape[1] - 2)]
     strips = _strips(columns, max(8, mask.shape[1] // 100))
-    found = False
     wide = max(0.1 * height, 6.0)
     # luma first: full resolution in every codec, whereas chroma is subsampled and coarsely quantised
     # (its edges snap to the block rows of a low-quality JPEG); luma and chroma where luma shows no edge
@@ -496,33 +556,18 @@ def base_line(rgb: np.ndarray, mask: np.ndarray, weight: np.ndarray) -> tuple[fl
     )
     # the window about the supporting line first (a camera level with the plate: its edge meets the heap's
     # foot), then one reaching FAR_RIM_REACH windows above it (a camera above the plate sees its far rim there)
+    edge = None
     for shift, reach in ((0.0, 1.0), (-0.5 * (FAR_RIM_REACH - 1.0), 0.5 * (FAR_RIM_REACH + 1.0))):
         centre = (support[0], support[1] + shift * wide)
         for feature in features:
-            slope, icpt = centre
-            search, spread, passes = reach * wide, SEARCH_SD * slope_err, 0
-            first = np.zeros(2)  # the strips re-found on each side by the first pass
-            for _ in range(2):
-                xs, ys = _strip_edges(
-                    feature, strips, lambda x, a=icpt, b=slope: a + b * (x - x_c), reach * wide, search, x_c, spread
-                )
-                if (xs < x_lo).sum() < MIN_STRIPS or (xs > x_hi).sum() < MIN_STRIPS:
-                    break
-                line = theil_sen_line(xs - x_c, ys, pad=0.5, floor=EDGE_FLOOR_PX)
-                s, i, err, good = line.slope, line.intercept, line.slope_err, line.weights > 0
-                n_sides = np.array([(xs[good] < x_lo).sum(), (xs[good] > x_hi).sum()])
-                if (n_sides < MIN_STRIPS).any() or (passes and (n_sides < REFOUND * first).any()):
-                    break
-                first = n_sides
-                if abs(i - centre[1]) > reach * wide:
-                    break
-                slope, icpt, edge_err, search, spread, passes = s, i, err, REFINE_PX, 0.0, passes + 1
-                offset_err = math.sqrt(float(line.cov[0, 0]))
-            if passes == 2:  # a step that stays sharp on the refined line, not a broad shading change
-                slope_err, found = edge_err, True
+            edge = _plate_edge(feature, strips, centre, reach * wide, SEARCH_SD * slope_err, x_c, (x_lo, x_hi))
+            if edge is not None:
                 break
-        if found:
+        if edge is not None:
             break
+    found = edge is not None
+    if found:
+        slope, icpt, slope_err, offset_err = edge
     if found and support[1] > icpt:
         # the heap's lowest pixels below the plate's edge: the camera looks down on the plate and the edge is
         # its far rim; the heap's foot at its silhouette lies between the two, taken as uniform there
