@@ -38,3 +38,19 @@ def test_a_berry_toe_is_no_sliver_and_a_core_foot_is():
     mask, _, _ = segment(rgb, "pile-rt-60001")
     assert _sliver(mask, -1, 1.0) > 1.0  # the core's foot: 2 rows thick, thickening by a row a column
     assert _sliver(mask, +1, 1.0) == 0.0  # a berry
+
+
+def test_detections_without_the_toe_inset_are_refused_in_one_line(tmp_path):
+    """Detections tracked by an older version (no toe_inset_px): a one-line error naming the file, not a
+    KeyError."""
+    import pandas as pd
+
+    from pipeline.core.detections import Detections
+    from pipeline.core.errors import CranberryError
+    from pipeline.core.scene import load_scene
+    from pipeline.kinds.pile.fit import analyze as fit
+
+    folder = DATA / "pile-rt-60000"
+    table = pd.DataFrame({"frame": [0], "t_s": [0.0], "u_px": [0.0], "h_px": [1.0]})
+    with pytest.raises(CranberryError, match="toe_inset_px.*track the scene again"):
+        fit(load_scene(folder), Detections(table=table), tmp_path)

@@ -165,6 +165,11 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
     ``angle_vs_time.csv`` and ``angle_vs_time.png``; ``out_dir`` is not used.
     """
     table = detections.table
+    missing = [c for c in ("toe_inset_px", "toe_inset_err_px") if c not in table]
+    if missing:
+        raise CranberryError(
+            f"the detections lack {', '.join(missing)} (made by an older version): track the scene again", scene.media
+        )
     warnings = detections.warnings
     frames = []
     for frame, g in table.groupby("frame", sort=True):
