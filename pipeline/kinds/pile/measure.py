@@ -12,7 +12,10 @@ estimators are computed per flank:
     ENVELOPE_QUANTILE regression quantile line of the flank (heights TOE H
     to (1 - APEX) H, columns more than APEX H from the summit); the berry
     tops are the local maxima of the profile's residual from it standing
-    out by max(TOP_PROMINENCE_PX, 4 x the profile's pixel noise). The berry
+    out by max(TOP_PROMINENCE_PX, 4 x the profile's pixel noise) and by at
+    least TOP_RELATIVE of the flank's median top prominence (a berry behind,
+    seen in the gap between two surface berries, stands out of that gap by
+    far less than the surface berries do of theirs). The berry
     radius R is measured from the image as half the median spacing of
     adjacent tops along the flanks, spacing = du sqrt(1 + s^2) (surface
     berries in contact). Tops within R of the summit (the summit berry) or
@@ -80,6 +83,10 @@ ESTIMATORS = ("tangent", "envelope", "whole", "lower", "window", "height")
 SAME_LINE = ("envelope",)
 #: the upper envelope's regression quantile; a berry top's prominence (px, at least)
 ENVELOPE_QUANTILE, TOP_PROMINENCE_PX = 0.9, 0.5
+#: a top's least prominence, as a fraction of its flank's median top prominence: set on the coverage benchmark's
+#: ray-traced floor seeds (60016: berries behind seen in the gaps, prominence 0.6-0.8 px against the surface
+#: tops' 1.8-11.7 px, halved four spacings and the radius, 8.5 px for 15.7)
+TOP_RELATIVE = 0.25
 #: the least scatter of the berry tops about the tangent line, in berry radii (module docstring)
 TOP_SCATTER_R = 0.05
 #: the least error of the berry radius from the tops' spacing, in berry radii (:func:`radius_error`)
@@ -149,10 +156,11 @@ def berry_tops(u: np.ndarray, h: np.ndarray, height: float, apex_u: float) -> tu
         return np.zeros(0, int), math.nan
     a, b = quantile_line(u[band], h[band])
     noise = robust_sigma(np.diff(h, 2), center=0.0) / math.sqrt(6) if h.size > 2 else 0.0
-    tops, _ = signal.find_peaks(
+    tops, peaks = signal.find_peaks(
         ndimage.uniform_filter1d(h - (a + b * u), 3), prominence=max(TOP_PROMINENCE_PX, 4 * noise)
     )
-    return tops, b
+    prominence = peaks["prominences"]
+    return tops[prominence >= TOP_RELATIVE * np.median(prominence)] if tops.size else tops, b
 
 
 def berry_radius(flanks: list[tuple[np.ndarray, np.ndarray, float]], height: float) -> float:
