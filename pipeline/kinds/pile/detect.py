@@ -27,7 +27,9 @@ Per frame (photo: one frame):
    outliers cut, least squares) is refined within a few pixels; it is the
    plate edge when strips on both sides of the heap hold it, on the
    refined search too; its slope is the camera roll, with the fit's slope
-   error. Without an edge there it is looked for again in a window reaching
+   error. Where the steps on the two sides go opposite ways (light below
+   dark on one, dark below light on the other: two edges, a line through
+   them turned), only steps of one sign count. Without an edge there it is looked for again in a window reaching
    higher above that line (a camera above the plate sees its far rim above
    the heap's foot). When the heap's lowest pixels lie below the edge, the
    camera looks down on the plate and the edge is its far rim: the heap's
@@ -41,10 +43,12 @@ Per frame (photo: one frame):
    above the base line.
 
 Output rows (one per profile column): ``frame, t_s, x_px, y_px, u_px, h_px,
-roll_deg, roll_deg_err, base_err_px, toe_doubt_px, base_x_px, base_y_px, plate_edge``; ``base_err_px``: the
-base line's height error below the heap's middle (px), ``toe_doubt_px``: the heap's extent's doubt from
-regions that could have been joined either way (px, :func:`_heap_region`); x, y in image pixels of the
-upright picture (the media's when ``up`` is the default).
+roll_deg, roll_deg_err, base_err_px, toe_doubt_px, toe_inset_px, toe_inset_err_px, base_x_px, base_y_px,
+plate_edge``; ``base_err_px``: the base line's height error below the heap's middle (px), ``toe_doubt_px``: the
+heap's extent's doubt from regions that could have been joined either way (px, :func:`_heap_region`),
+``toe_inset_px``, ``toe_inset_err_px``: how far the outermost columns lie inside the outline's edges, both toes
+together, and its error (px, measured: :func:`toe_insets`); x, y in image pixels of the upright picture (the
+media's when ``up`` is the default).
 """
 
 from __future__ import annotations
@@ -92,11 +96,20 @@ FAR_RIM_REACH = 2.0
 #: an outline edge (px): the half level of the redness, not linear in a pixel's coverage (a half-covered pixel
 #: before a brighter background is less than half as red), lies inside the geometric edge, by EDGE_INSET_PX on
 #: average at the heap's top (before the wall, past the summit smoothing's 1/R: :mod:`~pipeline.kinds.pile.measure`)
-#: and TOE_INSET_PX at each toe (before the brighter plate), and scatters by EDGE_LOC_PX about that; set on the
-#: coverage benchmark's floor seeds 30000-30023 (``benchmarks/bench_coverage.py --split floor``: the height 0.30 px
-#: low past 1/R, scatter 0.24 px; the width 1.04 px low where no toe was in doubt, scatter 0.37 px, that of the
-#: outermost columns' quantisation, 0.41 px)
+#: and scatters by EDGE_LOC_PX about that; set on the coverage benchmark's floor seeds 30000-30023
+#: (``benchmarks/bench_coverage.py --split floor``: the height 0.30 px low past 1/R, scatter 0.24 px). At the toes
+#: the inset is measured in the picture (:func:`toe_insets`); TOE_INSET_PX (the width 1.04 px low on those seeds,
+#: two toes) stands in, with its own size as error, for a toe where no row shows a luma step
 EDGE_INSET_PX, TOE_INSET_PX, EDGE_LOC_PX = 0.30, 0.52, 0.25
+#: a toe row: the outline within TOE_VERTICAL_PX of vertical over 5 rows, in the lowest TOE_BAND of the heap;
+#: sampled TOE_REACH px either side of its edge, the levels the medians of the 3 outermost samples on each side,
+#: counted where the luma steps by at least TOE_STEP levels (1/16 of the range: noise and 8-bit rounding of a few
+#: levels move its half crossing by well under 0.1 px)
+TOE_VERTICAL_PX, TOE_BAND, TOE_REACH, TOE_STEP = 1.5, 0.3, 6, 16.0
+#: a toe whose outermost column is at most SLIVER_ROWS thick and whose 3 next columns thicken by less than
+#: SLIVER_TAPER rows a column is a thin sliver (the red core's foot), no berry: a berry of radius r >= 3 px
+#: thickens by 2 sqrt(2 r) (sqrt(3.5) - sqrt(0.5)) / 3 >= 1.9 rows a column there
+SLIVER_ROWS, SLIVER_TAPER = 2, 1.5
 #: a region's gap to the heap less its inscribed radius, both read off the mask (pixel centre to pixel centre,
 #: the maximum of the distance transform), exceeds the berry's geometric gap less its radius by JOIN_OFFSET_PX on
 #: average, with a scatter of JOIN_SD_PX: the mask's edges lie inside the berry's (:data:`EDGE_INSET_PX`: they widen
@@ -202,6 +215,96 @@ def _heap_region(weight: np.ndarray) -> tuple[np.ndarray, list[int], float]:
     return heap, rest, math.sqrt(0.5 * (change[0] ** 2 + change[1] ** 2))
 
 
+def _rise_at(prof: np.ndarray, level: float) -> float:
+    """Sub-pixel index where ``prof`` (rising from index 0) first reaches ``level``; NaN if at 0 or never."""
+    k = np.flatnonzero(prof >= level)
+    if k.size == 0 or k[0] == 0:
+        return math.nan
+    a, b = prof[k[0] - 1], prof[k[0]]
+    return k[0] - 1 + (level - a) / max(b - a, 1e-9)
+
+
+def _linear_light(rgb: np.ndarray) -> np.ndarray:
+    """sRGB-encoded 8-bit ``rgb`` decoded to linear light, 0..255 (IEC 61966-2-1)."""
+    v = rgb.astype(np.float32) / 255.0
+    return 255.0 * np.where(v <= 0.04045, v / 12.92, ((v + 0.055) / 1.055) ** 2.4)
+
+
+def _toe_rows(mask: np.ndarray, side: int) -> list[tuple[int, int]]:
+    """(row, outermost column) of the rows where the heap's outline on ``side`` (-1 left, +1 right) is near
+    vertical (within TOE_VERTICAL_PX over 5 rows) in the lowest TOE_BAND of its height."""
+    rows = np.flatnonzero(mask.any(axis=1))
+    edge = np.full(mask.shape[0], np.nan)
+    for r in rows:
+        cols = np.flatnonzero(mask[r])
+        edge[r] = cols[0] if side < 0 else cols[-1]
+    low = rows[rows > rows.max() - TOE_BAND * (rows.max() - rows.min())]
+    out = []
+    for r in low:
+        near = edge[max(r - 2, 0) : r + 3]
+        c = int(edge[r])
+        if near.size == 5 and np.isfinite(near).all() and np.ptp(near) <= TOE_VERTICAL_PX:
+            if TOE_REACH <= c < mask.shape[1] - TOE_REACH:
+                out.append((int(r), c))
+    return out
+
+
+def _sliver(mask: np.ndarray, side: int, inset: float) -> float:
+    """The doubt (px) of a toe that is a thin sliver (SLIVER_ROWS, SLIVER_TAPER), else 0.
+
+    Its picture thins to nothing over L = (t_0 + 2 inset) / taper beyond the outermost column (t_0 rows thick,
+    the mask inset on both of its edges; the taper in rows a column over the 3 next columns, at least one row
+    over them): where its end counts is uncertain over L, taken as L / 2 (either end alike likely).
+    """
+    cols = np.flatnonzero(mask.any(axis=0))
+    outer = cols[:4] if side < 0 else cols[::-1][:4]
+    thick = mask[:, outer].sum(axis=0).astype(float)
+    if thick.size < 4:
+        return 0.0
+    taper = (thick[3] - thick[0]) / 3.0
+    if thick[0] > SLIVER_ROWS or taper >= SLIVER_TAPER:
+        return 0.0
+    return 0.5 * (thick[0] + 2.0 * inset) / max(taper, 1.0 / 3.0)
+
+
+def toe_insets(rgb: np.ndarray, mask: np.ndarray, weight: np.ndarray) -> tuple[float, float]:
+    """(sum over both toes of the inset of the heap's outermost columns, its error), px, measured in the picture.
+
+    On the toe rows (:func:`_toe_rows`, each berry's outermost edge) the soft weight's half level (the mask's edge)
+    is compared with the luma's half level between the background's and the berry's level (the geometric edge,
+    where a pixel is half covered: luma mixes linearly with the coverage, the redness does not). Where the light
+    mixed, before the picture was encoded (a camera's optics and pixels; a ray tracer's antialiasing) or after
+    (a picture composited or resampled in its encoded values), is not seen in the picture, so the luma's half level
+    is taken both in the encoded values and in linear light (sRGB decoded); a toe's inset is the mean of the
+    two medians over its rows, and its error combines half their difference (alike on both toes: added), the
+    medians' standard errors sqrt(pi / 2) s / sqrt(n) (s their rows' robust scatter) and a sliver toe's doubt
+    (:func:`_sliver`). A toe without such a row takes TOE_INSET_PX +- TOE_INSET_PX.
+    """
+    y = cv2.cvtColor(rgb, cv2.COLOR_RGB2YCrCb)[..., 0].astype(np.float32)
+    lin = _linear_light(rgb) @ np.array([0.299, 0.587, 0.114], np.float32)
+    total, tone, var = 0.0, 0.0, 0.0
+    for side in (-1, 1):
+        found = {0: [], 1: []}
+        for r, c in _toe_rows(mask, side):
+            xs = np.arange(c - TOE_REACH, c + TOE_REACH + 1)[::-side]  # from outside in
+            at_half = _rise_at(weight[r, xs], 0.5)
+            for k, luma in enumerate((y, lin)):
+                f = luma[r, xs]
+                out, inside = float(np.median(f[:3])), float(np.median(f[-3:]))
+                if abs(inside - out) >= TOE_STEP:
+                    found[k].append(at_half - _rise_at((f - out) / (inside - out), 0.5))
+        ok = [np.asarray(v)[np.isfinite(v)] for v in found.values()]
+        if min(v.size for v in ok) == 0:
+            total, var = total + TOE_INSET_PX, var + TOE_INSET_PX**2
+            continue
+        enc, lit = (float(np.median(v)) for v in ok)
+        inset = 0.5 * (enc + lit)
+        total, tone = total + inset, tone + 0.5 * (lit - enc)
+        stat = [math.pi / 2 * robust_sigma(v) ** 2 / v.size if v.size > 1 else 0.25 for v in ok]
+        var += 0.25 * sum(stat) + _sliver(mask, side, inset) ** 2
+    return total, math.sqrt(tone * tone + var)
+
+
 def segment(rgb: np.ndarray, where) -> tuple[np.ndarray, np.ndarray, float]:
     """(heap mask, soft berry weight, toe doubt in px: :func:`_heap_region`) of one picture; CranberryError
     when no single whole heap is seen.
@@ -266,8 +369,15 @@ def _strips(columns: np.ndarray, width: int) -> list[np.ndarray]:
 
 
 def _strip_edges(
-    feature: np.ndarray, strips: list[np.ndarray], predict, wide: float, search, x_c: float = 0.0, spread: float = 0.0
-) -> tuple[np.ndarray, np.ndarray]:
+    feature: np.ndarray,
+    strips: list[np.ndarray],
+    predict,
+    wide: float,
+    search,
+    x_c: float = 0.0,
+    spread: float = 0.0,
+    sign: int = 0,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Sub-pixel rows of the strongest step of ``feature`` within ``search`` px of ``predict(x)``, one per strip.
 
     Each strip's columns are sampled along the predicted line (offsets
@@ -279,10 +389,11 @@ def _strip_edges(
     the 8-bit rounding noise of the mean): a threshold relative to the
     strip's own noise, independent of the window the peak is searched in.
     Both windows widen by ``spread`` |x - x_c| away from the heap (the
-    predicted line's slope uncertainty). Returns (x, y) of the strips that
-    count.
+    predicted line's slope uncertainty); ``sign`` +1 (-1) takes only steps up
+    (down) the rows, 0 either. Returns x, y and the step's sign (+1 up the
+    rows) of the strips that count.
     """
-    xs, ys = [], []
+    xs, ys, signs = [], [], []
     for cols in strips:
         x = cols.astype(float)
         extra = spread * abs(float(x.mean()) - x_c)
@@ -299,7 +410,7 @@ def _strip_edges(
             .reshape(rows.shape)
             .mean(axis=1)
         )
-        g = np.abs(np.diff(prof))
+        g = np.abs(np.diff(prof)) if sign == 0 else sign * np.diff(prof)
         inside = np.flatnonzero(np.abs(mid) <= search + extra)
         if inside.size < 3:
             continue
@@ -318,8 +429,9 @@ def _strip_edges(
         curv = a - 2 * b + c
         shift = 0.5 * (a - c) / curv if curv != 0 else 0.0
         xs.append(float(x.mean()))
+        signs.append(1.0 if prof[k + 1] > prof[k] else -1.0)
         ys.append(float(predict(np.array([x.mean()]))[0]) + mid[k] + float(np.clip(shift, -0.5, 0.5)))
-    return np.asarray(xs), np.asarray(ys)
+    return np.asarray(xs), np.asarray(ys), np.asarray(signs)
 
 
 def _support_line(cols: np.ndarray, rows: np.ndarray) -> tuple[float, float, float]:
@@ -348,6 +460,53 @@ def _support_line(cols: np.ndarray, rows: np.ndarray) -> tuple[float, float, flo
     return float(s), float(i), max(0.5 * float(hi - lo), math.sqrt(2.0) / span)
 
 
+def _edge_pass(feature, strips, centre, window, spread, x_c, heap, sign):
+    """The line (:class:`~pipeline._shared.numerics.Line`, x about x_c), its edges' sides (-1 left, +1 right) and
+    steps' signs of the two-pass search of :func:`base_line` about ``centre`` (slope, y at x_c) within ``window`` px, steps of
+    ``sign`` (0: either); None without MIN_STRIPS edges kept on each side of the ``heap`` (x_lo, x_hi), on the
+    refined line too (REFOUND of the first pass's), within ``window`` of ``centre``."""
+    slope, icpt = centre
+    search, first = window, np.zeros(2)
+    for passes in range(2):
+        xs, ys, signs = _strip_edges(
+            feature, strips, lambda x, a=icpt, b=slope: a + b * (x - x_c), window, search, x_c, spread, sign
+        )
+        side = np.where(xs < heap[0], -1, np.where(xs > heap[1], 1, 0))
+        if (side < 0).sum() < MIN_STRIPS or (side > 0).sum() < MIN_STRIPS:
+            return None
+        line = theil_sen_line(xs - x_c, ys, pad=0.5, floor=EDGE_FLOOR_PX)
+        good = line.weights > 0
+        n_sides = np.array([(good & (side < 0)).sum(), (good & (side > 0)).sum()])
+        if (n_sides < MIN_STRIPS).any() or (passes and (n_sides < REFOUND * first).any()):
+            return None
+        if abs(line.intercept - centre[1]) > window:
+            return None
+        first, slope, icpt, search, spread = n_sides, line.slope, line.intercept, REFINE_PX, 0.0
+    return line, side, signs
+
+
+def _plate_edge(feature, strips, centre, window, spread, x_c, heap) -> tuple[float, float, float, float] | None:
+    """(slope, y at x_c, slope error, y error) of the plate's edge found by :func:`_edge_pass`, or None.
+
+    Steps of either sign first; where most kept steps on one side of the heap go up the rows and most on the
+    other go down, the strongest step is another edge on each side (a table's back edge above the plate's
+    rim on one, the rim on the other: a line through both is tilted), and steps of each sign alone are
+    searched, the line nearest ``centre`` kept; None where neither sign gives one (no one edge on both sides).
+    """
+    first = _edge_pass(feature, strips, centre, window, spread, x_c, heap, 0)
+    if first is None:
+        return None
+    line, side, signs = first
+    good = line.weights > 0
+    if np.sign(signs[good & (side < 0)].sum()) * np.sign(signs[good & (side > 0)].sum()) < 0:
+        one_sign = [_edge_pass(feature, strips, centre, window, spread, x_c, heap, sign) for sign in (1, -1)]
+        lines = [one[0] for one in one_sign if one is not None]
+        if not lines:
+            return None
+        line = min(lines, key=lambda ln: abs(ln.intercept - centre[1]))
+    return line.slope, line.intercept, line.slope_err, math.sqrt(float(line.cov[0, 0]))
+
+
 def base_line(rgb: np.ndarray, mask: np.ndarray, weight: np.ndarray) -> tuple[float, float, float, bool, float, float]:
     """(x, y, roll in rad, found, roll error in rad, y error in px): a point of the plate's top edge below the
     heap's middle column x, its inclination atan(dy/dx) and their errors.
@@ -364,7 +523,10 @@ def base_line(rgb: np.ndarray, mask: np.ndarray, weight: np.ndarray) -> tuple[fl
     strips on each side of the heap and, at the heap, lies within the first
     search window of the supporting line; without one, the same search runs
     once more from one window below that line to FAR_RIM_REACH windows above
-    it. An edge above the supporting line is the plate's far rim seen from
+    it. A line whose strips on the two sides disagree (:func:`_plate_edge`:
+    two edges, one on each side) is looked for again in steps of one sign
+    only (light below dark, dark below light), the agreeing line nearest
+    the supporting line kept. An edge above the supporting line is the plate's far rim seen from
     above: the base line is moved midway down to the supporting line, and
     the gap's uniform doubt (gap / sqrt(12)) joins its y error.
     Otherwise the supporting line is the base line. The roll error is the
@@ -385,7 +547,6 @@ def base_line(rgb: np.ndarray, mask: np.ndarray, weight: np.ndarray) -> tuple[fl
     columns = np.flatnonzero(~red)
     columns = columns[(columns > 1) & (columns < mask.shape[1] - 2)]
     strips = _strips(columns, max(8, mask.shape[1] // 100))
-    found = False
     wide = max(0.1 * height, 6.0)
     # luma first: full resolution in every codec, whereas chroma is subsampled and coarsely quantised
     # (its edges snap to the block rows of a low-quality JPEG); luma and chroma where luma shows no edge
@@ -395,33 +556,18 @@ def base_line(rgb: np.ndarray, mask: np.ndarray, weight: np.ndarray) -> tuple[fl
     )
     # the window about the supporting line first (a camera level with the plate: its edge meets the heap's
     # foot), then one reaching FAR_RIM_REACH windows above it (a camera above the plate sees its far rim there)
+    edge = None
     for shift, reach in ((0.0, 1.0), (-0.5 * (FAR_RIM_REACH - 1.0), 0.5 * (FAR_RIM_REACH + 1.0))):
         centre = (support[0], support[1] + shift * wide)
         for feature in features:
-            slope, icpt = centre
-            search, spread, passes = reach * wide, SEARCH_SD * slope_err, 0
-            first = np.zeros(2)  # the strips re-found on each side by the first pass
-            for _ in range(2):
-                xs, ys = _strip_edges(
-                    feature, strips, lambda x, a=icpt, b=slope: a + b * (x - x_c), reach * wide, search, x_c, spread
-                )
-                if (xs < x_lo).sum() < MIN_STRIPS or (xs > x_hi).sum() < MIN_STRIPS:
-                    break
-                line = theil_sen_line(xs - x_c, ys, pad=0.5, floor=EDGE_FLOOR_PX)
-                s, i, err, good = line.slope, line.intercept, line.slope_err, line.weights > 0
-                n_sides = np.array([(xs[good] < x_lo).sum(), (xs[good] > x_hi).sum()])
-                if (n_sides < MIN_STRIPS).any() or (passes and (n_sides < REFOUND * first).any()):
-                    break
-                first = n_sides
-                if abs(i - centre[1]) > reach * wide:
-                    break
-                slope, icpt, edge_err, search, spread, passes = s, i, err, REFINE_PX, 0.0, passes + 1
-                offset_err = math.sqrt(float(line.cov[0, 0]))
-            if passes == 2:  # a step that stays sharp on the refined line, not a broad shading change
-                slope_err, found = edge_err, True
+            edge = _plate_edge(feature, strips, centre, reach * wide, SEARCH_SD * slope_err, x_c, (x_lo, x_hi))
+            if edge is not None:
                 break
-        if found:
+        if edge is not None:
             break
+    found = edge is not None
+    if found:
+        slope, icpt, slope_err, offset_err = edge
     if found and support[1] > icpt:
         # the heap's lowest pixels below the plate's edge: the camera looks down on the plate and the edge is
         # its far rim; the heap's foot at its silhouette lies between the two, taken as uniform there
@@ -483,6 +629,7 @@ def profile_of(rgb: np.ndarray, where) -> tuple[Profile, list[str]]:
     rows, cols = np.nonzero(mask)
     p = Profile(xs, ys, bx, by, roll, found, (int(cols.min()), int(rows.min()), int(cols.max()), int(rows.max())))
     p.roll_err, p.base_err, p.toe_doubt = roll_err, base_err, toe_doubt
+    p.toe_inset, p.toe_inset_err = toe_insets(rgb, mask, weight)
     _check_single_summit(p, where)
     return p, warnings
 
@@ -530,6 +677,8 @@ def detect(scene: Scene, progress: bool = False) -> Detections:
                     "roll_deg_err": math.degrees(p.roll_err),
                     "base_err_px": p.base_err,
                     "toe_doubt_px": p.toe_doubt,
+                    "toe_inset_px": p.toe_inset,
+                    "toe_inset_err_px": p.toe_inset_err,
                     "base_x_px": p.base_x + ox,
                     "base_y_px": p.base_y + oy,
                     "plate_edge": p.plate_edge,
@@ -548,6 +697,7 @@ def detect(scene: Scene, progress: bool = False) -> Detections:
     table = pd.concat(rows, ignore_index=True).round(
         {c: 3 for c in ("x_px", "y_px", "u_px", "h_px", "base_x_px", "base_y_px")}
         | {"roll_deg": 5, "roll_deg_err": 5, "base_err_px": 3, "toe_doubt_px": 3}
+        | {"toe_inset_px": 3, "toe_inset_err_px": 3}
     )
     return Detections(
         table=table,

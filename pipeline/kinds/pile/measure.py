@@ -12,7 +12,10 @@ estimators are computed per flank:
     ENVELOPE_QUANTILE regression quantile line of the flank (heights TOE H
     to (1 - APEX) H, columns more than APEX H from the summit); the berry
     tops are the local maxima of the profile's residual from it standing
-    out by max(TOP_PROMINENCE_PX, 4 x the profile's pixel noise). The berry
+    out by max(TOP_PROMINENCE_PX, 4 x the profile's pixel noise) and by at
+    least TOP_RELATIVE of the flank's median top prominence (a berry behind,
+    seen in the gap between two surface berries, stands out of that gap by
+    far less than the surface berries do of theirs). The berry
     radius R is measured from the image as half the median spacing of
     adjacent tops along the flanks, spacing = du sqrt(1 + s^2) (surface
     berries in contact). Tops within R of the summit (the summit berry) or
@@ -71,7 +74,7 @@ import numpy as np
 from scipy import ndimage, optimize, signal, stats
 
 from pipeline._shared.numerics import Line, correlation_length, huber_line, line_errors, robust_sigma, weighted_line
-from pipeline.kinds.pile.detect import EDGE_INSET_PX, EDGE_LOC_PX, TOE_INSET_PX
+from pipeline.kinds.pile.detect import EDGE_INSET_PX, EDGE_LOC_PX
 
 TOE, APEX, CORE = 0.15, 0.15, 0.4
 WINDOW = 0.4
@@ -80,6 +83,10 @@ ESTIMATORS = ("tangent", "envelope", "whole", "lower", "window", "height")
 SAME_LINE = ("envelope",)
 #: the upper envelope's regression quantile; a berry top's prominence (px, at least)
 ENVELOPE_QUANTILE, TOP_PROMINENCE_PX = 0.9, 0.5
+#: a top's least prominence, as a fraction of its flank's median top prominence: set on the coverage benchmark's
+#: ray-traced floor seeds (60016: berries behind seen in the gaps, prominence 0.6-0.8 px against the surface
+#: tops' 1.8-11.7 px, halved four spacings and the radius, 8.5 px for 15.7)
+TOP_RELATIVE = 0.25
 #: the least scatter of the berry tops about the tangent line, in berry radii (module docstring)
 TOP_SCATTER_R = 0.05
 #: the least error of the berry radius from the tops' spacing, in berry radii (:func:`radius_error`)
@@ -149,10 +156,11 @@ def berry_tops(u: np.ndarray, h: np.ndarray, height: float, apex_u: float) -> tu
         return np.zeros(0, int), math.nan
     a, b = quantile_line(u[band], h[band])
     noise = robust_sigma(np.diff(h, 2), center=0.0) / math.sqrt(6) if h.size > 2 else 0.0
-    tops, _ = signal.find_peaks(
+    tops, peaks = signal.find_peaks(
         ndimage.uniform_filter1d(h - (a + b * u), 3), prominence=max(TOP_PROMINENCE_PX, 4 * noise)
     )
-    return tops, b
+    prominence = peaks["prominences"]
+    return tops[prominence >= TOP_RELATIVE * np.median(prominence)] if tops.size else tops, b
 
 
 def berry_radius(flanks: list[tuple[np.ndarray, np.ndarray, float]], height: float) -> float:
@@ -265,7 +273,7 @@ def outline_errors(h: np.ndarray) -> tuple[float, float]:
     return math.sqrt(EDGE_LOC_PX**2 + noise**2 / 5), math.sqrt(2 * (EDGE_LOC_PX**2 + 1 / 12 + noise**2))
 
 
-def measure_profile(u: np.ndarray, h: np.ndarray) -> dict:
+def measure_profile(u: np.ndarray, h: np.ndarray, toe_inset: float) -> dict:
     """Left, right and mean flank angles (deg) of one profile, each estimator with its error.
 
     Returns a dict with ``H_px`` (the smoothed profile's highest point, raised
@@ -273,7 +281,8 @@ def measure_profile(u: np.ndarray, h: np.ndarray) -> dict:
     mean(k^2) / (2R) for k = -2..2, and by the top edge's inset EDGE_INSET_PX),
     ``D_px`` (the outline's extent along the base line: from the outer edge of
     one outermost column's pixel to the other's, u_max - u_min + 1, widened by
-    each toe's inset TOE_INSET_PX), ``apex_u_px``, ``radius_px`` (the berry
+    ``toe_inset``, the toes' insets measured in the picture:
+    :func:`~pipeline.kinds.pile.detect.toe_insets`), ``apex_u_px``, ``radius_px`` (the berry
     radius measured from the tops), their errors ``H_px_err``, ``D_px_err``
     (the profile's alone: :func:`outline_errors`) and ``radius_px_err``
     (:func:`radius_error`), ``toe_dh_px`` (the toes' height difference: a
@@ -303,7 +312,7 @@ def measure_profile(u: np.ndarray, h: np.ndarray) -> dict:
     h_err, d_err = outline_errors(h)
     out = {
         "H_px": height + 1.0 / radius + EDGE_INSET_PX,
-        "D_px": toe_r - toe_l + 1.0 + 2 * TOE_INSET_PX,
+        "D_px": toe_r - toe_l + 1.0 + toe_inset,
         "H_px_err": h_err,
         "D_px_err": d_err,
         "apex_u_px": apex_u,
