@@ -177,6 +177,12 @@ EDGE_SYST_PX = 0.6
 #: the submerged bottom lies at least this many R below the level (else it is the waterline's edge)
 MIN_BOTTOM_DEPTH_R = 0.2
 ARC_FULL_DEG, ARC_NONE_DEG = 60.0, 180.0
+#: the sources of a berry's h/R variance (:class:`BerryFit` ``terms``): the outline points' scatter (circle fit),
+#: the level's error, the outline's common shift at the top (in h) and through a short arc's R
+#: (:func:`_short_arc_r_err`), the submerged bottom's edge and the wall's magnification, the berry's shape
+#: (circle and vertical semi-axis apart beyond their errors, or SHAPE_REL where the bottom is unseen) and
+#: h/R's convexity in R
+BUDGET_TERMS = ("outline", "level", "edge_shift", "short_arc", "bottom_edge", "bottom_mag", "shape", "convex")
 #: a longer video is measured on this many frames, evenly spaced (berries at rest: more adds nothing)
 MAX_VIDEO_FRAMES = 30
 #: largest tilt of 'up' from the image vertical that the waterline fit absorbs (degrees)
@@ -585,6 +591,7 @@ class BerryFit:
     radius_vertical_px: float  # the vertical semi-axis where its submerged bottom is seen (else NaN): half the
     # vertical extent, combined with the cap's circle within the berry's shape
     radius_vertical_err_px: float  # its error, the one h/R carries (NaN with it)
+    terms: dict[str, float]  # h/R's variance by source (:data:`BUDGET_TERMS`), summing to h_over_R_err^2
 
 
 def camera_off_level(line: Waterline, ell_px: float) -> bool:
@@ -826,15 +833,21 @@ def fit_berry(
             "above the band is no berry's arc, or too short a one"
         )
     r_syst = _short_arc_r_err(r, arc)
-    # the variance of h itself (d h / d(cx, cy, R), the level's error, and the outline's common shift
-    # at the top), then with the short arc's R error that of h/R: d(h/R)/d(cx, cy, R) and d/d(y_line)
+    # h/R's variance by source (:data:`BUDGET_TERMS`): of h itself d h / d(cx, cy, R) with the outline's
+    # scatter, the level's error and the outline's common shift at the top; of R the outline's scatter and
+    # the short arc's systematic
     gh = np.array([line.c1 * cosb, -cosb, 1.0])
-    h_err2 = float(gh @ cov @ gh) + (cosb * wl_err) ** 2 + (EDGE_SYST_PX * (r_syst > 0)) ** 2
+    h_fit_var, level_var = float(gh @ cov @ gh), (cosb * wl_err) ** 2
+    edge_h_var = EDGE_SYST_PX**2 * (r_syst > 0)
     r_fit_var = cov[2, 2]  # R's variance from the outline's scatter alone
-    cov[2, 2] += r_syst**2
-    r_err = float(math.sqrt(max(cov[2, 2], 0.0)))
+    r_err = math.sqrt(max(r_fit_var + r_syst**2, 0.0))
     g = np.array([line.c1 * cosb / r, -cosb / r, dist / r**2])
-    var = float(g @ cov @ g) + (cosb * wl_err / r) ** 2 + convex_excess(h_px, r, r_err) ** 2
+    terms = {
+        "outline": float(g @ cov @ g),
+        "level": level_var / r**2,
+        "short_arc": (g[2] * r_syst) ** 2,
+        "convex": convex_excess(h_px, r, r_err) ** 2,
+    }
     r_vert = r_vert_err = math.nan
     thin = bool(r_err > R_WARN_REL * r)
     # the cap's circle for the vertical semi-axis (the bottom unseen, or not the berry's): the berry's shape
@@ -844,8 +857,12 @@ def fit_berry(
         r_vert = 0.5 * (bottom - (cy - r))  # half the vertical extent, top of the fitted arc to the bottom
         # half the quadrature sum of the bottom's (edge, wall magnification) and the arc top's (cy - R) errors
         mag = BOTTOM_MAG_REL_OFF_LEVEL if camera_off_level(line, ell_px) else BOTTOM_MAG_REL
-        bottom_err = math.hypot(BOTTOM_EDGE_PX, mag * (bottom - y_line))
-        r_vert_err = 0.5 * math.hypot(bottom_err, math.sqrt(max(cov[1, 1] + r_fit_var, 0.0)))
+        vert_parts = {  # variances of r_vert
+            "outline": 0.25 * max(cov[1, 1] + r_fit_var, 0.0),
+            "bottom_edge": 0.25 * BOTTOM_EDGE_PX**2,
+            "bottom_mag": 0.25 * (mag * (bottom - y_line)) ** 2,
+        }
+        r_vert_err = math.sqrt(sum(vert_parts.values()))
         # the berry's own bottom (within OBLONG_MAX of the circle, or of 3 of its R's errors: the short arc's
         # systematic and the outline's scatter, which a poor fit to a short arc makes large; and below the
         # level by MIN_BOTTOM_DEPTH_R: not the waterline's own edge): h/R in the vertical semi-axis, the R
@@ -858,13 +875,26 @@ def fit_berry(
             r_vert = (w_vert * r_vert + w_circle * r) / (w_vert + w_circle)
             r_vert_err = 1.0 / math.sqrt(w_vert + w_circle)
             hr = h_px / r_vert
-            var = h_err2 / r_vert**2 + (hr * r_vert_err / r_vert) ** 2 + convex_excess(h_px, r_vert, r_vert_err) ** 2
+            # the weighted mean's variance, (f_v^2 var_v + f_c^2 var_c), split by source
+            f_v, f_c = w_vert / (w_vert + w_circle), w_circle / (w_vert + w_circle)
+            s = (hr / r_vert) ** 2
+            terms = {
+                "outline": h_fit_var / r_vert**2 + s * (f_v**2 * vert_parts["outline"] + f_c**2 * r_fit_var),
+                "level": level_var / r_vert**2,
+                "edge_shift": edge_h_var / r_vert**2,
+                "short_arc": s * f_c**2 * r_syst**2,
+                "bottom_edge": s * f_v**2 * vert_parts["bottom_edge"],
+                "bottom_mag": s * f_v**2 * vert_parts["bottom_mag"],
+                "shape": s * f_c**2 * excess2,
+                "convex": convex_excess(h_px, r_vert, r_vert_err) ** 2,
+            }
             shape = 0.0
         else:
             r_vert = r_vert_err = math.nan  # not used: not reported
     if shape > 0:
-        var += (hr * shape / r) ** 2
+        terms["shape"] = (hr * shape / r) ** 2
         r_err = math.hypot(r_err, shape)
+    var = sum(terms.values())
     if hr - 2.0 * math.sqrt(var) > 2.0:  # a cap taller than the whole sphere (by 2 errors): it hangs above
         return (
             f"{NOT_A_BERRY}: its cap stands h/R = {hr:.2f} above the water, more than a whole sphere "
@@ -888,6 +918,7 @@ def fit_berry(
         thin,
         r_vert,
         r_vert_err,
+        terms,
     )
 
 
