@@ -37,8 +37,7 @@ def _scene(tmp_path, **spec):
 
 def test_edge_shift_is_the_fits_scatter_with_a_floor():
     assert edge_shift_px(0.0) == pytest.approx(EDGE_SHIFT_MIN_PX)
-    rms = np.array([0.1, 0.3])
-    assert edge_shift_px(rms) == pytest.approx(np.hypot(EDGE_SHIFT_RMS * rms, EDGE_SHIFT_MIN_PX))
+    assert edge_shift_px(np.array([0.1, 0.3])) == pytest.approx(np.hypot(EDGE_SHIFT_RMS * np.array([0.1, 0.3]), 0.03))
 
 
 def test_budget_terms_add_up_to_the_quoted_error(tmp_path):

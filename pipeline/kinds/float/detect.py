@@ -179,16 +179,14 @@ SHAPE_REL = 0.05
 #: sagitta, in full below ARC_FULL_DEG and fading to nothing at ARC_NONE_DEG (:func:`_short_arc_r_err`)
 EDGE_SYST_PX = 0.6
 #: the outline's common shift at the cap's top (px, in h: :func:`edge_shift_px`), from the picture's own
-#: evidence: EDGE_SHIFT_RMS times the circle fit's rms residual, in quadrature with EDGE_SHIFT_MIN_PX. The
-#: factor set on the synthetic floor seeds 30000-30039 (benchmarks/float_error_budget.py, first frames): on
-#: the 33 of 126 berries whose arc passes 180 deg, where it is all of h/R's error, h is mostly within 2 rms
-#: residuals (0.03-0.15 px, clean to dim and noisy pictures). The least shift: 0.03 px there (rms z 0.94),
-#: but on the synthetic check seeds four tall caps of clean pictures (h/R 1.38-1.58, rms residual 0.03 px)
-#: came out 0.13-0.17 px high (z 2.7-3.8; the floor's largest such shift was 0.07 px): 0.1 px, which makes
-#: the floor subset's rms z 0.54. The ray-traced level-camera berries (rms residual 0.05-0.2 px, h within
-#: 0.25 px) do not set it: their largest terms are the bottom's (BOTTOM_MAG_REL, BOTTOM_EDGE_PX)
+#: evidence: EDGE_SHIFT_RMS times the circle fit's rms residual, in quadrature with EDGE_SHIFT_MIN_PX. Set on
+#: the synthetic floor seeds 30000-30039 (benchmarks/float_error_budget.py, first frames): on the 33 of 126
+#: berries whose arc passes 180 deg, where it is all of h/R's error, rms z 0.94 (max 1.9); their h errors
+#: are mostly within 2 rms residuals (rms residual 0.03-0.15 px, clean to dim and noisy pictures). The
+#: ray-traced floor's level-camera berries (rms residual 0.05-0.2 px, h within 0.25 px) do not set it: their
+#: largest terms are the bottom's (BOTTOM_MAG_REL, BOTTOM_EDGE_PX)
 EDGE_SHIFT_RMS = 1.0
-EDGE_SHIFT_MIN_PX = 0.1
+EDGE_SHIFT_MIN_PX = 0.03
 #: the submerged bottom lies at least this many R below the level (else it is the waterline's edge)
 MIN_BOTTOM_DEPTH_R = 0.2
 ARC_FULL_DEG, ARC_NONE_DEG = 60.0, 180.0
