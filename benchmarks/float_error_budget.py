@@ -25,7 +25,6 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from pipeline.core.analysis import find_target  # noqa: E402
-from pipeline.core.errors import CranberryError  # noqa: E402
 from pipeline.core.media import Media  # noqa: E402
 from pipeline.core.scene import load_scene  # noqa: E402
 from pipeline.kinds.float.detect import BUDGET_TERMS, capillary_length_px, measure_frame  # noqa: E402
@@ -71,13 +70,7 @@ def main(argv=None) -> int:
     p.add_argument("folders", nargs="+", type=Path)
     p.add_argument("--csv", type=Path)
     a = p.parse_args(argv)
-    rows = []
-    for folder in a.folders:
-        try:
-            rows += budget_rows(folder)
-        except CranberryError as exc:
-            print(f"{folder.name}: {exc}", file=sys.stderr)
-    table = pd.DataFrame(rows)
+    table = pd.DataFrame([r for f in a.folders for r in budget_rows(f)])
     with pd.option_context("display.width", 250, "display.max_columns", 40, "display.precision", 4):
         print(table.drop(columns=["x_px"]).to_string(index=False))
     if a.csv:

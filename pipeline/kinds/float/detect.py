@@ -51,11 +51,7 @@ Per frame (image pixels, y down):
    without the circle, against the water of the clean columns that show no
    red below the level, :func:`submerged_red_regions`: a neighbour whose cap
    the surface band hides has no region above it) gives the vertical semi-axis, which h/R is in wherever
-   it is seen; else the circle's R carries the berry's shape (``SHAPE_REL``). To h the outline's common
-   shift at the cap's top adds :func:`edge_shift_px`, the circle fit's own rms residual (this picture's
-   noise, compression and skin): a fixed 0.6 px had made the quoted errors of clean pictures 2-5 x their
-   scatter. The variance's parts are kept by source (``BerryFit.terms``, :data:`BUDGET_TERMS`;
-   ``benchmarks/float_error_budget.py`` prints them).
+   it is seen; else the circle's R carries the berry's shape (``SHAPE_REL``).
 
 5. **Contact angle.** On the first frame, the water's top above the level in
    the columns beside each berry (clear of the others) is its raised
@@ -178,15 +174,6 @@ SHAPE_REL = 0.05
 #: error of its circle's R: sigma_R = R * EDGE_SYST_PX / s_arc, s_arc = R (1 - cos(arc / 2)) the arc's own
 #: sagitta, in full below ARC_FULL_DEG and fading to nothing at ARC_NONE_DEG (:func:`_short_arc_r_err`)
 EDGE_SYST_PX = 0.6
-#: the outline's common shift at the cap's top (px, in h: :func:`edge_shift_px`), from the picture's own
-#: evidence: EDGE_SHIFT_RMS times the circle fit's rms residual, in quadrature with EDGE_SHIFT_MIN_PX. Set on
-#: the synthetic floor seeds 30000-30039 (benchmarks/float_error_budget.py, first frames): on the 33 of 126
-#: berries whose arc passes 180 deg, where it is all of h/R's error, rms z 0.94 (max 1.9); their h errors
-#: are mostly within 2 rms residuals (rms residual 0.03-0.15 px, clean to dim and noisy pictures). The
-#: ray-traced floor's level-camera berries (rms residual 0.05-0.2 px, h within 0.25 px) do not set it: their
-#: largest terms are the bottom's (BOTTOM_MAG_REL, BOTTOM_EDGE_PX)
-EDGE_SHIFT_RMS = 1.0
-EDGE_SHIFT_MIN_PX = 0.03
 #: the submerged bottom lies at least this many R below the level (else it is the waterline's edge)
 MIN_BOTTOM_DEPTH_R = 0.2
 ARC_FULL_DEG, ARC_NONE_DEG = 60.0, 180.0
@@ -690,12 +677,6 @@ def submerged_bottom(img: np.ndarray, cx: float, half_width: float, y_line: floa
     return float(np.max(bottoms))
 
 
-def edge_shift_px(rms_px):
-    """The outline's common shift (px) at a cap's top: hypot(EDGE_SHIFT_RMS rms_px, EDGE_SHIFT_MIN_PX), rms_px
-    the circle fit's rms residual (a number or an array)."""
-    return np.hypot(EDGE_SHIFT_RMS * np.asarray(rms_px, dtype=float), EDGE_SHIFT_MIN_PX)
-
-
 def _short_arc_r_err(r: float, arc_deg: float) -> float:
     """Systematic error (px) of a circle's R fitted to an arc of ``arc_deg`` degrees: a common outward or
     inward shift EDGE_SYST_PX of the outline points moves the arc's sagitta s_arc = R (1 - cos(arc / 2)) by
@@ -857,15 +838,13 @@ def fit_berry(
     # the short arc's systematic
     gh = np.array([line.c1 * cosb, -cosb, 1.0])
     h_fit_var, level_var = float(gh @ cov @ gh), (cosb * wl_err) ** 2
-    rms = float(np.sqrt(np.mean(res**2)))
-    edge_h_var = float(edge_shift_px(rms)) ** 2
+    edge_h_var = EDGE_SYST_PX**2 * (r_syst > 0)
     r_fit_var = cov[2, 2]  # R's variance from the outline's scatter alone
     r_err = math.sqrt(max(r_fit_var + r_syst**2, 0.0))
     g = np.array([line.c1 * cosb / r, -cosb / r, dist / r**2])
     terms = {
         "outline": float(g @ cov @ g),
         "level": level_var / r**2,
-        "edge_shift": edge_h_var / r**2,
         "short_arc": (g[2] * r_syst) ** 2,
         "convex": convex_excess(h_px, r, r_err) ** 2,
     }
@@ -876,12 +855,10 @@ def fit_berry(
     bottom = submerged_bottom(img, cx, half_width, y_line, clean)
     if bottom is not None:
         r_vert = 0.5 * (bottom - (cy - r))  # half the vertical extent, top of the fitted arc to the bottom
-        # half the quadrature sum of the bottom's (edge, wall magnification) and the arc top's (cy - R) errors;
-        # the top's with the covariance of cy and R, which a short arc correlates (its top is well placed)
+        # half the quadrature sum of the bottom's (edge, wall magnification) and the arc top's (cy - R) errors
         mag = BOTTOM_MAG_REL_OFF_LEVEL if camera_off_level(line, ell_px) else BOTTOM_MAG_REL
-        g_top = np.array([0.0, 1.0, -1.0])
         vert_parts = {  # variances of r_vert
-            "outline": 0.25 * max(float(g_top @ cov @ g_top), 0.0),
+            "outline": 0.25 * max(cov[1, 1] + r_fit_var, 0.0),
             "bottom_edge": 0.25 * BOTTOM_EDGE_PX**2,
             "bottom_mag": 0.25 * (mag * (bottom - y_line)) ** 2,
         }
@@ -936,7 +913,7 @@ def fit_berry(
         int(use.sum()),
         arc,
         band,
-        rms,
+        float(np.sqrt(np.mean(res**2))),
         cut,
         thin,
         r_vert,
