@@ -186,6 +186,34 @@ def test_a_rise_analysis_tracks_with_prompt_thread_switches_and_restores_them(ri
     assert sys.getswitchinterval() == before
 
 
+def test_a_failed_tracking_leaves_no_import_running_behind_the_caller(rise_scenes, tmp_path, monkeypatch):
+    """The stage's imports beside the tracking are waited for when the tracking fails too (a half-done pyplot
+    import would meet the caller's next `import matplotlib.pyplot` as a partially initialized module)."""
+    import sys
+    import threading
+    import time
+
+    import pytest
+
+    from pipeline.core import analysis
+
+    done = threading.Event()
+
+    def slow_import(kind):
+        time.sleep(0.5)
+        done.set()
+
+    def failing(*args, **kwargs):
+        raise RuntimeError("tracking failed")
+
+    monkeypatch.setattr(analysis, "_import_analysis", slow_import)
+    monkeypatch.setattr(analysis, "track", failing)
+    before = sys.getswitchinterval()
+    with pytest.raises(RuntimeError, match="tracking failed"):
+        analysis.analyze(rise_scenes["default"], tmp_path)
+    assert done.is_set() and sys.getswitchinterval() == before
+
+
 def test_track_then_analyze_detections_decodes_the_video_once(rise_scenes, tmp_path, monkeypatch):
     """The workflow's two steps (`cranberry track`, then `analyze --detections`): the track step writes the kept
     frames losslessly beside the detections, the analysis draws the same annotated video on them without

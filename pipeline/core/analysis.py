@@ -142,14 +142,16 @@ def analyze(
     if detections_csv is None:
         preload = threading.Thread(target=_import_analysis, args=(kind,), daemon=True)
         switching = sys.getswitchinterval()
+        preload.start()  # while the video decodes
         # the imports hold the GIL for long stretches and the decoding thread needs it after every frame:
         # at the default 5 ms between forced switches it waits that long per frame, at 0.5 ms a tenth
         sys.setswitchinterval(min(switching, SWITCH_INTERVAL_S))
         try:
-            preload.start()  # while the video decodes
             detections = track(scene, out_dir, progress)
-            preload.join()
         finally:
+            # also when the tracking fails: no import is left running behind the caller (a half-imported
+            # pyplot seen by the caller's next `import matplotlib.pyplot` is "partially initialized")
+            preload.join()
             sys.setswitchinterval(switching)
     else:
         detections = Detections.load(detections_csv)
