@@ -98,6 +98,63 @@ def test_many_stripes_are_bit_identical_across_threads():
     assert runs[2, 3.0][4].colours == 4
 
 
+@pytest.mark.parametrize("n, cell", [(2000, None), (2000, 4.5), (2000, 3.0), (12, 3.0)])
+def test_fused_step_equals_the_force_pass_then_the_kick_drift(n, cell):
+    """The fused pass (pairs, then each completed stripe kicked and drifted at once) against the two passes
+    it replaces, bit for bit: every row moved once, after all its pair forces (2, 3, 4 colours; a grid of fewer
+    stripes than colours)."""
+    from models.aggregation.forces import add_pair_forces
+    from models.aggregation.integrators import _kick_drift, _pairs_kick_drift
+
+    model, radius = Model(), float(np.sqrt(n / 0.6))
+    x0 = place_berries(n, radius, seed=4)
+    v0 = np.random.default_rng(4).normal(0.0, 1.0, x0.shape)
+    dyn = Dynamics(x0, v0, ForceField(model, cell_size=cell), Boom(radius))
+    nl, (A, s, r_cut, f_shift, u_shift, B) = dyn.ff.nlist, dyn.ff.args
+    assert np.array_equal(nl.order, np.arange(n))  # the rows in the list's order, as the fused pass needs
+    step = (0.01, 0.01, dyn.scheme)
+    two = [a.copy() for a in (dyn.x, dyn.v, dyn.f)]
+    add_pair_forces(
+        two[0],
+        nl.start,
+        nl.count,
+        nl.index,
+        nl.order,
+        nl.stripes,
+        nl.colours,
+        A,
+        s,
+        r_cut,
+        f_shift,
+        u_shift,
+        two[2],
+        None,
+    )
+    m2 = _kick_drift(*two, nl.x_ref, *step, s, B, radius)
+    one = [a.copy() for a in (dyn.x, dyn.v, dyn.f)]
+    m1 = _pairs_kick_drift(
+        *one,
+        nl.x_ref,
+        nl.start,
+        nl.count,
+        nl.index,
+        nl.stripes,
+        nl.colours,
+        A,
+        s,
+        r_cut,
+        f_shift,
+        u_shift,
+        *step,
+        B,
+        radius,
+    )
+    for a, b in zip(one, two):
+        assert np.array_equal(a, b)
+    assert m1 == m2 > 0
+    assert (len(nl.stripes) - 1 < nl.colours) == (n == 12)
+
+
 def test_half_list_holds_each_close_pair_once():
     from scipy.spatial import cKDTree
 

@@ -36,7 +36,7 @@ def test_serial_step_is_bit_identical(monkeypatch):
 def test_serial_build_calls_only_serial_kernels():
     """The serial step opens no OpenMP region: every kernel it calls was rebuilt without ``parallel``."""
     glb = integrators._advance_serial.py_func.__globals__
-    for name in ("_kick_drift", "_kick", "add_pair_forces"):
+    for name in ("_kick_drift", "_kick", "add_pair_forces", "_pairs_kick_drift"):
         assert integrators._advance.py_func.__globals__[name].targetoptions.get("parallel")
         assert not glb[name].targetoptions.get("parallel")
         assert glb[name].targetoptions["error_model"] == "numpy"

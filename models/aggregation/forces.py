@@ -136,9 +136,23 @@ def _pair_force32(r2, A, s, f_shift):
     return (two * A * s * y * (one - y) - f_shift) / r
 
 
+def row_of(order, p):
+    """Row of the ``p``-th berry in the list's order: ``order[p]``, or ``p`` if ``order`` is None (rows in list order)."""
+    return p if order is None else order[p]
+
+
+@overload(row_of, jit_options={"cache": True})
+def _row_of(order, p):
+    """:func:`row_of` in compiled code (chosen from the type of ``order``: no index load for None)."""
+    if isinstance(order, types.NoneType):
+        return lambda order, p: p
+    return lambda order, p: order[p]
+
+
 @njit(inline="always", fastmath=FASTMATH, cache=True)
 def _group_pair_forces(p0, p1, x, start, count, index, order, A, s, r_cut, f_shift, u_shift, f, e, bx, by, bu):
-    """Add the pair forces (and half pair energies) of the half lists of berries ``order[p0:p1]``.
+    """Add the pair forces (and half pair energies) of the half lists of berries ``order[p0:p1]`` (rows p0..p1-1
+    if ``order`` is None).
 
     Three loops: the separations of all the group's pairs into the buffers
     ``bx``, ``by`` (index traffic; float32 buffers round them), the pair
@@ -148,7 +162,7 @@ def _group_pair_forces(p0, p1, x, start, count, index, order, A, s, r_cut, f_shi
     """
     q = 0
     for p in range(p0, p1):
-        i = order[p]
+        i = row_of(order, p)
         xi = x[i, 0]
         yi = x[i, 1]
         # a run of its own from 0: indices LLVM knows non-negative, so index loads are contiguous
@@ -184,7 +198,7 @@ def _group_pair_forces(p0, p1, x, start, count, index, order, A, s, r_cut, f_shi
             bu[k] = 0.5 * u if inside else 0.0
     q = 0
     for p in range(p0, p1):
-        i = order[p]
+        i = row_of(order, p)
         run = index[start[i] : start[i] + count[i]]
         cx = bx[q : q + run.size]
         cy = by[q : q + run.size]
@@ -222,34 +236,45 @@ def _separation_buffer(width, e):
     return lambda width, e: np.empty(width)
 
 
+@njit(inline="always", fastmath=FASTMATH, cache=True)
+def stripe_pair_forces(k, x, start, count, index, order, stripes, A, s, r_cut, f_shift, u_shift, f, e):
+    """Add the pair forces (and half pair energies unless ``e`` is None) of the half lists of stripe ``k``
+    (``order`` None: the rows are in the list's order).
+
+    The stripe's berries are taken in the list's order, in groups of
+    :data:`GROUP`; the forces land on stripe ``k`` and the stripes above it
+    within the list's reach (see :mod:`.neighbors`).
+    """
+    width = 0
+    for p0 in range(stripes[k], stripes[k + 1], GROUP):
+        pairs = 0
+        for p in range(p0, min(p0 + GROUP, stripes[k + 1])):
+            pairs += count[row_of(order, p)]
+        width = max(width, pairs)
+    bx = separation_buffer(width, e)
+    by = separation_buffer(width, e)
+    bu = np.empty(width if e is not None else 0)
+    for p0 in range(stripes[k], stripes[k + 1], GROUP):
+        p1 = min(p0 + GROUP, stripes[k + 1])
+        _group_pair_forces(p0, p1, x, start, count, index, order, A, s, r_cut, f_shift, u_shift, f, e, bx, by, bu)
+
+
 @njit(parallel=True, fastmath=FASTMATH, cache=True)
 def add_pair_forces(x, start, count, index, order, stripes, colours, A, s, r_cut, f_shift, u_shift, f, e):
     """Add all pair forces (and half pair energies into ``e`` unless None) of a half list to ``f``.
 
     The stripes of one colour write disjoint berries (see
-    :mod:`.neighbors`) and run in parallel, the colours one after the other;
-    each stripe's berries are taken in the list's order, in groups of
-    :data:`GROUP`, so every sum is formed in the same order for any number of
-    threads. Without energies the pair arithmetic is float32 (module docstring).
+    :mod:`.neighbors`) and run in parallel, the colours one after the other
+    (:func:`stripe_pair_forces` each), so every sum is formed in the same
+    order for any number of threads. Without energies the pair arithmetic is
+    float32 (module docstring).
     """
     n_stripes = stripes.size - 1
     for c in range(colours):
         for q in prange((n_stripes - c + colours - 1) // colours):
-            k = c + q * colours
-            width = 0
-            for p0 in range(stripes[k], stripes[k + 1], GROUP):
-                pairs = 0
-                for p in range(p0, min(p0 + GROUP, stripes[k + 1])):
-                    pairs += count[order[p]]
-                width = max(width, pairs)
-            bx = separation_buffer(width, e)
-            by = separation_buffer(width, e)
-            bu = np.empty(width if e is not None else 0)
-            for p0 in range(stripes[k], stripes[k + 1], GROUP):
-                p1 = min(p0 + GROUP, stripes[k + 1])
-                _group_pair_forces(
-                    p0, p1, x, start, count, index, order, A, s, r_cut, f_shift, u_shift, f, e, bx, by, bu
-                )
+            stripe_pair_forces(
+                c + q * colours, x, start, count, index, order, stripes, A, s, r_cut, f_shift, u_shift, f, e
+            )
 
 
 @njit(parallel=True, fastmath=FASTMATH, cache=True)

@@ -26,7 +26,7 @@ import numba
 import numpy as np
 from numba import njit, prange
 
-from .forces import BLOCK, FASTMATH, ForceField, add_pair_forces, boom_forces
+from .forces import BLOCK, FASTMATH, ForceField, add_pair_forces, boom_forces, stripe_pair_forces
 from .potentials import Boom
 from .serial import serial
 
@@ -77,9 +77,9 @@ def _displacement2(x, y, x_ref, i):
 
 
 @njit(inline="always", fastmath=FASTMATH, cache=True)
-def _kick_drift_block(x, x_out, v, f, x_ref, lo, hi, kick, dt, scheme, s, B, radius):
-    """Berries lo..hi-1: v += kick f, damped drift from ``x`` into ``x_out`` (may be ``x``), then f = the
-    boom force at ``x_out`` (boom radius ``radius``), where the next step's pair forces are added.
+def _kick_drift_block(x, v, f, x_ref, lo, hi, kick, dt, scheme, s, B, radius):
+    """Berries lo..hi-1: v += kick f, damped drift of ``x`` in place, then f = the boom force at the new
+    positions (boom radius ``radius``), where the next step's pair forces are added.
 
     Returns their max squared displacement from ``x_ref``. Loops of their
     own (not fused into the pair loop), so they vectorise.
@@ -90,25 +90,63 @@ def _kick_drift_block(x, x_out, v, f, x_ref, lo, hi, kick, dt, scheme, s, B, rad
         px, py, vx, vy = _drift(
             x[i, 0], x[i, 1], v[i, 0] + kick * f[i, 0], v[i, 1] + kick * f[i, 1], dt, c, one_minus_c, scheme
         )
-        x_out[i, 0], x_out[i, 1], v[i, 0], v[i, 1] = px, py, vx, vy
+        x[i, 0], x[i, 1], v[i, 0], v[i, 1] = px, py, vx, vy
         m = max(m, _displacement2(px, py, x_ref, i))
-    boom_forces(x_out, lo, hi, s, B, radius, f)
+    boom_forces(x, lo, hi, s, B, radius, f)
+    return m
+
+
+@njit(inline="always", fastmath=FASTMATH, cache=True)
+def _kick_drift_rows(x, v, f, x_ref, lo, hi, kick, dt, scheme, s, B, radius):
+    """:func:`_kick_drift_block` in place over rows lo..hi-1, block by block; their max squared displacement."""
+    m = 0.0
+    for b in range(lo, hi, BLOCK):
+        m = max(m, _kick_drift_block(x, v, f, x_ref, b, min(b + BLOCK, hi), kick, dt, scheme, s, B, radius))
     return m
 
 
 @njit(parallel=True, fastmath=FASTMATH, cache=True)
-def _kick_drift(x, x_out, v, f, x_ref, kick, dt, scheme, s, B, radius):
-    """v += kick f, damped drift into ``x_out``, f = boom force there; returns the max squared displacement."""
+def _kick_drift(x, v, f, x_ref, kick, dt, scheme, s, B, radius):
+    """v += kick f, damped drift of x in place, f = boom force there; returns the max squared displacement."""
     n = x.shape[0]
     out = np.zeros(_CHUNKS)
     for ch in prange(_CHUNKS):
-        m = 0.0
-        end = (ch + 1) * n // _CHUNKS
-        for lo in range(ch * n // _CHUNKS, end, BLOCK):
-            m = max(
-                m, _kick_drift_block(x, x_out, v, f, x_ref, lo, min(lo + BLOCK, end), kick, dt, scheme, s, B, radius)
-            )
-        out[ch] = m
+        out[ch] = _kick_drift_rows(
+            x, v, f, x_ref, ch * n // _CHUNKS, (ch + 1) * n // _CHUNKS, kick, dt, scheme, s, B, radius
+        )
+    return out.max()
+
+
+@njit(parallel=True, fastmath=FASTMATH, cache=True)
+def _pairs_kick_drift(
+    x, v, f, x_ref, start, count, index, stripes, colours, A, s, r_cut, f_shift, u_shift, kick, dt, scheme, B, radius
+):
+    """:func:`~.forces.add_pair_forces` then :func:`_kick_drift`, fused stripe by stripe; the max squared displacement.
+
+    The rows must be in the list's order (``order`` the identity, as
+    :class:`Dynamics` keeps them). A stripe receives pair forces only from
+    itself and the ``colours - 1`` stripes below it (:mod:`.neighbors`),
+    and only those read its positions, so once stripe k of the last colour
+    has added its pairs, stripes k .. k + colours - 1 are complete (the
+    others among them are of earlier colours): the same thread kicks and
+    drifts them at once, while their rows are still in its cache, instead of
+    in a second pass over all berries (the stripes below the first stripe of
+    the last colour go with it). Same arithmetic and order as the two passes:
+    the same positions bit for bit, for any number of threads.
+    """
+    n_stripes = stripes.size - 1
+    last = colours - 1
+    out = np.zeros(n_stripes + 1)
+    for c in range(colours):
+        for q in prange((n_stripes - c + colours - 1) // colours):
+            k = c + q * colours
+            stripe_pair_forces(k, x, start, count, index, None, stripes, A, s, r_cut, f_shift, u_shift, f, None)
+            if c == last:
+                lo = 0 if k == last else k
+                hi = stripes[min(k + colours, n_stripes)]
+                out[k] = _kick_drift_rows(x, v, f, x_ref, stripes[lo], hi, kick, dt, scheme, s, B, radius)
+    if n_stripes < colours:  # no stripe of the last colour: one pass over all rows
+        out[n_stripes] = _kick_drift_rows(x, v, f, x_ref, 0, x.shape[0], kick, dt, scheme, s, B, radius)
     return out.max()
 
 
@@ -123,14 +161,12 @@ def _kick(v, f, kick):
 @njit(cache=True)
 def _advance(
     x,
-    x_next,
     v,
     f,
     x_ref,
     start,
     count,
     index,
-    order,
     stripes,
     colours,
     A,
@@ -148,34 +184,50 @@ def _advance(
     lim2,
     scheme,
 ):
-    """Up to ``nsteps`` steps (``x_next`` is scratch); the state ends in ``x``, ``v``, ``f``.
+    """Up to ``nsteps`` steps in place; the state ends in ``x``, ``v``, ``f`` (rows in the list's order).
 
     Per step: the pair forces of the half list (float32 pair arithmetic,
     float64 sums; :mod:`.forces`) added to ``f`` (which holds the boom force
-    at ``x``), then one pass of both half-kicks and the drift
-    into the other position buffer, which also puts the boom force there into
-    ``f`` for the next step. Returns (steps completed, stale): ``stale``
-    means the berries drifted beyond the list's range in the next step,
-    which still needs its forces (``f`` is left partial) and second half-kick.
+    at ``x``), fused with the pass of both half-kicks and the drift, which
+    also puts the boom force at the new positions into ``f`` for the next
+    step (:func:`_pairs_kick_drift`). Returns (steps completed, stale):
+    ``stale`` means the berries drifted beyond the list's range in the next
+    step, which still needs its forces (``f`` is left partial) and second half-kick.
     """
     if nsteps == 0:
         return 0, False
-    m = _kick_drift(x, x, v, f, x_ref, 0.5 * dt, dt, scheme, s, B, _boom_at(r0, r1, t_shrink, t + dt))
-    cur, nxt, flipped = x, x_next, False
+    m = _kick_drift(x, v, f, x_ref, 0.5 * dt, dt, scheme, s, B, _boom_at(r0, r1, t_shrink, t + dt))
     done, stale = nsteps, False
     for k in range(nsteps):
         if not m <= lim2:
             done, stale = k, True
             break
-        add_pair_forces(cur, start, count, index, order, stripes, colours, A, s, r_cut, f_shift, u_shift, f, None)
         if k == nsteps - 1:
+            add_pair_forces(x, start, count, index, None, stripes, colours, A, s, r_cut, f_shift, u_shift, f, None)
             _kick(v, f, 0.5 * dt)
         else:
             radius = _boom_at(r0, r1, t_shrink, t + (k + 2) * dt)
-            m = _kick_drift(cur, nxt, v, f, x_ref, dt, dt, scheme, s, B, radius)
-            cur, nxt, flipped = nxt, cur, not flipped
-    if flipped:
-        x[:, :] = cur
+            m = _pairs_kick_drift(
+                x,
+                v,
+                f,
+                x_ref,
+                start,
+                count,
+                index,
+                stripes,
+                colours,
+                A,
+                s,
+                r_cut,
+                f_shift,
+                u_shift,
+                dt,
+                dt,
+                scheme,
+                B,
+                radius,
+            )
     return done, stale
 
 
@@ -188,8 +240,10 @@ def _boom_at(r0, r1, t_shrink, t):
 class Dynamics:
     """State (x, v, F, t) of N berries under the model, advanced by the schemes above.
 
-    Rows are kept sorted by cell for memory locality; ``ids[k]`` is the
-    original index of row k and :meth:`positions` returns the original order.
+    Rows are sorted into the list's cell order at each rebuild (memory
+    locality, and the fused step integrates the rows of each stripe);
+    ``ids[k]`` is the original index of row k and :meth:`positions` returns
+    the original order.
 
     Parameters
     ----------
@@ -198,18 +252,15 @@ class Dynamics:
     forcefield : ForceField
     boom : Boom
     scheme : {"exp-verlet", "baoab"}
-    sort : bool
-        Reorder rows by cell at each list rebuild (round-off-level effect only).
     """
 
-    def __init__(self, x, v, forcefield: ForceField, boom: Boom, scheme="exp-verlet", sort=True, t0=0.0):
+    def __init__(self, x, v, forcefield: ForceField, boom: Boom, scheme="exp-verlet", t0=0.0):
         if scheme not in SCHEMES:
             raise ValueError(f"scheme={scheme!r}: choose one of {sorted(SCHEMES)}")
         self.x = np.array(x, dtype=float, order="C")
         self.v = np.array(v, dtype=float, order="C")
         self.ids = np.arange(len(self.x))
-        self.scratch = np.empty_like(self.x)  # second position buffer of the fused step
-        self.ff, self.boom, self.scheme, self.sort = forcefield, boom, SCHEMES[scheme], sort
+        self.ff, self.boom, self.scheme = forcefield, boom, SCHEMES[scheme]
         self._advance = _advance_serial if len(self.x) < SERIAL_BELOW else _advance
         self.t = float(t0)
         self.steps = 0
@@ -229,14 +280,13 @@ class Dynamics:
             )
 
     def rebuild(self):
-        """Rebuild the neighbour list at the current positions (sorting rows by cell first)."""
-        if self.sort:
-            p = self.ff.nlist.cell_sort(self.x)
-            # np.take: ~4x faster than fancy indexing x[p] of (N, 2) rows at N = 1e6
-            self.x, self.v, self.ids = (np.take(a, p, axis=0) for a in (self.x, self.v, self.ids))
-            if self.f is not None:
-                self.f = np.take(self.f, p, axis=0)
-        self.ff.nlist.build(self.x, presorted=self.sort)
+        """Rebuild the neighbour list at the current positions (sorting rows into its cell order first)."""
+        p = self.ff.nlist.cell_sort(self.x)
+        # np.take: ~4x faster than fancy indexing x[p] of (N, 2) rows at N = 1e6
+        self.x, self.v, self.ids = (np.take(a, p, axis=0) for a in (self.x, self.v, self.ids))
+        if self.f is not None:
+            self.f = np.take(self.f, p, axis=0)
+        self.ff.nlist.build(self.x, presorted=True)
 
     def positions(self) -> np.ndarray:
         """Positions in the original order of the berries."""
@@ -258,14 +308,12 @@ class Dynamics:
         while nsteps > 0:
             done, stale = self._advance(
                 self.x,
-                self.scratch,
                 self.v,
                 self.f,
                 nl.x_ref,
                 nl.start,
                 nl.count,
                 nl.index,
-                nl.order,
                 nl.stripes,
                 nl.colours,
                 *ff.args,
@@ -333,14 +381,12 @@ class Dynamics:
         nl, ff, b = self.ff.nlist, self.ff, self.boom
         done, stale = self._advance(
             self.x,
-            self.scratch,
             self.v,
             self.f,
             nl.x_ref,
             nl.start,
             nl.count,
             nl.index,
-            nl.order,
             nl.stripes,
             nl.colours,
             *ff.args,
@@ -360,7 +406,11 @@ class Dynamics:
 # at the end: a serial build takes its globals as they are when it is made
 #: :func:`_advance` without OpenMP regions (:mod:`.serial`): the same positions bit for bit
 _advance_serial = serial(
-    _advance, _kick_drift=serial(_kick_drift), _kick=serial(_kick), add_pair_forces=serial(add_pair_forces)
+    _advance,
+    _kick_drift=serial(_kick_drift),
+    _kick=serial(_kick),
+    add_pair_forces=serial(add_pair_forces),
+    _pairs_kick_drift=serial(_pairs_kick_drift),
 )
 
 #: below this many berries a run steps with :data:`_advance_serial`: CPU per step serial / parallel on one thread
