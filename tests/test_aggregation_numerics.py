@@ -112,43 +112,13 @@ def test_fused_step_equals_the_force_pass_then_the_kick_drift(n, cell):
     dyn = Dynamics(x0, v0, ForceField(model, cell_size=cell), Boom(radius))
     nl, (A, s, r_cut, f_shift, u_shift, B) = dyn.ff.nlist, dyn.ff.args
     assert np.array_equal(nl.order, np.arange(n))  # the rows in the list's order, as the fused pass needs
-    step = (0.01, 0.01, dyn.scheme)
+    dt = 0.01
+    lists, pair = (nl.start, nl.count, nl.index), (A, s, r_cut, f_shift, u_shift)
     two = [a.copy() for a in (dyn.x, dyn.v, dyn.f)]
-    add_pair_forces(
-        two[0],
-        nl.start,
-        nl.count,
-        nl.index,
-        nl.order,
-        nl.stripes,
-        nl.colours,
-        A,
-        s,
-        r_cut,
-        f_shift,
-        u_shift,
-        two[2],
-        None,
-    )
-    m2 = _kick_drift(*two, nl.x_ref, *step, s, B, radius)
+    add_pair_forces(two[0], *lists, nl.order, nl.stripes, nl.colours, *pair, two[2], None)
+    m2 = _kick_drift(*two, nl.x_ref, dt, dt, dyn.scheme, s, B, radius)
     one = [a.copy() for a in (dyn.x, dyn.v, dyn.f)]
-    m1 = _pairs_kick_drift(
-        *one,
-        nl.x_ref,
-        nl.start,
-        nl.count,
-        nl.index,
-        nl.stripes,
-        nl.colours,
-        A,
-        s,
-        r_cut,
-        f_shift,
-        u_shift,
-        *step,
-        B,
-        radius,
-    )
+    m1 = _pairs_kick_drift(*one, nl.x_ref, *lists, nl.stripes, nl.colours, *pair, dt, dyn.scheme, B, radius)
     for a, b in zip(one, two):
         assert np.array_equal(a, b)
     assert m1 == m2 > 0

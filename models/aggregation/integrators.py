@@ -119,9 +119,10 @@ def _kick_drift(x, v, f, x_ref, kick, dt, scheme, s, B, radius):
 
 @njit(parallel=True, fastmath=FASTMATH, cache=True)
 def _pairs_kick_drift(
-    x, v, f, x_ref, start, count, index, stripes, colours, A, s, r_cut, f_shift, u_shift, kick, dt, scheme, B, radius
+    x, v, f, x_ref, start, count, index, stripes, colours, A, s, r_cut, f_shift, u_shift, dt, scheme, B, radius
 ):
-    """:func:`~.forces.add_pair_forces` then :func:`_kick_drift`, fused stripe by stripe; the max squared displacement.
+    """:func:`~.forces.add_pair_forces` then :func:`_kick_drift` with a whole kick ``dt`` (this step's second
+    half-kick and the next step's first), fused stripe by stripe; the max squared displacement.
 
     The rows must be in the list's order (``order`` the identity, as
     :class:`Dynamics` keeps them). A stripe receives pair forces only from
@@ -144,9 +145,9 @@ def _pairs_kick_drift(
             if c == last:
                 lo = 0 if k == last else k
                 hi = stripes[min(k + colours, n_stripes)]
-                out[k] = _kick_drift_rows(x, v, f, x_ref, stripes[lo], hi, kick, dt, scheme, s, B, radius)
+                out[k] = _kick_drift_rows(x, v, f, x_ref, stripes[lo], hi, dt, dt, scheme, s, B, radius)
     if n_stripes < colours:  # no stripe of the last colour: one pass over all rows
-        out[n_stripes] = _kick_drift_rows(x, v, f, x_ref, 0, x.shape[0], kick, dt, scheme, s, B, radius)
+        out[n_stripes] = _kick_drift_rows(x, v, f, x_ref, 0, x.shape[0], dt, dt, scheme, s, B, radius)
     return out.max()
 
 
@@ -207,27 +208,8 @@ def _advance(
             _kick(v, f, 0.5 * dt)
         else:
             radius = _boom_at(r0, r1, t_shrink, t + (k + 2) * dt)
-            m = _pairs_kick_drift(
-                x,
-                v,
-                f,
-                x_ref,
-                start,
-                count,
-                index,
-                stripes,
-                colours,
-                A,
-                s,
-                r_cut,
-                f_shift,
-                u_shift,
-                dt,
-                dt,
-                scheme,
-                B,
-                radius,
-            )
+            lists = (start, count, index, stripes, colours)
+            m = _pairs_kick_drift(x, v, f, x_ref, *lists, A, s, r_cut, f_shift, u_shift, dt, scheme, B, radius)
     return done, stale
 
 
