@@ -52,6 +52,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -92,17 +93,26 @@ def simulate_args(p: dict, t_end: float, init: Path, save_every: float) -> list[
 
 
 def run_engine(engine: str, args: list[str], out: Path, mpirun: int) -> dict:
-    """Run ``cranberry simulate`` for one engine (progress on this terminal); its run.json and process wall time."""
+    """Run ``cranberry simulate`` for one engine (progress on this terminal); its run.json, process wall time
+    and CPU time (user + system of the process and its children, e.g. MPI ranks: steadier than wall time on a
+    shared machine)."""
     cmd = [sys.executable, "-m", "pipeline.cli", "simulate", *args, "--out", str(out), "--engine", engine]
     if engine == "lammps":
         cmd += ["--mpirun", str(mpirun)]
     env = {**os.environ, "PYTHONPATH": str(ROOT), "OMP_WAIT_POLICY": "passive"}
     print("$", " ".join(cmd), file=sys.stderr, flush=True)
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), _children_cpu_s()
     subprocess.run(cmd, env=env, check=True)
     info = json.loads((out / "run.json").read_text())
     info["process_s"] = time.perf_counter() - start
+    info["process_cpu_s"] = _children_cpu_s() - cpu
     return info
+
+
+def _children_cpu_s() -> float:
+    """User + system CPU seconds of this process's waited-for children so far."""
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
 
 
 def main(argv=None) -> int:
@@ -138,6 +148,7 @@ def main(argv=None) -> int:
                 "placement_s": placement_s,
                 "loop_s": info["wall_s"],
                 "process_s": info["process_s"],
+                "process_cpu_s": info["process_cpu_s"],
                 "particle_steps_per_s": info["particle_steps_per_s"],
                 "full_run_loop_s": info["wall_s"] * scale,
                 "full_run_process_s": info["process_s"] + info["wall_s"] * (scale - 1),
