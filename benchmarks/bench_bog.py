@@ -45,6 +45,38 @@ throughput benchmark's raft, OMP_WAIT_POLICY=passive): 151 ns per
 berry-step in the steps (the force pass ~100-110 of it), 174 with the 16
 list builds (~220 ns per berry each); 40200 steps at 1e6 at that rate on two
 perfectly shared cores would be ~58 min (an estimate, not a measurement).
+
+Measured 2026-12-21, where the time goes over the whole protocol at N = 1e5
+(``NUMBA_NUM_THREADS=1 nice -n 10 python benchmarks/bench_bog_profile.py
+--n 100000``, main before the fused step, CPU time of the one thread, load
+average 14-25; results/bench/bog_profile_100000.csv): per berry-step,
+t = 10-50 104-118 ns (force pass 69-111 of it, list builds 7-8, kick-drift
+13-20, observables 0.9), t = 50-200 123-154 ns (force pass 88-132, builds
+11-14, kick-drift 12-22, observables 0.9-1.2); the lists are rebuilt every
+13-17 steps all along (the berries at the boom move with it), the listed
+pairs per berry rise from 5.7 to 12.5 (t = 70) and fall back to 10.3. In
+all 40149 steps: 552 s of CPU stepping (builds 45 s of it; the first window
+also compiled) and 4.2 s of observables. The mean over t = 10-200 (135 ns)
+is 1.27x the t = 10-20 window's, so a linear extrapolation from the first
+tau underestimates the run. The force pass is ~78 % of a step (105 of 135 ns on average): 7.4 and
+13.0 ns per listed pair (134 and 77 Mpairs/s per core) on a dense raft and
+on the bog at t = 1, against 1.3-1.4 ns (734-775 Mpairs/s) for its float32
+arithmetic alone over the same pairs (bench_aggregation's
+``_arithmetic_only``): the gathers, scatters and per-berry loops bound it.
+
+The same day, the pair forces and the kick-drift fused stripe by stripe
+(:func:`models.aggregation.integrators._pairs_kick_drift`, the same
+positions bit for bit), ``nice -n 10 python benchmarks/bench_bog.py
+--window 1 --engines native``, this version then main, one after the other
+(load average 15-18 and 12-16 at their ends): the same observables (529578
+clusters, largest 34, area fraction 0.188441); CPU of the ``cranberry
+simulate`` process (``process_cpu_s``: start-up, reading the 1e6 positions,
+201 steps, observables, writes) 38.4 s against 54.9 s (0.70x); loop wall time
+95 s against 252 s under the load (not comparable). No whole 1e6 run was
+measured: with main's quiet 11.8 s for t = 0-1 (2354 s linear), the
+profile's 1.27 and the 0.70x, the whole run would be
+~50 min on main and ~35 min with the fused step on a quiet machine, an
+estimate, still ~1.8x off the 20 minutes wanted.
 """
 
 from __future__ import annotations
