@@ -64,9 +64,9 @@ def kernel_costs(dyn: Dynamics, reps: int) -> dict:
     lists = (nl.start, nl.count, nl.index)
     x, v, f = (a.copy() for a in (dyn.x, dyn.v, dyn.f))
     force_s = _cpu(lambda: add_pair_forces(x, *lists, nl.order, nl.stripes, nl.colours, *ff.args[:5], f, None), reps)
-    step = (0.0, 1e-3, dyn.scheme)  # no kick: the copies only drift
-    integ_s = _cpu(lambda: _kick_drift(x, v, f, nl.x_ref, *step, s, B, b.at(dyn.t)), reps)
-    args = (*lists, nl.stripes, nl.colours, A, s, r_cut, f_shift, u_shift, *step, B, b.at(dyn.t))
+    dt = 1e-3  # the copies' own small steps
+    integ_s = _cpu(lambda: _kick_drift(x, v, f, nl.x_ref, dt, dt, dyn.scheme, s, B, b.at(dyn.t)), reps)
+    args = (*lists, nl.stripes, nl.colours, A, s, r_cut, f_shift, u_shift, dt, dyn.scheme, B, b.at(dyn.t))
     fused_s = _cpu(lambda: _pairs_kick_drift(x, v, f, nl.x_ref, *args), reps)
     listed = int(nl.count.sum())
     inside = len(nl.pairs_within(dyn.x, ff.model.r_cut))
