@@ -12,7 +12,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from pipeline._shared.plot import figure_png, pyplot
+from pipeline._shared.plot import figure_png
 
 #: crops on a contact sheet (spread evenly over the frames)
 SHEET_CROPS = 12
@@ -28,9 +28,11 @@ def contact_sheet(crops: list[dict], title: str, columns: int = 6):
     The crops are pasted into one mosaic image (each in a cell the size of
     the largest, 4 px apart) drawn on a single axes, each crop's time in its
     top left corner: one axes lays out and renders in a fraction of the time of one
-    axes per crop.
+    axes per crop. A bare :class:`~matplotlib.figure.Figure`, not pyplot's: :func:`draw_later` draws
+    it in a second thread while the main one may draw with pyplot, whose figure registry is shared.
     """
-    plt = pyplot()
+    from matplotlib.figure import Figure
+    from matplotlib.patches import Circle
 
     n = len(crops)
     cols = min(columns, n)
@@ -39,12 +41,13 @@ def contact_sheet(crops: list[dict], title: str, columns: int = 6):
     cell_h = max(c["image"].shape[0] for c in crops) + gap
     cell_w = max(c["image"].shape[1] for c in crops) + gap
     mosaic = np.full((rows * cell_h, cols * cell_w, 3), GAP_GREY, np.uint8)
-    fig, ax = plt.subplots(figsize=(2.0 * cols, 2.0 * rows + 0.3))
+    fig = Figure(figsize=(2.0 * cols, 2.0 * rows + 0.3))
+    ax = fig.subplots()
     for k, c in enumerate(crops):
         y0, x0 = (k // cols) * cell_h, (k % cols) * cell_w
         h, w = c["image"].shape[:2]
         mosaic[y0 : y0 + h, x0 : x0 + w] = c["image"]
-        ax.add_patch(plt.Circle((x0 + c["x"], y0 + c["y"]), c["r"], fill=False, color="yellow", lw=1))
+        ax.add_patch(Circle((x0 + c["x"], y0 + c["y"]), c["r"], fill=False, color="yellow", lw=1))
         ax.plot([x0 + c["x"]], [y0 + c["y"]], "+", color="cyan", ms=8)
         ax.text(x0 + 3, y0 + 3, f"t = {c['t_s']:.3f} s", ha="left", va="top", fontsize=7, bbox=LABEL_BOX)
     ax.imshow(mosaic, interpolation="antialiased")
