@@ -1,7 +1,6 @@
 """Pile scenes end to end: rendered heaps (photos and a growing-heap video) analysed against their truth."""
 
 import json
-import math
 from pathlib import Path
 
 import numpy as np
@@ -281,10 +280,10 @@ def test_heap_joins_a_rendered_berry_closer_than_its_radius(suffix, tmp_path):
 
 
 def test_outline_height_and_width_are_not_biased_low(tmp_path):
-    """The half level of the redness lies inside the berries' edge (EDGE_INSET_PX at the top, measured at each
-    toe: detect.toe_insets) and the 5-px smoothing lowers the summit by 1/R: corrected, the height and the
-    toe-to-toe width of fresh heaps lie, in the median, within 0.25 px and within the width's error of the rendered outline (they were
-    0.47 and 1.0 px low on the floor seeds)."""
+    """The half level of the redness lies inside the berries' edge (EDGE_INSET_PX at the top; the toes' ends are
+    measured: detect.toe_insets) and the 5-px smoothing lowers the summit by 1/R: corrected, the height and the
+    toe-to-toe width of fresh heaps lie, in the median, within 0.25 px and within 2 width errors of the rendered
+    outline (they were 0.47 and 1.0 px low on the floor seeds)."""
     import cv2
 
     from pipeline.kinds.pile.detect import profile_of
@@ -299,7 +298,8 @@ def test_outline_height_and_width_are_not_biased_low(tmp_path):
         m = measure_profile(p.u, p.h, p.toe_inset)
         dh.append(m["H_px"] - truth["height_px"])
         dd.append(m["D_px"] - truth["base_diameter_px"])
-        d_err.append(math.hypot(m["D_px_err"], p.toe_inset_err))
+        d_err.append(p.toe_inset_err)
     assert abs(np.median(dh)) < 0.25, dh
-    # the toes' measured inset brackets the tone curve (encoded or linear light): the width within its error
-    assert -0.25 < np.median(dd) < np.median(d_err), (dd, d_err)
+    # the toes' measured ends bracket the tone curve (encoded or linear light; this renderer composites in encoded
+    # values, so the width is wide by about the toes' half difference, which its error holds): within 2 errors
+    assert -0.25 < np.median(dd) < 2 * np.median(d_err), (dd, d_err)

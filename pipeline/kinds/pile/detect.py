@@ -46,9 +46,9 @@ Output rows (one per profile column): ``frame, t_s, x_px, y_px, u_px, h_px,
 roll_deg, roll_deg_err, base_err_px, toe_doubt_px, toe_inset_px, toe_inset_err_px, base_x_px, base_y_px,
 plate_edge``; ``base_err_px``: the base line's height error below the heap's middle (px), ``toe_doubt_px``: the
 heap's extent's doubt from regions that could have been joined either way (px, :func:`_heap_region`),
-``toe_inset_px``, ``toe_inset_err_px``: how far the outermost columns lie inside the outline's edges, both toes
-together, and its error (px, measured: :func:`toe_insets`); x, y in image pixels of the upright picture (the
-media's when ``up`` is the default).
+``toe_inset_px``, ``toe_inset_err_px``: how far the outline's ends lie beyond the outer pixel edges of the
+profile's outermost columns, both toes together, and its error (px, measured: :func:`toe_insets`); x, y in image
+pixels of the upright picture (the media's when ``up`` is the default).
 """
 
 from __future__ import annotations
@@ -106,10 +106,20 @@ EDGE_INSET_PX, TOE_INSET_PX, EDGE_LOC_PX = 0.30, 0.52, 0.25
 #: counted where the luma steps by at least TOE_STEP levels (1/16 of the range: noise and 8-bit rounding of a few
 #: levels move its half crossing by well under 0.1 px)
 TOE_VERTICAL_PX, TOE_BAND, TOE_REACH, TOE_STEP = 1.5, 0.3, 6, 16.0
-#: a toe whose outermost column is at most SLIVER_ROWS thick and whose 3 next columns thicken by less than
-#: SLIVER_TAPER rows a column is a thin sliver (the red core's foot), no berry: a berry of radius r >= 3 px
-#: thickens by 2 sqrt(2 r) (sqrt(3.5) - sqrt(0.5)) / 3 >= 1.9 rows a column there
-SLIVER_ROWS, SLIVER_TAPER = 2, 1.5
+#: a toe end's least location error (px; the rows' half crossings can agree by chance): set on the floor seeds,
+#: synthetic (30000-30023) and ray-traced (60000-60016), where it brings the width's rms z from 1.18 and 0.90
+#: to 0.81 and 0.80
+TOE_LOC_PX = 0.1
+#: a toe's foot (the red core's, thinning to nothing on the plate past the berries): the heap's lowest FOOT_ROWS
+#: rows within FOOT_NEAR columns of its outermost column and FOOT_BELOW rows under them (the 3 x 3 smoothing and
+#: chroma subsampling spread a thin foot's redness down), against the FOOT_ABOVE rows above those (a toe berry's
+#: side, twice the smallest berries' radius), followed outwards over FOOT_REACH columns, the last FOOT_FAR of them
+#: the plate's level; the foot ends where its weight stands less than FOOT_LEVEL above that level (a foot of
+#: 0.15 px under the smoothing alone). On the ray-traced floor seeds 60000-60016 the 8 toes whose outline the
+#: core's foot makes reach 1-3 px past the mask, their weight falling from 0.4-0.6 to the plate's 0.1 over 2-5
+#: columns, redder there than the rows above by 0.02-0.09; a blurred berry toe (the synthetic floor seeds
+#: 30000-30023) fades as slowly, but its side above is the redder (by 0.02-0.6)
+FOOT_ROWS, FOOT_BELOW, FOOT_ABOVE, FOOT_NEAR, FOOT_REACH, FOOT_FAR, FOOT_LEVEL = 3, 2, 12, 10, 15, 5, 0.05
 #: a region's gap to the heap less its inscribed radius, both read off the mask (pixel centre to pixel centre,
 #: the maximum of the distance transform), exceeds the berry's geometric gap less its radius by JOIN_OFFSET_PX on
 #: average, with a scatter of JOIN_SD_PX: the mask's edges lie inside the berry's (:data:`EDGE_INSET_PX`: they widen
@@ -249,59 +259,90 @@ def _toe_rows(mask: np.ndarray, side: int) -> list[tuple[int, int]]:
     return out
 
 
-def _sliver(mask: np.ndarray, side: int, inset: float) -> float:
-    """The doubt (px) of a toe that is a thin sliver (SLIVER_ROWS, SLIVER_TAPER), else 0.
+def _foot(mask: np.ndarray, weight: np.ndarray, side: int) -> float:
+    """How far (px) past the outer edge of the heap's outermost column on ``side`` a foot below half weight
+    reaches; -inf without one.
 
-    Its picture thins to nothing over L = (t_0 + 2 inset) / taper beyond the outermost column (t_0 rows thick,
-    the mask inset on both of its edges; the taper in rows a column over the 3 next columns, at least one row
-    over them): where its end counts is uncertain over L, taken as L / 2 (either end alike likely).
+    The weight's maximum over the heap's lowest rows there (FOOT_ROWS, FOOT_BELOW, FOOT_NEAR), column by column
+    outwards from the outermost one, against the plate's level (the median of the last FOOT_FAR of FOOT_REACH
+    columns): the foot ends where that stands less than FOOT_LEVEL above the level (interpolated). It is a foot
+    where, in its last column above that, the lowest rows are redder than the FOOT_ABOVE rows above them (a
+    berry's side, blurred, is redder above its lowest rows); none where the picture ends first.
     """
     cols = np.flatnonzero(mask.any(axis=0))
-    outer = cols[:4] if side < 0 else cols[::-1][:4]
-    thick = mask[:, outer].sum(axis=0).astype(float)
-    if thick.size < 4:
-        return 0.0
-    taper = (thick[3] - thick[0]) / 3.0
-    if thick[0] > SLIVER_ROWS or taper >= SLIVER_TAPER:
-        return 0.0
-    return 0.5 * (thick[0] + 2.0 * inset) / max(taper, 1.0 / 3.0)
+    c = int(cols[0] if side < 0 else cols[-1])
+    far = c + side * FOOT_REACH
+    if not 0 <= far < mask.shape[1]:
+        return -math.inf
+    near = mask[:, min(c, c - side * FOOT_NEAR) : max(c, c - side * FOOT_NEAR) + 1]
+    bottom = int(np.flatnonzero(near.any(axis=1)).max())
+    top = bottom - FOOT_ROWS + 1
+    span = c + side * np.arange(FOOT_REACH + 1)
+    low = weight[max(top, 0) : bottom + FOOT_BELOW + 1][:, span].max(axis=0)
+    above = weight[max(top - FOOT_ABOVE, 0) : max(top, 0)][:, span].max(axis=0, initial=0.0)
+    plate = float(np.median(low[-FOOT_FAR:]))
+    excess = low - plate - FOOT_LEVEL
+    k = int(np.argmax(excess < 0)) if (excess < 0).any() else FOOT_REACH
+    if k == 0 or low[k - 1] <= max(above[k - 1], plate):
+        return -math.inf
+    return k - 1.5 + excess[k - 1] / (excess[k - 1] - excess[k])
 
 
-def toe_insets(rgb: np.ndarray, mask: np.ndarray, weight: np.ndarray) -> tuple[float, float]:
-    """(sum over both toes of the inset of the heap's outermost columns, its error), px, measured in the picture.
+def _half_crossings(luma: np.ndarray, toe_rows: list[tuple[int, int]], side: int) -> np.ndarray:
+    """Image x (sub-pixel) where the luma crosses half way from the background's level to the berry's on each of
+    ``toe_rows`` (samples TOE_REACH px either side, the levels the medians of the 3 outermost; rows stepping by
+    less than TOE_STEP and rows without a crossing left out)."""
+    out = []
+    for r, c in toe_rows:
+        xs = np.arange(c - TOE_REACH, c + TOE_REACH + 1)[::-side]  # from outside in
+        f = luma[r, xs]
+        bg, berry = float(np.median(f[:3])), float(np.median(f[-3:]))
+        if abs(berry - bg) >= TOE_STEP:
+            k = _rise_at((f - bg) / (berry - bg), 0.5)
+            if math.isfinite(k):
+                out.append(xs[0] - side * k)
+    return np.asarray(out)
 
-    On the toe rows (:func:`_toe_rows`, each berry's outermost edge) the soft weight's half level (the mask's edge)
-    is compared with the luma's half level between the background's and the berry's level (the geometric edge,
-    where a pixel is half covered: luma mixes linearly with the coverage, the redness does not). Where the light
-    mixed, before the picture was encoded (a camera's optics and pixels; a ray tracer's antialiasing) or after
-    (a picture composited or resampled in its encoded values), is not seen in the picture, so the luma's half level
-    is taken both in the encoded values and in linear light (sRGB decoded); a toe's inset is the mean of the
-    two medians over its rows, and its error combines half their difference (alike on both toes: added), the
-    medians' standard errors sqrt(pi / 2) s / sqrt(n) (s their rows' robust scatter) and a sliver toe's doubt
-    (:func:`_sliver`). A toe without such a row takes TOE_INSET_PX +- TOE_INSET_PX.
+
+def toe_insets(rgb: np.ndarray, mask: np.ndarray, weight: np.ndarray, span: tuple[float, float]) -> tuple[float, float]:
+    """(sum over both toes of the distance from the outer pixel edges of the profile's outermost columns ``span``
+    out to the outline's ends, its error), px, measured in the picture (the profile's outermost columns are the
+    mask's, or a column inside where the profile's smoothed weight stays below half there).
+
+    A berry toe: on the toe rows (:func:`_toe_rows`) at the mask's outermost column (the berry's widest rows) the
+    luma's half level between the background's and the berry's (the geometric edge, where a pixel is half
+    covered: luma mixes linearly with the coverage, the redness does not, and the 3 x 3 smoothed redness's half
+    level lies about a pixel inside). Where the light mixed, before the picture was encoded (a camera's optics
+    and pixels; a ray tracer's antialiasing) or after (a picture composited or resampled in its encoded values),
+    is not seen in the picture, so the luma's half level is taken both in the encoded values and in linear light
+    (sRGB decoded); the toe's end is the mean of the two medians over its rows, and its error combines half their
+    difference (alike on both toes: added), the medians' standard errors sqrt(pi / 2) s / sqrt(n) (s their rows'
+    robust scatter; 1/2 px from one row) and TOE_LOC_PX. A toe without such a row ends TOE_INSET_PX beyond the
+    mask's outermost column's pixel edge, its error that size, the mask edge's location EDGE_LOC_PX and the
+    outline's edge anywhere within that pixel (1 / sqrt(12) px) together. A foot reaching past that end
+    (:func:`_foot`: the red core's, thinning to nothing on the plate) makes the toe: its end, where the foot is
+    still as thick as the outline counts it, lies anywhere between the berry's end and the foot's, taken midway
+    with that interval's uniform doubt (length / sqrt(12)).
     """
     y = cv2.cvtColor(rgb, cv2.COLOR_RGB2YCrCb)[..., 0].astype(np.float32)
     lin = _linear_light(rgb) @ np.array([0.299, 0.587, 0.114], np.float32)
+    cols = np.flatnonzero(mask.any(axis=0))
     total, tone, var = 0.0, 0.0, 0.0
-    for side in (-1, 1):
-        found = {0: [], 1: []}
-        for r, c in _toe_rows(mask, side):
-            xs = np.arange(c - TOE_REACH, c + TOE_REACH + 1)[::-side]  # from outside in
-            at_half = _rise_at(weight[r, xs], 0.5)
-            for k, luma in enumerate((y, lin)):
-                f = luma[r, xs]
-                out, inside = float(np.median(f[:3])), float(np.median(f[-3:]))
-                if abs(inside - out) >= TOE_STEP:
-                    found[k].append(at_half - _rise_at((f - out) / (inside - out), 0.5))
-        ok = [np.asarray(v)[np.isfinite(v)] for v in found.values()]
-        if min(v.size for v in ok) == 0:
-            total, var = total + TOE_INSET_PX, var + TOE_INSET_PX**2
-            continue
-        enc, lit = (float(np.median(v)) for v in ok)
-        inset = 0.5 * (enc + lit)
-        total, tone = total + inset, tone + 0.5 * (lit - enc)
-        stat = [math.pi / 2 * robust_sigma(v) ** 2 / v.size if v.size > 1 else 0.25 for v in ok]
-        var += 0.25 * sum(stat) + _sliver(mask, side, inset) ** 2
+    for side, outer, first in ((-1, cols[0], span[0]), (1, cols[-1], span[1])):
+        rows = [(r, c) for r, c in _toe_rows(mask, side) if c == outer]
+        ends = [side * (_half_crossings(luma, rows, side) - (first + 0.5 * side)) for luma in (y, lin)]
+        beyond = side * (outer - first)  # the mask's outermost column past the profile's
+        if min(v.size for v in ends) == 0:
+            inset, shade, spread = beyond + TOE_INSET_PX, 0.0, TOE_INSET_PX**2 + EDGE_LOC_PX**2 + 1.0 / 12.0
+        else:
+            enc, lit = (float(np.median(v)) for v in ends)
+            inset, shade = 0.5 * (enc + lit), 0.5 * (lit - enc)
+            stat = sum(math.pi / 2 * robust_sigma(v) ** 2 / v.size if v.size > 1 else 0.25 for v in ends)
+            spread = TOE_LOC_PX**2 + 0.25 * stat
+        foot = beyond + _foot(mask, weight, side)
+        if foot > inset:
+            inset, shade, spread = 0.5 * (inset + foot), 0.0, (foot - inset) ** 2 / 12.0 + spread
+        total, tone, var = total + inset, tone + shade, var + spread
     return total, math.sqrt(tone * tone + var)
 
 
@@ -629,7 +670,7 @@ def profile_of(rgb: np.ndarray, where) -> tuple[Profile, list[str]]:
     rows, cols = np.nonzero(mask)
     p = Profile(xs, ys, bx, by, roll, found, (int(cols.min()), int(rows.min()), int(cols.max()), int(rows.max())))
     p.roll_err, p.base_err, p.toe_doubt = roll_err, base_err, toe_doubt
-    p.toe_inset, p.toe_inset_err = toe_insets(rgb, mask, weight)
+    p.toe_inset, p.toe_inset_err = toe_insets(rgb, mask, weight, (float(xs.min()), float(xs.max())))
     _check_single_summit(p, where)
     return p, warnings
 

@@ -78,7 +78,7 @@ def frame_angles(u: np.ndarray, h: np.ndarray, toe_inset: float) -> dict:
     """One profile's angles (deg) with statistical, systematic and total errors, and the estimators; ``toe_inset``
     (px): the toes' (:func:`~pipeline.kinds.pile.measure.measure_profile`)."""
     m = measure_profile(u, h, toe_inset)
-    out = {k: m[k] for k in ("H_px", "D_px", "H_px_err", "D_px_err", "radius_px_err")}
+    out = {k: m[k] for k in ("H_px", "D_px", "H_px_err", "radius_px_err")}
     reported, others = ESTIMATORS[0], SAME_LINE
     for side in ("left", "right"):
         f = m[side]
@@ -194,7 +194,7 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
         a["H_px_err"] = math.hypot(a["H_px_err"], base_err, turn * a["profile"]["apex_u_px"])
         doubt = float(g["toe_doubt_px"].iloc[0]) if "toe_doubt_px" in g else 0.0
         inset_err = float(g["toe_inset_err_px"].iloc[0])
-        a["D_px_err"] = math.hypot(a["D_px_err"], turn * a["profile"]["toe_dh_px"], doubt, inset_err)
+        a["D_px_err"] = math.hypot(turn * a["profile"]["toe_dh_px"], doubt, inset_err)
         frames.append(a)
     if not frames:
         raise CranberryError("no frame gave a flank fit (too few profile points on the flanks)", scene.media)

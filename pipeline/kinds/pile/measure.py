@@ -258,19 +258,19 @@ def radius_error(flanks: list[tuple[np.ndarray, np.ndarray, float]], radius: flo
     return math.hypot(0.5 * math.sqrt(math.pi / 2) * scatter / math.sqrt(spacing.size), RADIUS_FLOOR_R * radius)
 
 
-def outline_errors(h: np.ndarray) -> tuple[float, float]:
-    """(H error, D error) in px of the profile alone (the base line's and the toes' doubt are added by the fit).
+def height_error(h: np.ndarray) -> float:
+    """H error in px of the profile alone (the base line's is added by the fit).
 
     A profile point's location noise is sigma_p = robust sigma of the second
     differences / sqrt(6); an outline edge's location, EDGE_LOC_PX about its
     mean inset (:mod:`pipeline.kinds.pile.detect`, corrected in
-    :func:`measure_profile`). H: the top edge's location and sigma_p / sqrt(5)
-    (the 5-px smoothing). D: at each toe the edge's location, the outermost
-    column (integer, the outline's edge anywhere within its pixel:
-    1/sqrt(12) px) and sigma_p.
+    :func:`measure_profile`): the top edge's location and sigma_p / sqrt(5)
+    (the 5-px smoothing). D has no error of the profile's: its ends are measured
+    in the picture from the outermost columns' pixel edges
+    (:func:`~pipeline.kinds.pile.detect.toe_insets`, whose error the fit adds).
     """
     noise = robust_sigma(np.diff(h, 2), center=0.0) / math.sqrt(6) if h.size > 2 else 0.0
-    return math.sqrt(EDGE_LOC_PX**2 + noise**2 / 5), math.sqrt(2 * (EDGE_LOC_PX**2 + 1 / 12 + noise**2))
+    return math.sqrt(EDGE_LOC_PX**2 + noise**2 / 5)
 
 
 def measure_profile(u: np.ndarray, h: np.ndarray, toe_inset: float) -> dict:
@@ -283,8 +283,8 @@ def measure_profile(u: np.ndarray, h: np.ndarray, toe_inset: float) -> dict:
     one outermost column's pixel to the other's, u_max - u_min + 1, widened by
     ``toe_inset``, the toes' insets measured in the picture:
     :func:`~pipeline.kinds.pile.detect.toe_insets`), ``apex_u_px``, ``radius_px`` (the berry
-    radius measured from the tops), their errors ``H_px_err``, ``D_px_err``
-    (the profile's alone: :func:`outline_errors`) and ``radius_px_err``
+    radius measured from the tops), the errors ``H_px_err`` (the profile's alone:
+    :func:`height_error`) and ``radius_px_err``
     (:func:`radius_error`), ``toe_dh_px`` (the toes' height difference: a
     base line turned by d changes D by d times it), ``left`` and ``right``
     (per-flank estimator dicts, see :func:`flank`) and, for each estimator,
@@ -309,12 +309,10 @@ def measure_profile(u: np.ndarray, h: np.ndarray, toe_inset: float) -> dict:
         run = max(run, 1e-9)
         f["height"] = math.degrees(math.atan(height / run))
         f["height_err"] = math.degrees(radius / math.hypot(height, run))
-    h_err, d_err = outline_errors(h)
     out = {
         "H_px": height + 1.0 / radius + EDGE_INSET_PX,
         "D_px": toe_r - toe_l + 1.0 + toe_inset,
-        "H_px_err": h_err,
-        "D_px_err": d_err,
+        "H_px_err": height_error(h),
         "apex_u_px": apex_u,
         "radius_px": radius,
         "radius_px_err": radius_error(spaced, radius),
