@@ -107,8 +107,8 @@ EDGE_INSET_PX, TOE_INSET_PX, EDGE_LOC_PX = 0.30, 0.52, 0.25
 #: levels move its half crossing by well under 0.1 px)
 TOE_VERTICAL_PX, TOE_BAND, TOE_REACH, TOE_STEP = 1.5, 0.3, 6, 16.0
 #: a toe end's least location error (px; the rows' half crossings can agree by chance): set on the floor seeds,
-#: synthetic (30000-30023) and ray-traced (60000-60016), where it brings the width's rms z from 1.18 and 0.90
-#: to 0.81 and 0.80
+#: synthetic (30000-30023) and ray-traced (60000-60016), where the width's rms z is 0.81 and 0.80 with it and was
+#: 1.18 and 0.90 without (the synthetic one before the ends were measured from the profile's outermost columns)
 TOE_LOC_PX = 0.1
 #: a toe's foot (the red core's, thinning to nothing on the plate past the berries): the heap's lowest FOOT_ROWS
 #: rows within FOOT_NEAR columns of its outermost column and FOOT_BELOW rows under them (the 3 x 3 smoothing and
