@@ -67,8 +67,10 @@ def heap(tmp_path_factory):
     return folder, seen["cam"]
 
 
-def _outlines(heap):
-    """(truth, cone silhouette top per column, berry outline top per column, camera) in undistorted pixels."""
+@pytest.fixture(scope="module")
+def outlines(heap):
+    """(truth, cone silhouette top per column, berry outline top per column, camera) in undistorted pixels
+    (projected once for both tests)."""
     folder, cam = heap
     truth = json.loads((folder / "truth.json").read_text())
     H, th = truth["spec"]["height_m"], math.radians(truth["angle_deg"])
@@ -79,16 +81,16 @@ def _outlines(heap):
     return truth, cone_top, berry_top, cam
 
 
-def test_no_berry_sticks_out_of_the_true_cone(heap):
-    truth, cone_top, berry_top, _ = _outlines(heap)
+def test_no_berry_sticks_out_of_the_true_cone(outlines):
+    truth, cone_top, berry_top, _ = outlines
     r_px = truth["radius_m"] * truth["spec"]["f_px"] / truth["spec"]["camera_distance_m"]
     assert min(berry_top[c] - y for c, y in cone_top.items() if c in berry_top) > -0.05 * r_px
 
 
-def test_berry_outline_has_the_true_cone_slope_on_both_flanks(heap):
+def test_berry_outline_has_the_true_cone_slope_on_both_flanks(outlines):
     from pipeline.kinds.pile.measure import measure_profile
 
-    truth, _, berry_top, cam = _outlines(heap)
+    truth, _, berry_top, cam = outlines
     base_y = cam.project((0.0, 0.0, 0.0))[0][1]
     u = np.array(sorted(berry_top), float)
     h = base_y - np.array([berry_top[c] for c in sorted(berry_top)])
