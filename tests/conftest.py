@@ -99,19 +99,22 @@ def rise_scenes(tmp_path_factory):
     return _RiseScenes(tmp_path_factory.mktemp("rise"))
 
 
-#: test modules whose set-up renders or analyses a batch (POV-Ray animations, every rise preset, foreign
-#: renderers, whole Snakemake runs): collected first, so that under ``-n auto --dist loadfile`` (the README's
-#: test command; ``--no-loadscope-reorder`` in pyproject keeps this order) no worker starts one of them last
+#: test modules whose set-up renders or analyses a batch (every rise preset, foreign renderers, notebooks, whole
+#: Snakemake runs, POV-Ray renders): collected first, so that under ``-n auto --dist loadfile`` (the README's
+#: test command; ``--no-loadscope-reorder`` in pyproject keeps this order) no worker starts one of them last.
+#: Longest first (CPU seconds of a run with an empty numba cache: 100, 83, 83, 71, about 50, 46, 41, 27, 27);
+#: the first compiles the cluster kernels, and the worker that takes the third (notebooks, the cluster one
+#: first) runs it after the first, from the kernels' cache, not compiling them again beside it
 HEAVY_FIRST = (
-    "test_validation.py",
-    "test_rise_scene.py",
     "test_foreign_pile_cluster.py",
-    "test_foreign_scenes.py",
-    "test_reliability.py",
+    "test_rise_scene.py",
     "test_notebooks.py",
+    "test_reliability.py",
+    "test_validation.py",
     "test_pile_scene.py",
-    "test_pile_povray_heap.py",
+    "test_foreign_scenes.py",
     "test_properties_cli.py",
+    "test_pile_povray_heap.py",
 )
 
 
