@@ -100,11 +100,11 @@ def rise_scenes(tmp_path_factory):
 
 
 #: test modules whose set-up renders or analyses a batch (every rise preset, foreign renderers, notebooks, whole
-#: Snakemake runs, POV-Ray renders): collected first, so that under ``-n auto --dist loadfile`` (the README's
-#: test command; ``--no-loadscope-reorder`` in pyproject keeps this order) no worker starts one of them last.
-#: Longest first (CPU seconds of a run with an empty numba cache: 100, 83, 83, 71, about 50, 46, 41, 27, 27);
-#: the first compiles the cluster kernels, and the worker that takes the third (notebooks, the cluster one
-#: first) runs it after the first, from the kernels' cache, not compiling them again beside it
+#: Snakemake runs, POV-Ray renders, N-body runs): collected first, so that under ``-n auto --dist loadfile`` (the
+#: README's test command; ``--no-loadscope-reorder`` in pyproject keeps this order) no worker starts one of them
+#: last. Longest first (CPU seconds of one ``-n 2`` run with an empty numba cache, load 5-20: 84, 76, 88, 62, 71,
+#: 50, 38, 69, 22, then 97, 70, 60, 47, 32, 29); the first compiles the cluster kernels, and the worker that takes
+#: the third (notebooks, the cluster one first) runs it after the first, from the kernels' cache
 HEAVY_FIRST = (
     "test_foreign_pile_cluster.py",
     "test_rise_scene.py",
@@ -115,6 +115,12 @@ HEAVY_FIRST = (
     "test_foreign_scenes.py",
     "test_properties_cli.py",
     "test_pile_povray_heap.py",
+    "test_aggregation_numerics.py",
+    "test_aggregation_serial.py",
+    "test_float_scene.py",
+    "test_snakefile.py",
+    "test_cluster_scene.py",
+    "test_scale_uncertainty.py",
 )
 
 
