@@ -6,8 +6,9 @@ protocol of ``bench_bog.py``, timing each phase in CPU seconds of this
 process (``time.process_time``, all threads; on a shared machine CPU time
 is steadier than wall time):
 
-``steps``        :meth:`Dynamics.run` (force pass + integrator, list builds included);
-``builds``       the list rebuilds inside it (cell sort, binning, half-list fill);
+``steps``        :meth:`Dynamics.run` (force pass + integrator, list rebuilds included);
+``builds``       the rebuilds inside it (:meth:`Dynamics.rebuild`: cell sort, rows put in cell order,
+                 half-list fill);
 ``observables``  :func:`models.aggregation.measure` every 2 tau (energy pass, contact pairs, clusters, psi_6).
 
 At the end of each 10 tau window the force pass, the kick-drift pass and
@@ -17,9 +18,18 @@ kernels on copies), with the listed pairs and the pairs inside the cut, so
 ``force_ns``, ``integrator_ns`` and ``fused_ns`` are per-call costs at that
 moment (in cache: a lower bound of their share of ``steps_ns``), and
 ``steps - builds`` is their measured sum over the window.
-Writes ``bog_profile_<N>.csv`` (one row per window) and prints it.
+Writes ``bog_profile_<N><tag>.csv`` (one row per window) and prints it.
+
+``--coarse-until T`` first brings the bog to t = T with a step
+``--coarse-factor`` (default 4) times the protocol's, untimed, and profiles
+from there at the protocol's step: a mid-run state of a large bog without
+its whole first part (at N = 1e5 the state at t = 50 reached at 4x the step
+had 12535 clusters against 12539, largest 29613 against 29607, the same
+11.0 listed pairs and 29.1 candidates per berry; the state is for timing,
+not for physics).
 
     NUMBA_NUM_THREADS=1 nice -n 10 python benchmarks/bench_bog_profile.py --n 100000
+    NUMBA_NUM_THREADS=1 nice -n 10 python benchmarks/bench_bog_profile.py --n 1000000 --coarse-until 50 --t-end 52 --window 1
 """
 
 from __future__ import annotations
@@ -87,6 +97,8 @@ def main(argv=None) -> int:
     ap.add_argument("--skin", type=float, default=0.5, help="Verlet skin (R, default 0.5 as cranberry simulate)")
     ap.add_argument("--reps", type=int, default=5, help="calls per kernel timing (median)")
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--coarse-until", type=float, default=0.0, help="reach t = T untimed at a coarser step first (tau)")
+    ap.add_argument("--coarse-factor", type=float, default=4.0, help="the coarse step over the protocol's (default 4)")
     ap.add_argument("--tag", default="", help="suffix of the output file")
     args = ap.parse_args(argv)
     p = protocol(args.n)
@@ -102,16 +114,22 @@ def main(argv=None) -> int:
     dt = args.t_end / total
     obs = max(1, round(FIG5B["shrink_time"] / 100 / dt))  # observables every 2 tau, in steps
     win = max(1, round(args.window / dt))
+    done = round(args.coarse_until / dt)
+    if done:
+        coarse = round(args.coarse_until / (args.coarse_factor * dt))
+        dyn.run(args.coarse_until / coarse, coarse)
+        dyn.t = done * dt
+        print(f"reached t={dyn.t:g} in {coarse} coarse steps (untimed)", flush=True)
     build_cpu = [0.0]
-    build_orig = ff.nlist.build
+    rebuild = dyn.rebuild
 
-    def timed_build(*a, **k):
+    def timed_rebuild():
         t0 = time.process_time()
-        build_orig(*a, **k)
+        rebuild()
         build_cpu[0] += time.process_time() - t0
 
-    ff.nlist.build = timed_build
-    rows, done = [], 0
+    dyn.rebuild = timed_rebuild
+    rows = []
     wall0 = time.perf_counter()
     row = measure(dyn.x, dyn.v, dyn.t, boom, model, forcefield=ff)  # compiled outside the windows
     while done < total:
