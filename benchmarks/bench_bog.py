@@ -111,16 +111,17 @@ def protocol(n: int) -> dict:
     return {"n": n, "radius": float(r0), "final": float(r0 * FIG5B["final"] / FIG5B["radius"])}
 
 
-def simulate_args(p: dict, t_end: float, init: Path, save_every: float) -> list[str]:
+def simulate_args(p: dict, t_end: float, init: Path, save_every: float, skin: float = 0.5) -> list[str]:
     """``cranberry simulate`` arguments of the protocol ``p`` from the positions in ``init``, run to ``t_end``.
 
-    Observables every 2 tau (t_shrink / 100, as at N = 300).
+    Observables every 2 tau (t_shrink / 100, as at N = 300); ``skin`` the Verlet skin of both engines (R).
     """
     shrink = FIG5B["shrink_time"]
     return [
         *("--init", str(init), "--boom-radius", repr(p["radius"]), "--boom-final", repr(p["final"])),
         *("--shrink-time", repr(shrink), "--t-end", repr(t_end)),
         *("--observe-every", repr(shrink / 100), "--save-every", repr(save_every), "--max-work", "1e12"),
+        *("--skin", repr(skin)),
     ]
 
 
@@ -154,6 +155,9 @@ def main(argv=None) -> int:
     ap.add_argument("--engines", default="native,lammps", help="comma-separated: native, lammps")
     ap.add_argument("--mpirun", type=int, default=2, help="LAMMPS MPI ranks (default 2, the cores of the native run)")
     ap.add_argument("--seed", type=int, default=1, help="seed of the placement (placed once, both engines start there)")
+    ap.add_argument(
+        "--skin", type=float, default=0.5, help="Verlet skin of both engines (R, default 0.5 as cranberry simulate)"
+    )
     args = ap.parse_args(argv)
     t_full = FIG5B["shrink_time"]
     t_end = t_full if args.window is None else min(args.window, t_full)
@@ -166,7 +170,7 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         init = Path(tmp) / "init.csv"
         pd.DataFrame({"x": x0[:, 0], "y": x0[:, 1]}).to_csv(init, index=False, float_format="%.17g")
-        sim = simulate_args(p, t_end, init, save_every=t_end if args.window else 50.0)
+        sim = simulate_args(p, t_end, init, save_every=t_end if args.window else 50.0, skin=args.skin)
         infos = {e: run_engine(e, sim, OUT / "bog" / e, args.mpirun) for e in args.engines.split(",")}
     scale = t_full / t_end
     for engine, info in infos.items():
@@ -177,6 +181,7 @@ def main(argv=None) -> int:
                 "t_run": t_end,
                 "steps": info["steps"],
                 "dt": info["dt"],
+                "skin": args.skin,
                 "placement_s": placement_s,
                 "loop_s": info["wall_s"],
                 "process_s": info["process_s"],
