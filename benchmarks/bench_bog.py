@@ -77,6 +77,61 @@ measured: with main's quiet 11.8 s for t = 0-1 (2354 s linear), the
 profile's 1.27 and the 0.70x, the whole run would be
 ~50 min on main and ~35 min with the fused step on a quiet machine, an
 estimate, still ~1.8x off the 20 minutes wanted.
+
+Measured later on 2026-12-21 at N = 1e6 itself, one thread, CPU time (load
+average 11-20 from other jobs). ``NUMBA_NUM_THREADS=1 nice -n 10 python
+benchmarks/bench_bog_profile.py --n 1000000 --t-end 2 --window 1``: 88.6 and
+104.8 ns per berry-step at t = 0-1 and 1-2, with 27 and 40 list rebuilds in
+their 201 steps (every 5-7 steps; at 1e5 every 11-16: the berries at the
+boom move with it, 5.8 R / tau here). A rebuild costs ~134 ns per berry
+(cell sort 29, rows put in cell order 24, the list build 81 of which the
+half-list fill 74; each piece timed apart on the placed bog), so rebuilds
+are a fifth to a quarter of a step at 1e6 against ~10 % at 1e5 (t = 50-52,
+the profile's rebuild column). Mid-run: the bog brought to t = 50 at 4x the
+step (by a scratch script doing what ``bench_bog_profile.py --coarse-until
+50`` does; at 1e5 the state so made matched the fine run's) has 5.66 listed
+pairs per berry where the 1e5 bog at t = 50 has 11.1: the boom's compaction
+has not reached the interior of the larger bog (187522 clusters, largest
+5709, mean |v| 0.10, against 12539, 29607 and 0.34 for 1e5 berries), so the
+1e5 profile's densification does not carry over to 1e6 by t = 50; a step
+there costs 86.3-86.9 ns per berry (two windows of 201 steps from that
+state, 35 rebuilds each, the same scratch script), against 108-118 for 1e5
+berries at t = 50-52 (``--n 100000 --coarse-until 50 --t-end 52 --window
+1``). Estimate of the whole run (40200 steps): 87-105 ns per berry-step as
+far as measured and up to the 1e5 raft's 123-154 once the 1e6 raft is as
+dense, 3500-5000 s of one core's CPU. On two cores: main's quiet 11.8 s for
+t = 0-1 times the fused step's 0.70x is 41 ns of wall time per berry-step,
+about half of the one thread's 88.6 here, so ~30-40 min on a quiet machine
+(an estimate; the t > 52 part not measured at 1e6), still ~1.5-2x off the 20
+minutes.
+
+What did not help, each measured on states of this protocol (N = 1e5
+unless said, one thread, CPU time; scratch prototypes, not kept):
+
+- a wider skin: 1.0 R against 0.5 alternated in one invocation on the same
+  state at N = 1e6, two windows each: 0.92x at t = 0-0.5 (9 -> 5 rebuilds
+  per 101 steps), 0.97x at t = 50-51 (35 -> 19 rebuilds per 201 steps, 11 %
+  more listed pairs; 78.0 and 90.2 against 86.9 and 86.3 ns per berry-step,
+  within the noise): the rebuilds saved are paid back in pairs;
+- x-sorted stripes swept with contiguous windows of candidates (no
+  per-pair index: each berry's partners in a stripe are one contiguous run
+  of rows), 2-4 stripes per list range: 0.36-0.55x of the force pass at
+  t = 1 and t = 50 (7-16 candidates per berry over 3-5 windows, a few
+  berries each: their loop overhead dominates);
+- one flat gather per group (the berry of each listed pair stored with it):
+  1.04-1.56x (median ~1.15) at t = 1-10, 0.82-1.07x at t = 50; and with a
+  flat scatter and segmented per-berry sums as well: 0.68-1.3x, no gain.
+
+Ablations of the force pass at t = 50 (11.0 listed pairs per berry;
+95-115 ns per berry in all): without the scatter onto the neighbours
+81-94 ns, without the pair arithmetic 80-92, without the gather of their
+positions 93-105, without all three 54-60. About half of the pass is its
+loop structure (index loads, the buffers, per-berry loops). Cluster-pair
+tiles (a tile pair's coordinates loaded once, no per-pair index) would
+remove it but compute masked pairs: at this cut-off (6.95 R, 3.5
+diameters) compact 4-berry clusters would keep ~30 % of a tile's 16 pairs
+(an estimate, not tried), ~5 ns of float32 arithmetic per pair kept
+against 7-8 ns per listed pair now, so no sure 2x either.
 """
 
 from __future__ import annotations
