@@ -120,7 +120,9 @@ unless said, one thread, CPU time; scratch prototypes, not kept):
   berries each: their loop overhead dominates);
 - one flat gather per group (the berry of each listed pair stored with it):
   1.04-1.56x (median ~1.15) at t = 1-10, 0.82-1.07x at t = 50; and with a
-  flat scatter and segmented per-berry sums as well: 0.68-1.3x, no gain.
+  flat scatter and segmented per-berry sums as well: 0.68-1.3x, no gain;
+- the half-list fill on presorted rows split into a pass of distances and
+  a compaction (the same lists): 0.64-1.02x at N = 1e5 and 1e6, t = 50.
 
 Ablations of the force pass at t = 50 (11.0 listed pairs per berry;
 95-115 ns per berry in all): without the scatter onto the neighbours
