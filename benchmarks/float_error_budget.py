@@ -4,8 +4,10 @@ For each scene folder (synthetic or ray-traced, with its ``truth.json``) the fir
 (:func:`pipeline.kinds.float.detect.measure_frame`) and each berry's h/R error is split into the terms of
 :data:`pipeline.kinds.float.detect.BUDGET_TERMS` (each one's share of the variance, as an error: the
 square roots add in quadrature to the frame's ``h_over_R_err``), printed beside the true error
-(measured - truth, matched by x) and written to ``--csv``. The camera height above the water (m) is the
-ray-traced scene's (``spec.camera_height_m``; blank for the synthetic ones, level with the surface).
+(measured - truth, matched by x) and written to ``--csv``, with the level's offset at the berry
+(``level_off_px``: the fitted waterline less truth.json's ``waterline_y_px_at_berry``, + = measured low; blank
+where the truth has none) beside its quoted error (``level_err_px``). The camera height above the water (m) is
+the ray-traced scene's (``spec.camera_height_m``; blank for the synthetic ones, level with the surface).
 
     python benchmarks/float_error_budget.py /work/floatrt-work/floor/float-rt-6000[0-3] [--csv out.csv]
 """
@@ -55,6 +57,8 @@ def budget_rows(folder: Path) -> list[dict]:
                 "arc_deg": fit.arc_deg,
                 "rms_px": fit.rms_px,
                 "band_px": line.surface_band_px,
+                "level_off_px": float(line.y(fit.x_px)) + y0 - t.get("waterline_y_px_at_berry", math.nan),
+                "level_err_px": fit.waterline_err_px,
                 "h_over_R_true": t["h_over_R"],
                 "h_over_R": fit.h_over_R,
                 "err": fit.h_over_R_err,

@@ -52,7 +52,11 @@ Per frame (image pixels, y down):
    without the circle, against the water of the clean columns that show no
    red below the level, :func:`submerged_red_regions`: a neighbour whose cap
    the surface band hides has no region above it) gives the vertical semi-axis, which h/R is in wherever
-   it is seen; else the circle's R carries the berry's shape (``SHAPE_REL``).
+   it is seen; else the circle's R carries the berry's shape (``SHAPE_REL``). To h the outline's common
+   shift at the cap's top adds :func:`edge_shift_px` (the circle fit's own rms residual: this picture's
+   noise, compression and skin), and the level's error carries the edge error common to the clean columns,
+   through the fitted slope at a berry far from them (:meth:`Waterline.edge_err`). The variance's parts are
+   kept by source (``BerryFit.terms``, :data:`BUDGET_TERMS`; ``benchmarks/float_error_budget.py`` prints them).
 
 5. **Contact angle.** On the first frame, the water's top above the level in
    the columns beside each berry (clear of the others) is its raised
@@ -182,6 +186,13 @@ SHAPE_REL = 0.05
 #: error of its circle's R: sigma_R = R * EDGE_SYST_PX / s_arc, s_arc = R (1 - cos(arc / 2)) the arc's own
 #: sagitta, in full below ARC_FULL_DEG and fading to nothing at ARC_NONE_DEG (:func:`_short_arc_r_err`)
 EDGE_SYST_PX = 0.6
+#: the outline's common shift at the cap's top (px, in h: :func:`edge_shift_px`), from the picture's own
+#: evidence: EDGE_SHIFT_RMS times the circle fit's rms residual, in quadrature with EDGE_SHIFT_MIN_PX (h-floatsyn's
+#: values: the factor set on the synthetic floor seeds 30000-30039, where on the berries whose arc passes 180 deg
+#: h is mostly within 2 rms residuals; the least shift 0.1 px after four tall caps of clean synthetic pictures
+#: came out 0.13-0.17 px high at rms residual 0.03 px)
+EDGE_SHIFT_RMS = 1.0
+EDGE_SHIFT_MIN_PX = 0.1
 #: the submerged bottom lies at least this many R below the level (else it is the waterline's edge)
 MIN_BOTTOM_DEPTH_R = 0.2
 ARC_FULL_DEG, ARC_NONE_DEG = 60.0, 180.0
@@ -193,6 +204,20 @@ ARC_FULL_DEG, ARC_NONE_DEG = 60.0, 180.0
 BUDGET_TERMS = ("outline", "level", "edge_shift", "short_arc", "bottom_edge", "bottom_mag", "shape", "convex")
 #: a longer video is measured on this many frames, evenly spaced (berries at rest: more adds nothing)
 MAX_VIDEO_FRAMES = 30
+#: the edge error common to the waterline's clean columns (px, :meth:`Waterline.edge_err`):
+#: hypot(LEVEL_EDGE_MIN_PX, LEVEL_EDGE_BAND x the surface band's height). A level camera's band is the glass
+#: meniscus, whose foot lies on the front glass, in front of the berries: where it projects against the level
+#: at the berries depends on the camera's height (a millimetre above or below), on what is seen through the
+#: meniscus (clear or dyed water) and varies slowly along the glass (as OFF_LEVEL_ERR_BAND, for a camera surely
+#: off level, takes a quarter of the band). Set by benchmarks/float_error_budget.py's level_off_px (the
+#: fitted level against the truth's at each berry) over the levers sqrt(1 + ((x - x_mean) / x_sd)^2): on the
+#: synthetic floor seeds 30000-30039 (bands under 3.5 px; 126 berries) its rms 0.039 px (largest 0.095); on
+#: the ray-traced floor seeds 60000-60017 with the camera level (bands 15-16 px, 28 berries) 0.153 px
+#: (largest 0.32): the band's lower edge lies 0.12-0.18 px below the level at the berries in dyed water,
+#: 0.3-0.45 px in clear water, where it also rises by 0.1-0.2 px along a short span of clean columns (60013,
+#: 60015, 60017: up to 0.8 px off 100 px beyond them)
+LEVEL_EDGE_MIN_PX = 0.04
+LEVEL_EDGE_BAND = 0.0094
 #: largest tilt of 'up' from the image vertical that the waterline fit absorbs (degrees)
 MAX_UP_TILT_DEG = 10.0
 #: largest slope of the fitted waterline from the horizontal that 'up' gives (degrees): a camera rolled by
@@ -211,13 +236,35 @@ class Waterline:
     air_rgb: np.ndarray  # per image column (W x 3): light is uneven along the surface
     water_rgb: np.ndarray
     surface_band_px: float  # median height of the band between air and water in the clean columns
+    x_mean: float  # mean and standard deviation of the columns the line is fitted to (px)
+    x_sd: float
 
     def y(self, x):
         return self.c0 + self.c1 * np.asarray(x, dtype=float)
 
     def err(self, x: float) -> float:
+        """The level's error at column ``x`` (px): the fit's, in quadrature with :meth:`edge_err`."""
         g = np.array([1.0, x])
-        return float(math.sqrt(max(g @ self.cov @ g, 0.0)))
+        return float(math.hypot(math.sqrt(max(g @ self.cov @ g, 0.0)), self.edge_err(x)))
+
+    def edge_err(self, x: float) -> float:
+        """The columns' common edge error's part of the level's error at column ``x`` (px):
+        sigma_e sqrt(1 + ((x - x_mean) / x_sd)^2), sigma_e = hypot(LEVEL_EDGE_MIN_PX, LEVEL_EDGE_BAND band).
+
+        Where the band's lower edge lies against the undisturbed level at the berries is the same
+        unknown for all the clean columns, and varies slowly along them (what is seen through the glass
+        meniscus, the berries' distance behind its foot, a camera a millimetre above the surface): as if
+        the clean columns measured the level at their mean and its slope over their spread once each,
+        both with that error, which a berry far from the clean columns meets through the slope.
+        """
+        lever = (x - self.x_mean) / self.x_sd if self.x_sd > 0 else 0.0
+        return level_edge_px(self.surface_band_px) * math.sqrt(1.0 + lever**2)
+
+
+def level_edge_px(band_px: float) -> float:
+    """The edge error common to the waterline's clean columns (px) with a surface band ``band_px`` tall:
+    hypot(LEVEL_EDGE_MIN_PX, LEVEL_EDGE_BAND max(band_px, 0))."""
+    return math.hypot(LEVEL_EDGE_MIN_PX, LEVEL_EDGE_BAND * max(band_px, 0.0))
 
 
 def capillary_length_px(scene: Scene) -> float:
@@ -445,6 +492,7 @@ def find_waterline(
     coef, cov, keep = _robust_line(x[use], edges[use])
     # neighbouring columns share the 5-column smoothing: inflate for it
     band = thickness[use & np.isfinite(thickness)]
+    fitted = x[use][keep]
     line = Waterline(
         float(coef[0]),
         float(coef[1]),
@@ -453,6 +501,8 @@ def find_waterline(
         col_air,
         col_wat,
         float(np.median(band)) if band.size else 0.0,
+        float(fitted.mean()) if fitted.size else 0.0,
+        float(fitted.std()) if fitted.size else 0.0,
     )
     return line, edges, top
 
@@ -689,6 +739,12 @@ def submerged_bottom(img: np.ndarray, cx: float, half_width: float, y_line: floa
     return float(np.max(bottoms))
 
 
+def edge_shift_px(rms_px):
+    """The outline's common shift (px) at a cap's top: hypot(EDGE_SHIFT_RMS rms_px, EDGE_SHIFT_MIN_PX), rms_px
+    the circle fit's rms residual (a number or an array)."""
+    return np.hypot(EDGE_SHIFT_RMS * np.asarray(rms_px, dtype=float), EDGE_SHIFT_MIN_PX)
+
+
 def _short_arc_r_err(r: float, arc_deg: float) -> float:
     """Systematic error (px) of a circle's R fitted to an arc of ``arc_deg`` degrees: a common outward or
     inward shift EDGE_SYST_PX of the outline points moves the arc's sagitta s_arc = R (1 - cos(arc / 2)) by
@@ -850,13 +906,15 @@ def fit_berry(
     # the short arc's systematic
     gh = np.array([line.c1 * cosb, -cosb, 1.0])
     h_fit_var, level_var = float(gh @ cov @ gh), (cosb * wl_err) ** 2
-    edge_h_var = EDGE_SYST_PX**2 * (r_syst > 0)
+    rms = float(np.sqrt(np.mean(res**2)))
+    edge_h_var = float(edge_shift_px(rms)) ** 2
     r_fit_var = cov[2, 2]  # R's variance from the outline's scatter alone
     r_err = math.sqrt(max(r_fit_var + r_syst**2, 0.0))
     g = np.array([line.c1 * cosb / r, -cosb / r, dist / r**2])
     terms = {
         "outline": float(g @ cov @ g),
         "level": level_var / r**2,
+        "edge_shift": edge_h_var / r**2,
         "short_arc": (g[2] * r_syst) ** 2,
         "convex": convex_excess(h_px, r, r_err) ** 2,
     }
@@ -867,10 +925,12 @@ def fit_berry(
     bottom = submerged_bottom(img, cx, half_width, y_line, clean)
     if bottom is not None:
         r_vert = 0.5 * (bottom - (cy - r))  # half the vertical extent, top of the fitted arc to the bottom
-        # half the quadrature sum of the bottom's (edge, wall magnification) and the arc top's (cy - R) errors
+        # half the quadrature sum of the bottom's (edge, wall magnification) and the arc top's (cy - R) errors;
+        # the top's with the covariance of cy and R, which a short arc correlates (its top is well placed)
         mag = BOTTOM_MAG_REL_OFF_LEVEL if camera_off_level(line, ell_px) else BOTTOM_MAG_REL
+        g_top = np.array([0.0, 1.0, -1.0])
         vert_parts = {  # variances of r_vert
-            "outline": 0.25 * max(cov[1, 1] + r_fit_var, 0.0),
+            "outline": 0.25 * max(float(g_top @ cov @ g_top), 0.0),
             "bottom_edge": 0.25 * BOTTOM_EDGE_PX**2,
             "bottom_mag": 0.25 * (mag * (bottom - y_line)) ** 2,
         }
@@ -925,7 +985,7 @@ def fit_berry(
         int(use.sum()),
         arc,
         band,
-        float(np.sqrt(np.mean(res**2))),
+        rms,
         cut,
         thin,
         r_vert,

@@ -4,15 +4,15 @@ Each berry's h/R, R and position are the means over the frames it was
 measured in. The statistical uncertainty of the mean is the larger of the
 typical per-frame fit error and the frame-to-frame scatter, each divided by
 sqrt(n_frames) (frames of berries at rest differ by noise only; the larger
-one also covers fits whose error estimate is optimistic). The level's part
-of h/R's error, ``h_over_R_level_err`` = sigma_level cos(slope) / R (R the one
-h/R is in), is the same waterline in every frame (with the camera off level,
-where in the surface band the level lies): no averaging removes it, so it is
-taken out of the frames' errors before and added back after. To h/R's error an
-edge-location floor of ``EDGE_FLOOR_PX`` / R is added in quadrature, which no
-averaging removes: where the outline and the waterline lie within a blurred,
-compressed edge depends on colours and on how a surface line or wall band is
-drawn (on rendered scenes with such variants the h errors reach 0.2-0.3 px).
+one also covers fits whose error estimate is optimistic). Two parts of h/R's
+error are the same in every frame, so no averaging removes them: the level's,
+``h_over_R_level_err`` = sigma_level cos(slope) / R (R the one h/R is in; the
+same waterline and the same edge error of its columns, and with the camera off
+level where in the surface band the level lies), and the outline's common shift
+at the cap's top, :func:`pipeline.kinds.float.detect.edge_shift_px` / R (where
+the outline lies within a blurred, compressed edge depends on colours, noise and
+the berry's skin; measured by the circle fit's residual scatter). Both are taken
+out of the frames' errors before and added back after (their mean over the frames).
 The contact angle (:mod:`pipeline.kinds.float.contact`) is the first frame's.
 """
 
@@ -25,9 +25,7 @@ import numpy as np
 from pipeline.core.detections import Detections
 from pipeline.core.errors import CranberryError
 from pipeline.core.scene import Scene
-
-#: systematic edge-location uncertainty of h (px), added in quadrature after averaging
-EDGE_FLOOR_PX = 0.25
+from pipeline.kinds.float.detect import edge_shift_px
 
 
 def _mean_err(values: np.ndarray, errors: np.ndarray) -> tuple[float, float]:
@@ -68,28 +66,46 @@ def _vertical(rows) -> dict:
     return {"radius_vertical_px": rv, "radius_vertical_err_px": rv_err}
 
 
-def _level_err(rows) -> np.ndarray:
-    """Per frame, the level's part of h/R's error: sigma_level cos(slope) / R, R the vertical semi-axis where
-    h/R is in it (detect.py), else the cap's circle."""
+def _r_used(rows) -> np.ndarray:
+    """Per frame, the R (px) that h/R is in: the vertical semi-axis where used (detect.py), else the cap's circle."""
     rv = rows["radius_vertical_px"].to_numpy(float) if "radius_vertical_px" in rows else np.full(len(rows), np.nan)
-    r = np.where(np.isfinite(rv), rv, rows["radius_px"].to_numpy(float))
+    return np.where(np.isfinite(rv), rv, rows["radius_px"].to_numpy(float))
+
+
+def _level_err(rows) -> np.ndarray:
+    """Per frame, the level's part of h/R's error: sigma_level cos(slope) / R (:func:`_r_used`)."""
     slope = rows["waterline_slope"].to_numpy(float)
-    return rows["waterline_err_px"].to_numpy(float) / np.sqrt(1.0 + slope**2) / r
+    return rows["waterline_err_px"].to_numpy(float) / np.sqrt(1.0 + slope**2) / _r_used(rows)
+
+
+def _edge_err(rows) -> np.ndarray:
+    """Per frame, the outline's common shift's part of h/R's error: edge_shift_px(rms_px) / R (:func:`_r_used`)."""
+    return edge_shift_px(rows["rms_px"].to_numpy(float)) / _r_used(rows)
 
 
 def measure(scene: Scene, detections: Detections) -> list[dict]:
     """One dict per berry, left to right: position, R, h/R with errors, frame count and flags."""
     table = detections.table
-    needed = {"berry", "x_px", "y_px", "radius_px", "radius_err_px", "h_over_R", "h_over_R_err", "cut_by_edge"}
+    needed = {
+        "berry",
+        "x_px",
+        "y_px",
+        "radius_px",
+        "radius_err_px",
+        "h_over_R",
+        "h_over_R_err",
+        "cut_by_edge",
+        "rms_px",
+    }
     if table.empty or not needed <= set(table.columns):
         raise CranberryError(f"float detections need the columns {', '.join(sorted(needed))}", scene.media)
     berries = []
     for _, rows in table.groupby("berry"):
-        level = _level_err(rows)
-        own = np.sqrt(np.maximum(rows["h_over_R_err"].to_numpy(float) ** 2 - level**2, 0.0))
+        level, edge = _level_err(rows), _edge_err(rows)
+        own = np.sqrt(np.maximum(rows["h_over_R_err"].to_numpy(float) ** 2 - level**2 - edge**2, 0.0))
         hr, hr_err = _mean_err(rows["h_over_R"].to_numpy(float), own)
         r, r_err = _mean_err(rows["radius_px"].to_numpy(float), rows["radius_err_px"].to_numpy(float))
-        hr_err = math.sqrt(hr_err**2 + (EDGE_FLOOR_PX / r) ** 2 + float(np.mean(level)) ** 2)
+        hr_err = math.sqrt(hr_err**2 + float(np.mean(edge)) ** 2 + float(np.mean(level)) ** 2)
         berries.append(
             {
                 "x_px": float(rows["x_px"].mean()),
