@@ -42,3 +42,18 @@ def test_a_line_through_two_edges_is_no_plate_edge(tmp_path):
     assert abs(m["roll_deg"] - truth["roll_deg"]) < 2.0 * m["roll_deg_err"]
     for side in ("left_deg", "right_deg"):
         assert abs(m[side] - truth[side]) < 2.0 * m[f"{side}_err"], side
+
+
+def test_the_plate_front_rim_below_the_toes_is_no_base_line(tmp_path):
+    """pile-rt-50311 (camera 4.2 cm above the plate at 0.61 m): in the first window the strongest step beside
+    the heap was the plate's front rim (its light top face above the darker side), 15-17 px below both toes'
+    lowest pixels and 7 px below the heap's front foot; it was taken for the edge the heap stands on and the
+    height came out 146.1 +- 0.5 px for 127.7 (z +36). The far rim, an ellipse curving away from the heap, holds
+    a line only near the heap."""
+    folder = DATA / "pile-rt-50311"
+    truth = json.loads((folder / "truth.json").read_text())
+    m = analyze(folder, tmp_path / "out")
+    assert abs(m["height_px"] - truth["height_px"]) < 2.0 * m["height_px_err"]
+    assert m["height_px_err"] < 0.08 * truth["height_px"]
+    assert abs(m["roll_deg"] - truth["roll_deg"]) < 2.0 * m["roll_deg_err"]
+    assert not any("no plate edge" in w for w in m.get("warnings", []))

@@ -34,7 +34,10 @@ Per frame (photo: one frame):
    the heap's foot). When the heap's lowest pixels lie below the edge, the
    camera looks down on the plate and the edge is its far rim: the heap's
    foot lies between the two, and the base line is taken midway, its error
-   that of a uniform doubt over the gap (gap / sqrt(12)). Without such an
+   that of a uniform doubt over the gap (gap / sqrt(12)). An edge well
+   below both toes is the plate's front rim, below the heap's front foot
+   (a camera above the plate), and refused; the far rim, curving away from
+   the heap, is then looked for in the strips near the heap. Without such an
    edge the supporting line is used, with a warning and its own (larger)
    slope error.
 4. The profile: in each column of the heap the first crossing (from the top)
@@ -93,6 +96,13 @@ SEARCH_SD = 2.0
 #: without an edge there, the plate's edge is looked for again up to this many first windows above the
 #: supporting line, below one window under it (a camera above the plate sees the far rim above the heap's foot)
 FAR_RIM_REACH = 2.0
+#: an edge lying more than FRONT_RIM windows below the lowest pixel edges of both toes (the heap's lowest rows within
+#: FOOT_NEAR columns of its outermost ones) is the plate's front rim, seen below the heap's front foot by a camera
+#: above the plate, and refused; without another edge the far rim is looked for once more in the strips within
+#: NEAR_STRIPS of the heap's width of it (an ellipse seen from above, it is straight only near the heap). On the 103
+#: heaps of the ray-traced 50006-50015, 60000-60016, 50300-50311 and the synthetic 20000-20039, 30000-30023, the edge
+#: found before lies at most 0.06 windows (0.5 px) below both toes, except on 50311 (the front rim: 1.06, 14.6 px)
+FRONT_RIM, NEAR_STRIPS = 0.5, 0.2
 #: an outline edge (px): the half level of the redness, not linear in a pixel's coverage (a half-covered pixel
 #: before a brighter background is less than half as red), lies inside the geometric edge, by EDGE_INSET_PX on
 #: average at the heap's top (before the wall, past the summit smoothing's 1/R: :mod:`~pipeline.kinds.pile.measure`)
@@ -564,10 +574,14 @@ def base_line(rgb: np.ndarray, mask: np.ndarray, weight: np.ndarray) -> tuple[fl
     strips on each side of the heap and, at the heap, lies within the first
     search window of the supporting line; without one, the same search runs
     once more from one window below that line to FAR_RIM_REACH windows above
-    it. A line whose strips on the two sides disagree (:func:`_plate_edge`:
-    two edges, one on each side) is looked for again in steps of one sign
-    only (light below dark, dark below light), the agreeing line nearest
-    the supporting line kept. An edge above the supporting line is the plate's far rim seen from
+    it, and then in the strips within NEAR_STRIPS of the heap's width of it
+    only (the far rim, an ellipse seen from above, curves away from the
+    heap). An edge more than FRONT_RIM windows below the lowest pixel edges
+    of both toes is refused: the plate's front rim, which a camera above
+    the plate sees below the heap's front foot. A line whose strips on the
+    two sides disagree (:func:`_plate_edge`: two edges, one on each side) is
+    looked for again in steps of one sign only (light below dark, dark below
+    light), the agreeing line nearest the supporting line kept. An edge above the supporting line is the plate's far rim seen from
     above: the base line is moved midway down to the supporting line, and
     the gap's uniform doubt (gap / sqrt(12)) joins its y error.
     Otherwise the supporting line is the base line. The roll error is the
@@ -596,12 +610,20 @@ def base_line(rgb: np.ndarray, mask: np.ndarray, weight: np.ndarray) -> tuple[fl
         ycc[..., 0] + 2.0 * (np.abs(ycc[..., 1] - 128) + np.abs(ycc[..., 2] - 128)),
     )
     # the window about the supporting line first (a camera level with the plate: its edge meets the heap's
-    # foot), then one reaching FAR_RIM_REACH windows above it (a camera above the plate sees its far rim there)
+    # foot), then one reaching FAR_RIM_REACH windows above it (a camera above the plate sees its far rim there),
+    # then that one in the strips near the heap only (the far rim curves away from it)
+    toes = [float(rows[np.abs(cols - c) <= FOOT_NEAR].max()) + 0.5 for c in (x_lo, x_hi)]
+    near = [s for s in strips if x_lo - NEAR_STRIPS * (x_hi - x_lo) < s.mean() < x_hi + NEAR_STRIPS * (x_hi - x_lo)]
+    far = (-0.5 * (FAR_RIM_REACH - 1.0), 0.5 * (FAR_RIM_REACH + 1.0))
     edge = None
-    for shift, reach in ((0.0, 1.0), (-0.5 * (FAR_RIM_REACH - 1.0), 0.5 * (FAR_RIM_REACH + 1.0))):
+    for (shift, reach), where in (((0.0, 1.0), strips), (far, strips), (far, near)):
         centre = (support[0], support[1] + shift * wide)
         for feature in features:
-            edge = _plate_edge(feature, strips, centre, reach * wide, SEARCH_SD * slope_err, x_c, (x_lo, x_hi))
+            edge = _plate_edge(feature, where, centre, reach * wide, SEARCH_SD * slope_err, x_c, (x_lo, x_hi))
+            if edge is not None and min(edge[1] + edge[0] * (c - x_c) - t for c, t in zip((x_lo, x_hi), toes)) > (
+                FRONT_RIM * wide
+            ):
+                edge = None  # the plate's front rim, below the heap's front foot
             if edge is not None:
                 break
         if edge is not None:
