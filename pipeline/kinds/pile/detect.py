@@ -36,8 +36,9 @@ Per frame (photo: one frame):
    foot lies between the two, and the base line is taken midway, its error
    that of a uniform doubt over the gap (gap / sqrt(12)). An edge well
    below both toes is the plate's front rim, below the heap's front foot
-   (a camera above the plate), and refused; the far rim, curving away from
-   the heap, is then looked for in the strips near the heap. Without such an
+   (a camera above the plate), and refused where the far rim is found
+   above it (curving away from the heap, it is looked for in the strips
+   near the heap too); alone, it is kept. Without such an
    edge the supporting line is used, with a warning and its own (larger)
    slope error.
 4. The profile: in each column of the heap the first crossing (from the top)
@@ -98,10 +99,13 @@ SEARCH_SD = 2.0
 FAR_RIM_REACH = 2.0
 #: an edge lying more than FRONT_RIM windows below the lowest pixel edges of both toes (the heap's lowest rows within
 #: FOOT_NEAR columns of its outermost ones) is the plate's front rim, seen below the heap's front foot by a camera
-#: above the plate, and refused; without another edge the far rim is looked for once more in the strips within
-#: NEAR_STRIPS of the heap's width of it (an ellipse seen from above, it is straight only near the heap). On the 103
-#: heaps of the ray-traced 50006-50015, 60000-60016, 50300-50311 and the synthetic 20000-20039, 30000-30023, the edge
-#: found before lies at most 0.06 windows (0.5 px) below both toes, except on 50311 (the front rim: 1.06, 14.6 px)
+#: above the plate, and refused where another edge is found; without one the far rim is looked for once more in the
+#: strips within NEAR_STRIPS of the heap's width of it (an ellipse seen from above, it is straight only near the
+#: heap), and without that the edge below the toes is kept (the foreign renderer's low heap of 22-px berries seen
+#: level, tests/test_foreign_pile_cluster.py: the toes' lowest pixels at their outermost columns lie up to a berry's
+#: radius above the foot, the plate edge 6.0 and 14.3 px, 0.9 and 2.2 windows, below them). On the 103 heaps of the ray-traced 50006-50015, 60000-60016, 50300-50311 and the synthetic
+#: 20000-20039, 30000-30023, the edge found before lies at most 0.06 windows (0.5 px) below both toes, except on
+#: 50311 (the front rim: 1.06, 14.6 px)
 FRONT_RIM, NEAR_STRIPS = 0.5, 0.2
 #: an outline edge (px): the half level of the redness, not linear in a pixel's coverage (a half-covered pixel
 #: before a brighter background is less than half as red), lies inside the geometric edge, by EDGE_INSET_PX on
@@ -577,8 +581,10 @@ def base_line(rgb: np.ndarray, mask: np.ndarray, weight: np.ndarray) -> tuple[fl
     it, and then in the strips within NEAR_STRIPS of the heap's width of it
     only (the far rim, an ellipse seen from above, curves away from the
     heap). An edge more than FRONT_RIM windows below the lowest pixel edges
-    of both toes is refused: the plate's front rim, which a camera above
-    the plate sees below the heap's front foot. A line whose strips on the
+    of both toes is refused where another one is found: the plate's front
+    rim, which a camera above the plate sees below the heap's front foot
+    (alone, it is kept: large berries seen level have their toes' lowest
+    pixels near their middle). A line whose strips on the
     two sides disagree (:func:`_plate_edge`: two edges, one on each side) is
     looked for again in steps of one sign only (light below dark, dark below
     light), the agreeing line nearest the supporting line kept. An edge above the supporting line is the plate's far rim seen from
@@ -615,7 +621,7 @@ def base_line(rgb: np.ndarray, mask: np.ndarray, weight: np.ndarray) -> tuple[fl
     toes = [float(rows[np.abs(cols - c) <= FOOT_NEAR].max()) + 0.5 for c in (x_lo, x_hi)]
     near = [s for s in strips if x_lo - NEAR_STRIPS * (x_hi - x_lo) < s.mean() < x_hi + NEAR_STRIPS * (x_hi - x_lo)]
     far = (-0.5 * (FAR_RIM_REACH - 1.0), 0.5 * (FAR_RIM_REACH + 1.0))
-    edge = None
+    edge = front = None
     for (shift, reach), where in (((0.0, 1.0), strips), (far, strips), (far, near)):
         centre = (support[0], support[1] + shift * wide)
         for feature in features:
@@ -623,11 +629,14 @@ def base_line(rgb: np.ndarray, mask: np.ndarray, weight: np.ndarray) -> tuple[fl
             if edge is not None and min(edge[1] + edge[0] * (c - x_c) - t for c, t in zip((x_lo, x_hi), toes)) > (
                 FRONT_RIM * wide
             ):
-                edge = None  # the plate's front rim, below the heap's front foot
+                front, edge = front or edge, None  # the plate's front rim, below the heap's front foot?
             if edge is not None:
                 break
         if edge is not None:
             break
+    # no other edge (a far rim): the one below the toes is the plate's edge after all (large berries on a plate
+    # seen level: a toe's lowest pixels, at its outermost column, lie near the berry's middle, well above the foot)
+    edge = front if edge is None else edge
     found = edge is not None
     if found:
         slope, icpt, slope_err, offset_err = edge
