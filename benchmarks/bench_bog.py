@@ -105,6 +105,24 @@ about half of the one thread's 88.6 here, so ~30-40 min on a quiet machine
 (an estimate; the t > 52 part not measured at 1e6), still ~1.5-2x off the 20
 minutes.
 
+The whole run, measured 2026-12-21 04:19-04:55 on the quiet machine
+(nothing else running; ``python benchmarks/bench_bog.py --engines native``
+at 273b232): 40149 steps, loop 2052.7 s, ``cranberry simulate`` process
+2108.7 s = 35.1 min of wall time and 3612 s of CPU (19.6e6 particle-steps/s,
+~90 ns of CPU per berry-step as the windows said). Not the 20 minutes. And
+the raft it simulates is not the paper's: its saved frames show the berries
+still spread to r = 2308 R while the boom shrinks to 1155 R, 22, 42, 60 and
+74 % of their centres outside it at t = 50, 100, 150, 200 (counted from
+trajectory.npz; later versions record ``escaped`` in observables.csv and
+``escaped_final`` here, and ``cranberry simulate`` warns). The scaled
+schedule moves the boom sqrt(N / 300) times faster against a raft
+sqrt(N / 300) times wider, so the drag the boom must beat grows like N,
+while its force is capped at B sqrt(Bo) per berry: bench_boom_leak.py
+measures 0 escaped at N = 300 and 3000, 0.025 at 1e4, 0.29 at 3e4 at
+t = 200. The timing stands as a measure of the engine on 1e6 berries; the
+physics of Fig. 5(b) at 1e6 needs a boom sqrt(N / 300) times slower (same
+speed, t_shrink ~ 11500 tau) or a stronger one (B ~ N, a stiffer step).
+
 What did not help, each measured on states of this protocol (N = 1e5
 unless said, one thread, CPU time; scratch prototypes, not kept):
 
@@ -250,6 +268,7 @@ def main(argv=None) -> int:
                 "n_clusters_final": info["n_clusters_final"],
                 "largest_cluster_final": info["largest_cluster_final"],
                 "area_fraction_final": info["area_fraction_final"],
+                "escaped_final": info["escaped_final"],
             }
         )
         print(pd.Series(rows[-1]).to_string(), flush=True)

@@ -41,6 +41,7 @@ def test_simulate_writes_the_contract_files(simulate, tmp_path):
     for key in ("n", "steps", "dt", "wall_s", "particle_steps_per_s", "energy_final"):
         assert key in info
     assert info["n"] == 20 and info["steps"] * info["dt"] == pytest.approx(0.5)
+    assert info["escaped_final"] == info["escaped_max"] == 0 and "warning" not in proc.stderr
     obs = pd.read_csv(tmp_path / "run" / "observables.csv")
     assert obs["t"].iloc[-1] == pytest.approx(0.5) and obs["energy"].iloc[-1] == pytest.approx(info["energy_final"])
     traj = np.load(tmp_path / "run" / "trajectory.npz")
@@ -91,6 +92,21 @@ def test_raft_figure_from_a_simulate_folder(simulate, cranberry, tmp_path):
     (tmp_path / "run" / "trajectory.npz").unlink()
     proc = cranberry("figures", "aggregation", "--raft", "run", "--out", "fig", cwd=tmp_path)
     assert proc.returncode == 2 and "no trajectory.npz" in proc.stderr and len(proc.stderr.splitlines()) == 1
+
+
+def test_a_leaking_boom_is_a_warning_and_in_the_observables(simulate, tmp_path):
+    args = ("--n", 60, "--boom-radius", 15, "--boom-final", 6, "--shrink-time", 0.3, "--t-end", 0.6, "--seed", 2)
+    proc = simulate(*args, "--out", "run", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    info = json.loads((tmp_path / "run" / "run.json").read_text())
+    assert info["escaped_final"] > 0.5 and info["area_fraction_final"] == pytest.approx(
+        60 * (1 - info["escaped_final"]) / 36
+    )
+    (line,) = [w for w in proc.stderr.splitlines() if w.startswith("cranberry: warning:")]
+    assert f"{100 * info['escaped_final']:.3g} % of the berries ended outside the boom" in line
+    assert "30 R/tau" in line
+    obs = pd.read_csv(tmp_path / "run" / "observables.csv")
+    assert obs["escaped"].iloc[-1] == info["escaped_final"] and obs["escaped"].iloc[0] == 0
 
 
 def test_raft_of_another_kind_is_one_line(cranberry, tmp_path):

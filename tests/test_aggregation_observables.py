@@ -9,6 +9,7 @@ from models.aggregation import (
     cluster_size_distribution,
     clusters,
     disc_overlap_area,
+    escaped,
     pair_correlation,
     psi6,
 )
@@ -111,3 +112,9 @@ def test_psi6_of_hexagonal_and_square_patches():
 
 def test_area_fraction():
     assert area_fraction(150, 15.0) == pytest.approx(150 / 225)
+
+
+def test_escaped_counts_the_centres_outside_the_boom():
+    x = np.array([[0.0, 0.0], [10.5, 0.0], [0.0, -11.5], [8.0, 8.0], [-11.0, 0.0]])
+    assert escaped(x, 10.0) == 2  # |x| = 11.5 and 11.31; 10.5 and 11.0 (R_conf + 1) are not out
+    assert escaped(np.empty((0, 2)), 10.0) == 0

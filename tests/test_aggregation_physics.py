@@ -108,9 +108,38 @@ def test_shrinking_boom_jams_without_blowing_up():
     d = np.linalg.norm(x[:, None] - x[None], axis=2) + 10 * np.eye(n)
     assert 1.5 < d.min() < 2.0  # compressed, but no overlap explosion
     assert np.linalg.norm(x, axis=1).max() < rf + 0.5  # the soft boom holds them near R_conf - 1
-    assert res.series["largest_cluster"][-1] == n
+    assert res.series["largest_cluster"][-1] == n and np.all(res.series["escaped"] == 0)
     late = res.series["t"] > 20.0  # boom fixed again: energy must not rise
     assert np.all(np.diff(res.series["energy"][late]) <= 1e-9 * n * 11)
+
+
+def test_a_boom_faster_than_its_force_can_push_lets_the_berries_through():
+    """Damped berries move at most as fast as the boom's peak force B sqrt(Bo) = 31.6 pushes them: a boom
+    shrinking at 30 R/tau overtakes most of a raft, and the observables say so instead of N / R_conf^2."""
+    n = 60
+    res = simulate(place_berries(n, 15.0, seed=2), 0.6, Boom(15.0, 6.0, 0.3), Model(), observe_every=0.05)
+    outside = np.hypot(*res.positions.T) > 7.0
+    assert outside.mean() > 0.5 and res.series["escaped"][-1] == pytest.approx(outside.mean())
+    assert res.series["area_fraction"][-1] == pytest.approx((n - outside.sum()) / 6.0**2)
+    assert res.series["escaped"][0] == 0 and np.all(np.diff(res.series["escaped"]) >= 0)  # out for good
+
+
+@pytest.mark.slow
+def test_the_paper_boom_holds_its_raft_to_the_end():
+    """Fig. 5(b): 300 berries, R_conf 40 -> 20 over t = 0-200: nobody escapes (at 3e4 berries on the same
+    schedule, scaled, 29 % do: benchmarks/bench_boom_leak.py)."""
+    res = simulate(place_berries(300, 40.0, seed=1), 200.0, Boom(40.0, 20.0, 200.0), Model(), observe_every=10.0)
+    assert np.all(res.series["escaped"] == 0) and np.hypot(*res.positions.T).max() < 20.0 - 1.0 + 0.5
+    assert res.series["area_fraction"][-1] == pytest.approx(300 / 20.0**2)
+
+
+def test_frames_fall_on_the_nearest_steps_and_never_twice_at_the_end():
+    """Saves every 0.25 of a 1.0 run at a step that does not divide it (dt 1/34, 8.5 steps per save): five
+    frames at 0, 0.25, ..., 1.0 within half a step, not a sixth one a step before the end."""
+    res = simulate(place_berries(5, 6.0, seed=1), 1.0, Boom(6.0), Model(), dt=0.03, save_every=0.25, observe_every=0.1)
+    assert len(res.snapshot_t) == 5
+    assert np.abs(res.snapshot_t - np.linspace(0, 1, 5)).max() <= 0.5 / 34 + 1e-12
+    assert len(res.series["t"]) == 11 and res.series["t"][-1] == 1.0
 
 
 def test_single_berry_at_the_centre_stays_put():

@@ -1,7 +1,7 @@
 """Observables of a berry configuration: energy, g(r) with exact disc edge correction, clusters, psi_6.
 
 Lengths in berry radii R; berries are discs of radius 1, so the area
-fraction inside a boom of radius R_conf is N / R_conf^2.
+fraction of N berries inside a boom of radius R_conf is N / R_conf^2.
 """
 
 from __future__ import annotations
@@ -12,8 +12,23 @@ from scipy.spatial import cKDTree
 
 
 def area_fraction(n: int, boom_radius) -> float:
-    """Fraction N pi 1^2 / (pi R_conf^2) = N / R_conf^2 of the boom's area covered by berries."""
+    """Fraction N pi 1^2 / (pi R_conf^2) = N / R_conf^2 of the boom's area covered by ``n`` berries."""
     return n / np.asarray(boom_radius, dtype=float) ** 2
+
+
+def escaped(x, boom_radius: float) -> int:
+    """Number of berries wholly outside the boom (|x_i| > R_conf + 1): berries the boom let through.
+
+    The tanh boom's force B sqrt(Bo) sech^2(sqrt(Bo) (r + 1 - R_conf)) peaks
+    where a berry's edge touches the boom line and is down to 1e-5 of that
+    peak 2 R further out, where this counts a berry as out (a raft squeezed
+    against the boom puts centres a little past R_conf - 1, not past
+    R_conf + 1). A raft pressed harder than the boom can hold (a large raft
+    shrunk fast: its drag grows with N) is pushed through it, and a berry
+    past the boom stays out.
+    """
+    x = np.asarray(x, dtype=float).reshape(-1, 2)
+    return int(np.count_nonzero(x[:, 0] ** 2 + x[:, 1] ** 2 > (float(boom_radius) + 1.0) ** 2))
 
 
 def closest_distance(x) -> float:

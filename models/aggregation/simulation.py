@@ -17,7 +17,7 @@ import numpy as np
 
 from .forces import ForceField
 from .integrators import SCHEMES, Dynamics, SimulationError, threads_for
-from .observables import area_fraction, close_pairs, closest_distance, clusters, kinetic_energy, psi6
+from .observables import area_fraction, close_pairs, closest_distance, clusters, escaped, kinetic_energy, psi6
 from .potentials import Boom, Model
 
 #: integrator names accepted by :func:`simulate`
@@ -46,7 +46,8 @@ class SimulationResult:
         Kinetic + potential energy at the end.
     series : dict of ndarray
         Observables at each observation time: ``t``, ``boom_radius``,
-        ``area_fraction``, ``kinetic``, ``potential``, ``energy``,
+        ``area_fraction`` (of the berries inside the boom), ``escaped``
+        (fraction outside it), ``kinetic``, ``potential``, ``energy``,
         ``n_clusters``, ``largest_cluster``, ``psi6``.
     snapshot_t, snapshots : ndarray
         Times and positions (K, N, 2) of the saved frames.
@@ -283,6 +284,7 @@ SERIES = (
     "t",
     "boom_radius",
     "area_fraction",
+    "escaped",
     "kinetic",
     "potential",
     "energy",
@@ -299,10 +301,13 @@ def measure(
 
     Energies are the model's kinetic sum |v|^2 / 2 and force-shifted potential
     energy; clusters and psi_6 use the contact distance 2 + ``cluster_delta``.
+    ``escaped`` is the fraction of berries outside the boom (:func:`.observables.escaped`) and
+    ``area_fraction`` counts only those inside: a boom that leaks shows it in both.
     """
     ff = ForceField(model) if forcefield is None else forcefield
     x = np.ascontiguousarray(x, dtype=float)
     radius = float(boom.at(t))
+    out = escaped(x, radius)
     kin = kinetic_energy(v)
     pot = ff.energy(x, radius)  # leaves ff's list valid at x
     contact = 2.0 + cluster_delta
@@ -311,7 +316,8 @@ def measure(
     return {
         "t": float(t),
         "boom_radius": radius,
-        "area_fraction": float(area_fraction(len(x), radius)),
+        "area_fraction": float(area_fraction(len(x) - out, radius)),
+        "escaped": out / len(x),
         "kinetic": kin,
         "potential": pot,
         "energy": kin + pot,
@@ -334,14 +340,16 @@ def _in_initial_order(frames: list, rows: list) -> np.ndarray:
 def _grid(end, every, unit=None):
     """Event times 0, every, 2 every, ..., end (only 0 and end if ``every`` is None, 0 or inf).
 
-    With ``unit`` (the fixed step), ``end`` and ``every`` count steps: events
-    fall on whole steps (``every`` rounded, at least 1) and are returned as
-    times ``k * unit``.
+    With ``unit`` (the fixed step), ``end`` and ``every`` count steps: event i
+    falls on the whole step nearest i ``every`` (at least one step apart) and
+    is returned as a time ``k * unit``; so 50 tau events of a 200 tau run are
+    4 intervals, whatever the step, never a fifth one a step before the end.
     """
     if every is None or not (every > 0 and math.isfinite(every)):
-        marks = {0, end}
-    elif unit is None:
-        marks = {*(i * every for i in range(int(math.floor(end / every + 1e-9)) + 1)), end}
+        return sorted(float(m) * (1.0 if unit is None else unit) for m in {0, end})
+    count = int(math.floor(end / every + 1e-9))
+    if unit is None:
+        marks = {*(i * every for i in range(count + 1)), end}
     else:
-        marks = {*range(0, end + 1, max(1, round(every))), end}
+        marks = {*(round(i * max(1.0, every)) for i in range(min(count, end) + 1)), end}
     return sorted(float(m) * (1.0 if unit is None else unit) for m in marks)

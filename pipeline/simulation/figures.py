@@ -206,7 +206,9 @@ def raft_figure(snap_t, snaps, boom, zoom: float = 40.0, bins: int = 400):
     the top row shows the area fraction phi = (berries per cell) pi R^2 / cell
     area on a ``bins`` x ``bins`` grid over the initial boom; the bottom row
     draws the discs of the central ``zoom`` x ``zoom`` R square (its outline
-    marked on the top row). Lengths in R, times in tau.
+    marked on the top row); a title gives the share of berries wholly outside
+    the boom when there are any (:func:`models.aggregation.escaped`). Lengths in R,
+    times in tau.
 
     Parameters
     ----------
@@ -223,6 +225,7 @@ def raft_figure(snap_t, snaps, boom, zoom: float = 40.0, bins: int = 400):
     """
     from matplotlib.patches import Circle, Rectangle
 
+    from models.aggregation import escaped
     from pipeline._shared.plot import pyplot
 
     plt = pyplot()
@@ -241,7 +244,9 @@ def raft_figure(snap_t, snaps, boom, zoom: float = 40.0, bins: int = 400):
         top.add_patch(Circle((0, 0), radius, fill=False, color="#6fa8dc", lw=1.0))
         top.add_patch(Rectangle((-zoom / 2, -zoom / 2), zoom, zoom, fill=False, color="w", lw=0.8))
         top.set(xlabel="x / R", ylabel="y / R" if col == 0 else None, aspect="equal")
-        top.set_title(f"t = {t:.0f} τ, R_conf = {radius:.0f} R", fontsize=9)
+        out = escaped(x, radius) / max(len(x), 1)
+        leak = f", {100 * out:.0f} % outside" if out else ""
+        top.set_title(f"t = {t:.0f} τ, R_conf = {radius:.0f} R{leak}", fontsize=9)
         inside = np.all(np.abs(x) < zoom / 2 + 1.0, axis=1)
         _draw(axes[1, col], x[inside], radius, f"centre {zoom:g} R x {zoom:g} R")
         axes[1, col].set(xlim=(-zoom / 2, zoom / 2), ylim=(-zoom / 2, zoom / 2))

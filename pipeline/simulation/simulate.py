@@ -29,7 +29,7 @@ import sys
 from pathlib import Path
 
 from models.constants import BOND_NUMBER, BOOM_B, MORSE_A
-from pipeline.core.errors import CranberryError
+from pipeline.core.errors import CranberryError, DataWarning
 
 OUTPUTS = ("final.csv", "run.json", "observables.csv", "trajectory.npz")
 #: default limit of berry-steps (N x steps) of one run: ~3 h at 1e7 berry-steps/s
@@ -408,11 +408,35 @@ def _write(out, args, model, boom, x0, final, series, snap_t, snaps, info) -> No
         "seed": None if args.init else args.seed,
         "init": str(args.init) if args.init else None,
         "area_fraction_final": float(series["area_fraction"][-1]),
+        "escaped_final": float(series["escaped"][-1]),
+        "escaped_max": float(np.max(series["escaped"])),
         "n_clusters_final": int(series["n_clusters"][-1]),
         "largest_cluster_final": int(series["largest_cluster"][-1]),
         "psi6_final": float(series["psi6"][-1]),
     }
     write_json(out / "run.json", meta)  # last: its presence marks a complete run
+    _warn_escaped(out, series, model, boom)
+
+
+def _warn_escaped(out, series, model, boom) -> None:
+    """Warn (a :class:`DataWarning`) when berries ended the run outside the boom: its observables then
+    describe a raft that leaked, not the confined one asked for."""
+    import warnings
+
+    import numpy as np
+
+    k = int(np.argmax(series["escaped"] > 0)) if np.any(series["escaped"] > 0) else None
+    if k is None:
+        return
+    speed = (boom.radius - boom.r1) / boom.t_shrink
+    warnings.warn(
+        f"{out}: {100 * series['escaped'][-1]:.3g} % of the berries ended outside the boom (first seen at "
+        f"t = {series['t'][k]:.4g} tau): the boom (B = {model.B:g}, peak force B sqrt(Bo) = "
+        f"{model.B * model.s:.3g}) cannot hold this raft at a shrink speed of {speed:.3g} R/tau; "
+        "area_fraction counts only the berries inside (observables.csv: escaped, berries wholly past the boom line)",
+        DataWarning,
+        stacklevel=2,
+    )
 
 
 def sweep_points(cfg: dict) -> dict[str, str]:
