@@ -273,6 +273,13 @@ def _toe_rows(mask: np.ndarray, side: int) -> list[tuple[int, int]]:
     return out
 
 
+def _lowest_row_near(mask: np.ndarray, column: int) -> int:
+    """The heap's lowest row within FOOT_NEAR columns of ``column`` (a toe's outermost one): where its foot
+    or, on a round berry seen level, up to a radius above it, its side meets the outermost columns."""
+    lo, hi = max(column - FOOT_NEAR, 0), column + FOOT_NEAR + 1
+    return int(np.flatnonzero(mask[:, lo:hi].any(axis=1)).max())
+
+
 def _foot(mask: np.ndarray, weight: np.ndarray, side: int) -> float:
     """How far (px) past the outer edge of the heap's outermost column on ``side`` a foot below half weight
     reaches; -inf without one.
@@ -288,8 +295,7 @@ def _foot(mask: np.ndarray, weight: np.ndarray, side: int) -> float:
     far = c + side * FOOT_REACH
     if not 0 <= far < mask.shape[1]:
         return -math.inf
-    near = mask[:, min(c, c - side * FOOT_NEAR) : max(c, c - side * FOOT_NEAR) + 1]
-    bottom = int(np.flatnonzero(near.any(axis=1)).max())
+    bottom = _lowest_row_near(mask, c)
     top = bottom - FOOT_ROWS + 1
     span = c + side * np.arange(FOOT_REACH + 1)
     low = weight[max(top, 0) : bottom + FOOT_BELOW + 1][:, span].max(axis=0)
@@ -618,7 +624,7 @@ def base_line(rgb: np.ndarray, mask: np.ndarray, weight: np.ndarray) -> tuple[fl
     # the window about the supporting line first (a camera level with the plate: its edge meets the heap's
     # foot), then one reaching FAR_RIM_REACH windows above it (a camera above the plate sees its far rim there),
     # then that one in the strips near the heap only (the far rim curves away from it)
-    toes = [float(rows[np.abs(cols - c) <= FOOT_NEAR].max()) + 0.5 for c in (x_lo, x_hi)]
+    toes = [_lowest_row_near(mask, c) + 0.5 for c in (x_lo, x_hi)]
     near = [s for s in strips if x_lo - NEAR_STRIPS * (x_hi - x_lo) < s.mean() < x_hi + NEAR_STRIPS * (x_hi - x_lo)]
     far = (-0.5 * (FAR_RIM_REACH - 1.0), 0.5 * (FAR_RIM_REACH + 1.0))
     edge = front = None
