@@ -17,7 +17,10 @@ Per frame (image pixels, y down):
    the clean columns beside them (:func:`_column_colours`). A straight
    line (the camera may be tilted) is fitted to the columns away from the
    berries' meniscus bands (``MENISCUS_REACH`` capillary lengths beyond each
-   berry) and the walls, with iterative 3-sigma clipping. A ``waterline``
+   berry, half that where too few columns remain) and the walls, with
+   iterative 3-sigma clipping; where berries crowd the surface, to the
+   columns farthest from them, their menisci's rise there a doubt of the
+   level (:func:`crowded_columns`). A ``waterline``
    marked in scene.yaml takes the place of the strongest step: the line is
    fitted in the rows around the marked one.
 2. **Berries.** Above the waterline the berries stand out on the
@@ -86,6 +89,7 @@ from scipy import ndimage
 from tqdm import tqdm
 
 from models import water
+from models.constants import CONTACT_ANGLE_DEG, CONTACT_ANGLE_ERR_DEG
 from models.floating import STANDARD_GRAVITY
 from pipeline._shared.numerics import (
     autocorrelation_inflation,
@@ -120,6 +124,10 @@ STEP_SIGMAS = 5.0
 CODEC_LEVELS = 4.0
 #: fewest columns clear of every berry's meniscus reach, hidden caps' too, to fit the waterline to (crowded berries)
 MIN_CLEAN_COLUMNS = 20
+#: crowded berries (fewer clean columns than that at half the reach): the waterline is fitted to the
+#: MIN_CLEAN_COLUMNS columns farthest from every berry if those lie at least CROWD_MIN_REACH capillary lengths
+#: from the nearest, the neighbours' raised menisci there a doubt of the level (:func:`crowded_columns`)
+CROWD_MIN_REACH = 1.0
 #: a line between air and water at most this thick (px) is the surface seen edge-on (level at its centre)
 THIN_LINE_PX = 4.0
 #: smallest band above the waterline left out of the circle fit: max(px, fraction of R)
@@ -238,14 +246,16 @@ class Waterline:
     surface_band_px: float  # median height of the band between air and water in the clean columns
     x_mean: float  # mean and standard deviation of the columns the line is fitted to (px)
     x_sd: float
+    crowd_px: float = 0.0  # the neighbours' menisci's doubt of the level (px) where the berries crowd the surface
 
     def y(self, x):
         return self.c0 + self.c1 * np.asarray(x, dtype=float)
 
     def err(self, x: float) -> float:
-        """The level's error at column ``x`` (px): the fit's, in quadrature with :meth:`edge_err`."""
+        """The level's error at column ``x`` (px): the fit's, in quadrature with :meth:`edge_err` and, among
+        crowded berries, ``crowd_px`` (:func:`crowded_columns`)."""
         g = np.array([1.0, x])
-        return float(math.hypot(math.sqrt(max(g @ self.cov @ g, 0.0)), self.edge_err(x)))
+        return float(math.hypot(math.sqrt(max(g @ self.cov @ g, 0.0)), self.edge_err(x), self.crowd_px))
 
     def edge_err(self, x: float) -> float:
         """The columns' common edge error's part of the level's error at column ``x`` (px):
@@ -1014,12 +1024,15 @@ def measure_frame(
     caps = _reach_columns(regions, 0.0, w)
     berries = regions + [s for s in sunk if not (s.any(axis=0) & caps).any()]
     reach = MENISCUS_REACH * ell_px
-    exclude = _reach_columns(berries, reach, w)
+    exclude, crowd = _reach_columns(berries, reach, w), 0.0
     if (~exclude).sum() < 0.1 * w:
         exclude = _reach_columns(berries, reach / 2, w)
         if (~exclude).sum() < MIN_CLEAN_COLUMNS:
             exclude = _reach_columns(regions, reach / 2, w)
+        if (~exclude).sum() < MIN_CLEAN_COLUMNS:
+            exclude, crowd = crowded_columns(regions, ell_px, w, where)
     line, _, top = find_waterline(img, exclude, where, level)
+    line.crowd_px = crowd
     # the water beside a berry (its colour under the level) is in none of the columns showing a berry through
     # the water
     beside = ~exclude & ~_reach_columns(sunk, 0.0, w)
@@ -1042,6 +1055,50 @@ def _reach_columns(regions: list[np.ndarray], reach: float, w: int) -> np.ndarra
         cols = np.flatnonzero(region.any(axis=0))
         out[max(int(cols.min() - reach), 0) : min(int(cols.max() + reach) + 1, w)] = True
     return out
+
+
+def crowded_columns(regions: list[np.ndarray], ell_px: float, w: int, where) -> tuple[np.ndarray, float]:
+    """(columns kept out of the waterline fit, the level's doubt in px) where berries crowd the surface.
+
+    The MIN_CLEAN_COLUMNS columns farthest from every berry region (clear of
+    the walls) are fitted; they must lie at least CROWD_MIN_REACH capillary
+    lengths l_c from the nearest region. There the neighbours' raised menisci
+    lift the water's top: a meniscus raised by a contact angle theta rises at
+    most l_c sqrt(2 (1 - sin theta)) at its contact line (a vertical wall's;
+    a sphere's contact line above its equator tilts inwards, which lowers
+    it) and decays at least as fast as exp(-d / l_c) with the distance d
+    from it (a vertical wall's decay; the axisymmetric K0(r / l_c) decays
+    faster), so each column's rise is at most b(x) = z_max sum_k
+    exp(-d_k / l_c) over the regions k, z_max at the smallest contact angle
+    of the prior (CONTACT_ANGLE_DEG - CONTACT_ANGLE_ERR_DEG). The fitted level
+    is then raised by 0 to b (the mean over the kept columns; less for a
+    contact angle nearer 90 deg, below the level for none), taken as a
+    uniform doubt of +-b: b / sqrt(3).
+
+    Raises
+    ------
+    CranberryError
+        If fewer than MIN_CLEAN_COLUMNS columns lie that far from every berry.
+    """
+    x = np.arange(w, dtype=float)
+    spans = [np.flatnonzero(region.any(axis=0))[[0, -1]] for region in regions]
+    dist = np.array([np.maximum(np.maximum(lo - x, x - hi), 0.0) for lo, hi in spans]).reshape(-1, w)
+    nearest = dist.min(axis=0) if len(spans) else np.full(w, np.inf)
+    wall = max(1, int(WALL_FRACTION * w))
+    nearest[:wall] = nearest[-wall:] = -1.0
+    reach = float(np.sort(nearest)[::-1][MIN_CLEAN_COLUMNS - 1]) if w >= MIN_CLEAN_COLUMNS else -1.0
+    if not reach >= CROWD_MIN_REACH * ell_px:
+        raise CranberryError(
+            f"no waterline found: the berries crowd the surface; fewer than {MIN_CLEAN_COLUMNS} image columns "
+            f"lie {CROWD_MIN_REACH:g} capillary length ({ell_px:.0f} px) or more from every berry and wall, "
+            "where the level can be seen beside their menisci: leave some clear water between them",
+            where,
+        )
+    keep = nearest >= reach
+    theta = math.radians(CONTACT_ANGLE_DEG - CONTACT_ANGLE_ERR_DEG)
+    z_max = ell_px * math.sqrt(2.0 * (1.0 - math.sin(theta)))
+    rise = z_max * np.exp(-dist[:, keep] / ell_px).sum(axis=0)
+    return ~keep, float(np.mean(rise)) / math.sqrt(3.0)
 
 
 def _meniscus_columns(regions: list[np.ndarray], ell_px: float, w: int) -> list[np.ndarray]:
