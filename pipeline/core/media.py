@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from pipeline.core.errors import CranberryError, DataWarning
-from pipeline.core.scene import IMAGE_SUFFIXES
+from pipeline.core.scene import HEIF_SUFFIXES, IMAGE_SUFFIXES
 
 #: relative disagreement between median frame interval and nominal rate that warrants a warning
 RATE_TOLERANCE = 0.02
@@ -194,6 +194,8 @@ class Media:
         """
         from PIL import Image, UnidentifiedImageError
 
+        if self.path.suffix.lower() in HEIF_SUFFIXES:
+            _register_heif()
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", Image.DecompressionBombWarning)  # the limit below is ours
@@ -218,6 +220,8 @@ class Media:
     def _read_image(self) -> np.ndarray:
         import cv2
 
+        if self.path.suffix.lower() in HEIF_SUFFIXES:
+            return self._read_heif()
         try:
             img = cv2.imread(str(self.path), cv2.IMREAD_COLOR)
         except cv2.error as exc:
@@ -225,6 +229,18 @@ class Media:
         if img is None:
             raise CranberryError("not a readable image", self.path)
         return cv2.cvtColor(img, cv2.COLOR_BGR2RGB)
+
+    def _read_heif(self) -> np.ndarray:
+        """The HEIF photo's primary image, 8-bit RGB, turned upright (the container's rotation and mirror,
+        which libheif applies, then any EXIF orientation left)."""
+        from PIL import Image, ImageOps
+
+        _register_heif()
+        try:
+            with Image.open(self.path) as im:
+                return np.asarray(ImageOps.exif_transpose(im).convert("RGB"))
+        except Exception as exc:  # libheif's errors come as several types
+            raise CranberryError(f"not a readable HEIF image ({type(exc).__name__}: {exc})", self.path) from exc
 
     # -- iteration -------------------------------------------------------------
     def __iter__(self) -> Iterator[Frame]:
@@ -361,3 +377,10 @@ class _Failure:
     """An exception raised in :func:`read_ahead`'s thread, on its way to the caller."""
 
     error: BaseException
+
+
+def _register_heif() -> None:
+    """Let Pillow open HEIF files (pillow-heif; 10-bit photos read as 8-bit)."""
+    import pillow_heif
+
+    pillow_heif.register_heif_opener()

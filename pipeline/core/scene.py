@@ -23,7 +23,9 @@ from pipeline.core.yamlio import SCENE_YAML_BYTES, SHOW_CHARS, cut, number, pars
 
 KINDS = ("rise", "float", "cluster", "pile")
 VIDEO_SUFFIXES = {".mp4", ".mov", ".avi", ".mkv", ".m4v", ".webm", ".3gp"}
-IMAGE_SUFFIXES = {".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".webp"}
+IMAGE_SUFFIXES = {".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".webp", ".heic", ".heif"}
+#: photos in HEIF (HEVC stills: a phone camera's default), read through pillow-heif
+HEIF_SUFFIXES = {".heic", ".heif"}
 
 _TOP_KEYS = {
     "kind",
