@@ -1,4 +1,5 @@
-"""HEIC/HEIF photos (a phone camera's default format): read upright, measured as the PNG, broken ones refused."""
+"""HEIC/HEIF photos (a phone camera's default format): read upright, measured as the PNG, broken ones refused;
+photos OpenCV cannot decode read through Pillow."""
 
 import json
 
@@ -45,6 +46,18 @@ def test_a_portrait_heic_is_turned_upright_by_its_exif_orientation(tmp_path):
     rgb = frame.rgb()
     assert rgb.shape == (80, 40, 3)
     assert rgb[:10, -10:].mean() > 200 and rgb[:10, :10].mean() < 50  # now top-right
+
+
+@pytest.mark.parametrize("suffix", ["jpg", "png", "webp", "tiff", "heic"])
+def test_every_photo_format_is_turned_upright(tmp_path, suffix):
+    # a TIFF with an orientation tag: OpenCV 5.1 fails ("Internal imread issue", several lines on stderr)
+    stored = np.zeros((40, 80, 3), np.uint8)
+    stored[:10, :20] = 255
+    exif = Image.Exif()
+    exif[0x0112] = 6
+    Image.fromarray(stored).save(tmp_path / f"p.{suffix}", exif=exif.tobytes())
+    rgb = next(iter(Media(tmp_path / f"p.{suffix}"))).rgb()
+    assert rgb.shape == (80, 40, 3) and rgb[:10, -10:].mean() > 200
 
 
 @pytest.mark.parametrize("content", [b"", b"\x00\x00\x00\x18ftypheic\x00\x00\x00\x00mif1heic", b"not an image at all"])

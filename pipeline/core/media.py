@@ -218,29 +218,36 @@ class Media:
             )
 
     def _read_image(self) -> np.ndarray:
+        """The photo as 8-bit RGB, upright by its EXIF orientation: OpenCV's decoder (silenced: its own
+        messages span lines), else Pillow's (HEIF through pillow-heif; a TIFF with an orientation tag, which
+        OpenCV 5 fails to rotate), else a one-line error."""
         import cv2
 
-        if self.path.suffix.lower() in HEIF_SUFFIXES:
-            return self._read_heif()
-        try:
-            img = cv2.imread(str(self.path), cv2.IMREAD_COLOR)
-        except cv2.error as exc:
-            raise CranberryError("not a readable image (OpenCV refuses to decode it)", self.path) from exc
-        if img is None:
-            raise CranberryError("not a readable image", self.path)
-        return cv2.cvtColor(img, cv2.COLOR_BGR2RGB)
+        if self.path.suffix.lower() not in HEIF_SUFFIXES:
+            level = cv2.utils.logging.getLogLevel()
+            cv2.utils.logging.setLogLevel(cv2.utils.logging.LOG_LEVEL_SILENT)
+            try:
+                img = cv2.imread(str(self.path), cv2.IMREAD_COLOR)
+            except cv2.error:
+                img = None
+            finally:
+                cv2.utils.logging.setLogLevel(level)
+            if img is not None:
+                return cv2.cvtColor(img, cv2.COLOR_BGR2RGB)
+        return self._read_pillow()
 
-    def _read_heif(self) -> np.ndarray:
-        """The HEIF photo's primary image, 8-bit RGB, turned upright (the container's rotation and mirror,
-        which libheif applies, then any EXIF orientation left)."""
+    def _read_pillow(self) -> np.ndarray:
+        """The photo through Pillow (HEIF through pillow-heif, its container's rotation and mirror applied by
+        libheif), turned upright by any EXIF orientation left; 8-bit RGB."""
         from PIL import Image, ImageOps
 
-        _register_heif()
+        if self.path.suffix.lower() in HEIF_SUFFIXES:
+            _register_heif()
         try:
             with Image.open(self.path) as im:
                 return np.asarray(ImageOps.exif_transpose(im).convert("RGB"))
-        except Exception as exc:  # libheif's errors come as several types
-            raise CranberryError(f"not a readable HEIF image ({type(exc).__name__}: {exc})", self.path) from exc
+        except Exception as exc:  # Pillow's and libheif's errors come as several types
+            raise CranberryError(f"not a readable image ({type(exc).__name__}: {exc})", self.path) from exc
 
     # -- iteration -------------------------------------------------------------
     def __iter__(self) -> Iterator[Frame]:
