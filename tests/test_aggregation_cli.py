@@ -104,7 +104,7 @@ def test_a_leaking_boom_is_a_warning_and_in_the_observables(simulate, tmp_path):
     )
     (line,) = [w for w in proc.stderr.splitlines() if w.startswith("cranberry: warning:")]
     assert f"{100 * info['escaped_final']:.3g} % of the berries ended outside the boom" in line
-    assert "30 R/tau" in line
+    assert "shrinking at 30 R/tau" in line and "first at t = " in line
     obs = pd.read_csv(tmp_path / "run" / "observables.csv")
     assert obs["escaped"].iloc[-1] == info["escaped_final"] and obs["escaped"].iloc[0] == 0
 

@@ -419,21 +419,23 @@ def _write(out, args, model, boom, x0, final, series, snap_t, snaps, info) -> No
 
 
 def _warn_escaped(out, series, model, boom) -> None:
-    """Warn (a :class:`DataWarning`) when berries ended the run outside the boom: its observables then
-    describe a raft that leaked, not the confined one asked for."""
+    """Warn (a :class:`DataWarning`) when berries were outside the boom at an observation: its observables
+    then describe a raft that leaked, not the confined one asked for."""
     import warnings
 
     import numpy as np
 
-    k = int(np.argmax(series["escaped"] > 0)) if np.any(series["escaped"] > 0) else None
-    if k is None:
+    out_share = np.asarray(series["escaped"])
+    if not np.any(out_share > 0):
         return
+    first = float(series["t"][int(np.argmax(out_share > 0))])
     speed = (boom.radius - boom.r1) / boom.t_shrink
+    shrink = f" shrinking at {speed:.3g} R/tau" if speed > 0 else ""
     warnings.warn(
-        f"{out}: {100 * series['escaped'][-1]:.3g} % of the berries ended outside the boom (first seen at "
-        f"t = {series['t'][k]:.4g} tau): the boom (B = {model.B:g}, peak force B sqrt(Bo) = "
-        f"{model.B * model.s:.3g}) cannot hold this raft at a shrink speed of {speed:.3g} R/tau; "
-        "area_fraction counts only the berries inside (observables.csv: escaped, berries wholly past the boom line)",
+        f"{out}: {100 * out_share[-1]:.3g} % of the berries ended outside the boom (up to "
+        f"{100 * out_share.max():.3g} %, first at t = {first:.4g} tau): the boom (B = {model.B:g}, peak force "
+        f"B sqrt(Bo) = {model.B * model.s:.3g}){shrink} cannot hold this raft; area_fraction counts only the "
+        "berries inside (observables.csv: escaped, berries wholly past the boom line)",
         DataWarning,
         stacklevel=2,
     )
