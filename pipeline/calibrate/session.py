@@ -40,6 +40,10 @@ from pipeline.core.yamlio import read_text, show
 
 #: keys a post may hold
 POST_KEYS = {"frame", "reference", "roi", "waterline", "quit"}
+#: largest photo the page shows at full size, for points read off its own pixels (pixels: a 48-MP phone
+#: photo); the detector's check runs within the analyses' budget only (beyond it the page shows that error;
+#: the analysis downscales such a photo: pipeline.core.downscale)
+CALIBRATE_PIXELS = 50_000_000
 #: decoded frames kept in memory
 CACHED_FRAMES = 4
 
@@ -108,7 +112,7 @@ class Calibration:
         if self.kind not in KINDS:
             raise CranberryError(f"'kind' must be one of {', '.join(KINDS)}, got {show(self.kind)}", self.path)
         self.media = media_path(self.folder, data.get("media"), self.path)
-        self.info = Media(self.media).info
+        self.info = Media(self.media, max_pixels=CALIBRATE_PIXELS).info
         self.saved = 0
         self._frames: dict[int, np.ndarray] = {}
         self.start = self._current(data)
@@ -130,7 +134,7 @@ class Calibration:
         """Frames ``index`` .. ``index + count - 1`` (as many as the media has, at least the first) as
         (H x W x 3 uint8 RGB upright, time in s), decoded from the start of the media."""
         out = []
-        for frame in Media(self.media):
+        for frame in Media(self.media, max_pixels=CALIBRATE_PIXELS):
             if frame.index >= index:
                 out.append((np.ascontiguousarray(frame.rgb()), frame.t_s))
                 if len(out) == count:

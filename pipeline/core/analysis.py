@@ -19,6 +19,7 @@ from pathlib import Path
 from pipeline._shared.annotate import with_kept_frames
 from pipeline.core.atomic import write_json, write_outputs
 from pipeline.core.detections import Detections
+from pipeline.core.downscale import within_budget
 from pipeline.core.errors import CranberryError
 from pipeline.core.kind import Kind
 from pipeline.core.media import Media
@@ -48,10 +49,12 @@ def track(scene: Scene, out_dir: Path, progress: bool = False, frames: bool = Fa
     kind = get_kind(scene.kind, scene.yaml_path)
     check_media(scene, kind)
     start = time.perf_counter()
+    scene, note = within_budget(scene, out_dir)  # a photo beyond the memory budget: analysed downscaled
     if scene.reference_points or scene.waterline:  # a point read off another picture would mislead silently
         info = Media(scene.media, scene.frame_rate).info
         scene.check_points_in(info.width, info.height)
     detections = kind.stages().detect(scene, progress=progress)
+    detections.warnings[:0] = [note] if note else []
     detections.runtime_s = time.perf_counter() - start
     detections.save(out_dir, frames)
     return detections
@@ -137,6 +140,7 @@ def analyze(
     scene = load_scene(scene_dir)
     kind = get_kind(scene.kind, scene.yaml_path)
     check_media(scene, kind)  # before the target search and the tracking, and for given detections
+    scene, note = within_budget(scene, out_dir)  # the same downscaled photo as the tracking's
     scene = find_target(scene)
     out_dir.mkdir(parents=True, exist_ok=True)
     if detections_csv is None:
@@ -148,6 +152,7 @@ def analyze(
         sys.setswitchinterval(min(switching, SWITCH_INTERVAL_S))
         try:
             detections = track(scene, out_dir, progress)
+            detections.warnings[:0] = [note] if note else []
         finally:
             # also when the tracking fails: no import is left running behind the caller (a half-imported
             # pyplot seen by the caller's next `import matplotlib.pyplot` is "partially initialized")

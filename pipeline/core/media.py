@@ -103,9 +103,10 @@ def _plane(plane) -> np.ndarray:
     return buf.reshape(plane.height, plane.line_size)[:, : plane.width]
 
 
-#: largest picture decoded (pixels): a 48-MP phone photo fits; its decoded RGB and the analyses' float
-#: copies of it stay within about 1 GB
-MAX_IMAGE_PIXELS = 50_000_000
+#: largest picture analysed (pixels): a 12-MP phone photo (4032 x 3024) fits, and its analysis stays within
+#: about 1 GB (the float and pile detectors keep ~60 bytes per pixel: 0.94-0.96 GB of peak RSS at 12 MP, 2.9 GB
+#: at 48 MP); a larger photo is analysed downscaled (:mod:`pipeline.core.downscale`), a larger video refused
+MAX_IMAGE_PIXELS = 12_600_000
 
 
 @dataclass(frozen=True)
@@ -142,9 +143,11 @@ class Media:
         ``frame_rate`` override); otherwise the container's timestamps.
     """
 
-    def __init__(self, path: str | Path, frame_rate: float | None = None):
+    def __init__(self, path: str | Path, frame_rate: float | None = None, max_pixels: int | None = None):
         self.path = Path(path)
         self.frame_rate = frame_rate
+        #: largest photo opened (pixels; default MAX_IMAGE_PIXELS, the analyses' budget)
+        self.max_pixels = MAX_IMAGE_PIXELS if max_pixels is None else max_pixels
         self.warnings: list[str] = []
         self.timestamps: list[float] = []
         if not self.path.is_file():
@@ -188,66 +191,22 @@ class Media:
         """Refuse an image whose header claims more than MAX_IMAGE_PIXELS, before decoding it.
 
         A few-MB PNG can claim 30000 x 30000 pixels (a decompression bomb);
-        its size is read from the header (Pillow, which decodes nothing
-        here). Formats Pillow does not know go on to OpenCV, whose own
-        pixel limit is turned into the same one-line error.
+        its size is read from the header (:func:`image_header_size`). Formats
+        Pillow does not know go on to OpenCV, whose own pixel limit is turned
+        into the same one-line error. (The analysis downscales a photo
+        beyond MAX_IMAGE_PIXELS first: :mod:`pipeline.core.downscale`.)
         """
-        from PIL import Image, UnidentifiedImageError
-
-        if self.path.suffix.lower() in HEIF_SUFFIXES:
-            _register_heif()
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", Image.DecompressionBombWarning)  # the limit below is ours
-                with Image.open(self.path) as im:
-                    width, height = im.size
-        except Image.DecompressionBombError:  # more than twice Pillow's own limit, which is above ours
-            raise CranberryError(
-                f"image header claims more than {2 * Image.MAX_IMAGE_PIXELS / 1e6:.0f} megapixels, "
-                f"more than the {MAX_IMAGE_PIXELS / 1e6:.0f} MP analysed (memory): downscale it, "
-                "and its scale",
-                self.path,
-            ) from None
-        except (UnidentifiedImageError, OSError, ValueError):
-            return
-        if width * height > MAX_IMAGE_PIXELS:
+        size = image_header_size(self.path)
+        if size is not None and size[0] * size[1] > self.max_pixels:
+            width, height = size
             raise CranberryError(
                 f"image is {width} x {height} = {width * height / 1e6:.0f} megapixels, more than the "
-                f"{MAX_IMAGE_PIXELS / 1e6:.0f} MP analysed (memory): downscale it, and its scale",
+                f"{self.max_pixels / 1e6:.0f} MP analysed (memory): downscale it, and its scale",
                 self.path,
             )
 
     def _read_image(self) -> np.ndarray:
-        """The photo as 8-bit RGB, upright by its EXIF orientation: OpenCV's decoder (silenced: its own
-        messages span lines), else Pillow's (HEIF through pillow-heif; a TIFF with an orientation tag, which
-        OpenCV 5 fails to rotate), else a one-line error."""
-        import cv2
-
-        if self.path.suffix.lower() not in HEIF_SUFFIXES:
-            level = cv2.utils.logging.getLogLevel()
-            cv2.utils.logging.setLogLevel(cv2.utils.logging.LOG_LEVEL_SILENT)
-            try:
-                img = cv2.imread(str(self.path), cv2.IMREAD_COLOR)
-            except cv2.error:
-                img = None
-            finally:
-                cv2.utils.logging.setLogLevel(level)
-            if img is not None:
-                return cv2.cvtColor(img, cv2.COLOR_BGR2RGB)
-        return self._read_pillow()
-
-    def _read_pillow(self) -> np.ndarray:
-        """The photo through Pillow (HEIF through pillow-heif, its container's rotation and mirror applied by
-        libheif), turned upright by any EXIF orientation left; 8-bit RGB."""
-        from PIL import Image, ImageOps
-
-        if self.path.suffix.lower() in HEIF_SUFFIXES:
-            _register_heif()
-        try:
-            with Image.open(self.path) as im:
-                return np.asarray(ImageOps.exif_transpose(im).convert("RGB"))
-        except Exception as exc:  # Pillow's and libheif's errors come as several types
-            raise CranberryError(f"not a readable image ({type(exc).__name__}: {exc})", self.path) from exc
+        return read_photo(self.path)
 
     # -- iteration -------------------------------------------------------------
     def __iter__(self) -> Iterator[Frame]:
@@ -391,3 +350,61 @@ def _register_heif() -> None:
     import pillow_heif
 
     pillow_heif.register_heif_opener()
+
+
+def image_header_size(path: Path) -> tuple[int, int] | None:
+    """(width, height) of a photo as its header says (Pillow, which decodes nothing here); None for a format
+    Pillow does not know. A header beyond twice Pillow's own bomb limit is a one-line error."""
+    from PIL import Image, UnidentifiedImageError
+
+    path = Path(path)
+    if path.suffix.lower() in HEIF_SUFFIXES:
+        _register_heif()
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)  # the limits are ours
+            with Image.open(path) as im:
+                return im.size
+    except Image.DecompressionBombError:
+        raise CranberryError(
+            f"image header claims more than {2 * Image.MAX_IMAGE_PIXELS / 1e6:.0f} megapixels, "
+            f"more than the {MAX_IMAGE_PIXELS / 1e6:.0f} MP analysed (memory): downscale it, and its scale",
+            path,
+        ) from None
+    except (UnidentifiedImageError, OSError, ValueError):
+        return None
+
+
+def read_photo(path: Path) -> np.ndarray:
+    """The photo as 8-bit RGB, upright by its EXIF orientation: OpenCV's decoder (silenced: its own messages
+    span lines), else Pillow's (HEIF through pillow-heif; a TIFF with an orientation tag, which OpenCV 5
+    fails to rotate), else a one-line error. No size check: see :meth:`Media._check_image_size`."""
+    import cv2
+
+    path = Path(path)
+    if path.suffix.lower() not in HEIF_SUFFIXES:
+        level = cv2.utils.logging.getLogLevel()
+        cv2.utils.logging.setLogLevel(cv2.utils.logging.LOG_LEVEL_SILENT)
+        try:
+            img = cv2.imread(str(path), cv2.IMREAD_COLOR)
+        except cv2.error:
+            img = None
+        finally:
+            cv2.utils.logging.setLogLevel(level)
+        if img is not None:
+            return cv2.cvtColor(img, cv2.COLOR_BGR2RGB)
+    return _read_pillow(path)
+
+
+def _read_pillow(path: Path) -> np.ndarray:
+    """The photo through Pillow (HEIF through pillow-heif, its container's rotation and mirror applied by
+    libheif), turned upright by any EXIF orientation left; 8-bit RGB."""
+    from PIL import Image, ImageOps
+
+    if path.suffix.lower() in HEIF_SUFFIXES:
+        _register_heif()
+    try:
+        with Image.open(path) as im:
+            return np.asarray(ImageOps.exif_transpose(im).convert("RGB"))
+    except Exception as exc:  # Pillow's and libheif's errors come as several types
+        raise CranberryError(f"not a readable image ({type(exc).__name__}: {exc})", path) from exc
