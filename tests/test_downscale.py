@@ -64,4 +64,16 @@ def test_the_pile_scene_downscaled_keeps_its_angle(tmp_path, monkeypatch):
     half = analyze(folder, tmp_path / "half")
     assert any("1/2 scale" in w for w in half["warnings"])
     assert abs(half["angle_deg"] - full["angle_deg"]) < 2 * np.hypot(half["angle_deg_err"], full["angle_deg_err"])
-    assert half["height_m"] == pytest.approx(full["height_m"], abs=2 * np.hypot(half["height_m_err"], full["height_m_err"]))
+    assert half["height_m"] == pytest.approx(
+        full["height_m"], abs=2 * np.hypot(half["height_m_err"], full["height_m_err"])
+    )
+
+
+def test_an_error_on_the_downscaled_photo_names_the_users_photo(cranberry, tmp_path, monkeypatch):
+    cv2.imwrite(str(tmp_path / "IMG_7.png"), np.full((400, 960, 3), 128, np.uint8))  # no water, no berry
+    (tmp_path / "scene.yaml").write_text("kind: float\nmedia: IMG_7.png\npx_per_m: 6000\n")
+    monkeypatch.setattr(media, "MAX_IMAGE_PIXELS", 150_000)
+    proc = cranberry("analyze", tmp_path, "--out", tmp_path / "out", "--quiet")
+    assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1
+    assert "IMG_7.png (analysed downscaled): no waterline found" in proc.stderr
+    assert DOWNSCALED_NAME not in proc.stderr and not (tmp_path / "out" / DOWNSCALED_NAME).exists()

@@ -19,7 +19,7 @@ from pathlib import Path
 from pipeline._shared.annotate import with_kept_frames
 from pipeline.core.atomic import write_json, write_outputs
 from pipeline.core.detections import Detections
-from pipeline.core.downscale import within_budget
+from pipeline.core.downscale import named_as_photo, within_budget
 from pipeline.core.errors import CranberryError
 from pipeline.core.kind import Kind
 from pipeline.core.media import Media
@@ -49,11 +49,13 @@ def track(scene: Scene, out_dir: Path, progress: bool = False, frames: bool = Fa
     kind = get_kind(scene.kind, scene.yaml_path)
     check_media(scene, kind)
     start = time.perf_counter()
+    photo = scene
     scene, note = within_budget(scene, out_dir)  # a photo beyond the memory budget: analysed downscaled
-    if scene.reference_points or scene.waterline:  # a point read off another picture would mislead silently
-        info = Media(scene.media, scene.frame_rate).info
-        scene.check_points_in(info.width, info.height)
-    detections = kind.stages().detect(scene, progress=progress)
+    with named_as_photo(scene, photo):
+        if scene.reference_points or scene.waterline:  # a point read off another picture would mislead silently
+            info = Media(scene.media, scene.frame_rate).info
+            scene.check_points_in(info.width, info.height)
+        detections = kind.stages().detect(scene, progress=progress)
     detections.warnings[:0] = [note] if note else []
     detections.runtime_s = time.perf_counter() - start
     detections.save(out_dir, frames)
@@ -140,45 +142,47 @@ def analyze(
     scene = load_scene(scene_dir)
     kind = get_kind(scene.kind, scene.yaml_path)
     check_media(scene, kind)  # before the target search and the tracking, and for given detections
+    photo = scene
     scene, note = within_budget(scene, out_dir)  # the same downscaled photo as the tracking's
-    scene = find_target(scene)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    if detections_csv is None:
-        preload = threading.Thread(target=_import_analysis, args=(kind,), daemon=True)
-        switching = sys.getswitchinterval()
-        preload.start()  # while the video decodes
-        # the imports hold the GIL for long stretches and the decoding thread needs it after every frame:
-        # at the default 5 ms between forced switches it waits that long per frame, at 0.5 ms a tenth
-        sys.setswitchinterval(min(switching, SWITCH_INTERVAL_S))
-        try:
-            detections = track(scene, out_dir, progress)
-            detections.warnings[:0] = [note] if note else []
-        finally:
-            # also when the tracking fails: no import is left running behind the caller (a half-imported
-            # pyplot seen by the caller's next `import matplotlib.pyplot` is "partially initialized")
-            preload.join()
-            sys.setswitchinterval(switching)
-    else:
-        detections = Detections.load(detections_csv)
-    fit_start = time.perf_counter()
-    scene, detections = to_plane(scene, detections)
-    result = kind.stages().analyze(scene, detections, out_dir)
-    write_outputs(out_dir, with_kept_frames(result.outputs, detections.kept_frames))  # no second decoding
-    fit_s = time.perf_counter() - fit_start
-    tracked_here = detections_csv is None
-    runtime = (time.perf_counter() - start) if tracked_here else detections.runtime_s + fit_s
-    measurement = {
-        "kind": scene.kind,
-        "scene": scene.name,
-        "runtime_s": runtime,
-        "warnings": list(dict.fromkeys(detections.warnings)),
-        **result.fields,
-    }
-    if scene.plane is not None:
-        measurement["plane"] = scene.plane.facts()
-    if scene.student:
-        from pipeline.classroom.grading import grade_scene
+    with named_as_photo(scene, photo):
+        scene = find_target(scene)
+        out_dir.mkdir(parents=True, exist_ok=True)
+        if detections_csv is None:
+            preload = threading.Thread(target=_import_analysis, args=(kind,), daemon=True)
+            switching = sys.getswitchinterval()
+            preload.start()  # while the video decodes
+            # the imports hold the GIL for long stretches and the decoding thread needs it after every frame:
+            # at the default 5 ms between forced switches it waits that long per frame, at 0.5 ms a tenth
+            sys.setswitchinterval(min(switching, SWITCH_INTERVAL_S))
+            try:
+                detections = track(scene, out_dir, progress)
+                detections.warnings[:0] = [note] if note else []
+            finally:
+                # also when the tracking fails: no import is left running behind the caller (a half-imported
+                # pyplot seen by the caller's next `import matplotlib.pyplot` is "partially initialized")
+                preload.join()
+                sys.setswitchinterval(switching)
+        else:
+            detections = Detections.load(detections_csv)
+        fit_start = time.perf_counter()
+        scene, detections = to_plane(scene, detections)
+        result = kind.stages().analyze(scene, detections, out_dir)
+        write_outputs(out_dir, with_kept_frames(result.outputs, detections.kept_frames))  # no second decoding
+        fit_s = time.perf_counter() - fit_start
+        tracked_here = detections_csv is None
+        runtime = (time.perf_counter() - start) if tracked_here else detections.runtime_s + fit_s
+        measurement = {
+            "kind": scene.kind,
+            "scene": scene.name,
+            "runtime_s": runtime,
+            "warnings": list(dict.fromkeys(detections.warnings)),
+            **result.fields,
+        }
+        if scene.plane is not None:
+            measurement["plane"] = scene.plane.facts()
+        if scene.student:
+            from pipeline.classroom.grading import grade_scene
 
-        measurement["grade"] = grade_scene(scene.student, measurement)
+            measurement["grade"] = grade_scene(scene.student, measurement)
     write_json(target, measurement)
     return measurement

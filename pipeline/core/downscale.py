@@ -20,6 +20,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 from pipeline.core.errors import CranberryError
@@ -95,3 +97,16 @@ def within_budget(scene: Scene, out_dir: Path) -> tuple[Scene, str | None]:
         f"({small.shape[1]} x {small.shape[0]}, {DOWNSCALED_NAME}); pixel values refer to that picture"
     )
     return downscaled_scene(scene, k, target), note
+
+
+@contextmanager
+def named_as_photo(scene: Scene, photo: Scene) -> Iterator[None]:
+    """An error naming ``scene``'s downscaled copy names the user's photo (``photo``'s media) instead, and
+    the copy is removed (no partial results)."""
+    try:
+        yield
+    except CranberryError as exc:
+        if scene.media == photo.media:
+            raise
+        scene.media.unlink(missing_ok=True)
+        raise CranberryError(str(exc).replace(str(scene.media), f"{photo.media} (analysed downscaled)")) from None
