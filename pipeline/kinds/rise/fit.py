@@ -15,6 +15,13 @@ Two fits, both reported:
   measured by the same line through the fitted model, reported as
   ``v_T_linear_bias_m_s`` and included in ``v_T_linear_m_s_err``).
 
+A berry already rising at its terminal velocity in the first frame (the
+fitted release more than IN_VIEW_FRACTION of the transient before it) gets
+v_T from a line over the whole clip and tau_s from the model; the end of a
+transient before the clip (97 % of v_T in the first frame: the line 0.3 %
+low) is measured by the same line through the model with that tau_s fitted
+to the clip (:func:`_terminal_bias`) and included in ``v_T_m_s_err``.
+
 Both fits' errors carry systematic floors of the tracking, added in quadrature:
 v_T (either fit) +- :data:`V_T_SYST_REL` v_T and tau_s +- :data:`TAU_SYST_REL` tau_s,
 relative. They were set on the coverage benchmark's floor split
@@ -203,6 +210,16 @@ def _linear_fit(t: np.ndarray, z: np.ndarray) -> tuple[float, float, float, np.n
     return float(coef[0]), se * autocorrelation_inflation(res), float(coef[1] - coef[0] * t.mean()), res
 
 
+def _terminal_bias(t: np.ndarray, z: np.ndarray, result: lmfit.model.ModelResult, tau: float) -> float:
+    """Slope of the least-squares line through :func:`z_model` fitted with tau_s held at ``tau`` (s), minus
+    that model's v_T (m/s): what a line over the clip misses of the end of a transient (0 for a berry long at
+    terminal velocity: the fitted release then lies far before the clip)."""
+    params = result.params.copy()
+    params["tau"].set(value=tau, vary=False)
+    refit = result.model.fit(z, params, t=t)
+    return _linear_fit(t, refit.eval(t=t))[0] - refit.params["v_T"].value
+
+
 def fit_full(t: np.ndarray, z: np.ndarray) -> lmfit.model.ModelResult:
     """Fit :func:`z_model`, from several starting points; the best chi-square wins."""
     n = t.size
@@ -318,6 +335,11 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
             (rho, tau), (rho_err, tau_err), rho_own_err = assumed_drag_rise(
                 v_t, v_own_err, radius, radius_own_err, radius_scaled, rel, scene
             )
+        # the clip may still hold the end of the transient (a berry at 97 % of v_T in its first frame: the
+        # line 0.3 % low): the model with that tau_s, fitted, measures the line's bias, an uncertainty of v_T
+        bias = _terminal_bias(t, z, result, tau)
+        v_own_err = math.hypot(v_own_err, bias)
+        v_err = math.hypot(v_own_err, v_t * rel)
         t0 = math.nan
         tau_source = "model"
         warnings.append(
