@@ -331,3 +331,25 @@ def test_check_of_a_printed_target_scene_answers_without_a_scale(tmp_path):
     assert answer["px_per_m"] is None and answer["scale_rel_err"] is None
     assert answer["notes"][0].startswith("1 berry found; radius") and " px on this scale" in answer["notes"][0]
     assert "printed target" in answer["notes"][1]
+
+
+def test_check_of_a_photo_beyond_the_budget_runs_downscaled_and_draws_at_full_size(tmp_path, monkeypatch):
+    """A photo larger than the analyses' budget is checked as the analysis measures it, at 1/k scale; the
+    shapes come back in the photo's own pixels, the lengths in mm on its scale."""
+    from pipeline.calibrate.check import check
+    from pipeline.core import media
+    from pipeline.kinds.float.synth import FloatSpec, render_float
+
+    folder = render_float(tmp_path / "float", FloatSpec(seed=2))  # 960 x 400
+    scene = load_scene(folder)
+    rgb = cv2.cvtColor(cv2.imread(str(scene.media)), cv2.COLOR_BGR2RGB)
+    full = check(scene, [(rgb, 0.0)], "float.png")
+    monkeypatch.setattr(media, "MAX_IMAGE_PIXELS", 150_000)  # k = 2
+    half = check(scene, [(rgb, 0.0)], "float.png")
+    assert "checked at 1/2 scale" in half["notes"][-1]
+    circles = lambda a: sorted((s["x"], s["y"], s["r"]) for s in a["shapes"] if s["type"] == "circle")  # noqa: E731
+    assert len(circles(half)) == len(circles(full)) > 0
+    for h, f in zip(circles(half), circles(full)):
+        assert np.allclose(h, f, atol=1.5)
+    mm = lambda a: float(a["notes"][0].split("radius ")[1].split(" mm")[0])  # noqa: E731
+    assert mm(half) == pytest.approx(mm(full), abs=0.05)  # the median radius in mm on the photo's scale

@@ -22,6 +22,7 @@ import numpy as np
 
 from models.constants import PLAUSIBLE_RADIUS_M
 from pipeline._shared.camera import VideoWriter
+from pipeline.core.downscale import downscaled_scene, whole_factor
 from pipeline.core.errors import CranberryError
 from pipeline.core.scene import Scene
 from pipeline.kinds import get_kind
@@ -126,13 +127,37 @@ def check(scene: Scene, frames: list[tuple[np.ndarray, float]], name: str) -> di
     finds nothing it can use (a one-line reason, ``name`` for the media: the calibration may still be right).
     """
     detect = get_kind(scene.kind, scene.yaml_path).stages().detect
+    height, width = frames[0][0].shape[:2]
+    k = whole_factor(width, height)
+    if k > 1:  # as the analysis does (pipeline.core.downscale); the shapes are drawn back at full size
+        frames = [(cv2.resize(rgb, (width // k, height // k), interpolation=cv2.INTER_AREA), t) for rgb, t in frames]
     with tempfile.TemporaryDirectory(prefix="cranberry-calibrate-") as tmp:
         media = _write_clip(Path(tmp), frames)
         one = dataclasses.replace(scene, folder=Path(tmp), media=media, frame_rate=None)
+        one = downscaled_scene(one, k, media) if k > 1 else one
         try:
             det = detect(one, progress=False)
         except CranberryError as exc:
             return {"error": str(exc).replace(str(one.yaml_path), "scene.yaml").replace(str(media), name)}
     table = det.table[det.table["frame"] == det.table["frame"].min()]
-    drawn, notes = shapes(table, scene.px_per_m, frames[0][0].shape[1])
+    drawn, notes = shapes(table, one.px_per_m, frames[0][0].shape[1])
+    if k > 1:
+        drawn = [_enlarged(shape, k) for shape in drawn]
+        notes.append(f"checked at 1/{k} scale, as the analysis measures a photo this large")
     return {"shapes": drawn, "notes": notes, "warnings": list(det.warnings)}
+
+
+def _enlarged(shape: dict, k: int) -> dict:
+    """A shape drawn on a picture downscaled by ``k``, in the full picture's pixels (centres at integers)."""
+    up = lambda p: [(float(c) + 0.5) * k - 0.5 for c in p]  # noqa: E731
+    out = dict(shape)
+    if "x" in out:
+        out["x"], out["y"] = up([out["x"], out["y"]])
+    if "r" in out:
+        out["r"] = float(out["r"]) * k
+    for key in ("a", "b"):
+        if key in out:
+            out[key] = up(out[key])
+    if "points" in out:
+        out["points"] = [up(p) for p in out["points"]]
+    return out

@@ -41,8 +41,7 @@ from pipeline.core.yamlio import read_text, show
 #: keys a post may hold
 POST_KEYS = {"frame", "reference", "roi", "waterline", "quit"}
 #: largest photo the page shows at full size, for points read off its own pixels (pixels: a 48-MP phone
-#: photo); the detector's check runs within the analyses' budget only (beyond it the page shows that error;
-#: the analysis downscales such a photo: pipeline.core.downscale)
+#: photo); the detector's check runs on it downscaled as the analysis would (pipeline.core.downscale)
 CALIBRATE_PIXELS = 50_000_000
 #: decoded frames kept in memory
 CACHED_FRAMES = 4

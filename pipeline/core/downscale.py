@@ -49,7 +49,15 @@ def photo_factor(scene: Scene) -> int:
             f"{MAX_PHOTO_PIXELS / 1e6:.0f} MP read (memory): downscale it, and its scale",
             scene.media,
         )
-    return math.ceil(math.sqrt(width * height / media.MAX_IMAGE_PIXELS))
+    return whole_factor(width, height)
+
+
+def whole_factor(width: int, height: int) -> int:
+    """The smallest whole k with (width x height) / k^2 within MAX_IMAGE_PIXELS (1 where it already is)."""
+    from pipeline.core import media
+
+    n = width * height
+    return 1 if n <= media.MAX_IMAGE_PIXELS else math.ceil(math.sqrt(n / media.MAX_IMAGE_PIXELS))
 
 
 def _point(p, k: int) -> tuple[float, float]:
