@@ -102,7 +102,8 @@ def test_a_leaking_boom_is_a_warning_and_in_the_observables(simulate, tmp_path):
     assert info["escaped_final"] > 0.5 and info["area_fraction_final"] == pytest.approx(
         60 * (1 - info["escaped_final"]) / 36
     )
-    (line,) = [w for w in proc.stderr.splitlines() if w.startswith("cranberry: warning:")]
+    before, line = [w for w in proc.stderr.splitlines() if w.startswith("cranberry: warning:")]
+    assert "the boom is expected to let berries through" in before and "drag ratio 1.21" in before
     assert f"{100 * info['escaped_final']:.3g} % of the berries ended outside the boom" in line
     assert "shrinking at 30 R/tau" in line and "first at t = " in line
     obs = pd.read_csv(tmp_path / "run" / "observables.csv")

@@ -124,6 +124,20 @@ def test_a_boom_faster_than_its_force_can_push_lets_the_berries_through():
     assert res.series["escaped"][0] == 0 and np.all(np.diff(res.series["escaped"]) >= 0)  # out for good
 
 
+def test_the_boom_drag_ratio_of_the_scaled_schedule():
+    """P = N v / (pi R0 B sqrt(Bo)) on Fig. 5(b)'s schedule scaled to N (bench_boom_leak.py's runs)."""
+    from models.aggregation import LEAK_RATIO, boom_drag_ratio
+
+    def p(n, slower=1.0):
+        r0 = 40.0 * np.sqrt(n / 300)
+        return boom_drag_ratio(n, Boom(r0, r0 / 2, 200.0 * slower), Model())
+
+    assert p(300) == pytest.approx(0.1 * 300 / (np.pi * 40 * 10 * np.sqrt(10)))  # 0.0075
+    assert p(3000) < p(10000, slower=3.33) < LEAK_RATIO < p(10000) < p(30000)  # held | leaked
+    assert p(1e6) == pytest.approx(25.16, abs=0.01)
+    assert boom_drag_ratio(1000, Boom(40.0), Model()) == 0.0  # a fixed boom pushes nobody
+
+
 @pytest.mark.slow
 def test_the_paper_boom_holds_its_raft_to_the_end():
     """Fig. 5(b): 300 berries, R_conf 40 -> 20 over t = 0-200: nobody escapes (at 3e4 berries on the same

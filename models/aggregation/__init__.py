@@ -29,9 +29,11 @@ from .observables import (
 from .placement import max_packable, place_berries
 from .potentials import (
     HEX_PACKING,
+    LEAK_RATIO,
     Boom,
     Model,
     boom_derivative,
+    boom_drag_ratio,
     boom_energy,
     cutoff_radius,
     morse_curvature,
@@ -75,4 +77,6 @@ __all__ = [
     "psi6",
     "simulate",
     "tail_force_bound",
+    "boom_drag_ratio",
+    "LEAK_RATIO",
 ]

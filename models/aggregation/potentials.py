@@ -242,3 +242,27 @@ class Boom:
     def fixed_after(self, t: float) -> bool:
         """Whether R_conf no longer changes from time ``t`` on."""
         return self.r1 == self.radius or t >= self.t_shrink
+
+
+#: boom_drag_ratio above which a shrinking boom is expected to let berries through (see there)
+LEAK_RATIO = 0.1
+
+
+def boom_drag_ratio(n: int, boom: Boom, model: Model) -> float:
+    """P = n_0 R0 v / (B sqrt(Bo)): the viscous drag a shrinking boom must beat against its peak force.
+
+    n_0 = N / (pi R0^2) is the raft's number density (1/R^2) and v = (R0 - R1) /
+    t_shrink the boom's speed (R / tau): berries swept over a depth ~R0 per unit
+    length of boom, each dragged at v (unit drag coefficient in these units),
+    against the boom's force per berry, capped at B sqrt(Bo) (the tanh's
+    steepest slope). A dimensionless estimate, not a bound; 0 for a fixed boom.
+    On Fig. 5(b)'s schedule scaled to N berries (R0 = 40 sqrt(N / 300),
+    R1 = R0 / 2, t_shrink = 200; ``benchmarks/bench_boom_leak.py``) nobody
+    escaped at P = 0.0076 (N = 300), 0.076 (3000, and 1e4 with the boom 3.33x
+    slower: one berry), while 2.5 % did at P = 0.25 (1e4), 29 % at 0.76 (3e4)
+    and 74 % at 25 (1e6): :data:`LEAK_RATIO` = 0.1 lies between.
+    """
+    if boom.final is None:
+        return 0.0
+    speed = (boom.radius - boom.r1) / boom.t_shrink
+    return float(n * speed / (np.pi * boom.radius * model.B * model.s)) if model.B > 0 else float("inf")

@@ -185,6 +185,7 @@ def run(args: argparse.Namespace) -> int:
     steps = [_time_step(args, model, x0) for model in models]
     for model, dt in zip(models, steps):  # every point checked before the first runs
         _check_work(args, x0, model, dt)
+        _warn_boom_drag(len(x0), boom, model)
     engine = _run_lammps if args.engine == "lammps" else _run_native
     for k, (model, dt, folder) in enumerate(zip(models, steps, outs)):
         if grid and not args.quiet:
@@ -218,6 +219,25 @@ def _check_memory(n: int, frames: int) -> None:
         raise CranberryError(
             f"{n} berries{f' and {frames} saved frames' if frames else ''} need about "
             f"{need / 2**30:.3g} GiB, more than 80 % of this machine's {have / 2**30:.3g} GiB"
+        )
+
+
+def _warn_boom_drag(n: int, boom, model) -> None:
+    """Warn before the run when the shrinking boom is expected to let berries through
+    (:func:`models.aggregation.boom_drag_ratio` above LEAK_RATIO)."""
+    import warnings
+
+    from models.aggregation import LEAK_RATIO, boom_drag_ratio
+
+    p = boom_drag_ratio(n, boom, model)
+    if p > LEAK_RATIO:
+        warnings.warn(
+            f"the boom is expected to let berries through: {n} berries pushed at "
+            f"{(boom.radius - boom.r1) / boom.t_shrink:.3g} R/tau by a boom of B = {model.B:g} give a drag ratio "
+            f"{p:.3g} (> {LEAK_RATIO:g}: berries escaped on the paper's schedule from 0.25 on); a longer "
+            "--shrink-time or a larger --B holds them",
+            DataWarning,
+            stacklevel=2,
         )
 
 
