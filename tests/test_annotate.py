@@ -7,6 +7,7 @@ from pathlib import Path
 
 import av
 import numpy as np
+import pytest
 
 from pipeline._shared import annotate
 from pipeline._shared.annotate import AnnotatedVideo, KeptFrames, Marks, pick_frames, with_kept_frames
@@ -156,6 +157,7 @@ def _decoding_passes(monkeypatch) -> list[str]:
     return passes
 
 
+@pytest.mark.slow
 def test_a_rise_analysis_decodes_its_video_once(rise_scenes, tmp_path, monkeypatch):
     """`cranberry analyze` of a rise: the annotated video is drawn on the frames kept while tracking."""
     from pipeline.core.analysis import analyze
@@ -214,6 +216,7 @@ def test_a_failed_tracking_leaves_no_import_running_behind_the_caller(rise_scene
     assert done.is_set() and sys.getswitchinterval() == before
 
 
+@pytest.mark.slow
 def test_track_then_analyze_detections_decodes_the_video_once(rise_scenes, tmp_path, monkeypatch):
     """The workflow's two steps (`cranberry track`, then `analyze --detections`): the track step writes the kept
     frames losslessly beside the detections, the analysis draws the same annotated video on them without

@@ -28,6 +28,7 @@ def test_pixel_values_follow_the_picture(tmp_path):
     assert small.waterline == ((-0.25, 114.25), (479.25, 115.25))
 
 
+@pytest.mark.slow
 def test_a_photo_beyond_the_budget_is_measured_downscaled(tmp_path, monkeypatch):
     folder = render_float(tmp_path / "s", FloatSpec(seed=2))  # 960 x 400 = 384000 pixels
     full = analyze(folder, tmp_path / "full")
@@ -55,6 +56,7 @@ def test_a_photo_too_large_even_to_downscale_is_one_line(tmp_path, monkeypatch):
     assert not (tmp_path / "out" / "measurement.json").exists()
 
 
+@pytest.mark.slow
 def test_the_pile_scene_downscaled_keeps_its_angle(tmp_path, monkeypatch):
     from pipeline.kinds.pile.synth import PileSpec, render_pile
 

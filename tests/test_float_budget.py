@@ -89,6 +89,7 @@ def test_clean_picture_quotes_a_small_error_that_still_covers(tmp_path):
         assert abs(b["h_over_R"] - t["h_over_R"]) < 3.0 * b["h_over_R_err"], (b, t)
 
 
+@pytest.mark.slow
 def test_noisy_blurred_picture_quotes_more_and_covers(tmp_path):
     clean_scene = _scene(tmp_path / "clean")
     clean = measure(clean_scene, detect(clean_scene))

@@ -54,6 +54,7 @@ def _measured_against_truth(folder, out):
     return [(b, min(truth, key=lambda t: abs(t["x_px"] - b["x_px"]))) for b in m["berries"]]
 
 
+@pytest.mark.slow
 def test_crowded_synthetic_berries_with_raised_menisci_are_measured_within_their_errors(tmp_path):
     # four berries 1.6 capillary lengths apart, contact angle 50 deg (menisci raised 2.7-5.8 px), the
     # outer ones 25 px from the picture's sides: no column lies 2 l_c from every berry
@@ -76,6 +77,7 @@ def test_crowded_synthetic_berries_with_raised_menisci_are_measured_within_their
         assert b["h_over_R_level_err"] > 0.03  # the menisci's doubt is in the level's error
 
 
+@pytest.mark.slow
 def test_crowded_ray_traced_berries_are_measured(tmp_path):
     # POV-Ray float 50300 (camera 1 mm above the surface, four berries 49-66 px = 3.3-4.5 l_c apart, the
     # outer ones within 1.7 l_c of the tank's sides): refused before; two berries measured, within 0.005

@@ -20,6 +20,7 @@ def _as_heic(png, heic, exif=None, quality=90):
     Image.open(png).convert("RGB").save(heic, **kwargs)
 
 
+@pytest.mark.slow
 def test_a_heic_photo_is_measured_as_its_png(tmp_path):
     folder = render_float(tmp_path / "png", FloatSpec(seed=3))
     heic = tmp_path / "heic"

@@ -279,6 +279,7 @@ def test_heap_joins_a_rendered_berry_closer_than_its_radius(suffix, tmp_path):
         assert heap[130, int(round(x))] == joined, gap
 
 
+@pytest.mark.slow
 def test_outline_height_and_width_are_not_biased_low(tmp_path):
     """The half level of the redness lies inside the berries' edge (EDGE_INSET_PX at the top; the toes' ends are
     measured: detect.toe_insets) and the 5-px smoothing lowers the summit by 1/R: corrected, the height and the

@@ -132,6 +132,7 @@ def _rise_property(cranberry, rise_scene, tmp_path_factory, scale, extra):
     _analyze(cranberry, rise_scene, tmp_path_factory, {**scale, **extra})
 
 
+@pytest.mark.slow
 @settings(max_examples=2, **_SETTINGS)
 @given(scale=_scale, extra=_extra)
 @example(scale={"reference": {"a": [10, 10], "b": [10, 900], "length_m": 0.8}}, extra={})  # b below the frame
@@ -244,6 +245,7 @@ def test_float_analyze_exits_0_or_2_with_one_line_more(cranberry, float_scene, t
     _analyze(cranberry, float_scene, tmp_path_factory, {**scale, **extra})
 
 
+@pytest.mark.slow
 @settings(max_examples=1, **_SETTINGS)
 @given(scale=_cluster_scale, extra=_cluster_extra)
 @example(scale={"px_per_m": 1125.0}, extra={"boom_radius_m": 0.0005})  # a boom smaller than a berry: ValueError

@@ -78,6 +78,7 @@ def test_a_caliper_radius_is_off_the_scale_and_v_T_on_the_berry_scale_has_none(r
     )
 
 
+@pytest.mark.slow
 def test_float_radius_carries_the_scale_and_h_over_R_does_not(tmp_path):
     scene = load_scene(VIDEOS / "float-photo")
     detections = track(scene, tmp_path)
@@ -160,6 +161,7 @@ def terminal_tracked(tmp_path_factory):
     return scene, track(scene, tmp_path_factory.mktemp("terminal"))
 
 
+@pytest.mark.slow
 def test_a_terminal_start_density_and_tau_carry_v_T_R_and_the_scale(terminal_tracked, tmp_path):
     """At the assumed c_D (terminal from the first frame), 1 - rho = 3 c_D v_T^2 / (8 g R) and tau_s =
     v_T (rho + 1/2) / ((1 - rho) g) carry v_T's and R's own errors besides c_D's spread, and the scale once

@@ -89,6 +89,7 @@ def test_no_berry_in_view(cranberry, scene, tmp_path):
     assert_cli_error(cranberry, scene, tmp_path, "rise.mp4", "no berry found")
 
 
+@pytest.mark.slow
 def test_berry_leaving_the_frame(cranberry, tmp_path):
     from pipeline.kinds.rise.synth import RiseSpec, render_rise
 
@@ -204,6 +205,7 @@ def test_frame_rate_eight_times_too_high_is_an_impossible_rise(cranberry, scene,
     )
 
 
+@pytest.mark.slow
 def test_implausible_scale_is_warned_about(cranberry, scene, tmp_path):
     """A scale 10 times too small gives a 6-7 cm berry: measured, with a warning naming the scale."""
     import json
@@ -223,6 +225,7 @@ def test_implausible_scale_is_warned_about(cranberry, scene, tmp_path):
     ), m["warnings"]
 
 
+@pytest.mark.slow
 def test_a_terminal_start_too_fast_for_the_assumed_drag_is_one_line(cranberry, rise_scenes, tmp_path):
     """Terminal from the first frame, a caliper radius and a scale that makes v_T too fast for the berry at
     the assumed c_D (1 - rho = 3 c_D v_T^2 / (8 g R) > 1): one line naming the scale, not a ValueError."""
