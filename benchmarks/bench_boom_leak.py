@@ -51,11 +51,12 @@ def leak_row(n: int, shrink_scale: float = 1.0, seed: int = 1) -> dict:
     t_shrink = FIG5B["shrink_time"] * shrink_scale
     x0 = place_berries(n, r0, seed=seed)
     start = time.perf_counter()
-    res = simulate(x0, t_shrink, Boom(r0, r1, t_shrink), Model(), observe_every=t_shrink / 8)
+    boom = Boom(r0, r1, t_shrink)
+    res = simulate(x0, t_shrink, boom, Model(), observe_every=t_shrink / 8)
     row = {
         "n": n,
         "shrink_scale": shrink_scale,
-        "boom_speed_R_per_tau": (r0 - r1) / t_shrink,
+        "boom_speed_R_per_tau": boom.speed,
         "R0": r0,
         "R1": r1,
     }

@@ -239,6 +239,11 @@ class Boom:
         """R_conf(t)."""
         return self.radius + (self.r1 - self.radius) * np.minimum(np.asarray(t, dtype=float) / self.t_shrink, 1.0)
 
+    @property
+    def speed(self) -> float:
+        """Shrink speed (R0 - R1) / t_shrink (R / tau; 0 for a fixed boom)."""
+        return float((self.radius - self.r1) / self.t_shrink)
+
     def fixed_after(self, t: float) -> bool:
         """Whether R_conf no longer changes from time ``t`` on."""
         return self.r1 == self.radius or t >= self.t_shrink
@@ -264,5 +269,4 @@ def boom_drag_ratio(n: int, boom: Boom, model: Model) -> float:
     """
     if boom.final is None:
         return 0.0
-    speed = (boom.radius - boom.r1) / boom.t_shrink
-    return float(n * speed / (np.pi * boom.radius * model.B * model.s)) if model.B > 0 else float("inf")
+    return float(n * boom.speed / (np.pi * boom.radius * model.B * model.s)) if model.B > 0 else float("inf")

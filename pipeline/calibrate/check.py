@@ -22,7 +22,7 @@ import numpy as np
 
 from models.constants import PLAUSIBLE_RADIUS_M
 from pipeline._shared.camera import VideoWriter
-from pipeline.core.downscale import downscaled_scene, whole_factor
+from pipeline.core.downscale import downscaled_scene, full_point, whole_factor
 from pipeline.core.errors import CranberryError
 from pipeline.core.scene import Scene
 from pipeline.kinds import get_kind
@@ -149,15 +149,14 @@ def check(scene: Scene, frames: list[tuple[np.ndarray, float]], name: str) -> di
 
 def _enlarged(shape: dict, k: int) -> dict:
     """A shape drawn on a picture downscaled by ``k``, in the full picture's pixels (centres at integers)."""
-    up = lambda p: [(float(c) + 0.5) * k - 0.5 for c in p]  # noqa: E731
     out = dict(shape)
     if "x" in out:
-        out["x"], out["y"] = up([out["x"], out["y"]])
+        out["x"], out["y"] = full_point([out["x"], out["y"]], k)
     if "r" in out:
         out["r"] = float(out["r"]) * k
     for key in ("a", "b"):
         if key in out:
-            out[key] = up(out[key])
+            out[key] = full_point(out[key], k)
     if "points" in out:
-        out["points"] = [up(p) for p in out["points"]]
+        out["points"] = [full_point(p, k) for p in out["points"]]
     return out

@@ -24,6 +24,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
+from pipeline.core import media
 from pipeline.core.errors import CranberryError
 from pipeline.core.scene import Scene
 
@@ -35,12 +36,10 @@ DOWNSCALED_NAME = "photo_downscaled.png"
 
 def photo_factor(scene: Scene) -> int:
     """The whole factor k (1: none) that brings the scene's photo within MAX_IMAGE_PIXELS, from its header."""
-    from pipeline.core import media
-
     if not scene.is_image:
         return 1
     size = media.image_header_size(scene.media)
-    if size is None or size[0] * size[1] <= media.MAX_IMAGE_PIXELS:
+    if size is None:
         return 1
     width, height = size
     if width * height > MAX_PHOTO_PIXELS:
@@ -54,14 +53,18 @@ def photo_factor(scene: Scene) -> int:
 
 def whole_factor(width: int, height: int) -> int:
     """The smallest whole k with (width x height) / k^2 within MAX_IMAGE_PIXELS (1 where it already is)."""
-    from pipeline.core import media
-
     n = width * height
     return 1 if n <= media.MAX_IMAGE_PIXELS else math.ceil(math.sqrt(n / media.MAX_IMAGE_PIXELS))
 
 
-def _point(p, k: int) -> tuple[float, float]:
-    return tuple((c + 0.5) / k - 0.5 for c in p)
+def reduced_point(p, k: int) -> tuple[float, float]:
+    """A point (px, pixel centres at integers) of the full picture in the picture downscaled by ``k``."""
+    return tuple((float(c) + 0.5) / k - 0.5 for c in p)
+
+
+def full_point(p, k: int) -> list[float]:
+    """A point of the picture downscaled by ``k`` in the full picture's pixels (the inverse of reduced_point)."""
+    return [(float(c) + 0.5) * k - 0.5 for c in p]
 
 
 def downscaled_scene(scene: Scene, k: int, media_path: Path) -> Scene:
@@ -77,8 +80,8 @@ def downscaled_scene(scene: Scene, k: int, media_path: Path) -> Scene:
         media=media_path,
         px_per_m=scene.px_per_m / k,
         roi=roi,
-        reference_points=tuple(_point(p, k) for p in scene.reference_points),
-        waterline=None if scene.waterline is None else tuple(_point(p, k) for p in scene.waterline),
+        reference_points=tuple(reduced_point(p, k) for p in scene.reference_points),
+        waterline=None if scene.waterline is None else tuple(reduced_point(p, k) for p in scene.waterline),
     )
 
 
@@ -86,7 +89,6 @@ def within_budget(scene: Scene, out_dir: Path) -> tuple[Scene, str | None]:
     """(the scene to analyse, the warning to report or None): a photo beyond the budget downscaled into ``out_dir``."""
     import cv2
 
-    from pipeline.core import media
     from pipeline.core.atomic import atomic_path
 
     k = photo_factor(scene)

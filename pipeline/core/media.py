@@ -160,7 +160,7 @@ class Media:
     def _probe(self) -> MediaInfo:
         if self.path.suffix.lower() in IMAGE_SUFFIXES:
             self._check_image_size()
-            img = self._read_image()
+            img = read_photo(self.path)
             return MediaInfo(self.path, img.shape[1], img.shape[0], 1, None, "image", 0, True)
         import av
 
@@ -205,14 +205,11 @@ class Media:
                 self.path,
             )
 
-    def _read_image(self) -> np.ndarray:
-        return read_photo(self.path)
-
     # -- iteration -------------------------------------------------------------
     def __iter__(self) -> Iterator[Frame]:
         if self.info.is_image:
             self.timestamps = [0.0]
-            yield Frame(0, 0.0, self._read_image())
+            yield Frame(0, 0.0, read_photo(self.path))
             return
         yield from self._video_frames()
         self._check_timing()

@@ -233,7 +233,7 @@ def _warn_boom_drag(n: int, boom, model) -> None:
     if p > LEAK_RATIO:
         warnings.warn(
             f"the boom is expected to let berries through: {n} berries pushed at "
-            f"{(boom.radius - boom.r1) / boom.t_shrink:.3g} R/tau by a boom of B = {model.B:g} give a drag ratio "
+            f"{boom.speed:.3g} R/tau by a boom of B = {model.B:g} give a drag ratio "
             f"{p:.3g} (> {LEAK_RATIO:g}: berries escaped on the paper's schedule from 0.25 on); a longer "
             "--shrink-time or a larger --B holds them",
             DataWarning,
@@ -449,8 +449,7 @@ def _warn_escaped(out, series, model, boom) -> None:
     if not np.any(out_share > 0):
         return
     first = float(series["t"][int(np.argmax(out_share > 0))])
-    speed = (boom.radius - boom.r1) / boom.t_shrink
-    shrink = f" shrinking at {speed:.3g} R/tau" if speed > 0 else ""
+    shrink = f" shrinking at {boom.speed:.3g} R/tau" if boom.speed > 0 else ""
     warnings.warn(
         f"{out}: {100 * out_share[-1]:.3g} % of the berries ended outside the boom (up to "
         f"{100 * out_share.max():.3g} %, first at t = {first:.4g} tau): the boom (B = {model.B:g}, peak force "

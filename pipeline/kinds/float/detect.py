@@ -1051,10 +1051,14 @@ def measure_frame(
 def _reach_columns(regions: list[np.ndarray], reach: float, w: int) -> np.ndarray:
     """Column mask of the regions' column spans widened by ``reach`` (px) at each side."""
     out = np.zeros(w, bool)
-    for region in regions:
-        cols = np.flatnonzero(region.any(axis=0))
-        out[max(int(cols.min() - reach), 0) : min(int(cols.max() + reach) + 1, w)] = True
+    for lo, hi in _spans(regions):
+        out[max(int(lo - reach), 0) : min(int(hi + reach) + 1, w)] = True
     return out
+
+
+def _spans(regions: list[np.ndarray]) -> list[tuple[int, int]]:
+    """(first, last) image column of each region."""
+    return [tuple(np.flatnonzero(region.any(axis=0))[[0, -1]]) for region in regions]
 
 
 def crowded_columns(regions: list[np.ndarray], ell_px: float, w: int, where) -> tuple[np.ndarray, float]:
@@ -1081,7 +1085,7 @@ def crowded_columns(regions: list[np.ndarray], ell_px: float, w: int, where) -> 
         If fewer than MIN_CLEAN_COLUMNS columns lie that far from every berry.
     """
     x = np.arange(w, dtype=float)
-    spans = [np.flatnonzero(region.any(axis=0))[[0, -1]] for region in regions]
+    spans = _spans(regions)
     dist = np.array([np.maximum(np.maximum(lo - x, x - hi), 0.0) for lo, hi in spans]).reshape(-1, w)
     nearest = dist.min(axis=0) if len(spans) else np.full(w, np.inf)
     wall = max(1, int(WALL_FRACTION * w))

@@ -280,6 +280,13 @@ def _lowest_row_near(mask: np.ndarray, column: int) -> int:
     return int(np.flatnonzero(mask[:, lo:hi].any(axis=1)).max())
 
 
+def _below_toes(edge: tuple, x_c: float, columns: tuple[int, int], toes: list[float]) -> float:
+    """How far (px) the edge line (slope, y at column ``x_c``, ...) lies below both toes: the lesser, over the
+    toes' outermost ``columns``, of its row there minus the toe's lowest pixel edge (``toes``)."""
+    slope, y_c = edge[0], edge[1]
+    return min(y_c + slope * (c - x_c) - t for c, t in zip(columns, toes))
+
+
 def _foot(mask: np.ndarray, weight: np.ndarray, side: int) -> float:
     """How far (px) past the outer edge of the heap's outermost column on ``side`` a foot below half weight
     reaches; -inf without one.
@@ -632,9 +639,7 @@ def base_line(rgb: np.ndarray, mask: np.ndarray, weight: np.ndarray) -> tuple[fl
         centre = (support[0], support[1] + shift * wide)
         for feature in features:
             edge = _plate_edge(feature, where, centre, reach * wide, SEARCH_SD * slope_err, x_c, (x_lo, x_hi))
-            if edge is not None and min(edge[1] + edge[0] * (c - x_c) - t for c, t in zip((x_lo, x_hi), toes)) > (
-                FRONT_RIM * wide
-            ):
+            if edge is not None and _below_toes(edge, x_c, (x_lo, x_hi), toes) > FRONT_RIM * wide:
                 front, edge = front or edge, None  # the plate's front rim, below the heap's front foot?
             if edge is not None:
                 break
