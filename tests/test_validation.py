@@ -93,7 +93,8 @@ def test_float_level_camera_through_the_glass(floats):
     m = _analyze(level, base / "out-level")
     errors = _berry_errors(m, truth)
     assert len(errors) == len(truth["berries"]) == len(m["berries"]), m["warnings"]
-    assert any("not a berry: its cap stands" in w for w in m["regions_left_out"])  # the rulers: no warning
+    # the hanging rulers: left out (no warning), their red ending far above the water or their "cap" too tall
+    assert any(("not a berry: its red ends" in w or "not a berry: its cap stands" in w) for w in m["regions_left_out"])
     assert not any("not a berry" in w for w in m["warnings"])
     assert m["h_over_R_mean"] == pytest.approx(truth["h_over_R_mean"], abs=0.1)
     assert all(abs(e) < 0.03 and abs(z) < 3 for e, z in errors), errors

@@ -203,6 +203,35 @@ EDGE_SHIFT_RMS = 1.0
 EDGE_SHIFT_MIN_PX = 0.1
 #: the submerged bottom lies at least this many R below the level (else it is the waterline's edge)
 MIN_BOTTOM_DEPTH_R = 0.2
+#: the submerged berry's top (:func:`submerged_top`): the surface cuts the berry seen through the front glass
+#: along a straight line, the front waterline with the camera level or above the surface, the level at the
+#: berry itself with it below (total internal reflection hides what lies above). Its redness contrast over the
+#: band above it at least MIN_BODY_REDNESS, in at least TOP_MIN_COLUMNS central columns whose tops spread by at
+#: most TOP_SPREAD_PX (a straight cut), below at least TOP_GAP_ROWS rows of no red
+MIN_BODY_REDNESS = 8.0
+TOP_MIN_COLUMNS = 3
+TOP_SPREAD_PX = 2.0
+TOP_GAP_ROWS = 2
+#: a floating berry's red region reaches down to the surface band, or to a meniscus (at most sqrt(2) capillary
+#: lengths up a berry or the glass): one ending more than HIDDEN_MAX times the taller of the two above the
+#: waterline is something else red above the water (a ruler or label turned red by a warm white balance)
+HIDDEN_MAX = 1.5
+#: a submerged top more than BODY_ABOVE_PX above the waterline found: the camera is below the surface and the
+#: top is the level at the berry, within hypot(TOP_EDGE_PX, TOP_OFFSET_REL x its height above the waterline)
+#: (the front half of the berry's contact line and the glass's magnification about the optical axis both
+#: project off the level in proportion to the camera's angle below the surface, as that height does; set on
+#: the ray-traced floor seeds 60000+: tops 1.8 px above to 0.6 px below the level at heights 2-5 px)
+BODY_ABOVE_PX = 1.5
+#: ... and at most this fraction of the surface band above it (the level at any berry lies within the band, the
+#: waterline found near its lower edge: 2-5 px of 20-22 px bands on the ray-traced seeds); farther is no berry's
+BODY_ABOVE_MAX_BAND = 0.5
+TOP_EDGE_PX, TOP_OFFSET_REL = 0.5, 0.3
+#: a submerged top more than BODY_BELOW_L capillary lengths (at least BODY_BELOW_MIN_PX) below the waterline
+#: found: that waterline is the top of a band whose lower edge was missed (a camera above the surface, whose
+#: front waterline cuts the berry there; with the camera level the top lies 0-3 px below it on the ray-traced
+#: seeds); the level is taken at the top, uncertain by OFF_LEVEL_ERR_BAND of the band down to it
+BODY_BELOW_L, BODY_BELOW_MIN_PX = 0.3, 4.0
+CUT_NOTE = "its level taken where the surface cuts it seen through the water, "
 ARC_FULL_DEG, ARC_NONE_DEG = 60.0, 180.0
 #: the sources of a berry's h/R variance (:class:`BerryFit` ``terms``): the outline points' scatter (circle fit),
 #: the level's error, the outline's common shift at the top (in h) and through a short arc's R
@@ -664,6 +693,7 @@ class BerryFit:
     # vertical extent, combined with the cap's circle within the berry's shape
     radius_vertical_err_px: float  # its error, the one h/R carries (NaN with it)
     terms: dict[str, float]  # h/R's variance by source (:data:`BUDGET_TERMS`), summing to h_over_R_err^2
+    level_note: str = ""  # where the level at the berry is not the waterline found (:func:`_level_at_berry`)
 
 
 def camera_off_level(line: Waterline, ell_px: float) -> bool:
@@ -749,6 +779,48 @@ def submerged_bottom(img: np.ndarray, cx: float, half_width: float, y_line: floa
     return float(np.max(bottoms))
 
 
+def submerged_top(img: np.ndarray, cx: float, half_width: float, y_from: float, y_to: float) -> float | None:
+    """The top (y px) of the berry seen through the water below a band without red, or None where none is seen.
+
+    In the columns within BOTTOM_COLUMNS_R of the visible cap's half-width
+    ``half_width`` of ``cx``, on the redness (:func:`_redness_map`) of the rows
+    ``y_from`` (below the cap seen in the air) to ``y_to`` (inside the
+    submerged berry): per column, the first row from the top where the redness
+    rises past half way from the band's (10th percentile) to the berry's
+    (90th percentile of the lower half) and stays there for three rows, after
+    at least TOP_GAP_ROWS rows below half way; its sub-pixel half-way crossing.
+    The median over the columns is returned when at least TOP_MIN_COLUMNS (and
+    half of them) have one, with contrast MIN_BODY_REDNESS, and they lie on a
+    straight cut (spread TOP_SPREAD_PX): the surface's, not the berry's round outline.
+    """
+    h, w = img.shape[:2]
+    x0 = max(int(round(cx - BOTTOM_COLUMNS_R * half_width)), 0)
+    x1 = min(int(round(cx + BOTTOM_COLUMNS_R * half_width)) + 1, w)
+    y0, y1 = max(int(math.ceil(y_from)), 0), min(int(y_to) + 1, h)
+    if x1 - x0 < TOP_MIN_COLUMNS or y1 - y0 < 2 * TOP_GAP_ROWS + 8:
+        return None
+    q = _redness_map(img[y0:y1, max(x0 - 2, 0) : x1 + 2])[:, x0 - max(x0 - 2, 0) :][:, : x1 - x0]
+    tops = []
+    for p in q.T:
+        gap, body = float(np.percentile(p, 10)), float(np.percentile(p[p.size // 2 :], 90))
+        if body - gap < MIN_BODY_REDNESS:
+            continue
+        half = 0.5 * (gap + body)
+        up = p >= half
+        run = up[:-2] & up[1:-1] & up[2:]
+        below = np.cumsum(~up)
+        j = next((int(i) for i in np.flatnonzero(run) if i > 0 and below[i - 1] >= TOP_GAP_ROWS), None)
+        if j is None:
+            continue
+        # the crossing half way between the levels just above and just below it (the berry's redness varies)
+        half = 0.5 * (float(np.median(p[max(j - 4, 0) : j])) + float(np.median(p[j + 1 : j + 4])))
+        k = next((i for i in range(max(j - 2, 1), min(j + 3, p.size)) if p[i] >= half), j)
+        tops.append(y0 + k - 1 + (half - p[k - 1]) / max(p[k] - p[k - 1], 1e-6))
+    if len(tops) < max(TOP_MIN_COLUMNS, 0.5 * (x1 - x0)) or np.ptp(tops) > TOP_SPREAD_PX:
+        return None
+    return float(np.median(tops))
+
+
 def edge_shift_px(rms_px):
     """The outline's common shift (px) at a cap's top: hypot(EDGE_SHIFT_RMS rms_px, EDGE_SHIFT_MIN_PX), rms_px
     the circle fit's rms residual (a number or an array)."""
@@ -820,6 +892,49 @@ def convex_excess(h: float, r: float, r_err: float) -> float:
     return math.sqrt(max(wide**2 - lin**2, 0.0))
 
 
+def _level_at_berry(img, region, cx, half_width, r, y_line, wl_err, line: Waterline, ell_px: float):
+    """The level at a berry (px), its error and a note (empty where the waterline found stands): checked
+    against the top of the berry seen through the water (:func:`submerged_top`), where the surface cuts it.
+
+    That top lies on the front waterline with the camera level or above the
+    surface (0-3 px below the waterline found, on the ray-traced seeds), and
+    on the level at the berry with it below (total internal reflection hides
+    the rest). A top more than BODY_ABOVE_PX (at most BODY_ABOVE_MAX_BAND of
+    the surface band) above the waterline found is the level at the berry,
+    seen from below: within hypot(TOP_EDGE_PX, TOP_OFFSET_REL d) of it, d its
+    height above the waterline. A top more than BODY_BELOW_L capillary lengths
+    (at least BODY_BELOW_MIN_PX; at most HIDDEN_MAX times the band or a
+    meniscus) below it: the waterline found is the top of a band whose lower
+    edge was missed; the level is taken at the top, uncertain by
+    OFF_LEVEL_ERR_BAND of the band down to it (a camera above the surface
+    sees the berry's level inside it). Elsewhere the waterline found stands.
+    """
+    cols = np.abs(np.arange(img.shape[1]) - cx) <= BOTTOM_COLUMNS_R * half_width
+    rows = np.flatnonzero(region[:, cols].any(axis=1))
+    if rows.size == 0:
+        return y_line, wl_err, ""
+    top = submerged_top(img, cx, half_width, rows.max() + 1.0, y_line + 0.8 * r)
+    if top is None:
+        return y_line, wl_err, ""
+    d = top - y_line
+    if d < -BODY_ABOVE_PX and -d <= BODY_ABOVE_MAX_BAND * line.surface_band_px:
+        err = math.hypot(TOP_EDGE_PX, TOP_OFFSET_REL * d)
+        note = f"{-d:.1f} px above the waterline found (+- {err:.1f} px): the camera is below the surface"
+        return top, err, CUT_NOTE + note
+    if (
+        max(BODY_BELOW_L * ell_px, BODY_BELOW_MIN_PX)
+        < d
+        <= HIDDEN_MAX * max(line.surface_band_px, math.sqrt(2.0) * ell_px)
+    ):
+        err = math.hypot(line.err(cx), OFF_LEVEL_ERR_BAND * (line.surface_band_px + d))
+        note = (
+            f"{d:.1f} px below the waterline found (+- {err:.1f} px): the surface is seen as a band down to there "
+            "(camera above the surface?)"
+        )
+        return top, err, CUT_NOTE + note
+    return y_line, wl_err, ""
+
+
 def fit_berry(
     img, region: np.ndarray, line: Waterline, noise: float, ell_px: float, clean: np.ndarray
 ) -> BerryFit | str:
@@ -848,6 +963,12 @@ def fit_berry(
     # the red region ends this far above the level (px, beyond the 1 px the region's mask leaves): a band in
     # front of the berry (the surface seen from just above, a meniscus on the glass) hides its outline there
     hidden = float(line.y(xs[ys == ys.max()].mean())) - 1.0 - (ys.max() + 0.5)
+    reach = HIDDEN_MAX * max(line.surface_band_px, math.sqrt(2.0) * ell_px)
+    if hidden > reach:
+        return (
+            f"{NOT_A_BERRY}: its red ends {hidden:.0f} px above the waterline, higher than the surface band or a "
+            f"meniscus could hide a floating berry ({reach:.0f} px; something red above the water, e.g. a ruler)"
+        )
     circle = start
     for _ in range(8):
         # rays down to the smallest band, so that the meniscus (outside not air) is seen every time
@@ -893,6 +1014,7 @@ def fit_berry(
     y_line = float(line.y(cx))
     # off level, the level at the berry lies somewhere in the surface band
     wl_err = math.hypot(line.err(cx), off_level_err_px(line.surface_band_px, ell_px))
+    y_line, wl_err, level_note = _level_at_berry(img, region, cx, half_width, r, y_line, wl_err, line, ell_px)
     dist = (cy - y_line) * cosb  # centre below the level (px)
     h_px = r - dist
     hr = h_px / r
@@ -1001,6 +1123,7 @@ def fit_berry(
         r_vert,
         r_vert_err,
         terms,
+        level_note,
     )
 
 
@@ -1225,6 +1348,8 @@ def detect(scene: Scene, progress: bool = False) -> Detections:
                 else (math.nan, math.nan, math.nan, "")
             )
             x = fit.x_px + x_off
+            if fit.level_note and frame.index == 0:
+                warnings.append(f"the berry at x = {x:.0f} px: {fit.level_note}")
             if not refs or frame.index == 0:
                 refs.append(x)
                 berry = len(refs) - 1

@@ -1,0 +1,86 @@
+"""The level at a float berry checked against where the surface cuts the berry seen through the water.
+
+With the camera below the surface the submerged berry's straight top is the level at the berry itself (total
+internal reflection hides what lies above it); the front waterline found lies 2-5 px lower there (issue 13:
+ray-traced cameras 1 cm below had h/R errors of 0.11-0.14 from a quarter of the surface band). A phone's
+look (``benchmarks/bench_phone_look.py``: tone curve, warm white balance, vignetting, noise, denoising,
+sharpening, JPEG 70) hid the lower edge of a camera-above band in ray-traced scene 50013: the band's top was
+taken for the level, h/R = 0.853 +- 0.014 for a true 1.200 (z -24.5)."""
+
+import json
+
+import numpy as np
+import pytest
+
+from pipeline.core.analysis import analyze
+from pipeline.kinds.float.detect import submerged_top
+from tests.helpers import ROOT
+
+DATA = ROOT / "tests" / "data"
+RED, BAND, WATER = (170.0, 40.0, 50.0), (150.0, 200.0, 230.0), (190.0, 215.0, 225.0)
+
+
+def _cut_berry(top_edge: float | None, h: int = 100, w: int = 80) -> np.ndarray:
+    """RGB picture: a red cap (rows 10-39) above a band without red (40 on), the berry's red body below
+    ``top_edge`` (rows, continuous; the pixel rows it crosses are partly covered), or none."""
+    img = np.empty((h, w, 3), np.float32)
+    img[:] = WATER
+    img[:40, :] = BAND
+    img[10:40, 20:60] = RED
+    if top_edge is not None:
+        rows = np.arange(h, dtype=np.float32)
+        cover = np.clip(rows + 0.5 - top_edge, 0.0, 1.0)[:, None]  # of each pixel row [i - 0.5, i + 0.5]
+        body = cover * np.array(RED) + (1 - cover) * np.array(BAND)
+        img[40:, 20:60] = body[40:, None, :]
+    return img
+
+
+@pytest.mark.parametrize("edge", [52.0, 55.3, 58.7])
+def test_the_straight_top_of_the_submerged_berry_is_found_to_a_fraction_of_a_pixel(edge):
+    top = submerged_top(_cut_berry(edge), cx=40.0, half_width=20.0, y_from=40.0, y_to=90.0)
+    assert top == pytest.approx(edge, abs=0.3)
+
+
+def test_without_a_band_between_cap_and_body_no_top_is_claimed():
+    img = _cut_berry(None)
+    img[40:, 20:60] = RED  # the berry red from the cap down: nothing cuts it
+    assert submerged_top(img, cx=40.0, half_width=20.0, y_from=40.0, y_to=90.0) is None
+    assert submerged_top(_cut_berry(None), cx=40.0, half_width=20.0, y_from=40.0, y_to=90.0) is None  # no body
+
+
+def _check(folder, out):
+    m = analyze(folder, out)
+    truth = json.loads((folder / "truth.json").read_text())["berries"]
+    pairs = [(b, min(truth, key=lambda t: abs(t["x_px"] - b["x_px"]))) for b in m["berries"]]
+    return m, pairs
+
+
+@pytest.mark.slow
+def test_a_camera_below_the_surface_gets_the_level_where_the_surface_cuts_each_berry(tmp_path):
+    m, pairs = _check(DATA / "float-rt-60008", tmp_path)  # POV-Ray, camera 1 cm below the surface, 4 berries
+    assert len(pairs) == 4
+    for b, t in pairs:
+        assert abs(b["waterline_y_px"] - t["waterline_y_px_at_berry"]) < 2.0  # the waterline found: 3.0-3.8 px low
+        assert b["h_over_R_err"] < 0.06  # 0.11-0.14 from a quarter of the 22 px band before
+        assert abs(b["h_over_R"] - t["h_over_R"]) < 2.0 * b["h_over_R_err"]
+    assert sum("the camera is below the surface" in w for w in m["warnings"]) == 4
+
+
+@pytest.mark.slow
+def test_a_band_whose_lower_edge_is_missed_leaves_the_level_at_the_cut_with_the_band_as_its_doubt(tmp_path):
+    m, pairs = _check(DATA / "float-rt-50013-phone", tmp_path)
+    assert pairs
+    for b, t in pairs:
+        assert abs(b["h_over_R"] - t["h_over_R"]) < 2.0 * b["h_over_R_err"]
+    assert any("camera above the surface?" in w for w in m["warnings"])
+
+
+@pytest.mark.slow
+def test_something_red_high_above_the_water_is_no_berry(tmp_path):
+    # the phone's look (warm white balance) turned ray-traced scene 50000's beige ruler red enough: a fifth
+    # "berry" at x = 598 px, h/R = 14.8 +- 7.4 (a short arc: the whole-sphere test could not refuse it)
+    m, pairs = _check(DATA / "float-rt-50000-look", tmp_path)
+    assert m["n_berries"] == 4
+    assert any("red ends" in r for r in m["regions_left_out"])
+    for b, t in pairs:
+        assert abs(b["h_over_R"] - t["h_over_R"]) < 2.0 * b["h_over_R_err"]
