@@ -84,3 +84,27 @@ def test_something_red_high_above_the_water_is_no_berry(tmp_path):
     assert any("red ends" in r for r in m["regions_left_out"])
     for b, t in pairs:
         assert abs(b["h_over_R"] - t["h_over_R"]) < 2.0 * b["h_over_R_err"]
+
+
+@pytest.mark.slow
+def test_a_berry_without_its_own_cut_takes_the_others_shift_of_the_missed_band(tmp_path):
+    # ray-traced 50004 (camera 2 cm above) through the phone's look: the waterline found is the band's top;
+    # three berries show their cut 14-15 px lower, the fourth (x = 501 px) none of its own: it gave
+    # h/R 0.342 +- 0.081 for a true 0.621 (z -3.4), its level 10 px high with a 2.7 px error
+    m, pairs = _check(DATA / "float-rt-50004-look", tmp_path)
+    assert len(pairs) == 4
+    for b, t in pairs:
+        assert abs(b["h_over_R"] - t["h_over_R"]) < 2.0 * b["h_over_R_err"]
+    assert any("where the surface cuts the other berries" in w for w in m["warnings"])
+
+
+@pytest.mark.slow
+def test_where_air_and_water_look_alike_the_cap_is_not_taken_for_a_meniscus(tmp_path):
+    # ray-traced 50016 (camera level, clear water before a cream backdrop: air and water 8 levels apart)
+    # through the phone's look: every outline point of the berry at x = 422 px seemed wet (its outside nearer
+    # the water's colour than the air's, sampled 20 px higher), and no berry was measured
+    m, pairs = _check(DATA / "float-rt-50016-look", tmp_path)
+    assert [round(b["x_px"] / 10) for b, _ in pairs] == [42]  # the other berry's cap hides behind the band
+    ((b, t),) = pairs
+    assert b["h_over_R_err"] < 0.03
+    assert abs(b["h_over_R"] - t["h_over_R"]) < 2.0 * b["h_over_R_err"]

@@ -150,6 +150,9 @@ MIN_POINTS = 8
 R_WARN_REL = 0.05
 #: rays within this angle of straight up see the air above a berry (its local air colour), degrees
 TOP_AIR_DEG = 40.0
+#: air and water colours closer than this many times the air's own scatter outside a berry's outline cannot
+#: be told apart there (a white backdrop over clear water, a phone's tone curve and vignetting)
+AIR_WATER_SCATTER = 4.0
 #: level uncertainty, as a fraction of the surface band's height, when the camera is above or below the surface
 OFF_LEVEL_ERR_BAND = 0.25
 #: the tallest band (capillary lengths) that a camera level with the surface sees between air and water (the
@@ -232,6 +235,8 @@ TOP_EDGE_PX, TOP_OFFSET_REL = 0.5, 0.3
 #: seeds); the level is taken at the top, uncertain by OFF_LEVEL_ERR_BAND of the band down to it
 BODY_BELOW_L, BODY_BELOW_MIN_PX = 0.3, 4.0
 CUT_NOTE = "its level taken where the surface cuts it seen through the water, "
+MISSED_NOTE = "the surface is seen as a band down to there (camera above the surface?)"
+SQRT2 = math.sqrt(2.0)
 ARC_FULL_DEG, ARC_NONE_DEG = 60.0, 180.0
 #: the sources of a berry's h/R variance (:class:`BerryFit` ``terms``): the outline points' scatter (circle fit),
 #: the level's error, the outline's common shift at the top (in h) and through a short arc's R
@@ -664,11 +669,24 @@ def _edge_points(img, circle, line: Waterline, band_px: float, noise: float):
     air_c, water_c = line.air_rgb[col], line.water_rgb[col]
     to_air = np.linalg.norm(col_out - air_c, axis=1)
     top = good & (-uy > math.cos(math.radians(TOP_AIR_DEG)))
+    # the air's own scatter outside the outline (noise, a codec's chroma, light falling off): the median distance
+    # of the top rays' outsides from their median, else that of the pixel noise over the window
+    scatter = math.sqrt(3.0) * noise
     if top.sum() >= 5:
-        to_air = np.minimum(to_air, np.linalg.norm(col_out - np.median(col_out[top], axis=0), axis=1))
+        from_top = np.linalg.norm(col_out - np.median(col_out[top], axis=0), axis=1)
+        to_air = np.minimum(to_air, from_top)
+        scatter = max(scatter, float(np.median(from_top[top])))
     to_water = np.linalg.norm(col_out - water_c, axis=1)
     scale = np.linalg.norm(air_c - water_c, axis=1)
-    wet = (to_air > to_water) | (to_air > 0.5 * scale) | (to_air > 0.5 * contrast)
+    # where air and water differ by less than AIR_WATER_SCATTER times that scatter, colour cannot tell them
+    # apart: there an outside is no air where it differs from the air by half that many scatters (the glass
+    # meniscus's band), or by half the outline's contrast
+    told = scale > AIR_WATER_SCATTER * scatter
+    wet = (
+        (told & (to_air > to_water))
+        | (to_air > 0.5 * np.maximum(scale, AIR_WATER_SCATTER * scatter))
+        | (to_air > 0.5 * contrast)
+    )
     return ex[good], ey[good], wet[good], int((~inside & up_ok).sum())
 
 
@@ -693,7 +711,7 @@ class BerryFit:
     # vertical extent, combined with the cap's circle within the berry's shape
     radius_vertical_err_px: float  # its error, the one h/R carries (NaN with it)
     terms: dict[str, float]  # h/R's variance by source (:data:`BUDGET_TERMS`), summing to h_over_R_err^2
-    level_note: str = ""  # where the level at the berry is not the waterline found (:func:`_level_at_berry`)
+    level: Level | None = None  # how the level at the berry was found (:func:`_level_at_berry`)
 
 
 def camera_off_level(line: Waterline, ell_px: float) -> bool:
@@ -892,9 +910,30 @@ def convex_excess(h: float, r: float, r_err: float) -> float:
     return math.sqrt(max(wide**2 - lin**2, 0.0))
 
 
-def _level_at_berry(img, region, cx, half_width, r, y_line, wl_err, line: Waterline, ell_px: float):
-    """The level at a berry (px), its error and a note (empty where the waterline found stands): checked
-    against the top of the berry seen through the water (:func:`submerged_top`), where the surface cuts it.
+@dataclass
+class Level:
+    """The level at one berry (px), its error (px), how it was found (``kind``: "" the waterline found,
+    "below" the cut of a camera below the surface, "missed" a cut below a band whose lower edge the
+    waterline missed, "others" that shift from the other berries' cuts), the cut's offset from the waterline
+    found (px, NaN without a cut) and a note for the warnings (empty for the waterline found)."""
+
+    y: float
+    err: float
+    kind: str = ""
+    shift_px: float = math.nan
+    note: str = ""
+
+
+def _missed_level(y_line: float, shift: float, line: Waterline, cx: float) -> tuple[float, float]:
+    """The level ``shift`` px below the waterline found, uncertain by OFF_LEVEL_ERR_BAND of the band down to it."""
+    return y_line + shift, math.hypot(line.err(cx), OFF_LEVEL_ERR_BAND * (line.surface_band_px + shift))
+
+
+def _level_at_berry(
+    img, region, cx, half_width, r, y_line, wl_err, line: Waterline, ell_px: float, missed_px: float | None = None
+) -> Level:
+    """The level at a berry, checked against the top of the berry seen through the water
+    (:func:`submerged_top`), where the surface cuts it.
 
     That top lies on the front waterline with the camera level or above the
     surface (0-3 px below the waterline found, on the ray-traced seeds), and
@@ -907,39 +946,44 @@ def _level_at_berry(img, region, cx, half_width, r, y_line, wl_err, line: Waterl
     meniscus) below it: the waterline found is the top of a band whose lower
     edge was missed; the level is taken at the top, uncertain by
     OFF_LEVEL_ERR_BAND of the band down to it (a camera above the surface
-    sees the berry's level inside it). Elsewhere the waterline found stands.
+    sees the berry's level inside it). ``missed_px``: the other berries'
+    cuts say so (their median shift), for a berry whose own cut is not seen.
+    Elsewhere the waterline found stands.
     """
     cols = np.abs(np.arange(img.shape[1]) - cx) <= BOTTOM_COLUMNS_R * half_width
     rows = np.flatnonzero(region[:, cols].any(axis=1))
-    if rows.size == 0:
-        return y_line, wl_err, ""
-    top = submerged_top(img, cx, half_width, rows.max() + 1.0, y_line + 0.8 * r)
-    if top is None:
-        return y_line, wl_err, ""
-    d = top - y_line
+    top = submerged_top(img, cx, half_width, rows.max() + 1.0, y_line + 0.8 * r) if rows.size else None
+    d = math.nan if top is None else top - y_line
     if d < -BODY_ABOVE_PX and -d <= BODY_ABOVE_MAX_BAND * line.surface_band_px:
         err = math.hypot(TOP_EDGE_PX, TOP_OFFSET_REL * d)
         note = f"{-d:.1f} px above the waterline found (+- {err:.1f} px): the camera is below the surface"
-        return top, err, CUT_NOTE + note
-    if (
-        max(BODY_BELOW_L * ell_px, BODY_BELOW_MIN_PX)
-        < d
-        <= HIDDEN_MAX * max(line.surface_band_px, math.sqrt(2.0) * ell_px)
-    ):
-        err = math.hypot(line.err(cx), OFF_LEVEL_ERR_BAND * (line.surface_band_px + d))
+        return Level(top, err, "below", d, CUT_NOTE + note)
+    if max(BODY_BELOW_L * ell_px, BODY_BELOW_MIN_PX) < d <= HIDDEN_MAX * max(line.surface_band_px, SQRT2 * ell_px):
+        y, err = _missed_level(y_line, d, line, cx)
+        note = f"{d:.1f} px below the waterline found (+- {err:.1f} px): {MISSED_NOTE}"
+        return Level(y, err, "missed", d, CUT_NOTE + note)
+    if missed_px is not None:
+        y, err = _missed_level(y_line, missed_px, line, cx)
         note = (
-            f"{d:.1f} px below the waterline found (+- {err:.1f} px): the surface is seen as a band down to there "
-            "(camera above the surface?)"
+            f"its level taken {missed_px:.1f} px below the waterline found (+- {err:.1f} px), where the surface cuts "
+            f"the other berries seen through the water: {MISSED_NOTE}"
         )
-        return top, err, CUT_NOTE + note
-    return y_line, wl_err, ""
+        return Level(y, err, "others", d, note)
+    return Level(y_line, wl_err, "", d)
 
 
 def fit_berry(
-    img, region: np.ndarray, line: Waterline, noise: float, ell_px: float, clean: np.ndarray
+    img,
+    region: np.ndarray,
+    line: Waterline,
+    noise: float,
+    ell_px: float,
+    clean: np.ndarray,
+    missed_px: float | None = None,
 ) -> BerryFit | str:
     """Fit one berry's above-water arc; a BerryFit, or the reason why not (a string). ``clean``: the image
-    columns that show only air and water (for the water's colour beside the submerged berry)."""
+    columns that show only air and water (for the water's colour beside the submerged berry); ``missed_px``:
+    see :func:`_level_at_berry`."""
     w = img.shape[1]
     ys, xs = np.nonzero(region)
     cut = bool(xs.min() <= 0 or ys.min() <= 0 or xs.max() >= w - 1)
@@ -1006,6 +1050,8 @@ def fit_berry(
             break
     cut = cut or n_clipped > 0
     cx, cy, r = circle
+    if not 0 <= cx <= w - 1:
+        return f"its outline's circle is centred outside the picture (x = {cx:.0f} px): too little of it in view"
     res = fit.residuals
     order = np.argsort(np.arctan2(ey[use] - cy, ex[use] - cx))
     inflate = autocorrelation_inflation(res[order])
@@ -1014,7 +1060,8 @@ def fit_berry(
     y_line = float(line.y(cx))
     # off level, the level at the berry lies somewhere in the surface band
     wl_err = math.hypot(line.err(cx), off_level_err_px(line.surface_band_px, ell_px))
-    y_line, wl_err, level_note = _level_at_berry(img, region, cx, half_width, r, y_line, wl_err, line, ell_px)
+    level = _level_at_berry(img, region, cx, half_width, r, y_line, wl_err, line, ell_px, missed_px)
+    y_line, wl_err = level.y, level.err
     dist = (cy - y_line) * cosb  # centre below the level (px)
     h_px = r - dist
     hr = h_px / r
@@ -1123,7 +1170,7 @@ def fit_berry(
         r_vert,
         r_vert_err,
         terms,
-        level_note,
+        level,
     )
 
 
@@ -1162,6 +1209,19 @@ def measure_frame(
     wall = max(1, int(WALL_FRACTION * w))
     beside[:wall] = beside[-wall:] = False
     fits = [fit_berry(img, region, line, noise, ell_px, beside) for region in regions]
+    # the front waterline is every berry's: where some berries' cuts show a band whose lower edge the waterline
+    # missed (and none a camera below the surface), the others take that shift
+    kinds = [f.level.kind for f in fits if isinstance(f, BerryFit)]
+    if "missed" in kinds and "below" not in kinds:
+        shift = float(
+            np.median([f.level.shift_px for f in fits if isinstance(f, BerryFit) and f.level.kind == "missed"])
+        )
+        fits = [
+            f
+            if isinstance(f, BerryFit) and f.level.kind == "missed"
+            else fit_berry(img, region, line, noise, ell_px, beside, missed_px=shift)
+            for f, region in zip(fits, regions)
+        ]
     # the water's top above the level per column, and its median over the clean columns: what hides a
     # lower meniscus (the upper half of a surface line, a wall band; about 0 without)
     x = np.arange(w)
@@ -1348,8 +1408,8 @@ def detect(scene: Scene, progress: bool = False) -> Detections:
                 else (math.nan, math.nan, math.nan, "")
             )
             x = fit.x_px + x_off
-            if fit.level_note and frame.index == 0:
-                warnings.append(f"the berry at x = {x:.0f} px: {fit.level_note}")
+            if fit.level is not None and fit.level.note and frame.index == 0:
+                warnings.append(f"the berry at x = {x:.0f} px: {fit.level.note}")
             if not refs or frame.index == 0:
                 refs.append(x)
                 berry = len(refs) - 1
