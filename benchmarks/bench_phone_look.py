@@ -1,7 +1,7 @@
-"""Float scenes through a phone's look: the same ray-traced scenes, processed as phone cameras process photos.
+"""Float and pile scenes through a phone's look: the same ray-traced scenes, processed as phones process photos.
 
-For each scene folder given (a float scene with ``truth.json``, e.g. the ray-traced ones of
-``bench_coverage.py --raytraced``), writes three variants beside ``--work``:
+For each scene folder given (a float or pile photo scene with ``truth.json``, e.g. the ray-traced ones of
+``bench_coverage.py --raytraced``), writes three variants into ``--work``:
 
 * ``sharp``: an unsharp mask (amount 1.0, sigma 1.2 px), JPEG quality 80;
 * ``look``: a brighter tone curve (gamma 0.85), a warm white balance (red x 1.08, blue x 0.92),
@@ -10,9 +10,9 @@ For each scene folder given (a float scene with ``truth.json``, e.g. the ray-tra
   JPEG 70;
 
 analyses each (``pipeline.core.analysis.analyze``) and writes ``results/bench/phone_look.csv``: one row per
-measured berry (scene, variant, camera height, x, h/R, its error, the truth's, z) or per refused scene (its
-one-line error), and prints per variant the berries measured against the truth's count, rms z, the share
-with |z| <= 2 and the largest |z|.
+measured quantity (float: each berry's h/R, matched to the truth by x; pile: :data:`PILE_Q`) with its
+quoted error, the truth and z, or per refused scene its one-line error, and prints per kind and variant the
+values measured, the scenes refused, rms z, the share with |z| <= 2 and the largest |z|.
 
     python benchmarks/bench_phone_look.py SCENE [SCENE ...] [--work DIR] [--variants sharp look phone]
 """
@@ -83,34 +83,38 @@ def make_variant(src: Path, work: Path, name: str, seed: int) -> Path:
     return out
 
 
+#: pile quantities compared with the truth (measurement key, truth key)
+PILE_Q = (("angle_deg", "angle_deg"), ("left_deg", "left_deg"), ("right_deg", "right_deg"), ("height_px", "height_px"))
+
+
 def rows_of(folder: Path, variant: str, work: Path) -> list[dict]:
-    """Measured berries against the truth (matched by x), or one row with the scene's error."""
+    """Measured quantities against the truth, or one row with the scene's error: float, each berry's h/R
+    (matched to the truth's by x); pile, :data:`PILE_Q`."""
     truth = json.loads((folder / "truth.json").read_text())
+    spec = truth.get("spec")
     base = {
         "scene": folder.name,
         "variant": variant,
-        "camera_height_m": truth.get("spec", {}).get("camera_height_m"),
-        "n_true": len(truth["berries"]),
+        "kind": truth["kind"],
+        "camera_height_m": spec.get("camera_height_m") if isinstance(spec, dict) else None,
+        "n_true": len(truth.get("berries", [])) or 1,
     }
     try:
         m = analyze(folder, work / f"{folder.name}-out")
     except CranberryError as e:
         return [{**base, "error": str(e)}]
-    out = []
-    for b in m["berries"]:
-        t = min(truth["berries"], key=lambda q: abs(q["x_px"] - b["x_px"]))
-        z = (b["h_over_R"] - t["h_over_R"]) / b["h_over_R_err"]
-        out.append(
-            {
-                **base,
-                "x_px": b["x_px"],
-                "h_over_R": b["h_over_R"],
-                "h_over_R_err": b["h_over_R_err"],
-                "h_over_R_true": t["h_over_R"],
-                "z": z,
-            }
-        )
-    return out
+    if truth["kind"] == "pile":
+        pairs = [(k, m.get(k), m.get(f"{k}_err"), truth.get(tk)) for k, tk in PILE_Q]
+    else:
+        pairs = []
+        for b in m["berries"]:
+            t = min(truth["berries"], key=lambda q: abs(q["x_px"] - b["x_px"]))
+            pairs.append((f"h_over_R[{b['x_px']:.0f}]", b["h_over_R"], b["h_over_R_err"], t["h_over_R"]))
+    return [
+        {**base, "quantity": q, "measured": v, "quoted_err": e, "truth": t, "z": (v - t) / e}
+        for q, v, e, t in pairs
+        if v is not None and e and t is not None
+    ]
 
 
 def main(argv=None) -> None:
@@ -128,13 +132,14 @@ def main(argv=None) -> None:
     table = pd.DataFrame(rows)
     OUT.mkdir(parents=True, exist_ok=True)
     table.to_csv(OUT / "phone_look.csv", index=False)
-    for name, g in table.groupby("variant"):
+    for (kind, name), g in table.groupby(["kind", "variant"]):
         z = g["z"].dropna() if "z" in g else pd.Series(dtype=float)
         scenes = g.drop_duplicates("scene")
+        refused = int(g["error"].notna().sum()) if "error" in g else 0
         print(
-            f"{name}: {len(z)} berries of {int(scenes['n_true'].sum())}, {int(g.get('error', pd.Series()).notna().sum())}"
-            f" scenes refused; rms z {np.sqrt(np.mean(z**2)):.2f}, |z| <= 2 {np.mean(np.abs(z) <= 2):.0%}, "
-            f"max |z| {np.abs(z).max():.1f}"
+            f"{kind} {name}: {len(z)} values ({int(scenes['n_true'].sum())} berries or heaps in {len(scenes)} scenes),"
+            f" {refused} scenes refused; rms z {np.sqrt(np.mean(z**2)):.2f}, |z| <= 2 {np.mean(np.abs(z) <= 2):.0%},"
+            f" max |z| {np.abs(z).max():.1f}"
         )
 
 

@@ -18,6 +18,7 @@ from tests.helpers import ROOT
 
 DATA = ROOT / "tests" / "data"
 RED, BAND, WATER = (170.0, 40.0, 50.0), (150.0, 200.0, 230.0), (190.0, 215.0, 225.0)
+CLEAN = np.r_[np.ones(15, bool), np.zeros(50, bool), np.ones(15, bool)]  # the columns beside the berry (20-59)
 
 
 def _cut_berry(top_edge: float | None, h: int = 100, w: int = 80) -> np.ndarray:
@@ -37,15 +38,24 @@ def _cut_berry(top_edge: float | None, h: int = 100, w: int = 80) -> np.ndarray:
 
 @pytest.mark.parametrize("edge", [52.0, 55.3, 58.7])
 def test_the_straight_top_of_the_submerged_berry_is_found_to_a_fraction_of_a_pixel(edge):
-    top = submerged_top(_cut_berry(edge), cx=40.0, half_width=20.0, y_from=40.0, y_to=90.0)
+    top = submerged_top(_cut_berry(edge), cx=40.0, half_width=20.0, y_from=40.0, y_to=90.0, clean=CLEAN)
     assert top == pytest.approx(edge, abs=0.3)
 
 
 def test_without_a_band_between_cap_and_body_no_top_is_claimed():
     img = _cut_berry(None)
     img[40:, 20:60] = RED  # the berry red from the cap down: nothing cuts it
-    assert submerged_top(img, cx=40.0, half_width=20.0, y_from=40.0, y_to=90.0) is None
-    assert submerged_top(_cut_berry(None), cx=40.0, half_width=20.0, y_from=40.0, y_to=90.0) is None  # no body
+    assert submerged_top(img, cx=40.0, half_width=20.0, y_from=40.0, y_to=90.0, clean=CLEAN) is None
+    assert submerged_top(_cut_berry(None), cx=40.0, half_width=20.0, y_from=40.0, y_to=90.0, clean=CLEAN) is None
+
+
+def test_a_shaded_berry_seen_through_the_water_is_no_band_above_a_cut():
+    # a synthetic berry's submerged part dim at the top and redder below (no band in front of it): the dim
+    # rows are the berry, unlike the water beside it, so no cut (one was found 32 px under the level of
+    # synthetic scene 20054, and its h/R came 0.78 -> 1.48)
+    img = _cut_berry(45.0)
+    img[40:60, 20:60] = (110.0, 60.0, 70.0)  # dim red-brown
+    assert submerged_top(img, cx=40.0, half_width=20.0, y_from=40.0, y_to=90.0, clean=CLEAN) is None
 
 
 def _check(folder, out):
@@ -95,7 +105,7 @@ def test_a_berry_without_its_own_cut_takes_the_others_shift_of_the_missed_band(t
     assert len(pairs) == 4
     for b, t in pairs:
         assert abs(b["h_over_R"] - t["h_over_R"]) < 2.0 * b["h_over_R_err"]
-    assert any("where the surface cuts the other berries" in w for w in m["warnings"])
+    assert any("where the surface cuts the berries" in w for w in m["warnings"])
 
 
 @pytest.mark.slow

@@ -215,6 +215,7 @@ MIN_BODY_REDNESS = 8.0
 TOP_MIN_COLUMNS = 3
 TOP_SPREAD_PX = 2.0
 TOP_GAP_ROWS = 2
+GAP_LIKE_BESIDE = 0.25
 #: a floating berry's red region reaches down to the surface band, or to a meniscus (at most sqrt(2) capillary
 #: lengths up a berry or the glass): one ending more than HIDDEN_MAX times the taller of the two above the
 #: waterline is something else red above the water (a ruler or label turned red by a warm white balance)
@@ -797,7 +798,9 @@ def submerged_bottom(img: np.ndarray, cx: float, half_width: float, y_line: floa
     return float(np.max(bottoms))
 
 
-def submerged_top(img: np.ndarray, cx: float, half_width: float, y_from: float, y_to: float) -> float | None:
+def submerged_top(
+    img: np.ndarray, cx: float, half_width: float, y_from: float, y_to: float, clean: np.ndarray
+) -> float | None:
     """The top (y px) of the berry seen through the water below a band without red, or None where none is seen.
 
     In the columns within BOTTOM_COLUMNS_R of the visible cap's half-width
@@ -810,6 +813,9 @@ def submerged_top(img: np.ndarray, cx: float, half_width: float, y_from: float, 
     The median over the columns is returned when at least TOP_MIN_COLUMNS (and
     half of them) have one, with contrast MIN_BODY_REDNESS, and they lie on a
     straight cut (spread TOP_SPREAD_PX): the surface's, not the berry's round outline.
+    The band above the cut must look like what the ``clean`` columns (no berry)
+    show in the same rows: its redness within GAP_LIKE_BESIDE of the berry's
+    contrast over theirs (a shaded berry seen through the water is no band).
     """
     h, w = img.shape[:2]
     x0 = max(int(round(cx - BOTTOM_COLUMNS_R * half_width)), 0)
@@ -818,6 +824,9 @@ def submerged_top(img: np.ndarray, cx: float, half_width: float, y_from: float, 
     if x1 - x0 < TOP_MIN_COLUMNS or y1 - y0 < 2 * TOP_GAP_ROWS + 8:
         return None
     q = _redness_map(img[y0:y1, max(x0 - 2, 0) : x1 + 2])[:, x0 - max(x0 - 2, 0) :][:, : x1 - x0]
+    if not clean.any():
+        return None
+    beside = np.median(_redness_map(img[y0:y1])[:, clean], axis=1)  # per row, where no berry is
     tops = []
     for p in q.T:
         gap, body = float(np.percentile(p, 10)), float(np.percentile(p[p.size // 2 :], 90))
@@ -831,7 +840,10 @@ def submerged_top(img: np.ndarray, cx: float, half_width: float, y_from: float, 
         if j is None:
             continue
         # the crossing half way between the levels just above and just below it (the berry's redness varies)
-        half = 0.5 * (float(np.median(p[max(j - 4, 0) : j])) + float(np.median(p[j + 1 : j + 4])))
+        above, bg = float(np.median(p[max(j - 4, 0) : j])), float(np.median(beside[max(j - 4, 0) : j]))
+        if above - bg > GAP_LIKE_BESIDE * (body - bg):
+            continue
+        half = 0.5 * (above + float(np.median(p[j + 1 : j + 4])))
         k = next((i for i in range(max(j - 2, 1), min(j + 3, p.size)) if p[i] >= half), j)
         tops.append(y0 + k - 1 + (half - p[k - 1]) / max(p[k] - p[k - 1], 1e-6))
     if len(tops) < max(TOP_MIN_COLUMNS, 0.5 * (x1 - x0)) or np.ptp(tops) > TOP_SPREAD_PX:
@@ -929,8 +941,46 @@ def _missed_level(y_line: float, shift: float, line: Waterline, cx: float) -> tu
     return y_line + shift, math.hypot(line.err(cx), OFF_LEVEL_ERR_BAND * (line.surface_band_px + shift))
 
 
+def _cut_kind(d: float, line: Waterline, ell_px: float) -> str:
+    """What a cut ``d`` px below the waterline found (NaN: none seen) says (:func:`_level_at_berry`): "below"
+    (a camera below the surface), "missed" (a band's lower edge the waterline missed) or ""."""
+    if d < -BODY_ABOVE_PX and -d <= BODY_ABOVE_MAX_BAND * line.surface_band_px:
+        return "below"
+    if max(BODY_BELOW_L * ell_px, BODY_BELOW_MIN_PX) < d <= HIDDEN_MAX * max(line.surface_band_px, SQRT2 * ell_px):
+        return "missed"
+    return ""
+
+
+def _cut_offset(img, region, cx: float, half_width: float, r: float, y_line: float, clean: np.ndarray) -> float:
+    """Where the surface cuts the berry of ``region`` seen through the water (:func:`submerged_top`, below
+    the region's central columns, down to 0.8 ``r`` under the waterline at ``y_line``), in px below
+    ``y_line``; NaN where no cut is seen. ``clean``: the columns without berries."""
+    cols = np.abs(np.arange(img.shape[1]) - cx) <= BOTTOM_COLUMNS_R * half_width
+    rows = np.flatnonzero(region[:, cols].any(axis=1))
+    top = submerged_top(img, cx, half_width, rows.max() + 1.0, y_line + 0.8 * r, clean) if rows.size else None
+    return math.nan if top is None else top - y_line
+
+
+def missed_band_px(img, regions: list[np.ndarray], line: Waterline, ell_px: float, clean: np.ndarray) -> float | None:
+    """The shift (px) from the waterline found down to the front waterline where berries' cuts show a band
+    whose lower edge it missed (the median over those regions; every berry's, as the front waterline is),
+    None where none does or the regions whose cuts show a camera below the surface are as wide in all.
+    Each region's cut is sought below its central columns (its mean x, half its width as half-width and R)."""
+    cuts, widths = [], []
+    for region in regions:
+        xs = np.flatnonzero(region.any(axis=0))
+        cx, half = float(np.mean(np.nonzero(region)[1])), 0.5 * (xs.max() - xs.min() + 1)
+        cuts.append(_cut_offset(img, region, cx, half, half, float(line.y(cx)), clean))
+        widths.append(2.0 * half)
+    kinds = [_cut_kind(d, line, ell_px) for d in cuts]
+    wide = {k: sum(w for w, kk in zip(widths, kinds) if kk == k) for k in ("missed", "below")}
+    if wide["missed"] <= wide["below"]:
+        return None
+    return float(np.median([d for d, k in zip(cuts, kinds) if k == "missed"]))
+
+
 def _level_at_berry(
-    img, region, cx, half_width, r, y_line, wl_err, line: Waterline, ell_px: float, missed_px: float | None = None
+    img, region, cx, half_width, r, y_line, wl_err, line: Waterline, ell_px: float, clean, missed_px=None
 ) -> Level:
     """The level at a berry, checked against the top of the berry seen through the water
     (:func:`submerged_top`), where the surface cuts it.
@@ -946,19 +996,17 @@ def _level_at_berry(
     meniscus) below it: the waterline found is the top of a band whose lower
     edge was missed; the level is taken at the top, uncertain by
     OFF_LEVEL_ERR_BAND of the band down to it (a camera above the surface
-    sees the berry's level inside it). ``missed_px``: the other berries'
-    cuts say so (their median shift), for a berry whose own cut is not seen.
+    sees the berry's level inside it). ``missed_px``: the berries' cuts say so
+    (:func:`missed_band_px`), for a berry whose own cut does not.
     Elsewhere the waterline found stands.
     """
-    cols = np.abs(np.arange(img.shape[1]) - cx) <= BOTTOM_COLUMNS_R * half_width
-    rows = np.flatnonzero(region[:, cols].any(axis=1))
-    top = submerged_top(img, cx, half_width, rows.max() + 1.0, y_line + 0.8 * r) if rows.size else None
-    d = math.nan if top is None else top - y_line
-    if d < -BODY_ABOVE_PX and -d <= BODY_ABOVE_MAX_BAND * line.surface_band_px:
+    d = _cut_offset(img, region, cx, half_width, r, y_line, clean)
+    kind = _cut_kind(d, line, ell_px)
+    if kind == "below":
         err = math.hypot(TOP_EDGE_PX, TOP_OFFSET_REL * d)
         note = f"{-d:.1f} px above the waterline found (+- {err:.1f} px): the camera is below the surface"
-        return Level(top, err, "below", d, CUT_NOTE + note)
-    if max(BODY_BELOW_L * ell_px, BODY_BELOW_MIN_PX) < d <= HIDDEN_MAX * max(line.surface_band_px, SQRT2 * ell_px):
+        return Level(y_line + d, err, "below", d, CUT_NOTE + note)
+    if kind == "missed":
         y, err = _missed_level(y_line, d, line, cx)
         note = f"{d:.1f} px below the waterline found (+- {err:.1f} px): {MISSED_NOTE}"
         return Level(y, err, "missed", d, CUT_NOTE + note)
@@ -966,7 +1014,7 @@ def _level_at_berry(
         y, err = _missed_level(y_line, missed_px, line, cx)
         note = (
             f"its level taken {missed_px:.1f} px below the waterline found (+- {err:.1f} px), where the surface cuts "
-            f"the other berries seen through the water: {MISSED_NOTE}"
+            f"the berries seen through the water: {MISSED_NOTE}"
         )
         return Level(y, err, "others", d, note)
     return Level(y_line, wl_err, "", d)
@@ -1060,7 +1108,7 @@ def fit_berry(
     y_line = float(line.y(cx))
     # off level, the level at the berry lies somewhere in the surface band
     wl_err = math.hypot(line.err(cx), off_level_err_px(line.surface_band_px, ell_px))
-    level = _level_at_berry(img, region, cx, half_width, r, y_line, wl_err, line, ell_px, missed_px)
+    level = _level_at_berry(img, region, cx, half_width, r, y_line, wl_err, line, ell_px, clean, missed_px)
     y_line, wl_err = level.y, level.err
     dist = (cy - y_line) * cosb  # centre below the level (px)
     h_px = r - dist
@@ -1208,20 +1256,10 @@ def measure_frame(
     beside = ~exclude & ~_reach_columns(sunk, 0.0, w)
     wall = max(1, int(WALL_FRACTION * w))
     beside[:wall] = beside[-wall:] = False
-    fits = [fit_berry(img, region, line, noise, ell_px, beside) for region in regions]
     # the front waterline is every berry's: where some berries' cuts show a band whose lower edge the waterline
-    # missed (and none a camera below the surface), the others take that shift
-    kinds = [f.level.kind for f in fits if isinstance(f, BerryFit)]
-    if "missed" in kinds and "below" not in kinds:
-        shift = float(
-            np.median([f.level.shift_px for f in fits if isinstance(f, BerryFit) and f.level.kind == "missed"])
-        )
-        fits = [
-            f
-            if isinstance(f, BerryFit) and f.level.kind == "missed"
-            else fit_berry(img, region, line, noise, ell_px, beside, missed_px=shift)
-            for f, region in zip(fits, regions)
-        ]
+    # missed (and none a camera below the surface), those without a cut of their own take that shift
+    missed = missed_band_px(img, regions, line, ell_px, beside)
+    fits = [fit_berry(img, region, line, noise, ell_px, beside, missed) for region in regions]
     # the water's top above the level per column, and its median over the clean columns: what hides a
     # lower meniscus (the upper half of a surface line, a wall band; about 0 without)
     x = np.arange(w)
