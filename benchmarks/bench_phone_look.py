@@ -9,12 +9,12 @@ For each scene folder given (a float or pile photo scene with ``truth.json``, e.
 * ``phone``: ``look``, then the phone's denoising (bilateral filter) and sharpening (0.7, sigma 1 px),
   JPEG 70;
 
-analyses each (``pipeline.core.analysis.analyze``) and writes ``results/bench/phone_look.csv``: one row per
-measured quantity (float: each berry's h/R, matched to the truth by x; pile: :data:`PILE_Q`) with its
-quoted error, the truth and z, or per refused scene its one-line error, and prints per kind and variant the
-values measured, the scenes refused, rms z, the share with |z| <= 2 and the largest |z|.
+analyses each (``pipeline.core.analysis.analyze``) and writes ``results/bench/phone_look.csv`` (``--name``):
+one row per measured quantity (float: each berry's h/R, matched to the truth by x; pile: :data:`PILE_Q`) with
+its quoted error, the truth and z, or per refused scene its one-line error, and prints per kind and variant
+the values measured, the scenes refused, rms z, the share with |z| <= 2 and the largest |z|.
 
-    python benchmarks/bench_phone_look.py SCENE [SCENE ...] [--work DIR] [--variants sharp look phone]
+    python benchmarks/bench_phone_look.py SCENE [SCENE ...] [--work DIR] [--variants sharp look phone] [--name NAME]
 """
 
 from __future__ import annotations
@@ -122,6 +122,7 @@ def main(argv=None) -> None:
     ap.add_argument("scenes", nargs="+", type=Path)
     ap.add_argument("--work", type=Path, default=None)
     ap.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
+    ap.add_argument("--name", default="phone_look", help="the table: results/bench/NAME.csv")
     args = ap.parse_args(argv)
     work = args.work or Path(tempfile.mkdtemp(prefix="phone_look_"))
     rows = []
@@ -131,7 +132,7 @@ def main(argv=None) -> None:
             print(f"{src.name} {name}: {sum(1 for r in rows if r['scene'] == src.name + '-' + name)} rows", flush=True)
     table = pd.DataFrame(rows)
     OUT.mkdir(parents=True, exist_ok=True)
-    table.to_csv(OUT / "phone_look.csv", index=False)
+    table.to_csv(OUT / f"{args.name}.csv", index=False)
     for (kind, name), g in table.groupby(["kind", "variant"]):
         z = g["z"].dropna() if "z" in g else pd.Series(dtype=float)
         scenes = g.drop_duplicates("scene")

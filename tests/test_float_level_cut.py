@@ -97,14 +97,25 @@ def test_something_red_high_above_the_water_is_no_berry(tmp_path):
 
 
 @pytest.mark.slow
-def test_a_berry_without_its_own_cut_takes_the_others_shift_of_the_missed_band(tmp_path):
+def test_every_berry_under_a_missed_band_is_measured_within_its_errors(tmp_path):
     # ray-traced 50004 (camera 2 cm above) through the phone's look: the waterline found is the band's top;
-    # three berries show their cut 14-15 px lower, the fourth (x = 501 px) none of its own: it gave
-    # h/R 0.342 +- 0.081 for a true 0.621 (z -3.4), its level 10 px high with a 2.7 px error
+    # the berries' cuts lie 14-15 px lower. The berry at x = 501 px gave h/R 0.342 +- 0.081 for a true 0.621
+    # (z -3.4), its level 10 px high with a 2.7 px error
     m, pairs = _check(DATA / "float-rt-50004-look", tmp_path)
     assert len(pairs) == 4
     for b, t in pairs:
         assert abs(b["h_over_R"] - t["h_over_R"]) < 2.0 * b["h_over_R_err"]
+    assert sum("px below the waterline found" in w for w in m["warnings"]) == 4
+
+
+@pytest.mark.slow
+def test_a_berry_without_a_cut_of_its_own_takes_the_shift_the_other_berries_show(tmp_path):
+    # ray-traced 60016 (camera 2 cm above) sharpened: the waterline found is the band's top; only the berry at
+    # x = 175 px is measured, and its own cut is not seen; the other berry (x = 391 px, not measured) shows it
+    # 12.8 px lower. Before: h/R 0.314 +- 0.079 for a true 0.521 (z -2.6), its level 7.6 px high
+    m, pairs = _check(DATA / "float-rt-60016-sharp", tmp_path)
+    ((b, t),) = pairs
+    assert abs(b["h_over_R"] - t["h_over_R"]) < 2.0 * b["h_over_R_err"]
     assert any("where the surface cuts the berries" in w for w in m["warnings"])
 
 

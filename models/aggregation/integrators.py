@@ -62,6 +62,10 @@ def threads_for(n: int):
         numba.set_num_threads(old)
 
 
+#: a position beyond this (units of R; a boom is at most 1e6 R) is a blown-up state, before its square overflows
+MAX_COORD = 1e12
+
+
 class SimulationError(RuntimeError):
     """The integration went non-finite or gained energy: the state is not trustworthy."""
 
@@ -262,8 +266,10 @@ class Dynamics:
     # -- state ---------------------------------------------------------------
     def _check_finite(self):
         # a sum is finite exactly when every entry is (or it overflows, at |x| ~ 1e308: no sane state); it costs
-        # a third of isfinite().all() on both arrays, and runs after every chunk of steps (at each snapshot)
-        if not math.isfinite(float(self.x.sum()) + float(self.v.sum())):
+        # a third of isfinite().all() on both arrays, and runs after every chunk of steps (at each snapshot); a
+        # position past MAX_COORD is no sane state either (the observables square it)
+        total = float(self.x.sum()) + float(self.v.sum())
+        if not (math.isfinite(total) and float(np.max(np.abs(self.x), initial=0.0)) < MAX_COORD):
             raise SimulationError(
                 f"state became non-finite at t={self.t:.6g} after {self.steps} steps "
                 "(time step too large for the stiffness?)"
