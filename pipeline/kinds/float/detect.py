@@ -33,7 +33,8 @@ Per frame (image pixels, y down):
    is the edge (sub-pixel, again exact for a symmetric blur). Edge points
    whose outside is not air (the meniscus climbing the berry, a band at the
    tank wall; judged against the air and water colours of the point's own
-   column), and all points up to the highest of them that rise from the
+   column, where those differ beyond the air's own scatter outside the
+   outline, ``AIR_WATER_SCATTER``), and all points up to the highest of them that rise from the
    level without ``DRY_RUN_POINTS`` points in a row seen against the air
    (within 2 capillary lengths of the waterline; :func:`_wet_top`) or at
    least ``MIN_BAND_PX`` above it, are left out: the meniscus band; so are the points below where the red region ends
@@ -60,6 +61,10 @@ Per frame (image pixels, y down):
    noise, compression and skin), and the level's error carries the edge error common to the clean columns,
    through the fitted slope at a berry far from them (:meth:`Waterline.edge_err`). The variance's parts are
    kept by source (``BerryFit.terms``, :data:`BUDGET_TERMS`; ``benchmarks/float_error_budget.py`` prints them).
+   The level at each berry is checked against where the surface cuts the berry seen through the water
+   (:func:`submerged_top`, :func:`_level_at_berry`): with the camera below the surface that cut is the level
+   at the berry; one far below the waterline found shows a band whose lower edge it missed
+   (:func:`missed_band_px`).
 
 5. **Contact angle.** On the first frame, the water's top above the level in
    the columns beside each berry (clear of the others) is its raised
@@ -823,9 +828,9 @@ def submerged_top(
     y0, y1 = max(int(math.ceil(y_from)), 0), min(int(y_to) + 1, h)
     if x1 - x0 < TOP_MIN_COLUMNS or y1 - y0 < 2 * TOP_GAP_ROWS + 8:
         return None
-    q = _redness_map(img[y0:y1, max(x0 - 2, 0) : x1 + 2])[:, x0 - max(x0 - 2, 0) :][:, : x1 - x0]
     if not clean.any():
         return None
+    q = _redness_map(img[y0:y1, max(x0 - 2, 0) : x1 + 2])[:, x0 - max(x0 - 2, 0) :][:, : x1 - x0]
     beside = np.median(_redness_map(img[y0:y1])[:, clean], axis=1)  # per row, where no berry is
     tops = []
     for p in q.T:
@@ -924,15 +929,11 @@ def convex_excess(h: float, r: float, r_err: float) -> float:
 
 @dataclass
 class Level:
-    """The level at one berry (px), its error (px), how it was found (``kind``: "" the waterline found,
-    "below" the cut of a camera below the surface, "missed" a cut below a band whose lower edge the
-    waterline missed, "others" that shift from the other berries' cuts), the cut's offset from the waterline
-    found (px, NaN without a cut) and a note for the warnings (empty for the waterline found)."""
+    """The level at one berry (px), its error (px) and, where it is not the waterline found, a note saying how
+    it was found (for the warnings)."""
 
     y: float
     err: float
-    kind: str = ""
-    shift_px: float = math.nan
     note: str = ""
 
 
@@ -1005,19 +1006,19 @@ def _level_at_berry(
     if kind == "below":
         err = math.hypot(TOP_EDGE_PX, TOP_OFFSET_REL * d)
         note = f"{-d:.1f} px above the waterline found (+- {err:.1f} px): the camera is below the surface"
-        return Level(y_line + d, err, "below", d, CUT_NOTE + note)
+        return Level(y_line + d, err, CUT_NOTE + note)
     if kind == "missed":
         y, err = _missed_level(y_line, d, line, cx)
         note = f"{d:.1f} px below the waterline found (+- {err:.1f} px): {MISSED_NOTE}"
-        return Level(y, err, "missed", d, CUT_NOTE + note)
+        return Level(y, err, CUT_NOTE + note)
     if missed_px is not None:
         y, err = _missed_level(y_line, missed_px, line, cx)
         note = (
             f"its level taken {missed_px:.1f} px below the waterline found (+- {err:.1f} px), where the surface cuts "
             f"the berries seen through the water: {MISSED_NOTE}"
         )
-        return Level(y, err, "others", d, note)
-    return Level(y_line, wl_err, "", d)
+        return Level(y, err, note)
+    return Level(y_line, wl_err)
 
 
 def fit_berry(
@@ -1055,7 +1056,7 @@ def fit_berry(
     # the red region ends this far above the level (px, beyond the 1 px the region's mask leaves): a band in
     # front of the berry (the surface seen from just above, a meniscus on the glass) hides its outline there
     hidden = float(line.y(xs[ys == ys.max()].mean())) - 1.0 - (ys.max() + 0.5)
-    reach = HIDDEN_MAX * max(line.surface_band_px, math.sqrt(2.0) * ell_px)
+    reach = HIDDEN_MAX * max(line.surface_band_px, SQRT2 * ell_px)
     if hidden > reach:
         return (
             f"{NOT_A_BERRY}: its red ends {hidden:.0f} px above the waterline, higher than the surface band or a "
@@ -1256,8 +1257,8 @@ def measure_frame(
     beside = ~exclude & ~_reach_columns(sunk, 0.0, w)
     wall = max(1, int(WALL_FRACTION * w))
     beside[:wall] = beside[-wall:] = False
-    # the front waterline is every berry's: where some berries' cuts show a band whose lower edge the waterline
-    # missed (and none a camera below the surface), those without a cut of their own take that shift
+    # the front waterline is every berry's: where berries' cuts show a band whose lower edge the waterline missed
+    # (more widely than cuts show a camera below the surface), those without such a cut of their own take that shift
     missed = missed_band_px(img, regions, line, ell_px, beside)
     fits = [fit_berry(img, region, line, noise, ell_px, beside, missed) for region in regions]
     # the water's top above the level per column, and its median over the clean columns: what hides a
