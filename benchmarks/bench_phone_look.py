@@ -59,6 +59,8 @@ def denoise(img: np.ndarray) -> np.ndarray:
     return cv2.bilateralFilter(np.clip(img, 0, 255).astype(np.uint8), 5, 25, 3).astype(np.float32)
 
 
+#: the photo suffixes whose scenes get variants (videos are left out)
+PHOTOS = (".png", ".jpg", ".jpeg", ".tif", ".tiff", ".webp", ".bmp")
 #: variant -> (transform of a float32 BGR image, JPEG quality)
 VARIANTS = {
     "sharp": (lambda im, rng: unsharp(im, 1.0, 1.2), 80),
@@ -127,6 +129,10 @@ def main(argv=None) -> None:
     work = args.work or Path(tempfile.mkdtemp(prefix="phone_look_"))
     rows = []
     for i, src in enumerate(args.scenes):
+        media = yaml.safe_load((src / "scene.yaml").read_text())["media"]
+        if Path(media).suffix.lower() not in PHOTOS:
+            print(f"{src.name}: {media} is no photo, left out", flush=True)
+            continue
         for name in args.variants:
             rows += rows_of(make_variant(src, work, name, i), name, work)
             print(f"{src.name} {name}: {sum(1 for r in rows if r['scene'] == src.name + '-' + name)} rows", flush=True)
