@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from pipeline.core.analysis import analyze
-from pipeline.kinds.float.detect import submerged_top
+from pipeline.kinds.float.detect import _redness_map, submerged_top
 from tests.helpers import ROOT
 
 DATA = ROOT / "tests" / "data"
@@ -38,15 +38,18 @@ def _cut_berry(top_edge: float | None, h: int = 100, w: int = 80) -> np.ndarray:
 
 @pytest.mark.parametrize("edge", [52.0, 55.3, 58.7])
 def test_the_straight_top_of_the_submerged_berry_is_found_to_a_fraction_of_a_pixel(edge):
-    top = submerged_top(_cut_berry(edge), cx=40.0, half_width=20.0, y_from=40.0, y_to=90.0, clean=CLEAN)
+    top = submerged_top(_redness_map(_cut_berry(edge)), cx=40.0, half_width=20.0, y_from=40.0, y_to=90.0, clean=CLEAN)
     assert top == pytest.approx(edge, abs=0.3)
 
 
 def test_without_a_band_between_cap_and_body_no_top_is_claimed():
     img = _cut_berry(None)
     img[40:, 20:60] = RED  # the berry red from the cap down: nothing cuts it
-    assert submerged_top(img, cx=40.0, half_width=20.0, y_from=40.0, y_to=90.0, clean=CLEAN) is None
-    assert submerged_top(_cut_berry(None), cx=40.0, half_width=20.0, y_from=40.0, y_to=90.0, clean=CLEAN) is None
+    assert submerged_top(_redness_map(img), cx=40.0, half_width=20.0, y_from=40.0, y_to=90.0, clean=CLEAN) is None
+    assert (
+        submerged_top(_redness_map(_cut_berry(None)), cx=40.0, half_width=20.0, y_from=40.0, y_to=90.0, clean=CLEAN)
+        is None
+    )
 
 
 def test_a_shaded_berry_seen_through_the_water_is_no_band_above_a_cut():
@@ -55,7 +58,7 @@ def test_a_shaded_berry_seen_through_the_water_is_no_band_above_a_cut():
     # synthetic scene 20054, and its h/R came 0.78 -> 1.48)
     img = _cut_berry(45.0)
     img[40:60, 20:60] = (110.0, 60.0, 70.0)  # dim red-brown
-    assert submerged_top(img, cx=40.0, half_width=20.0, y_from=40.0, y_to=90.0, clean=CLEAN) is None
+    assert submerged_top(_redness_map(img), cx=40.0, half_width=20.0, y_from=40.0, y_to=90.0, clean=CLEAN) is None
 
 
 def _check(folder, out):

@@ -265,11 +265,11 @@ class Dynamics:
 
     # -- state ---------------------------------------------------------------
     def _check_finite(self):
-        # a sum is finite exactly when every entry is (or it overflows, at |x| ~ 1e308: no sane state); it costs
-        # a third of isfinite().all() on both arrays, and runs after every chunk of steps (at each snapshot); a
-        # position past MAX_COORD is no sane state either (the observables square it)
-        total = float(self.x.sum()) + float(self.v.sum())
-        if not (math.isfinite(total) and float(np.max(np.abs(self.x), initial=0.0)) < MAX_COORD):
+        # a sum is finite exactly when every entry is (or it overflows, at |x| ~ 1e308: no sane state); min and
+        # max are NaN with any NaN and allocate nothing; a position past MAX_COORD is no sane state either (the
+        # observables square it). Runs after every chunk of steps (at each snapshot)
+        inside = self.x.size == 0 or -MAX_COORD < self.x.min() and self.x.max() < MAX_COORD
+        if not (math.isfinite(float(self.v.sum())) and inside):
             raise SimulationError(
                 f"state became non-finite at t={self.t:.6g} after {self.steps} steps "
                 "(time step too large for the stiffness?)"

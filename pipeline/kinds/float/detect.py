@@ -804,12 +804,12 @@ def submerged_bottom(img: np.ndarray, cx: float, half_width: float, y_line: floa
 
 
 def submerged_top(
-    img: np.ndarray, cx: float, half_width: float, y_from: float, y_to: float, clean: np.ndarray
+    q: np.ndarray, cx: float, half_width: float, y_from: float, y_to: float, clean: np.ndarray
 ) -> float | None:
     """The top (y px) of the berry seen through the water below a band without red, or None where none is seen.
 
     In the columns within BOTTOM_COLUMNS_R of the visible cap's half-width
-    ``half_width`` of ``cx``, on the redness (:func:`_redness_map`) of the rows
+    ``half_width`` of ``cx``, on the picture's redness ``q`` (:func:`_redness_map`) of the rows
     ``y_from`` (below the cap seen in the air) to ``y_to`` (inside the
     submerged berry): per column, the first row from the top where the redness
     rises past half way from the band's (10th percentile) to the berry's
@@ -822,18 +822,15 @@ def submerged_top(
     show in the same rows: its redness within GAP_LIKE_BESIDE of the berry's
     contrast over theirs (a shaded berry seen through the water is no band).
     """
-    h, w = img.shape[:2]
+    h, w = q.shape
     x0 = max(int(round(cx - BOTTOM_COLUMNS_R * half_width)), 0)
     x1 = min(int(round(cx + BOTTOM_COLUMNS_R * half_width)) + 1, w)
     y0, y1 = max(int(math.ceil(y_from)), 0), min(int(y_to) + 1, h)
-    if x1 - x0 < TOP_MIN_COLUMNS or y1 - y0 < 2 * TOP_GAP_ROWS + 8:
+    if x1 - x0 < TOP_MIN_COLUMNS or y1 - y0 < 2 * TOP_GAP_ROWS + 8 or not clean.any():
         return None
-    if not clean.any():
-        return None
-    q = _redness_map(img[y0:y1, max(x0 - 2, 0) : x1 + 2])[:, x0 - max(x0 - 2, 0) :][:, : x1 - x0]
-    beside = np.median(_redness_map(img[y0:y1])[:, clean], axis=1)  # per row, where no berry is
+    beside = np.median(q[y0:y1, clean], axis=1)  # per row, where no berry is
     tops = []
-    for p in q.T:
+    for p in q[y0:y1, x0:x1].T:
         gap, body = float(np.percentile(p, 10)), float(np.percentile(p[p.size // 2 :], 90))
         if body - gap < MIN_BODY_REDNESS:
             continue
@@ -952,17 +949,17 @@ def _cut_kind(d: float, line: Waterline, ell_px: float) -> str:
     return ""
 
 
-def _cut_offset(img, region, cx: float, half_width: float, r: float, y_line: float, clean: np.ndarray) -> float:
+def _cut_offset(q, region, cx: float, half_width: float, r: float, y_line: float, clean: np.ndarray) -> float:
     """Where the surface cuts the berry of ``region`` seen through the water (:func:`submerged_top`, below
     the region's central columns, down to 0.8 ``r`` under the waterline at ``y_line``), in px below
     ``y_line``; NaN where no cut is seen. ``clean``: the columns without berries."""
-    cols = np.abs(np.arange(img.shape[1]) - cx) <= BOTTOM_COLUMNS_R * half_width
+    cols = np.abs(np.arange(q.shape[1]) - cx) <= BOTTOM_COLUMNS_R * half_width
     rows = np.flatnonzero(region[:, cols].any(axis=1))
-    top = submerged_top(img, cx, half_width, rows.max() + 1.0, y_line + 0.8 * r, clean) if rows.size else None
+    top = submerged_top(q, cx, half_width, rows.max() + 1.0, y_line + 0.8 * r, clean) if rows.size else None
     return math.nan if top is None else top - y_line
 
 
-def missed_band_px(img, regions: list[np.ndarray], line: Waterline, ell_px: float, clean: np.ndarray) -> float | None:
+def missed_band_px(q, regions: list[np.ndarray], line: Waterline, ell_px: float, clean: np.ndarray) -> float | None:
     """The shift (px) from the waterline found down to the front waterline where berries' cuts show a band
     whose lower edge it missed (the median over those regions; every berry's, as the front waterline is),
     None where none does or the regions whose cuts show a camera below the surface are as wide in all.
@@ -971,7 +968,7 @@ def missed_band_px(img, regions: list[np.ndarray], line: Waterline, ell_px: floa
     for region in regions:
         xs = np.flatnonzero(region.any(axis=0))
         cx, half = float(np.mean(np.nonzero(region)[1])), 0.5 * (xs.max() - xs.min() + 1)
-        cuts.append(_cut_offset(img, region, cx, half, half, float(line.y(cx)), clean))
+        cuts.append(_cut_offset(q, region, cx, half, half, float(line.y(cx)), clean))
         widths.append(2.0 * half)
     kinds = [_cut_kind(d, line, ell_px) for d in cuts]
     wide = {k: sum(w for w, kk in zip(widths, kinds) if kk == k) for k in ("missed", "below")}
@@ -981,7 +978,7 @@ def missed_band_px(img, regions: list[np.ndarray], line: Waterline, ell_px: floa
 
 
 def _level_at_berry(
-    img, region, cx, half_width, r, y_line, wl_err, line: Waterline, ell_px: float, clean, missed_px=None
+    q, region, cx, half_width, r, y_line, wl_err, line: Waterline, ell_px: float, clean, missed_px=None
 ) -> Level:
     """The level at a berry, checked against the top of the berry seen through the water
     (:func:`submerged_top`), where the surface cuts it.
@@ -1001,7 +998,7 @@ def _level_at_berry(
     (:func:`missed_band_px`), for a berry whose own cut does not.
     Elsewhere the waterline found stands.
     """
-    d = _cut_offset(img, region, cx, half_width, r, y_line, clean)
+    d = _cut_offset(q, region, cx, half_width, r, y_line, clean)
     kind = _cut_kind(d, line, ell_px)
     if kind == "below":
         err = math.hypot(TOP_EDGE_PX, TOP_OFFSET_REL * d)
@@ -1023,6 +1020,7 @@ def _level_at_berry(
 
 def fit_berry(
     img,
+    q: np.ndarray,
     region: np.ndarray,
     line: Waterline,
     noise: float,
@@ -1030,7 +1028,8 @@ def fit_berry(
     clean: np.ndarray,
     missed_px: float | None = None,
 ) -> BerryFit | str:
-    """Fit one berry's above-water arc; a BerryFit, or the reason why not (a string). ``clean``: the image
+    """Fit one berry's above-water arc; a BerryFit, or the reason why not (a string). ``q``: the picture's
+    redness (:func:`_redness_map`); ``clean``: the image
     columns that show only air and water (for the water's colour beside the submerged berry); ``missed_px``:
     see :func:`_level_at_berry`."""
     w = img.shape[1]
@@ -1109,7 +1108,7 @@ def fit_berry(
     y_line = float(line.y(cx))
     # off level, the level at the berry lies somewhere in the surface band
     wl_err = math.hypot(line.err(cx), off_level_err_px(line.surface_band_px, ell_px))
-    level = _level_at_berry(img, region, cx, half_width, r, y_line, wl_err, line, ell_px, clean, missed_px)
+    level = _level_at_berry(q, region, cx, half_width, r, y_line, wl_err, line, ell_px, clean, missed_px)
     y_line, wl_err = level.y, level.err
     dist = (cy - y_line) * cosb  # centre below the level (px)
     h_px = r - dist
@@ -1259,8 +1258,8 @@ def measure_frame(
     beside[:wall] = beside[-wall:] = False
     # the front waterline is every berry's: where berries' cuts show a band whose lower edge the waterline missed
     # (more widely than cuts show a camera below the surface), those without such a cut of their own take that shift
-    missed = missed_band_px(img, regions, line, ell_px, beside)
-    fits = [fit_berry(img, region, line, noise, ell_px, beside, missed) for region in regions]
+    missed = missed_band_px(q, regions, line, ell_px, beside)
+    fits = [fit_berry(img, q, region, line, noise, ell_px, beside, missed) for region in regions]
     # the water's top above the level per column, and its median over the clean columns: what hides a
     # lower meniscus (the upper half of a surface line, a wall band; about 0 without)
     x = np.arange(w)
