@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from pipeline.core.analysis import analyze
-from pipeline.kinds.float.detect import Waterline, _hidden_level, _redness_map, submerged_top
+from pipeline.kinds.float.detect import _redness_map, submerged_top
 from tests.helpers import ROOT
 
 DATA = ROOT / "tests" / "data"
@@ -59,38 +59,6 @@ def test_a_shaded_berry_seen_through_the_water_is_no_band_above_a_cut():
     img = _cut_berry(45.0)
     img[40:60, 20:60] = (110.0, 60.0, 70.0)  # dim red-brown
     assert submerged_top(_redness_map(img), cx=40.0, half_width=20.0, y_from=40.0, y_to=90.0, clean=CLEAN) is None
-
-
-def _line(band_px: float) -> Waterline:
-    """A level waterline at y = 100 px, fitted exactly, with a surface band ``band_px`` tall."""
-    rgb = np.zeros((80, 3))
-    return Waterline(100.0, 0.0, np.zeros((2, 2)), 80, rgb, rgb, band_px, 40.0, 20.0)
-
-
-def test_a_level_hidden_behind_the_glass_meniscus_from_above_is_the_middle_of_the_hidden_stretch():
-    # camera above the surface: band 28 px, taller than sqrt(2) capillary lengths (15 px); the red ends 11 px
-    # above the waterline found: the level lies uniform in the 12 px down to the waterline
-    level = _hidden_level(11.0, 100.0, _line(28.0), 40.0, ell_px=15.0)
-    assert level.y == pytest.approx(94.0)
-    assert level.err == pytest.approx(np.hypot(_line(28.0).err(40.0), 12.0 / np.sqrt(12.0)))
-    assert "meniscus hides" in level.note
-    assert _hidden_level(11.0, 100.0, _line(19.0), 40.0, ell_px=15.0) is None  # a level camera's band
-    assert _hidden_level(24.0, 100.0, _line(28.0), 40.0, ell_px=15.0) is None  # the red ends at the band's top
-    assert _hidden_level(1.0, 100.0, _line(28.0), 40.0, ell_px=15.0) is None  # the red reaches the waterline
-
-
-@pytest.mark.slow
-def test_a_camera_above_the_surface_takes_each_level_inside_the_stretch_the_meniscus_hides(tmp_path):
-    # POV-Ray, camera 2 cm above the surface (floor seed 60000): the level at the berries lies 4.5 px above
-    # the waterline found, hidden behind the front glass's meniscus (the berries' red ends 13-15 px above
-    # it). Taken at the waterline found before, with a quarter of the 27 px band as its error: h/R 0.08-0.11
-    # high, quoted +- 0.17-0.21
-    m, pairs = _check(DATA / "float-rt-60000", tmp_path)
-    assert len(pairs) == 3
-    for b, t in pairs:
-        assert b["h_over_R_err"] < 0.16
-        assert abs(b["h_over_R"] - t["h_over_R"]) < 2.0 * b["h_over_R_err"]
-    assert sum("meniscus hides where the berry meets the water" in w for w in m["warnings"]) == 3
 
 
 def _check(folder, out):

@@ -240,11 +240,6 @@ TOP_EDGE_PX, TOP_OFFSET_REL = 0.5, 0.3
 #: front waterline cuts the berry there; with the camera level the top lies 0-3 px below it on the ray-traced
 #: seeds); the level is taken at the top, uncertain by OFF_LEVEL_ERR_BAND of the band down to it
 BODY_BELOW_L, BODY_BELOW_MIN_PX = 0.3, 4.0
-#: camera above the surface (a band taller than sqrt(2) capillary lengths) and no cut seen: a berry whose red ends
-#: more than ABOVE_GAP_MIN_PX and at most ABOVE_GAP_MAX_BAND of the band above the waterline found has its level
-#: hidden in that stretch, down to ABOVE_SKIRT_PX below the red's end (:func:`_hidden_level`; with the camera below,
-#: the red ends at the band's top: 0.92 of it on the ray-traced seeds, 0.11-0.53 with the camera 2 cm above)
-ABOVE_GAP_MIN_PX, ABOVE_GAP_MAX_BAND, ABOVE_SKIRT_PX = 1.5, 0.75, 1.0
 CUT_NOTE = "its level taken where the surface cuts it seen through the water, "
 MISSED_NOTE = "the surface is seen as a band down to there (camera above the surface?)"
 SQRT2 = math.sqrt(2.0)
@@ -931,14 +926,12 @@ def convex_excess(h: float, r: float, r_err: float) -> float:
 
 @dataclass
 class Level:
-    """The level at one berry (px), its error (px), where it is not the waterline found a note saying how it
-    was found (for the warnings), and the row below which the berry is seen through the water (px; None:
-    the level's)."""
+    """The level at one berry (px), its error (px) and, where it is not the waterline found, a note saying how
+    it was found (for the warnings)."""
 
     y: float
     err: float
     note: str = ""
-    water_from: float | None = None
 
 
 def _missed_level(y_line: float, shift: float, line: Waterline, cx: float) -> tuple[float, float]:
@@ -984,41 +977,6 @@ def missed_band_px(q, regions: list[np.ndarray], line: Waterline, ell_px: float,
     return float(np.median([d for d, k in zip(cuts, kinds) if k == "missed"]))
 
 
-def _red_end_gap(region: np.ndarray, line: Waterline) -> float:
-    """How far (px) above the waterline found a berry's red region ends, at its lowest pixels' columns."""
-    ys, xs = np.nonzero(region)
-    return float(line.y(xs[ys == ys.max()].mean())) - (ys.max() + 0.5)
-
-
-def _hidden_level(gap: float, y_line: float, line: Waterline, cx: float, ell_px: float) -> Level | None:
-    """The level at a berry hidden behind the front glass's meniscus, seen from above the surface; None where
-    the picture does not show that case.
-
-    From above, the waterline found (the band's lower edge) is the level at the front glass, and the level
-    at a berry d behind it lies higher in the picture (nearer the horizon: f H d / (L (L + d)) px for a
-    camera H above the surface and L from the glass). The glass's meniscus, its contact line up to sqrt(2)
-    capillary lengths above the level, hides the berry's own contact line wherever the sight line to it
-    passes the glass below the contact line: the berry's red ends at the contact line's image, or, seen
-    through the meniscus as through a prism, near its level (ABOVE_SKIRT_PX). The level lies in the stretch
-    from there down to the waterline found, ``gap`` + ABOVE_SKIRT_PX tall; where in it depends on H, L
-    and d, which one side view does not give: taken uniform over it (its middle, error width / sqrt(12)).
-    Applies with the band taller than any wall meniscus (:func:`camera_off_level`) and the red ending
-    ABOVE_GAP_MIN_PX to ABOVE_GAP_MAX_BAND of the band above the waterline found (a camera below the
-    surface sees the red end near the band's top). On the ray-traced seeds with the camera 2 cm above
-    (floor 60000, 60003, 60010, 60016) the level lay 0.26-0.46 of the way up a 12-14 px stretch.
-    """
-    if not (camera_off_level(line, ell_px) and ABOVE_GAP_MIN_PX < gap <= ABOVE_GAP_MAX_BAND * line.surface_band_px):
-        return None
-    width = gap + ABOVE_SKIRT_PX
-    err = math.hypot(line.err(cx), width / math.sqrt(12.0))
-    note = (
-        f"its level taken {width / 2:.1f} px above the waterline found (+- {err:.1f} px), in the middle of the "
-        f"{width:.1f} px where the berry's red ends above it: the camera is above the surface, and the glass's "
-        "meniscus hides where the berry meets the water"
-    )
-    return Level(y_line - width / 2.0, err, note, water_from=y_line)
-
-
 def _level_at_berry(
     q, region, cx, half_width, r, y_line, wl_err, line: Waterline, ell_px: float, clean, missed_px=None
 ) -> Level:
@@ -1038,8 +996,7 @@ def _level_at_berry(
     OFF_LEVEL_ERR_BAND of the band down to it (a camera above the surface
     sees the berry's level inside it). ``missed_px``: the berries' cuts say so
     (:func:`missed_band_px`), for a berry whose own cut does not.
-    With none of these, a camera above the surface hides the level behind the glass's meniscus where the
-    berry's red ends above the waterline found (:func:`_hidden_level`). Elsewhere the waterline found stands.
+    Elsewhere the waterline found stands.
     """
     d = _cut_offset(q, region, cx, half_width, r, y_line, clean)
     kind = _cut_kind(d, line, ell_px)
@@ -1058,7 +1015,7 @@ def _level_at_berry(
             f"the berries seen through the water: {MISSED_NOTE}"
         )
         return Level(y, err, note)
-    return _hidden_level(_red_end_gap(region, line), y_line, line, cx, ell_px) or Level(y_line, wl_err)
+    return Level(y_line, wl_err)
 
 
 def fit_berry(
@@ -1097,7 +1054,7 @@ def fit_berry(
             start = kasa
     # the red region ends this far above the level (px, beyond the 1 px the region's mask leaves): a band in
     # front of the berry (the surface seen from just above, a meniscus on the glass) hides its outline there
-    hidden = _red_end_gap(region, line) - 1.0
+    hidden = float(line.y(xs[ys == ys.max()].mean())) - 1.0 - (ys.max() + 0.5)
     reach = HIDDEN_MAX * max(line.surface_band_px, SQRT2 * ell_px)
     if hidden > reach:
         return (
@@ -1153,7 +1110,6 @@ def fit_berry(
     wl_err = math.hypot(line.err(cx), off_level_err_px(line.surface_band_px, ell_px))
     level = _level_at_berry(q, region, cx, half_width, r, y_line, wl_err, line, ell_px, clean, missed_px)
     y_line, wl_err = level.y, level.err
-    y_water = y_line if level.water_from is None else level.water_from
     dist = (cy - y_line) * cosb  # centre below the level (px)
     h_px = r - dist
     hr = h_px / r
@@ -1193,7 +1149,7 @@ def fit_berry(
     thin = bool(r_err > R_WARN_REL * r)
     # the cap's circle for the vertical semi-axis (the bottom unseen, or not the berry's): the berry's shape
     shape = SHAPE_REL * r
-    bottom = submerged_bottom(img, cx, half_width, y_water, clean)
+    bottom = submerged_bottom(img, cx, half_width, y_line, clean)
     if bottom is not None:
         r_vert = 0.5 * (bottom - (cy - r))  # half the vertical extent, top of the fitted arc to the bottom
         # half the quadrature sum of the bottom's (edge, wall magnification) and the arc top's (cy - R) errors;
