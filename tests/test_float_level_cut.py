@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from pipeline.core.analysis import analyze
-from pipeline.kinds.float.detect import _redness_map, submerged_top
+from pipeline.kinds.float.detect import _redness_map, grey_region, submerged_top
 from tests.helpers import ROOT
 
 DATA = ROOT / "tests" / "data"
@@ -86,6 +86,25 @@ def test_a_band_whose_lower_edge_is_missed_leaves_the_level_at_the_cut_with_the_
     for b, t in pairs:
         assert abs(b["h_over_R"] - t["h_over_R"]) < 2.0 * b["h_over_R_err"]
     assert any("camera above the surface?" in w for w in m["warnings"])
+
+
+def test_a_region_pale_and_grey_beside_the_reddest_is_no_berry():
+    assert grey_region(5.0, -3.0, 37.0, -0.003, 0.36) is not None  # a beige ruler: pale, and no redder than green
+    assert grey_region(5.0, -3.0, 37.0, 0.046, 0.36) is None  # a cap a few pixels tall: pale, but red
+    assert grey_region(22.7, -3.0, 37.0, 0.0, 0.36) is None  # a small shaded cap: 64 % of the way
+    assert grey_region(5.0, -3.0, 5.0, 0.0, 0.0) is None  # the reddest region itself
+
+
+@pytest.mark.slow
+def test_a_beige_ruler_at_the_waterline_is_no_berry(tmp_path):
+    # ray-traced 50017: two beige rulers are 89 % of the red regions' pixels and pull their threshold down to
+    # themselves; the left ruler's lower end, at the waterline, was measured as a fourth berry (x = 34 px, h/R
+    # 0.39 +- 0.20, a poor fit)
+    m, pairs = _check(DATA / "float-rt-50017", tmp_path)
+    assert [round(b["x_px"] / 10) for b, _ in pairs] == [15, 28, 51]
+    assert sum("something grey or beige" in r for r in m["regions_left_out"]) >= 1
+    for b, t in pairs:
+        assert abs(b["h_over_R"] - t["h_over_R"]) < 2.0 * b["h_over_R_err"]
 
 
 @pytest.mark.slow

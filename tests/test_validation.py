@@ -93,8 +93,10 @@ def test_float_level_camera_through_the_glass(floats):
     m = _analyze(level, base / "out-level")
     errors = _berry_errors(m, truth)
     assert len(errors) == len(truth["berries"]) == len(m["berries"]), m["warnings"]
-    # the hanging rulers: left out (no warning), their red ending far above the water or their "cap" too tall
-    assert any(("not a berry: its red ends" in w or "not a berry: its cap stands" in w) for w in m["regions_left_out"])
+    # the hanging rulers: left out (no warning), grey or beige beside the berries, their red ending far above
+    # the water or their "cap" too tall
+    reasons = ("something grey or beige", "not a berry: its red ends", "not a berry: its cap stands")
+    assert any(any(r in w for r in reasons) for w in m["regions_left_out"])
     assert not any("not a berry" in w for w in m["warnings"])
     assert m["h_over_R_mean"] == pytest.approx(truth["h_over_R_mean"], abs=0.1)
     assert all(abs(e) < 0.03 and abs(z) < 3 for e, z in errors), errors

@@ -147,6 +147,9 @@ BAND_MARGIN_PX = 2.0
 #: how the reason starts for a region that is something else (a ruler, a wall): listed in the measurement's
 #: ``regions_left_out``, not a warning (a berry that could not be measured is one)
 NOT_A_BERRY = "not a berry"
+#: a red region less than PALE_REL of the way from the air's redness to the reddest region's (medians), its red
+#: over green under GREY_REL of that region's, is something grey or beige (:func:`grey_region`)
+PALE_REL, GREY_REL = 0.35, 0.06
 #: half-length of each ray across the outline (px) and its sampling step
 RAY_HALF, RAY_STEP = 7.0, 0.25
 #: fewest edge points for a circle fit
@@ -591,9 +594,12 @@ def _red_regions(q: np.ndarray, zone: np.ndarray, min_area: int) -> list[np.ndar
     return regions
 
 
-def find_berry_regions(q: np.ndarray, line: Waterline, min_area: int, where) -> list[np.ndarray]:
+def find_berry_regions(
+    img: np.ndarray, q: np.ndarray, line: Waterline, min_area: int, where
+) -> tuple[list[np.ndarray], list[str | None]]:
     """Boolean masks of the red regions above the waterline (one per berry) of the redness map ``q``
-    (:func:`_redness_map`), left to right."""
+    (:func:`_redness_map`) of the RGB picture ``img``, left to right, and per region why it is no berry
+    (:func:`grey_region`) or None."""
     h, w = q.shape
     yy, xx = np.mgrid[0:h, 0:w]
     above = yy < line.y(xx) - 1.0
@@ -604,7 +610,40 @@ def find_berry_regions(q: np.ndarray, line: Waterline, min_area: int, where) -> 
         raise CranberryError("no berry found above the waterline (nothing red stands out from the air)", where)
     if not regions:
         raise CranberryError("no berry found above the waterline (red regions too small)", where)
-    return regions
+    bg = float(np.median(q[above]))
+    reds = [float(np.median(q[r])) for r in regions]
+    reddest = int(np.argmax(reds))
+    warm = [_warmth(img[r]) for r in regions]
+    return regions, [grey_region(red, bg, reds[reddest], wm, warm[reddest]) for red, wm in zip(reds, warm)]
+
+
+def _warmth(rgb: np.ndarray) -> float:
+    """Median (R - G) / (R + G + B) of an N x 3 array of RGB pixels: 0 for grey, beige or yellow, ~0.35 for a
+    cranberry's red."""
+    rgb = rgb.astype(np.float32)
+    return float(np.median((rgb[:, 0] - rgb[:, 1]) / (rgb.sum(axis=1) + 1.0)))
+
+
+def grey_region(red: float, bg: float, reddest: float, warm: float, warmest: float) -> str | None:
+    """Why a red region is no berry, or None: its median redness ``red`` lies less than PALE_REL of the way
+    from the air's ``bg`` to the reddest region's ``reddest``, and its red over green (:func:`_warmth`)
+    ``warm`` is under GREY_REL of that region's ``warmest``.
+
+    The regions are what stands out half way from the air to the median of the strongly red pixels
+    (:func:`_red_regions`); a beige ruler or label barely redder than the air, large enough to be most of
+    those pixels, pulls that median, and the threshold, down to itself (ray-traced 50017, 50305, 50410: a
+    ruler's lower end at the waterline, redness 5 against the air's -3 and the berries' 37, red over green
+    -0.003 against 0.36, measured as a berry; the rulers were 89 % of the regions' pixels there). A cap only
+    a few pixels tall is pale too (blurred into the air: redness 5-11, 27-34 % of the way, on 50012, 50200,
+    50206, 50301, 50421) but still red, not grey (red over green 0.046-0.080)."""
+    frac = (red - bg) / (reddest - bg) if reddest > bg else 1.0
+    if frac >= PALE_REL or warm >= GREY_REL * warmest:
+        return None
+    return (
+        f"{NOT_A_BERRY}: its redness ({red:.0f}) lies {100 * frac:.0f} % of the way from the air's ({bg:.0f}) to "
+        f"the reddest region's ({reddest:.0f}), and its red over green ({warm:.3f}) is {100 * warm / warmest:.0f} % "
+        f"of that region's: something grey or beige (a ruler, a label)"
+    )
 
 
 def submerged_red_regions(q: np.ndarray, line: Waterline, min_area: int) -> list[np.ndarray]:
@@ -1233,7 +1272,7 @@ def measure_frame(
     gray = img.mean(axis=2)
     noise = _noise_sigma(gray)
     q = _redness_map(img)  # once per frame: the regions above the level and those seen through the water
-    regions = find_berry_regions(q, rough, min_area=20, where=where)
+    regions, grey = find_berry_regions(img, q, rough, min_area=20, where=where)
     # the waterline is fitted away from every berry, also one whose cap the surface band hides: it has no region
     # above the level (none over its columns), but it shows red through the water (no water colour there: the
     # band seemed to end at its top) and raises a meniscus; where that leaves under a tenth of the columns, half
@@ -1259,7 +1298,7 @@ def measure_frame(
     # the front waterline is every berry's: where berries' cuts show a band whose lower edge the waterline missed
     # (more widely than cuts show a camera below the surface), those without such a cut of their own take that shift
     missed = missed_band_px(q, regions, line, ell_px, beside)
-    fits = [fit_berry(img, q, region, line, noise, ell_px, beside, missed) for region in regions]
+    fits = [why or fit_berry(img, q, region, line, noise, ell_px, beside, missed) for region, why in zip(regions, grey)]
     # the water's top above the level per column, and its median over the clean columns: what hides a
     # lower meniscus (the upper half of a surface line, a wall band; about 0 without)
     x = np.arange(w)
