@@ -62,6 +62,7 @@ from pipeline.core.kind import Analysis
 from pipeline.core.scene import Scene
 from pipeline.kinds.rise.annotate import annotated_video
 from pipeline.kinds.rise.bobbing import measure_bobbing
+from pipeline.kinds.rise.distortion import lens_shifts
 from pipeline.kinds.rise.figures import plot_fit
 from pipeline.kinds.rise.measure import measure
 
@@ -220,6 +221,13 @@ def _terminal_bias(t: np.ndarray, z: np.ndarray, result: lmfit.model.ModelResult
     return _linear_fit(t, refit.eval(t=t))[0] - refit.params["v_T"].value
 
 
+def _terminal_line(t: np.ndarray, z: np.ndarray, t0: float, tau: float) -> float:
+    """Slope (m/s) of the paper's line over the terminal window t - t0 > TERMINAL_WINDOW_TAUS tau_s, NaN
+    with fewer than 5 points in it."""
+    window = t - t0 > TERMINAL_WINDOW_TAUS * tau
+    return _linear_fit(t[window], z[window])[0] if window.sum() >= 5 else math.nan
+
+
 def fit_full(t: np.ndarray, z: np.ndarray) -> lmfit.model.ModelResult:
     """Fit :func:`z_model`, from several starting points; the best chi-square wins."""
     n = t.size
@@ -268,6 +276,22 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
         # a few per cent (the POV-Ray berry, 1.05 R wide and turned about the vertical, gave +3.4-3.8 %,
         # 0.3 px, with a frame spread of 0.05 px); RADIUS_SHAPE_REL keeps the quoted radius honest for it
         radius, radius_own_err = measured, math.hypot(measured_err, RADIUS_SHAPE_REL * measured)
+
+    def refit(tt, zz):
+        """(v_T, tau_s, the paper's line's v_T or NaN) of the same fits on another track: the model's, or
+        the line's over the clip with tau_s kept."""
+        if not in_view:
+            return _linear_fit(tt, zz)[0], tau, math.nan
+        p2 = fit_full(tt, zz).params
+        return p2["v_T"].value, p2["tau"].value, _terminal_line(tt, zz, p2["t0"].value, p2["tau"].value)
+
+    # an uncalibrated lens's distortion, between the ruler and the track: one standard uncertainty of each
+    lens = lens_shifts(scene, detections, (v_t, tau, _terminal_line(t, z, t0, tau)), track.radius_px, refit)
+    lens_v, lens_tau, lens_line, lens_r = (
+        (lens["v_T"], lens["tau_s"], lens["v_T_linear"], lens["radius"]) if lens else (0.0, 0.0, 0.0, 0.0)
+    )
+    if radius_scaled:
+        radius_own_err = math.hypot(radius_own_err, lens_r * radius)
     radius_err = math.hypot(radius_own_err, radius * rel) if radius_scaled else 0.0
 
     # the paper's linear fit on the terminal window
@@ -279,7 +303,7 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
         bias = _linear_fit(t[term], result.eval(t=t[term]))[0] - v_t
         out.update(
             v_T_linear_m_s=v_lin,
-            v_T_linear_m_s_err=math.hypot(v_lin_err, bias, v_lin * rel, v_lin * V_T_SYST_REL),
+            v_T_linear_m_s_err=math.hypot(v_lin_err, bias, v_lin * rel, v_lin * V_T_SYST_REL, v_lin * lens_line),
             v_T_linear_bias_m_s=bias,
         )
     else:
@@ -301,6 +325,8 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
         scale = np.sqrt(np.maximum(np.diag(jack) / np.diag(cov), 1.0))
         cov = cov * np.outer(scale, scale)
         cov += np.diag([(v_t * V_T_SYST_REL) ** 2, (tau * TAU_SYST_REL) ** 2])  # the tracking's floors
+        shift = np.array([v_t * lens_v, tau * lens_tau])
+        cov += np.outer(shift, shift)  # the lens moves both together
         v_own_err, tau_err = float(np.sqrt(cov[0, 0])), float(np.sqrt(cov[1, 1]))
         v_err = math.hypot(v_own_err, v_t * rel)  # v_T in m/s scales as 1 / px_per_m; tau_s in s does not
         k = rise.STANDARD_GRAVITY * tau / v_t
@@ -319,7 +345,7 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
     else:
         # terminal from the first frame: v_T from a line, tau_s from the model
         v_t, v_own_err, z_at_0, _ = _linear_fit(t, z)
-        v_own_err = math.hypot(v_own_err, v_t * V_T_SYST_REL)
+        v_own_err = math.hypot(v_own_err, v_t * V_T_SYST_REL, v_t * lens_v)
         v_err = math.hypot(v_own_err, v_t * rel)
         curve = Polynomial([z_at_0, v_t])
         if rho_known is not None:
@@ -388,6 +414,7 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
         "radius_moment_m": moment,
         "scale_rel_err": scene.scale_rel_err,
         "scale_correction": scene.scale_correction,
+        "lens_distortion_rel": lens,
         "density_ratio": rho,
         "density_ratio_err": rho_err,
         "drag_coefficient": cd,
