@@ -278,11 +278,11 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
         radius, radius_own_err = measured, math.hypot(measured_err, RADIUS_SHAPE_REL * measured)
 
     def refit(tt, zz):
-        """(v_T, tau_s, the paper's line's v_T or NaN) of the same fits on another track: the model's, or
-        the line's over the clip with tau_s kept."""
+        """(v_T, tau_s, the paper's line's v_T or NaN) of the same fits on another track: the model's (started
+        at the clip's best fit), or the line's over the clip with tau_s kept."""
         if not in_view:
             return _linear_fit(tt, zz)[0], tau, math.nan
-        p2 = fit_full(tt, zz).params
+        p2 = result.model.fit(zz, result.params.copy(), t=tt).params  # from the clip's own best fit
         return p2["v_T"].value, p2["tau"].value, _terminal_line(tt, zz, p2["t0"].value, p2["tau"].value)
 
     # an uncalibrated lens's distortion, between the ruler and the track: one standard uncertainty of each
