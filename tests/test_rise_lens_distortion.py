@@ -34,6 +34,7 @@ def test_a_ruler_read_off_an_uncalibrated_picture_carries_the_lens(tmp_path):
     assert -0.015 < lens["v_T"] < -0.003  # -0.70 %: the warp bends z(t), the model's v_T follows
     assert abs(lens["v_T_linear"]) < 0.003  # the paper's line over the terminal window barely moves
     assert m["v_T_m_s_err"] >= abs(lens["v_T"]) * m["v_T_m_s"]
+    assert any("calibrate the lens" in w for w in m["warnings"])  # most of v_T's error: say what removes it
     for key in ("v_T_m_s", "v_T_linear_m_s", "tau_s_s", "density_ratio", "drag_coefficient"):
         assert abs(m[key] - truth[key]) < 2.0 * m[f"{key}_err"], key
 

@@ -83,6 +83,8 @@ MIN_EDGE_FRAMES = 3
 #: the edge radius's offset common to all frames, in units of its frame-to-frame spread (set on the
 #: coverage benchmark's floor split: :func:`measured_radius`)
 EDGE_COMMON_SPREAD = 2.0
+#: a warning names the lens's distortion where its shift of v_T is more than this share of v_T's error
+LENS_WARN_SHARE = 0.7
 #: relative difference allowed between a berry's silhouette radius and its caliper radius (shape)
 RADIUS_SHAPE_REL = 0.03
 #: typing slips of the scale and their factors (the measured size is this many times too large)
@@ -373,6 +375,13 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
             "from the model, not measured"
         )
     warnings.extend(plausibility_warnings(v_t, radius, scene.cranberry.radius_m is not None))
+    if lens and abs(lens_v) * v_t > LENS_WARN_SHARE * v_err:
+        warnings.append(
+            f"an uncalibrated lens's distortion ({100 * lens['k1']:g} % at the picture's corners) may move v_T by "
+            f"{100 * abs(lens_v):.2f} %, most of its error (+- {100 * v_err / v_t:.2f} %): calibrate the lens "
+            "('cranberry calibrate-lens', then 'camera:' in scene.yaml), or film the rise in the middle of the "
+            "picture with the ruler beside it"
+        )
 
     def rho_at(v, r):
         """rho with v_T and R moved by the scale: given, from (v_T, tau_s) (tau_s in s has no scale), or at
