@@ -108,6 +108,20 @@ def test_a_beige_ruler_at_the_waterline_is_no_berry(tmp_path):
 
 
 @pytest.mark.slow
+def test_beige_rulers_a_warm_balance_hides_from_the_red_threshold_are_no_clean_water_columns(tmp_path):
+    # ray-traced 50005 (camera level) through the phone's look: the warm balance raised the air's redness and
+    # the hanging rulers (9.6-10.4 against the air's 3.2) were no red regions, so their columns were the
+    # waterline's clean columns, the rulers' lower ends doubled the band there (31 px against the glass
+    # meniscus's 15.5) and the camera was taken for one off level: h/R +- 0.20-0.21 for values within 0.02
+    m, pairs = _check(DATA / "float-rt-50005-look", tmp_path)
+    assert len(pairs) == 2
+    assert not any("the water surface is seen as a band" in w for w in m["warnings"])
+    for b, t in pairs:
+        assert b["h_over_R_err"] < 0.03
+        assert abs(b["h_over_R"] - t["h_over_R"]) < 2.0 * b["h_over_R_err"]
+
+
+@pytest.mark.slow
 def test_something_red_high_above_the_water_is_no_berry(tmp_path):
     # the phone's look (warm white balance) turned ray-traced scene 50000's beige ruler red enough: a fifth
     # "berry" at x = 598 px, h/R = 14.8 +- 7.4 (a short arc: the whole-sphere test could not refuse it)

@@ -150,6 +150,9 @@ NOT_A_BERRY = "not a berry"
 #: a red region less than PALE_REL of the way from the air's redness to the reddest region's (medians), its red
 #: over green under GREY_REL of that region's, is something grey or beige (:func:`grey_region`)
 PALE_REL, GREY_REL = 0.35, 0.06
+#: what stands out from the air's redness by this many robust standard deviations is kept out of the
+#: waterline's clean columns (:func:`faint_regions`)
+FAINT_SIGMA = 6.0
 #: half-length of each ray across the outline (px) and its sampling step
 RAY_HALF, RAY_STEP = 7.0, 0.25
 #: fewest edge points for a circle fit
@@ -644,6 +647,21 @@ def grey_region(red: float, bg: float, reddest: float, warm: float, warmest: flo
         f"the reddest region's ({reddest:.0f}), and its red over green ({warm:.3f}) is {100 * warm / warmest:.0f} % "
         f"of that region's: something grey or beige (a ruler, a label)"
     )
+
+
+def faint_regions(q: np.ndarray, line: Waterline, min_area: int) -> list[np.ndarray]:
+    """Masks of what stands out from the air above the waterline by more than FAINT_SIGMA of its robust
+    scatter in the redness map ``q`` (at least ``min_area`` px): beige rulers and labels that no red
+    threshold takes for a region once a phone's warm balance has raised the air's redness (ray-traced
+    50005, 50017, 60011 through the phone's look: rulers 9.6-10.4 against the air's 3.2, scatter 0.8-0.9).
+    Only kept out of the waterline's clean columns, never fitted."""
+    h, w = q.shape
+    yy, xx = np.mgrid[0:h, 0:w]
+    above = yy < line.y(xx) - 1.0
+    bg = float(np.median(q[above]))
+    labels, _ = ndimage.label(above & (q > bg + FAINT_SIGMA * (robust_sigma(q[above]) + 0.5)))
+    sizes = np.bincount(labels.ravel())
+    return [labels == i for i in np.flatnonzero(sizes >= min_area) if i > 0]
 
 
 def submerged_red_regions(q: np.ndarray, line: Waterline, min_area: int) -> list[np.ndarray]:
@@ -1279,13 +1297,14 @@ def measure_frame(
     # the reach, and where even that leaves fewer than MIN_CLEAN_COLUMNS, half the reach about the caps seen only
     sunk = submerged_red_regions(q, rough, min_area=20)
     caps = _reach_columns(regions, 0.0, w)
-    berries = regions + [s for s in sunk if not (s.any(axis=0) & caps).any()]
+    faint = faint_regions(q, rough, min_area=20)
+    berries = regions + [s for s in sunk if not (s.any(axis=0) & caps).any()] + faint
     reach = MENISCUS_REACH * ell_px
     exclude, crowd = _reach_columns(berries, reach, w), 0.0
     if (~exclude).sum() < 0.1 * w:
         exclude = _reach_columns(berries, reach / 2, w)
         if (~exclude).sum() < MIN_CLEAN_COLUMNS:
-            exclude = _reach_columns(regions, reach / 2, w)
+            exclude = _reach_columns(regions + faint, reach / 2, w)
         if (~exclude).sum() < MIN_CLEAN_COLUMNS:
             exclude, crowd = crowded_columns(regions, ell_px, w, where)
     line, _, top = find_waterline(img, exclude, where, level)
