@@ -597,15 +597,19 @@ def _red_regions(q: np.ndarray, zone: np.ndarray, min_area: int) -> list[np.ndar
     return regions
 
 
+def _above_level(shape: tuple[int, ...], line: Waterline) -> np.ndarray:
+    """Mask of the pixels of a picture of ``shape`` more than a pixel above the waterline ``line``."""
+    yy, xx = np.mgrid[0 : shape[0], 0 : shape[1]]
+    return yy < line.y(xx) - 1.0
+
+
 def find_berry_regions(
     img: np.ndarray, q: np.ndarray, line: Waterline, min_area: int, where
 ) -> tuple[list[np.ndarray], list[str | None]]:
     """Boolean masks of the red regions above the waterline (one per berry) of the redness map ``q``
     (:func:`_redness_map`) of the RGB picture ``img``, left to right, and per region why it is no berry
     (:func:`grey_region`) or None."""
-    h, w = q.shape
-    yy, xx = np.mgrid[0:h, 0:w]
-    above = yy < line.y(xx) - 1.0
+    above = _above_level(q.shape, line)
     if above.sum() < 100:
         raise CranberryError("the waterline is at the top of the image: no air above it to see berries in", where)
     regions = _red_regions(q, above, min_area)
@@ -655,9 +659,7 @@ def faint_regions(q: np.ndarray, line: Waterline, min_area: int) -> list[np.ndar
     threshold takes for a region once a phone's warm balance has raised the air's redness (ray-traced
     50005, 50017, 60011 through the phone's look: rulers 9.6-10.4 against the air's 3.2, scatter 0.8-0.9).
     Only kept out of the waterline's clean columns, never fitted."""
-    h, w = q.shape
-    yy, xx = np.mgrid[0:h, 0:w]
-    above = yy < line.y(xx) - 1.0
+    above = _above_level(q.shape, line)
     bg = float(np.median(q[above]))
     labels, _ = ndimage.label(above & (q > bg + FAINT_SIGMA * (robust_sigma(q[above]) + 0.5)))
     sizes = np.bincount(labels.ravel())
