@@ -16,6 +16,7 @@ the native run's saved positions (:func:`pipeline.simulation.figures.raft_figure
 
     python benchmarks/bench_bog.py                       # the full t = 0-200 run, both engines
     python benchmarks/bench_bog.py --window 2            # t = 0-2 of the same protocol, extrapolated
+    python benchmarks/bench_bog.py --dt-scale 2.5 --lammps-window 10   # native whole, LAMMPS t = 0-10 extrapolated
 
 ``--window T`` runs the first T tau of the same schedule (the boom shrinks at
 the same rate) and extrapolates each wall time linearly to t = 200; the table
@@ -123,6 +124,24 @@ t = 200. The timing stands as a measure of the engine on 1e6 berries; the
 physics of Fig. 5(b) at 1e6 needs a boom sqrt(N / 300) times slower (same
 speed, t_shrink ~ 11500 tau) or a stronger one (B ~ N, a stiffer step).
 
+The whole run again, 2026-12-21 14:40-15:00 on the quiet machine, with the
+step 2.5x the default and a 1.5 R skin (``python benchmarks/bench_bog.py
+--dt-scale 2.5 --skin 1.5 --lammps-window 10``; what the step costs the
+observables: bench_bog_dt.py): native 16060 steps, 2330 list builds, loop
+934.2 s, process 970.9 s = 16.2 min of wall time, 1690 s of CPU; final
+155918 clusters (155551 at the default step above), largest 6847 (6833),
+73.9 % of the berries wholly outside the boom. LAMMPS on the same step,
+skin and placement, t = 0-10 (803 steps): loop 141.6 s (5.67e6
+particle-steps/s), 2833 s extrapolated linearly, 3.0x the native run's; at
+t = 10 both have 243214 / 243120 clusters and 2.829 / 2.828 % outside. The
+skin was chosen on t = 0-4 windows at 2.5x the step (``--window 4 --engines
+native --dt-scale 2.5 --skin S``, one after the other): loop 30.3, 24.5,
+19.8, 18.0 s at 0.5, 1.0, 1.5, 2.0 R (the boom's berries move 0.07 R a
+step, so a 0.5 R skin is rebuilt every ~3 steps); 1.5 R rather than 2: 2 R
+gained 10 % on this sparse start, and a denser raft later pays for every
+listed pair (2 R was not run over the whole protocol). A first whole run at a 0.5 R
+skin, stopped at t = 28 (3:28), went at 7.4 s per tau (~25 min in all).
+
 What did not help, each measured on states of this protocol (N = 1e5
 unless said, one thread, CPU time; scratch prototypes, not kept):
 
@@ -186,17 +205,20 @@ def protocol(n: int) -> dict:
     return {"n": n, "radius": float(r0), "final": float(r0 * FIG5B["final"] / FIG5B["radius"])}
 
 
-def simulate_args(p: dict, t_end: float, init: Path, save_every: float, skin: float = 0.5) -> list[str]:
+def simulate_args(
+    p: dict, t_end: float, init: Path, save_every: float, skin: float = 0.5, dt_scale: float = 1.0
+) -> list[str]:
     """``cranberry simulate`` arguments of the protocol ``p`` from the positions in ``init``, run to ``t_end``.
 
-    Observables every 2 tau (t_shrink / 100, as at N = 300); ``skin`` the Verlet skin of both engines (R).
+    Observables every 2 tau (t_shrink / 100, as at N = 300); ``skin`` the Verlet skin of both engines (R);
+    ``dt_scale`` times the default step (``--dt-scale``, both engines).
     """
     shrink = FIG5B["shrink_time"]
     return [
         *("--init", str(init), "--boom-radius", repr(p["radius"]), "--boom-final", repr(p["final"])),
         *("--shrink-time", repr(shrink), "--t-end", repr(t_end)),
         *("--observe-every", repr(shrink / 100), "--save-every", repr(save_every), "--max-work", "1e12"),
-        *("--skin", repr(skin)),
+        *("--skin", repr(skin), "--dt-scale", repr(dt_scale)),
     ]
 
 
@@ -233,9 +255,24 @@ def main(argv=None) -> int:
     ap.add_argument(
         "--skin", type=float, default=0.5, help="Verlet skin of both engines (R, default 0.5 as cranberry simulate)"
     )
+    ap.add_argument(
+        "--dt-scale",
+        type=float,
+        default=1.0,
+        help="time step of both engines in units of the default (cranberry simulate --dt-scale; "
+        "bench_bog_dt.py measures what it costs the observables)",
+    )
+    ap.add_argument(
+        "--lammps-window",
+        type=float,
+        help="LAMMPS runs t = 0..T only (extrapolated linearly to the full run) while native runs --window or all",
+    )
     args = ap.parse_args(argv)
     t_full = FIG5B["shrink_time"]
     t_end = t_full if args.window is None else min(args.window, t_full)
+    windows = {e: t_end for e in args.engines.split(",")}
+    if args.lammps_window is not None and "lammps" in windows:
+        windows["lammps"] = min(args.lammps_window, t_full)
     p = protocol(args.n)
     start = time.perf_counter()
     x0 = place_berries(args.n, p["radius"], seed=args.seed)
@@ -245,18 +282,22 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         init = Path(tmp) / "init.csv"
         pd.DataFrame({"x": x0[:, 0], "y": x0[:, 1]}).to_csv(init, index=False, float_format="%.17g")
-        sim = simulate_args(p, t_end, init, save_every=t_end if args.window else 50.0, skin=args.skin)
-        infos = {e: run_engine(e, sim, OUT / "bog" / e, args.mpirun) for e in args.engines.split(",")}
-    scale = t_full / t_end
+        infos = {}
+        for engine, t_run in windows.items():
+            save_every = t_run if t_run < t_full else 50.0
+            sim = simulate_args(p, t_run, init, save_every=save_every, skin=args.skin, dt_scale=args.dt_scale)
+            infos[engine] = run_engine(engine, sim, OUT / "bog" / engine, args.mpirun)
     for engine, info in infos.items():
+        scale = t_full / windows[engine]
         rows.append(
             {
                 "engine": engine,
                 "n": args.n,
-                "t_run": t_end,
+                "t_run": windows[engine],
                 "steps": info["steps"],
                 "dt": info["dt"],
                 "skin": args.skin,
+                "dt_scale": args.dt_scale,
                 "placement_s": placement_s,
                 "loop_s": info["wall_s"],
                 "process_s": info["process_s"],
@@ -275,17 +316,20 @@ def main(argv=None) -> int:
     table = pd.DataFrame(rows)
     if {"native", "lammps"} <= set(table.engine):
         by = table.set_index("engine")
-        ratio = by.loc["lammps", "loop_s"] / by.loc["native", "loop_s"]
-        table["native_speed_over_lammps_loop"] = ratio
-    table.to_csv(OUT / "bog_timing.csv", index=False)
-    note = (
-        f"Fig. 5(b) protocol at N = {args.n}: R_conf {p['radius']:.1f} -> {p['final']:.1f} R over t = 0-{t_full:g} tau; "
-        + (
-            f"run t = 0-{t_end:g} tau; full_run_loop_s = loop_s x {t_full / t_end:g} (linear extrapolation, an "
-            "estimate: denser but slower later), full_run_process_s adds the window's start-up, observations and writes once"
-            if args.window
-            else "the full run"
+        # over the same simulated time: the loops' full-run figures (one of them extrapolated if windows differ)
+        table["native_speed_over_lammps_loop"] = (
+            by.loc["lammps", "full_run_loop_s"] / by.loc["native", "full_run_loop_s"]
         )
+    table.to_csv(OUT / "bog_timing.csv", index=False)
+    runs = "; ".join(
+        f"{e}: t = 0-{w:g} tau"
+        + (f", full_run_loop_s = loop_s x {t_full / w:g} (linear extrapolation)" if w < t_full else "")
+        for e, w in windows.items()
+    )
+    note = (
+        f"Fig. 5(b) protocol at N = {args.n}: R_conf {p['radius']:.1f} -> {p['final']:.1f} R over t = 0-{t_full:g} tau, "
+        f"dt = {args.dt_scale:g} x the default step; {runs}. A linear extrapolation is an estimate (denser but slower "
+        "later); full_run_process_s adds the window's start-up, observations and writes once"
         + f"; load average at the end {os.getloadavg()} on {os.cpu_count()} cores"
     )
     (OUT / "bog_timing.md").write_text(_markdown(table) + "\n\n" + note + "\n")
