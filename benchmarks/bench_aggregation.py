@@ -7,6 +7,16 @@
    (same system, initial positions, dt and cut-off; when installed), all in
    one run, with the native/LAMMPS ratio and
    the largest difference of final positions.
+
+   Measured 2026-12-21 15:16-15:22 on the quiet 2-core machine (nothing else
+   running, load average 1.9 at the end; ``--only throughput --sizes 10000
+   100000 1000000 --repeat 3``, LAMMPS on 2 MPI ranks, native on 2 threads):
+   native/LAMMPS 5.04x at N = 1e4 (1.07e7 against 2.12e6 particle-steps/s,
+   3000 steps), 4.03x at 1e5 (1.08e7 / 2.68e6, 300 steps), 4.10x at 1e6
+   (1.32e7 / 3.23e6, 40 steps); positions within 4.2e-4, 3.8e-4 and 7.5e-5
+   of LAMMPS at dt = 1e-3. The kernel is the one an earlier run of the same
+   command measured at 5.21x / 3.89x / 3.87x (a busier machine): at 1e5
+   and 1e6 the 4x is met by 1-2.5 %, within the run-to-run noise.
 2. Agreement with LAMMPS against dt (aggregation_lammps_agreement.csv/.md):
    final-position error of both engines against a fine native reference at
    N = 1e4, dt = 0.005 ... 0.000625, with the observed order (LAMMPS's drag
