@@ -432,6 +432,43 @@ def _x0_spread(setup: SimSetup, video: np.ndarray, start: dict, fit: dict, m: in
 #: the fitted parameters (``tau_s`` in s), and their bounds in the least squares
 PARAMETERS = ("A", "bond", "tau_s")
 LOWER, UPPER = (0.02, 0.5, 0.01), (50.0, 200.0, 30.0)
+#: a fitted value within this relative distance of a bound (:data:`LOWER`, :data:`UPPER`) has run into it
+AT_BOUND_REL = 1e-3
+
+
+def undetermined(fit: dict) -> list[str]:
+    """A warning (or none) naming the fitted parameters the video does not determine.
+
+    A parameter that ran into a bound of the least squares (within
+    :data:`AT_BOUND_REL` of it) is not measured: the model's best account
+    of motion it cannot produce (berries drifting together, or barely
+    moving) sits at the edge of the box it was allowed. One whose standard
+    error exceeds its value is barely measured. The values and errors stay
+    in measurement.json as they are; the warning says what they are worth.
+    """
+    at_bound, barely = [], []
+    for k, lo, hi in zip(PARAMETERS, LOWER, UPPER):
+        value, err = fit[k], fit[f"{k}_err"]
+        bound = lo if abs(value - lo) <= AT_BOUND_REL * lo else hi if abs(hi - value) <= AT_BOUND_REL * hi else None
+        if bound is not None:
+            at_bound.append(f"{k} = {value:.4g} +- {err:.3g} at its bound {bound:g}")
+        elif not err < abs(value):
+            barely.append(f"{k} = {value:.4g} +- {err:.3g}")
+    if at_bound:
+        rest = f"; {' and '.join(barely)} with {_larger(barely)}" if barely else ""
+        return [
+            f"the video does not determine the model: the fit ran into its bounds ({', '.join(at_bound)}){rest}; "
+            "berries drifting together or barely moving show too little of the attraction the model fits"
+        ]
+    if barely:
+        return [f"the video barely determines the model: {' and '.join(barely)}, {_larger(barely)}"]
+    return []
+
+
+def _larger(items: list) -> str:
+    return "an error larger than its value" if len(items) == 1 else "errors larger than their values"
+
+
 #: scipy.optimize.least_squares settings of every fit: trust-region reflective with 2-point differences of
 #: relative step 1e-3, tolerances 1e-8 (what lmfit's "least_squares" method passed on before this module
 #: called SciPy directly)
@@ -604,6 +641,7 @@ def analyze(scene: Scene, detections: Detections, results_dir: Path) -> Analysis
     counts = m.series["n_berries"].to_numpy()
     if len(counts) and counts.min() != counts.max():
         detections.warnings.append(f"the number of berries varies between frames ({counts.min()}-{counts.max()})")
+    detections.warnings.extend(undetermined(fit))
     out = {
         **detected,
         "tracks_csv": "tracks.csv",
