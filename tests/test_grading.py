@@ -283,3 +283,25 @@ def test_a_roster_row_with_more_cells_than_its_header_is_refused(tmp_path):
     with pytest.raises(CranberryError, match="line 2: 2 cells for the 1 columns") as info:
         read_students(str(bad))
     assert "bad.csv" in str(info.value)
+
+
+def test_a_reference_the_scene_does_not_determine_grades_nothing(tmp_path):
+    # a cluster fit that ran into its bounds (A = 0.02 +- 5e3): within 2 sigma of it every value would pass
+    assert grade_value("A", 1.1, 0.885, 0.135)["pass"]  # a determined fit grades as before (24 % < 30 %)
+    g = grade_value("A", 1.3, 0.02, 5039.0)
+    assert not g["pass"] and g["z"] is None
+    assert (
+        g["message"]
+        == "the scene does not determine 'A' (0.02 +- 5.04e+03, an uncertainty larger than the value): not graded"
+    )
+    assert not grade_value("A", 1.3, 1.07, float("nan"))["pass"]  # an uncertainty that could not be computed
+    m = {"kind": "cluster", "scene": "drift", "runtime_s": 1.0, "warnings": [], "A": 0.02, "A_err": 5039.0}
+    m |= {"bond": 9.5, "bond_err": 0.2, "n_berries": 25, "n_berries_err": 0.0}
+    (tmp_path / "results" / "drift").mkdir(parents=True)
+    (tmp_path / "results" / "drift" / "measurement.json").write_text(json.dumps(m))
+    subs = write(tmp_path / "subs.csv", "student,scene,quantity,value\nann,drift,A,1.3\nann,drift,bond,9.4\n")
+    rows = grade_rows(read_submissions(subs), measurement_reference(tmp_path / "results"), quantities)
+    a, bond = rows.to_dict("records")
+    assert a["status"] == "error" and not a["pass"] and "does not determine 'A'" in a["message"]
+    assert a["message"].startswith("subs.csv line 2: ")
+    assert bond["status"] == "graded" and bond["pass"]

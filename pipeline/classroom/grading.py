@@ -8,7 +8,10 @@ standard uncertainties. ``z`` is the difference in units of the combined
 uncertainty, sqrt(sigma_measured^2 + sigma_submitted^2), where a submitted
 uncertainty counts only up to tolerance x |reference| / Z_PASS: declaring a
 huge uncertainty cannot pass a value farther than the tolerance (plus the
-measurement's own uncertainty) from the reference.
+measurement's own uncertainty) from the reference. A reference whose own
+uncertainty exceeds its magnitude (a cluster fit the video does not
+determine, a drag coefficient of an unresolved transient) grades nothing:
+the row says "the scene does not determine ..." and does not pass.
 
 A submissions table (``cranberry grade SUBMISSIONS.csv``) has one row per
 student, scene and quantity (columns ``student, scene, quantity, value``,
@@ -143,6 +146,17 @@ def grade_value(
             "tolerance_rel": tol,
             "pass": False,
             "message": f"the scene has no measured '{key}'",
+        }
+    if measured_err is not None and not measured_err <= abs(measured):
+        return {
+            "value": submitted,
+            "measured": measured,
+            "difference": None,
+            "z": None,
+            "tolerance_rel": tol,
+            "pass": False,
+            "message": f"the scene does not determine '{key}' ({measured:.4g} +- {measured_err:.3g}, an uncertainty "
+            "larger than the value): not graded",
         }
     diff = submitted - measured
     # a declared uncertainty counts only up to the tolerance (else any value passes with a huge one)
@@ -328,8 +342,8 @@ def grade_rows(
         seen[ident] = line
         measured, measured_err = values.get(key, (None, None))
         g = grade_value(key, value, measured, measured_err, err, table)
-        message = g.get("message", "")
-        if measured is not None and not g["pass"]:
+        message = f"{line}: {g['message']}" if "message" in g else ""  # no reference, or one not determined
+        if not g["pass"] and "message" not in g:
             message = f"outside tolerance ({g['tolerance_rel']:.0%} or {Z_PASS:g} sigma)" + _scale_hint(
                 key, value, measured
             )
@@ -341,7 +355,7 @@ def grade_rows(
                 "difference": g["difference"],
                 "z": g["z"],
                 "pass": g["pass"],
-                "status": "graded" if measured is not None else "error",
+                "status": "error" if "message" in g else "graded",  # no reference, or one the scene does not determine
                 "message": message,
             }
         )
