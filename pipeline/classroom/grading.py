@@ -9,9 +9,9 @@ uncertainty, sqrt(sigma_measured^2 + sigma_submitted^2), where a submitted
 uncertainty counts only up to tolerance x |reference| / Z_PASS: declaring a
 huge uncertainty cannot pass a value farther than the tolerance (plus the
 measurement's own uncertainty) from the reference. A reference whose own
-uncertainty exceeds its magnitude (a cluster fit the video does not
-determine, a drag coefficient of an unresolved transient) grades nothing:
-the row says "the scene does not determine ..." and does not pass.
+uncertainty exceeds its magnitude (e.g. a cluster fit the video does not
+determine) grades nothing: the row says "the scene does not determine ..."
+and does not pass.
 
 A submissions table (``cranberry grade SUBMISSIONS.csv``) has one row per
 student, scene and quantity (columns ``student, scene, quantity, value``,

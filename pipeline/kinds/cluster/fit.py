@@ -466,6 +466,7 @@ def undetermined(fit: dict) -> list[str]:
 
 
 def _larger(items: list) -> str:
+    """The warning's closing words for one or several barely determined parameters."""
     return "an error larger than its value" if len(items) == 1 else "errors larger than their values"
 
 
