@@ -51,7 +51,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         type=float,
         default=1.0,
         help="multiply the time step (--dt, or the one chosen from the stiffness) by this (default 1; "
-        "2.5 with --skin 1.5 ran the million-berry bog in 16 min instead of 35, observables within 2 %% "
+        "2.5 with --skin 1.5 ran the million-berry bog in 16 min instead of 35, clusters and energies within 2 %% "
         "at 3e4 berries: README, benchmarks/bench_bog_dt.py)",
     )
     p.add_argument(
