@@ -569,9 +569,25 @@ def _redness_map(img: np.ndarray) -> np.ndarray:
     return cv2.blur(redness(ycc[..., 0], ycc[..., 1], ycc[..., 2]), (3, 3))
 
 
-def _red_regions(q: np.ndarray, zone: np.ndarray, min_area: int) -> list[np.ndarray] | None:
-    """Boolean masks of the red regions of the boolean mask ``zone`` of the redness map ``q``, left to right;
-    None where nothing red stands out.
+@dataclass(frozen=True)
+class Zone:
+    """A part of the picture (boolean ``mask``: the air above the waterline, or the water below it) and the
+    levels of the redness map there: its median ``bg`` and robust standard deviation plus half a level
+    ``sigma`` (:func:`zone_levels`), taken once per frame for every test against them."""
+
+    mask: np.ndarray
+    bg: float
+    sigma: float
+
+
+def zone_levels(q: np.ndarray, mask: np.ndarray) -> Zone:
+    """The :class:`Zone` of ``mask`` in the redness map ``q``."""
+    return Zone(mask, float(np.median(q[mask])), robust_sigma(q[mask]) + 0.5)
+
+
+def _red_regions(q: np.ndarray, zone: Zone, min_area: int) -> list[np.ndarray] | None:
+    """Boolean masks of the red regions of ``zone`` of the redness map ``q``, left to right; None where
+    nothing red stands out.
 
     Levels from the zone itself: its median (the air, or the water) and robust
     sigma; strongly red pixels stand out by max(10 sigma, 8); each connected
@@ -579,13 +595,12 @@ def _red_regions(q: np.ndarray, zone: np.ndarray, min_area: int) -> list[np.ndar
     pixels' median is one region (holes filled: a specular highlight is not
     red) if it has ``min_area`` pixels.
     """
-    bg = float(np.median(q[zone]))
-    sigma = robust_sigma(q[zone]) + 0.5
-    strong = zone & (q > bg + max(10.0 * sigma, 8.0))
+    bg, sigma = zone.bg, zone.sigma
+    strong = zone.mask & (q > bg + max(10.0 * sigma, 8.0))
     if strong.sum() < min_area:
         return None
     interior = float(np.median(q[strong]))
-    labels, _ = ndimage.label(zone & (q > bg + 0.5 * (interior - bg)))
+    labels, _ = ndimage.label(zone.mask & (q > bg + 0.5 * (interior - bg)))
     regions = []
     for i, sl in enumerate(ndimage.find_objects(labels), start=1):
         if sl is None:
@@ -597,27 +612,28 @@ def _red_regions(q: np.ndarray, zone: np.ndarray, min_area: int) -> list[np.ndar
     return regions
 
 
-def _above_level(shape: tuple[int, ...], line: Waterline) -> np.ndarray:
-    """Mask of the pixels of a picture of ``shape`` more than a pixel above the waterline ``line``."""
-    yy, xx = np.mgrid[0 : shape[0], 0 : shape[1]]
-    return yy < line.y(xx) - 1.0
+def air_above(q: np.ndarray, line: Waterline, where) -> Zone:
+    """The :class:`Zone` of the pixels more than a pixel above the waterline ``line`` in the redness map ``q``;
+    a one-line error naming ``where`` if fewer than 100 are."""
+    yy, xx = np.mgrid[0 : q.shape[0], 0 : q.shape[1]]
+    above = yy < line.y(xx) - 1.0
+    if above.sum() < 100:
+        raise CranberryError("the waterline is at the top of the image: no air above it to see berries in", where)
+    return zone_levels(q, above)
 
 
 def find_berry_regions(
-    img: np.ndarray, q: np.ndarray, line: Waterline, min_area: int, where
+    img: np.ndarray, q: np.ndarray, air: Zone, min_area: int, where
 ) -> tuple[list[np.ndarray], list[str | None]]:
-    """Boolean masks of the red regions above the waterline (one per berry) of the redness map ``q``
-    (:func:`_redness_map`) of the RGB picture ``img``, left to right, and per region why it is no berry
-    (:func:`grey_region`) or None."""
-    above = _above_level(q.shape, line)
-    if above.sum() < 100:
-        raise CranberryError("the waterline is at the top of the image: no air above it to see berries in", where)
-    regions = _red_regions(q, above, min_area)
+    """Boolean masks of the red regions of the air above the waterline (``air``: :func:`air_above`; one per
+    berry) of the redness map ``q`` (:func:`_redness_map`) of the RGB picture ``img``, left to right, and per
+    region why it is no berry (:func:`grey_region`) or None."""
+    regions = _red_regions(q, air, min_area)
     if regions is None:
         raise CranberryError("no berry found above the waterline (nothing red stands out from the air)", where)
     if not regions:
         raise CranberryError("no berry found above the waterline (red regions too small)", where)
-    bg = float(np.median(q[above]))
+    bg = air.bg
     reds = [float(np.median(q[r])) for r in regions]
     reddest = int(np.argmax(reds))
     warm = [_warmth(img[r]) for r in regions]
@@ -653,15 +669,13 @@ def grey_region(red: float, bg: float, reddest: float, warm: float, warmest: flo
     )
 
 
-def faint_regions(q: np.ndarray, line: Waterline, min_area: int) -> list[np.ndarray]:
-    """Masks of what stands out from the air above the waterline by more than FAINT_SIGMA of its robust
-    scatter in the redness map ``q`` (at least ``min_area`` px): beige rulers and labels that no red
+def faint_regions(q: np.ndarray, air: Zone, min_area: int) -> list[np.ndarray]:
+    """Masks of what stands out from the air above the waterline (``air``: :func:`air_above`) by more than
+    FAINT_SIGMA of its robust scatter in the redness map ``q`` (at least ``min_area`` px): beige rulers and labels that no red
     threshold takes for a region once a phone's warm balance has raised the air's redness (ray-traced
     50005, 50017, 60011 through the phone's look: rulers 9.6-10.4 against the air's 3.2, scatter 0.8-0.9).
     Only kept out of the waterline's clean columns, never fitted."""
-    above = _above_level(q.shape, line)
-    bg = float(np.median(q[above]))
-    labels, _ = ndimage.label(above & (q > bg + FAINT_SIGMA * (robust_sigma(q[above]) + 0.5)))
+    labels, _ = ndimage.label(air.mask & (q > air.bg + FAINT_SIGMA * air.sigma))
     sizes = np.bincount(labels.ravel())
     return [labels == i for i in np.flatnonzero(sizes >= min_area) if i > 0]
 
@@ -676,7 +690,7 @@ def submerged_red_regions(q: np.ndarray, line: Waterline, min_area: int) -> list
     below = yy > line.y(xx) + SUBMERGED_GAP_PX
     if below.sum() < 100:
         return []
-    return _red_regions(q, below, min_area) or []
+    return _red_regions(q, zone_levels(q, below), min_area) or []
 
 
 def _edge_points(img, circle, line: Waterline, band_px: float, noise: float):
@@ -1292,14 +1306,15 @@ def measure_frame(
     gray = img.mean(axis=2)
     noise = _noise_sigma(gray)
     q = _redness_map(img)  # once per frame: the regions above the level and those seen through the water
-    regions, grey = find_berry_regions(img, q, rough, min_area=20, where=where)
+    air = air_above(q, rough, where)  # the air's mask and redness levels, once for the regions and the faint ones
+    regions, grey = find_berry_regions(img, q, air, min_area=20, where=where)
     # the waterline is fitted away from every berry, also one whose cap the surface band hides: it has no region
     # above the level (none over its columns), but it shows red through the water (no water colour there: the
     # band seemed to end at its top) and raises a meniscus; where that leaves under a tenth of the columns, half
     # the reach, and where even that leaves fewer than MIN_CLEAN_COLUMNS, half the reach about the caps seen only
     sunk = submerged_red_regions(q, rough, min_area=20)
     caps = _reach_columns(regions, 0.0, w)
-    faint = faint_regions(q, rough, min_area=20)
+    faint = faint_regions(q, air, min_area=20)
     berries = regions + [s for s in sunk if not (s.any(axis=0) & caps).any()] + faint
     reach = MENISCUS_REACH * ell_px
     exclude, crowd = _reach_columns(berries, reach, w), 0.0
