@@ -7,7 +7,7 @@ from pathlib import Path
 
 from pipeline.core.errors import CranberryError
 from pipeline.core.scenefiles import scene_files
-from pipeline.core.section import folder_name_problem
+from pipeline.core.section import braces_problem, folder_name_problem, named_file_problem
 from pipeline.core.yamlio import SCENE_YAML_BYTES, read_yaml
 from pipeline.simulation.figures import FIGURE_FILES
 from pipeline.kinds import KINDS
@@ -39,11 +39,13 @@ def discover_scenes(root):
 
 
 def left_out(scenes):
-    """The scenes the workflow cannot run, with why: an unknown or unreadable kind, or braces in the folder name."""
+    """The scenes the workflow cannot run, with why: a folder name Snakemake refuses, braces in the name of the
+    media or lens file, or an unknown or unreadable kind."""
     out = {}
     for name, kind in scenes.items():
-        if folder_name_problem(name):
-            out[name] = folder_name_problem(name)
+        why = folder_name_problem(name) or named_file_problem(Path(SCENES_DIR) / name)
+        if why:
+            out[name] = why
         elif kind not in KINDS:
             out[name] = (f"kind {kind!r} is not one of {', '.join(KINDS)}" if kind else "no readable 'kind'")
     return out
@@ -67,8 +69,10 @@ wildcard_constraints:
 
 
 def scene_inputs(wildcards):
-    """The scene folder's scene.yaml and every file beside it (media, truth), and the lens file its `camera` names."""
-    return [str(p) for p in scene_files(Path(SCENES_DIR) / wildcards.scene)]
+    """The scene folder's scene.yaml and every file beside it (media, truth), and the lens file its `camera` names;
+    not a file whose name has braces (Snakemake would read them as wildcards and stop the workflow: a student's
+    `notes{1}.txt` beside the media), which the analysis does not read (left_out refuses a braced media)."""
+    return [str(p) for p in scene_files(Path(SCENES_DIR) / wildcards.scene) if not braces_problem(p.name)]
 
 
 def measurements(kind=None):

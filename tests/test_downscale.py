@@ -5,6 +5,7 @@ import json
 import cv2
 import numpy as np
 import pytest
+from PIL import Image
 
 from pipeline.core import media
 from pipeline.core.analysis import analyze
@@ -54,6 +55,17 @@ def test_a_photo_too_large_even_to_downscale_is_one_line(tmp_path, monkeypatch):
     with pytest.raises(CranberryError, match=r"960 x 400 = 0 megapixels, more than the 0 MP read"):
         analyze(folder, tmp_path / "out")
     assert not (tmp_path / "out" / "measurement.json").exists()
+
+
+def test_a_strip_of_a_photo_is_refused_before_it_is_decoded(tmp_path):
+    """13 000 000 x 1 pixels (38 kB as PNG): downscaled by 2 to fit the budget, no row would be left."""
+    folder = tmp_path / "s"
+    folder.mkdir()
+    Image.new("RGB", (13_000_000, 1), (200, 40, 40)).save(folder / "strip.png")  # beyond cv2.imwrite's width
+    (folder / "scene.yaml").write_text("kind: pile\nmedia: strip.png\npx_per_m: 2000\n")
+    with pytest.raises(CranberryError, match=r"13000000 x 1: .*\(1/2 scale\) it would be 6500000 x 0, too thin"):
+        analyze(folder, tmp_path / "out")
+    assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
 
 
 @pytest.mark.slow

@@ -191,6 +191,17 @@ def test_roi_restricts_the_search(scene, tmp_path):
     assert m["v_T_m_s"] == pytest.approx(truth["v_T_m_s"], rel=0.01)
 
 
+def test_media_names_that_cannot_be_followed(cranberry, scene, tmp_path):
+    """A NUL in the media's name, a symlink that loops, a name past the file system's limit: one line each."""
+    write_yaml(scene, 'kind: rise\nmedia: "rise\\0.mp4"\npx_per_m: 2000\n')
+    assert_cli_error(cranberry, scene, tmp_path, "scene.yaml", "NUL character")
+    (scene / "loop.mp4").symlink_to("loop.mp4")
+    write_yaml(scene, "kind: rise\nmedia: loop.mp4\npx_per_m: 2000\n")
+    assert_cli_error(cranberry, scene, tmp_path, "scene.yaml", "'loop.mp4' cannot be opened: a symbolic link loop")
+    write_yaml(scene, f"kind: rise\nmedia: {'a' * 300}.mp4\npx_per_m: 2000\n")
+    assert_cli_error(cranberry, scene, tmp_path, "scene.yaml", "cannot be opened: File name too long")
+
+
 def test_density_ratio_of_a_sinking_berry_is_refused(cranberry, scene, tmp_path):
     write_yaml(scene, "kind: rise\nmedia: rise.mp4\npx_per_m: 2000\ncranberry: {density_ratio: 2.0}\n")
     assert_cli_error(cranberry, scene, tmp_path, "scene.yaml", "density_ratio", "does not rise")

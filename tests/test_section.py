@@ -25,7 +25,7 @@ def _scene(root, name, kind="rise"):
 
 def test_section_state_tells_current_from_failed_and_stale(tmp_path):
     scenes, res = tmp_path / "scenes", tmp_path / "res"
-    for name in ("good", "failed-now", "never", "typo", "a{b}"):
+    for name in ("good", "failed-now", "never", "typo", "a{b}", "crashed", "r-" + "ab" * 20):
         _scene(scenes, name, "rsie" if name == "typo" else "rise")
     old = time.time() - 100
     for name in ("good", "failed-now"):
@@ -37,12 +37,20 @@ def test_section_state_tells_current_from_failed_and_stale(tmp_path):
     log = res / "logs" / "track" / "failed-now.log"
     log.parent.mkdir(parents=True)
     log.write_text("cranberry track: error: videos/failed-now/rise.mp4: not a readable video\n")
+    crash = res / "logs" / "analyze" / "crashed.log"
+    crash.parent.mkdir(parents=True)
+    crash.write_text('Traceback (most recent call last):\n  File "x.py", line 1\nValueError: the model made NaN\n')
     current, failed = section_state(res, scenes)
     assert current == [res / "good" / "measurement.json"]
     assert "not a readable video" in failed["failed-now"] and str(log) in failed["failed-now"]  # stale result hidden
     assert "'kind' must be one of" in failed["typo"]
     assert failed["never"] == "not run"
     assert failed["a{b}"].startswith("braces in the folder name")  # the workflow cannot run it: why, not "not run"
+    assert (
+        failed["crashed"].startswith("crashed (ValueError: the model made NaN): a bug")
+        and str(crash) in failed["crashed"]
+    )
+    assert "repeated 20 times" in failed["r-" + "ab" * 20]
     assert scene_failure(res, scenes, "good") is None
 
 

@@ -61,22 +61,31 @@ BAD_SCENE_YAML = {
     "listkind": "kind: [rise]\nmedia: rise.mp4\npx_per_m: 2000\n",
     "bomb": "a: &a [x, x, x, x, x, x, x, x, x]\nb: &b [*a, *a, *a, *a, *a, *a, *a, *a]\nc: [*b, *b, *b, *b, *b]\nkind: rise\n",
     "a{b}": "kind: rise\nmedia: rise.mp4\npx_per_m: 2000\n",
+    "rise-" + "0" * 20: "kind: rise\nmedia: rise.mp4\npx_per_m: 2000\n",  # Snakemake's runaway-wildcard check
+    "r" * 252: "kind: rise\nmedia: rise.mp4\npx_per_m: 2000\n",  # its logs' names would pass 255 bytes
+    "braced-media": "kind: rise\nmedia: rise{1}.mp4\npx_per_m: 2000\n",
 }
 
 
 def test_bad_scenes_are_listed_and_the_rest_still_runs(rise_scenes, tmp_path):
-    """An unknown kind, a list as kind, a YAML alias bomb and braces in a name: the parse goes on, each named."""
+    """An unknown kind, a list as kind, a YAML alias bomb, folder names Snakemake refuses (braces, a repeated
+    ending, too long) and braces in the media's name: the parse goes on, each named; a good scene with a
+    braced file beside its media (a student's notes) still runs."""
     scenes = tmp_path / "scenes"
     shutil.copytree(rise_scenes["default"], scenes / "good")
+    shutil.copytree(rise_scenes["default"], scenes / "good-notes")
+    (scenes / "good-notes" / "notes{1}.txt").write_text("x")
     for name, text in BAD_SCENE_YAML.items():
         (scenes / name).mkdir()
         (scenes / name / "scene.yaml").write_text(text)
     proc = snakemake("-n", "--cores", "1", "--config", f"scenes_dir={scenes}", f"results_dir={tmp_path / 'res'}")
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert job_counts(proc.stdout) == {"track": 1, "analyze": 1, "summary": 1, "figures_rise": 1, "report": 1, "all": 1}
+    assert job_counts(proc.stdout) == {"track": 2, "analyze": 2, "summary": 1, "figures_rise": 1, "report": 1, "all": 1}
     said = [ln for ln in proc.stderr.splitlines() if " left out: " in ln]
     assert sorted(ln.split(str(scenes) + "/")[1].split(" left out")[0] for ln in said) == sorted(BAD_SCENE_YAML)
     assert any("kind 'rsie' is not one of" in ln for ln in said)
+    assert any("braces in the file name 'rise{1}.mp4'" in ln for ln in said)
+    assert any("repeated 20 times or more" in ln for ln in said)
 
 
 def shipped_config() -> dict:

@@ -23,6 +23,7 @@ from pathlib import Path
 from pipeline.classroom.grading import unit_of
 from pipeline.classroom.html import esc, figure, fmt, images, markdown, page, table, video
 from pipeline.core.atomic import atomic_path
+from pipeline.core.scene import read_truth
 from pipeline.core.section import scene_failure
 from pipeline.core.summary import summary_rows
 from pipeline.kinds import KINDS
@@ -50,7 +51,7 @@ def collect(results_dir: Path, scenes_dir: Path | None) -> list[dict]:
             continue  # run again and failed since: not a current result
         truth = {}
         if scenes_dir is not None:
-            truth = _load(Path(scenes_dir) / str(m.get("scene")) / "truth.json") or {}
+            truth = read_truth(Path(scenes_dir) / str(m.get("scene")) / "truth.json")
         names = m.get("figures") or [p.name for p in images(path.parent)]
         figures = [path.parent / n for n in names if isinstance(n, str) and (path.parent / n).is_file()]
         entries.append(

@@ -68,20 +68,6 @@ def read_measurement(path: Path, inputs: tuple[str, ...] = (), kind: str | None 
     return {**m, "files": files}
 
 
-def read_truth(scenes: Path, m: dict) -> dict:
-    """The scene's ``truth.json`` under the folder ``scenes`` ({} for a filmed scene, which has none)."""
-    from pipeline.core.errors import CranberryError
-
-    file = scenes / str(m.get("scene", "")) / "truth.json"
-    if not file.is_file():
-        return {}
-    try:
-        truth = json.loads(file.read_text())
-    except (OSError, ValueError) as exc:
-        raise CranberryError(f"unreadable truth ({exc})", file) from exc
-    return truth if isinstance(truth, dict) else {}
-
-
 def _read_file(file: Path):
     """A CSV as a DataFrame, an image as an RGB uint8 array."""
     if file.suffix.lower() == ".csv":
@@ -101,6 +87,7 @@ def _read_file(file: Path):
 def run(args: argparse.Namespace) -> int:
     from pipeline.core.atomic import write_outputs
     from pipeline.core.errors import CranberryError
+    from pipeline.core.scene import read_truth
 
     args.out.mkdir(parents=True, exist_ok=True)
     if args.raft is not None:
@@ -121,7 +108,9 @@ def run(args: argparse.Namespace) -> int:
         measurements = [read_measurement(path, kind.figure_inputs, args.kind) for path in args.measurements]
         measurements = [m for m in measurements if m.get("kind") == args.kind]
         if args.scenes is not None:
-            measurements = [{**m, "truth": read_truth(args.scenes, m)} for m in measurements]
+            measurements = [
+                {**m, "truth": read_truth(args.scenes / str(m.get("scene", "")) / "truth.json")} for m in measurements
+            ]
         paths = write_outputs(args.out, kind.stages().figures(measurements))
     for path in paths:
         print(path)

@@ -30,6 +30,8 @@ from pipeline.core.scene import Scene
 
 #: largest photo decoded to be downscaled (pixels): its 8-bit RGB (360 MB at the limit) and one downscaled copy
 MAX_PHOTO_PIXELS = 120_000_000
+#: the shorter side (px) a downscaled photo must keep: a picture of a scene, not a strip
+MIN_SIDE_PX = 16
 #: the downscaled copy, in the analysis' output folder
 DOWNSCALED_NAME = "photo_downscaled.png"
 
@@ -48,7 +50,14 @@ def photo_factor(scene: Scene) -> int:
             f"{MAX_PHOTO_PIXELS / 1e6:.0f} MP read (memory): downscale it, and its scale",
             scene.media,
         )
-    return whole_factor(width, height)
+    k = whole_factor(width, height)
+    if min(width, height) // k < MIN_SIDE_PX:
+        raise CranberryError(
+            f"image is {width} x {height}: brought within the {media.MAX_IMAGE_PIXELS / 1e6:.0f} MP analysed "
+            f"(1/{k} scale) it would be {width // k} x {height // k}, too thin to hold a scene",
+            scene.media,
+        )
+    return k
 
 
 def whole_factor(width: int, height: int) -> int:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import difflib
 import json
 import math
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -18,7 +19,7 @@ from typing import Any
 from models import optics
 from pipeline._shared.lens import Lens, load_lens
 from pipeline._shared.marker import Plane, Target
-from pipeline.core.errors import CranberryError
+from pipeline.core.errors import CranberryError, DataWarning
 from pipeline.core.yamlio import SCENE_YAML_BYTES, SHOW_CHARS, cut, number, parse_yaml, read_text, show
 
 KINDS = ("rise", "float", "cluster", "pile")
@@ -144,14 +145,29 @@ class Scene:
         return x0, y0, x1, y1
 
     def truth(self) -> dict[str, Any]:
-        """The renderer's ``truth.json`` beside the scene, or {} for a real scene."""
-        path = self.folder / "truth.json"
-        if not path.is_file():
-            return {}
-        try:
-            return json.loads(path.read_text())
-        except (OSError, ValueError) as exc:
-            raise CranberryError(f"unreadable truth file ({exc})", path) from exc
+        """The renderer's ``truth.json`` beside the scene, or {} for a real scene (:func:`read_truth`)."""
+        return read_truth(self.folder / "truth.json")
+
+
+def read_truth(path: Path) -> dict[str, Any]:
+    """The renderer's truth file ``path`` (a synthetic scene's ``truth.json``), or {} where there is none.
+
+    The truth only scores a synthetic scene, so a truth file that is not a readable JSON object (truncated,
+    hand-edited) never stops an analysis, a summary or a figure: it is left out with a warning naming it.
+    """
+    path = Path(path)
+    if not path.is_file():
+        return {}
+    try:
+        truth = json.loads(path.read_text())
+    except (OSError, ValueError) as exc:
+        why = f"unreadable ({exc.__class__.__name__}: {cut(str(exc))})"
+    else:
+        if isinstance(truth, dict):
+            return truth
+        why = f"not a JSON object (got {cut(json.dumps(truth))})"
+    warnings.warn(f"{path}: truth file {why}: the scene's truth left out", DataWarning, stacklevel=2)
+    return {}
 
 
 def _number(where: str, value: Any, lo: float, hi: float, path: Path) -> float:
@@ -205,17 +221,29 @@ def parse_scene_yaml(text: str, path: Path) -> dict:
     return data
 
 
+def _why(exc: Exception) -> str:
+    """What stopped a path from being followed, in words (OSError: its strerror; else a symlink loop)."""
+    return exc.strerror if isinstance(exc, OSError) and exc.strerror else "a symbolic link loop"
+
+
 def media_path(folder: Path, value: Any, path: Path) -> Path:
     """The media file that the ``media`` value names in ``folder`` (``path``: the scene.yaml, for errors)."""
     if not isinstance(value, str) or not value.strip():
         raise CranberryError(f"'media' must be a file name, got {show(value)}", path)
+    if "\0" in value:
+        raise CranberryError(f"'media' {show(value)} holds a NUL character: not a file name", path)
     candidate = Path(value)
     if candidate.is_absolute() or ".." in candidate.parts:
         raise CranberryError(f"'media' must be a file inside the scene folder, got {show(value)}", path)
     media = folder / candidate
-    if not media.resolve().is_relative_to(folder.resolve()):
+    try:
+        inside = media.resolve().is_relative_to(folder.resolve())
+        exists = media.is_file()
+    except (OSError, RuntimeError) as exc:  # a symlink loop (RuntimeError before Python 3.13), a name too long
+        raise CranberryError(f"media {show(value)} cannot be opened: {_why(exc)}", path) from None
+    if not inside:
         raise CranberryError(f"'media' {show(value)} leaves the scene folder", path)
-    if not media.is_file():
+    if not exists:
         raise CranberryError(f"media file {show(value)} does not exist", path)
     suffix = media.suffix.lower()
     if suffix not in VIDEO_SUFFIXES | IMAGE_SUFFIXES:

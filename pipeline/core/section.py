@@ -10,9 +10,12 @@ newer than it.
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
+from pipeline.core.errors import CranberryError
 from pipeline.core.scenefiles import scene_files
+from pipeline.core.yamlio import SCENE_YAML_BYTES, read_yaml
 
 STAGES = ("track", "analyze")
 
@@ -26,11 +29,53 @@ def last_line(log: Path) -> str:
     return lines[-1].strip() if lines else ""
 
 
+#: the longest scene folder name (UTF-8 bytes) the workflow takes: its logs and benchmarks add ".log" and
+#: ".tsv" to it, and a file name has at most 255 bytes on common file systems
+MAX_NAME_BYTES = 251
+#: a name ending in one text repeated this often: Snakemake takes it for a runaway wildcard
+#: (snakemake.io.PeriodicityDetector's default, 20 to 100 repeats) and stops the whole workflow
+PERIODIC = re.compile(r"(?P<value>.+)(?P=value){19,99}$")
+
+
+def braces_problem(name: str) -> str | None:
+    """Why Snakemake cannot take a file or folder of this name as an input, or None: braces are its wildcards."""
+    return "braces in the name (Snakemake wildcards)" if "{" in name or "}" in name else None
+
+
+def failure_line(log: Path) -> str:
+    """The failed step's reason in its log: the CLI's one-line error (the last line, holding "error:"), or for
+    a step that crashed (a Python traceback: a bug, not the input) its last line so marked; '' otherwise."""
+    line = last_line(log)
+    if "error:" in line:
+        return line
+    try:
+        crashed = "Traceback (most recent call last)" in log.read_text(errors="replace")
+    except OSError:
+        return ""
+    return f"crashed ({line}): a bug in cranberry-bog, please report it with the log" if crashed else ""
+
+
 def folder_name_problem(name: str) -> str | None:
-    """Why the workflow cannot run a scene folder of this name, or None: braces are Snakemake's wildcards."""
-    if "{" in name or "}" in name:
+    """Why the workflow cannot run a scene folder of this name (the scene wildcard's value), or None."""
+    if braces_problem(name):
         return "braces in the folder name (Snakemake wildcards): rename the folder"
+    if len(name.encode("utf-8", "surrogateescape")) > MAX_NAME_BYTES:
+        return f"a folder name longer than {MAX_NAME_BYTES} bytes (its log files would pass 255): shorten it"
+    if PERIODIC.search(name):
+        return "the folder name ends in one text repeated 20 times or more (Snakemake refuses it): rename it"
     return None
+
+
+def named_file_problem(folder: Path) -> str | None:
+    """Why the workflow cannot run the scene in ``folder`` for the files its scene.yaml names (``media``,
+    ``camera``: braces in a name), or None; an unreadable scene.yaml is the analysis's to explain."""
+    try:
+        data = read_yaml(Path(folder) / "scene.yaml", "scene.yaml", SCENE_YAML_BYTES)
+    except CranberryError:
+        return None
+    named = [data.get(key) for key in ("media", "camera")] if isinstance(data, dict) else []
+    braced = [name for name in named if isinstance(name, str) and braces_problem(name)]
+    return f"braces in the file name {braced[0]!r} (Snakemake wildcards): rename the file" if braced else None
 
 
 def scene_failure(results_dir: Path, scenes_dir: Path | None, name: str) -> str | None:
@@ -40,22 +85,23 @@ def scene_failure(results_dir: Path, scenes_dir: Path | None, name: str) -> str 
     made = measurement.stat().st_mtime if measurement.is_file() else None
     for stage in STAGES:
         log = results_dir / "logs" / stage / f"{name}.log"
-        line = last_line(log)
-        if "error:" in line and (made is None or log.stat().st_mtime >= made):
+        line = failure_line(log)
+        if line and (made is None or log.stat().st_mtime >= made):
             return f"{line} (log: {log})"
     folder = None if scenes_dir is None else Path(scenes_dir) / name
     if folder is not None and (made is None or (folder / "scene.yaml").is_file()):
         # a scene that does not load (never run and left out by the workflow, or its lens file or media gone,
         # its scene.yaml broken since it was measured) says why in its one line
-        from pipeline.core.errors import CranberryError
         from pipeline.core.scene import load_scene
 
         try:
             load_scene(folder)
         except CranberryError as exc:
             return str(exc)
+        except Exception as exc:  # noqa: BLE001 - the section lists every scene, whatever a loader's bug
+            return f"crashed ({exc.__class__.__name__}: {exc}): a bug in cranberry-bog, please report it"
     if made is None:
-        return folder_name_problem(name) or "not run"
+        return folder_name_problem(name) or (folder and named_file_problem(folder)) or "not run"
     if folder is not None and folder.is_dir() and any(p.stat().st_mtime > made for p in scene_files(folder)):
         return "its scene files (or its lens file) changed after the measurement: run it again"
     return None

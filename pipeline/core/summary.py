@@ -19,6 +19,8 @@ from pathlib import Path
 import pandas as pd
 
 from pipeline.core.errors import CranberryError
+from pipeline.core.scene import read_truth
+from pipeline.core.yamlio import cut
 from pipeline.kinds import get_kind
 
 COLUMNS = [
@@ -68,17 +70,29 @@ def summary_rows(measurement: dict, truth: dict) -> list[dict]:
     return rows
 
 
+def read_measurement(path: str | Path) -> dict:
+    """The measurement.json ``path``: a JSON object with a scene name, a known kind and a ``sources`` mapping
+    (a hand-edited file may lack them); a one-line error naming the file otherwise."""
+    try:
+        m = json.loads(Path(path).read_text())
+    except (OSError, ValueError) as exc:
+        raise CranberryError(f"unreadable measurement ({exc})", path) from exc
+    if not isinstance(m, dict):
+        raise CranberryError(f"a measurement must be a JSON object, got {cut(json.dumps(m))}", path)
+    for key, wanted in (("scene", "the scene's name"), ("kind", "the scene kind")):
+        if not isinstance(m.get(key), str) or not m[key]:
+            got = f"got {cut(json.dumps(m[key]))}" if key in m else "missing"
+            raise CranberryError(f"'{key}' must be {wanted}, a non-empty string ({got})", path)
+    get_kind(m["kind"], path)
+    if not isinstance(m.get("sources") or {}, dict):
+        raise CranberryError("'sources' must map quantities to where their values come from", path)
+    return m
+
+
 def build_summary(measurement_files: list[Path], scenes_root: Path | None) -> pd.DataFrame:
     rows = []
     for path in measurement_files:
-        try:
-            m = json.loads(Path(path).read_text())
-        except (OSError, ValueError) as exc:
-            raise CranberryError(f"unreadable measurement ({exc})", path) from exc
-        truth = {}
-        if scenes_root is not None:
-            tpath = Path(scenes_root) / m["scene"] / "truth.json"
-            if tpath.is_file():
-                truth = json.loads(tpath.read_text())
+        m = read_measurement(path)
+        truth = {} if scenes_root is None else read_truth(Path(scenes_root) / m["scene"] / "truth.json")
         rows.extend(summary_rows(m, truth))
     return pd.DataFrame(rows, columns=COLUMNS)
