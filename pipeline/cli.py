@@ -12,7 +12,9 @@ from __future__ import annotations
 import argparse
 import importlib
 import os
+import signal
 import sys
+import threading
 
 #: subcommand -> (module, one-line help)
 COMMANDS = {
@@ -74,12 +76,23 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     return parser
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM (``scancel``, Snakemake stopping a job, ``kill``): unwinds as Ctrl-C does, so the atomic writes
+    and the driver's clean-up run and nothing half-written is left, and exits 143 (128 + SIGTERM)."""
+
+
+def _terminated(signum, frame):
+    raise Terminated
+
+
 def main(argv: list[str] | None = None) -> int:
     import warnings
 
     from pipeline.core.errors import CranberryError, format_warning
 
     warnings.formatwarning = format_warning  # ours say "cranberry: warning", a library's keep their source
+    if threading.current_thread() is threading.main_thread():  # (main() called from a test's thread: no handler)
+        signal.signal(signal.SIGTERM, _terminated)  # a batch system's cancel ends as Ctrl-C does
 
     argv = sys.argv[1:] if argv is None else argv
     command = next((a for a in argv if not a.startswith("-")), None)
@@ -98,9 +111,12 @@ def main(argv: list[str] | None = None) -> int:
         where = exc.filename or "output"
         print(f"cranberry {args.command}: error: {where}: cannot write ({exc.strerror or exc})", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print(f"cranberry {args.command}: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:
+        print(
+            f"cranberry {args.command}: {'terminated' if isinstance(exc, Terminated) else 'interrupted'}",
+            file=sys.stderr,
+        )
+        return 143 if isinstance(exc, Terminated) else 130
 
 
 if __name__ == "__main__":

@@ -202,6 +202,20 @@ def test_media_names_that_cannot_be_followed(cranberry, scene, tmp_path):
     assert_cli_error(cranberry, scene, tmp_path, "scene.yaml", "cannot be opened: File name too long")
 
 
+@pytest.mark.parametrize(
+    "line, needle",
+    [
+        ("frame_rate: 1.0e-300", "'frame_rate' = 1e-300 is outside (0.001, "),
+        ("cranberry: {radius_m: 1.0e-300}", "(0.0001, 1)"),
+    ],
+)
+def test_values_beyond_any_camera_or_berry_are_refused(cranberry, scene, tmp_path, line, needle):
+    """A frame rate slower than any time-lapse overflowed the fit (lmfit NaN traceback); a radius of 1e-300 m
+    reached numpy's overflow warnings and a 300-digit percentage."""
+    write_yaml(scene, "kind: rise\nmedia: rise.mp4\npx_per_m: 2000\n" + line + "\n")
+    assert_cli_error(cranberry, scene, tmp_path, "scene.yaml", needle)
+
+
 def test_density_ratio_of_a_sinking_berry_is_refused(cranberry, scene, tmp_path):
     write_yaml(scene, "kind: rise\nmedia: rise.mp4\npx_per_m: 2000\ncranberry: {density_ratio: 2.0}\n")
     assert_cli_error(cranberry, scene, tmp_path, "scene.yaml", "density_ratio", "does not rise")
@@ -303,3 +317,17 @@ def test_a_still_photo_of_a_motion_kind_needs_a_video(cranberry, tmp_path, kind,
     assert proc.returncode == 2 and proc.stderr.strip().count("\n") == 0
     assert f"a {kind} scene needs a video" in proc.stderr and "berry.jpg" in proc.stderr
     assert not (tmp_path / "tracked" / "detections.csv").exists()
+
+
+def test_a_rise_too_slow_to_tell_from_water_is_not_called_too_fast(tmp_path):
+    """At terminal velocity from the first frame, v_T = 1e-9 m/s gives a density ratio that rounds to 1."""
+    from types import SimpleNamespace
+
+    from pipeline.core.errors import CranberryError
+    from pipeline.kinds.rise.fit import assumed_drag_rise
+
+    scene = SimpleNamespace(yaml_path=tmp_path / "scene.yaml")
+    with pytest.raises(CranberryError, match="is too slow for a berry of radius 5 mm .* indistinguishable from 1"):
+        assumed_drag_rise(1e-9, 1e-11, 0.005, 1e-4, True, 0.0, scene)
+    with pytest.raises(CranberryError, match=r"is too fast for a berry of radius 5 mm .* \(density ratio <= 0\)"):
+        assumed_drag_rise(10.0, 0.01, 0.005, 1e-4, True, 0.0, scene)

@@ -163,7 +163,7 @@ def analyze(
                 preload.join()
                 sys.setswitchinterval(switching)
         else:
-            detections = Detections.load(detections_csv)
+            detections = Detections.load(detections_csv, kind.detection_columns)
         fit_start = time.perf_counter()
         scene, detections = to_plane(scene, detections)
         result = kind.stages().analyze(scene, detections, out_dir)

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 
 from pipeline.core.atomic import write_csv, write_json, write_outputs
 from pipeline.core.errors import CranberryError
+from pipeline.core.yamlio import cut
 
 if TYPE_CHECKING:  # pandas is imported where a table is read: a tracker starts decoding without it
     import pandas as pd
@@ -34,7 +35,7 @@ class Detections:
     kept_frames: object = field(default=None, repr=False)
 
     def save(self, out_dir: str | Path, frames: bool = False) -> None:
-        """Write detections.csv, the track step's outputs and detections.json into ``out_dir``.
+        """Write detections.csv, the track step's outputs and then detections.json into ``out_dir``.
 
         With ``frames`` the kept frames too (:data:`~pipeline._shared.annotate.KEPT_FILE`, named in
         detections.json under ``kept_frames``), for a later ``analyze --detections``; else an older copy is
@@ -43,6 +44,9 @@ class Detections:
         from pipeline._shared.annotate import KEPT_FILE
 
         out_dir = Path(out_dir)
+        # detections.json last, an older one removed first: a save cut short (interrupted, killed) leaves no
+        # detections.csv beside a detections.json that is not its own, so load() refuses the pair
+        (out_dir / "detections.json").unlink(missing_ok=True)
         write_csv(out_dir / "detections.csv", self.table)
         info = {"meta": self.meta, "warnings": self.warnings, "runtime_s": self.runtime_s}
         (out_dir / KEPT_FILE).unlink(missing_ok=True)
@@ -54,8 +58,9 @@ class Detections:
         write_json(out_dir / "detections.json", info)
 
     @classmethod
-    def load(cls, path: str | Path) -> Detections:
-        """Read ``detections.csv`` (``path``) and the ``detections.json`` beside it."""
+    def load(cls, path: str | Path, columns: tuple[str, ...] = ()) -> Detections:
+        """Read ``detections.csv`` (``path``) and the ``detections.json`` beside it; ``columns``: those the
+        kind's analysis reads beside frame and t_s (:func:`check_table` says what a table must hold)."""
         import pandas as pd
 
         path = Path(path)
@@ -65,8 +70,9 @@ class Detections:
             info = json.loads(side.read_text())
         except (OSError, ValueError) as exc:
             raise CranberryError(f"unreadable detections ({exc})", path) from exc
-        if not {"frame", "t_s"} <= set(table.columns):
-            raise CranberryError("detections lack the columns frame, t_s", path)
+        if not isinstance(info, dict):
+            raise CranberryError("detections.json must be a JSON object", side)
+        check_table(table, ("frame", "t_s", *columns), path)
         kept = None
         if isinstance(info.get("kept_frames"), dict):
             from pipeline._shared.annotate import KeptFrames
@@ -79,3 +85,35 @@ class Detections:
             runtime_s=float(info.get("runtime_s", 0.0)),
             kept_frames=kept,
         )
+
+
+#: columns that hold text or flags in a detections table (every other one is numbers)
+TEXT_COLUMNS = {"found", "edge", "cut_by_edge", "thin_cap", "plate_edge", "contact_angle_note"}
+
+
+def check_table(table, columns: tuple[str, ...], path: Path) -> None:
+    """A one-line error naming ``path`` unless the detections ``table`` has ``columns``, numbers (or blanks)
+    in each column but :data:`TEXT_COLUMNS`, finite frame numbers and times, and times that grow with the
+    frame (two frames at one time make every speed infinite)."""
+    import numpy as np
+    import pandas as pd
+
+    missing = [c for c in columns if c not in table.columns]
+    if missing:
+        raise CranberryError(f"detections lack the column(s) {', '.join(missing)}", path)
+    for name in table.columns:
+        if name in TEXT_COLUMNS or pd.api.types.is_bool_dtype(table[name]):
+            continue
+        values = pd.to_numeric(table[name], errors="coerce")
+        bad = (values.isna() & table[name].notna()) | values.isin([float("inf"), float("-inf")])
+        if bad.any():
+            row = int(bad.to_numpy().argmax())
+            raise CranberryError(
+                f"column {cut(str(name))} holds {cut(str(table[name].iloc[row]))} (row {row + 2}), not a finite number",
+                path,
+            )
+    times = table.groupby("frame")["t_s"].first().to_numpy(dtype=float)
+    if table[["frame", "t_s"]].isna().to_numpy().any():
+        raise CranberryError("a row of the detections has no frame or t_s", path)
+    if times.size > 1 and not (np.diff(times) > 0).all():
+        raise CranberryError("the detections' t_s do not grow with the frame number (two frames at one time?)", path)

@@ -109,3 +109,5 @@ class Kind:
     rules: tuple[str, ...] = ("track", "analyze")
     #: the kind measures motion: a still photo as its media is refused before anything is detected
     needs_video: bool = False
+    #: detections.csv columns its analysis reads beside frame and t_s (``analyze --detections`` checks them)
+    detection_columns: tuple[str, ...] = ()

@@ -46,6 +46,11 @@ _TOP_KEYS = {
     "waterline",
 }
 _CRANBERRY_KEYS = {"id", "radius_m", "density_ratio"}
+#: the slowest frame rate (frames per s) a scene may give: one frame in 1000 s, slower than any time-lapse
+#: of a raft (beyond it times overflow the fits: ``frame_rate: 1e-300``)
+MIN_FRAME_RATE = 1e-3
+#: the smallest ``cranberry.radius_m`` (m) taken: 0.1 mm, far below any berry (plausibility warns below 2 mm)
+MIN_RADIUS_M = 1e-4
 _WATER_KEYS = {"temperature_c"}
 _REFERENCE_KEYS = {"a", "b", "length_m"}
 _TARGET_KEYS = {"marker": {"dictionary", "id", "side_m"}, "charuco": {"dictionary", "squares", "square_m", "marker_m"}}
@@ -435,7 +440,7 @@ def _scene(folder: Path, data: dict) -> Scene:
 
     frame_rate = None
     if "frame_rate" in data:
-        frame_rate = _number("frame_rate", data["frame_rate"], 0.0, 1e5, path)
+        frame_rate = _number("frame_rate", data["frame_rate"], MIN_FRAME_RATE, 1e5, path)
     up = (0.0, -1.0)
     if "up" in data:
         ux, uy = _point("up", data["up"], path)
@@ -475,7 +480,7 @@ def _scene(folder: Path, data: dict) -> Scene:
             id=None if ident is None else str(ident),
             radius_m=None
             if c.get("radius_m") is None
-            else _number("cranberry.radius_m", c["radius_m"], 0.0, 1.0, path),
+            else _number("cranberry.radius_m", c["radius_m"], MIN_RADIUS_M, 1.0, path),
             density_ratio=None
             if c.get("density_ratio") is None
             else _number("cranberry.density_ratio", c["density_ratio"], 0.0, 10.0, path),

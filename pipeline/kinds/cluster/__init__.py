@@ -28,4 +28,5 @@ KIND = Kind(
     figure_files=("fig5_g_r.png", "fig5_fit_parameters.png"),
     rules=("track_cluster", "cluster_simulate", "cluster_sweep", "analyze"),
     needs_video=True,
+    detection_columns=("x_px", "y_px", "r_px", "boom_cx_px", "boom_cy_px", "boom_r_px"),
 )

@@ -24,4 +24,5 @@ KIND = Kind(
     figure_files=("fig2c_trajectory.png", "fig2d_rise_time.png", "rise_terminal_velocity_vs_radius.png"),
     figure_inputs=("track_csv",),
     needs_video=True,
+    detection_columns=("found", "x_px", "y_px", "r_px"),
 )

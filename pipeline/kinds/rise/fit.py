@@ -482,10 +482,13 @@ def assumed_drag_rise(v_t, v_err, radius, radius_err, radius_scaled, scale_rel_e
     try:
         centre = _terminal_model(v_t, radius, cd)
     except ValueError:
+        # rho = 1 - 3 c_D v_T^2 / (8 g R) at or below 0 (too fast), or so near 1 that it rounds to it (too slow)
+        fast = 3.0 * cd * v_t**2 / (8.0 * rise.STANDARD_GRAVITY * radius) >= 1.0
+        what = "too fast" if fast else "too slow"
+        rho = "density ratio <= 0" if fast else "density ratio indistinguishable from 1: it would barely rise"
         raise CranberryError(
-            f"v_T = {v_t:.3g} m/s is too fast for a berry of radius {radius * 1e3:.3g} mm at the assumed c_D = "
-            f"{cd:g} (density ratio <= 0): check 'px_per_m' (pixels per metre), 'frame_rate' and "
-            "'cranberry.radius_m' (metres)",
+            f"v_T = {v_t:.3g} m/s is {what} for a berry of radius {radius * 1e3:.3g} mm at the assumed c_D = "
+            f"{cd:g} ({rho}): check 'px_per_m' (pixels per metre), 'frame_rate' and 'cranberry.radius_m' (metres)",
             scene.yaml_path,
         ) from None
     f = _terminal_model
