@@ -14,7 +14,7 @@ from pipeline.kinds import KINDS
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("kind", choices=sorted(KINDS), help="scene kind")
     p.add_argument("--out", type=Path, help="scene folder to write (required unless --list)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (deterministic output)")
+    p.add_argument("--seed", type=int, default=0, help="random seed, a non-negative integer (deterministic output)")
     p.add_argument("--preset", default="default", help="named variant (see --list)")
     p.add_argument("--list", action="store_true", help="list the presets of KIND, one line each, and exit")
 
@@ -32,6 +32,8 @@ def run(args: argparse.Namespace) -> int:
         raise CranberryError("--out is required (the scene folder to write), unless --list")
     if args.preset not in presets:
         raise CranberryError(f"unknown preset {args.preset!r} for {args.kind} (known: {', '.join(presets)})")
+    if args.seed < 0:  # numpy's seeding would fail with a traceback naming no option
+        raise CranberryError(f"--seed {args.seed} must be a non-negative integer")
     folder = stages.render(args.out, args.seed, args.preset)
     print(f"{folder}: synthetic {args.kind} scene ({args.preset}, seed {args.seed})")
     return 0

@@ -36,6 +36,8 @@ OUTPUTS = ("final.csv", "run.json", "observables.csv", "trajectory.npz")
 MAX_WORK = 1e11
 #: memory per berry of a run (bytes: positions, velocities, forces, neighbour list, cells), for the estimate
 BYTES_PER_BERRY = 1200
+#: memory per observables row (bytes: its values as Python floats, its time in the event sets; ~400 measured)
+BYTES_PER_ROW = 500
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -70,7 +72,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--B", type=float, default=BOOM_B, help="boom strength B (default 10)")
     start = p.add_mutually_exclusive_group()
-    start.add_argument("--seed", type=int, default=0, help="seed of the random dense placement (default 0)")
+    start.add_argument(
+        "--seed", type=int, default=0, help="seed of the random dense placement, a non-negative integer (default 0)"
+    )
     start.add_argument("--init", type=Path, help="CSV of initial positions with columns x, y (berry radii)")
     p.add_argument("--out", type=Path, help="output folder (with --collect: the CSV file)")
     p.add_argument(
@@ -80,7 +84,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="native: the project's numba integrator (default); lammps: the same run as a LAMMPS deck in OUT/lammps/, "
         "run with lmp (on PATH or from the lammps package)",
     )
-    p.add_argument("--mpirun", type=int, metavar="NP", help="lammps engine: run under mpirun -np NP")
+    p.add_argument("--mpirun", type=int, metavar="NP", help="lammps engine: run under mpirun -np NP (NP >= 1)")
     p.add_argument("--deck-only", action="store_true", help="lammps engine: write the deck, do not run it")
     p.add_argument(
         "--integrator",
@@ -92,9 +96,22 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--tol", type=float, default=1e-6, help="adaptive integrator: local error per step")
     p.add_argument("--force-tol", type=float, default=1e-6, help="largest pair-force error of the cut-off")
     p.add_argument("--skin", type=float, default=0.5, help="Verlet list skin, berry radii")
-    p.add_argument("--observe-every", type=float, help="time between observables rows (default t_end/100)")
-    p.add_argument("--save-every", type=float, help="time between trajectory frames (default: start and end)")
-    p.add_argument("--threads", type=int, help="numba threads (default: all cores)")
+    p.add_argument(
+        "--observe-every",
+        type=float,
+        help="time between observables rows (default t_end/100; 0: only the start and the end)",
+    )
+    p.add_argument(
+        "--save-every",
+        type=float,
+        help="time between trajectory frames (default, or 0: only the start and the end)",
+    )
+    p.add_argument(
+        "--threads",
+        type=int,
+        help="numba threads, at least 1; more than numba's NUMBA_NUM_THREADS (all cores) are that many "
+        "(default: all cores)",
+    )
     p.add_argument(
         "--max-work",
         type=float,
@@ -148,7 +165,8 @@ def run(args: argparse.Namespace) -> int:
 
     from models.aggregation import Boom, Model, check_skin, place_berries
 
-    if args.threads:
+    _check_counts(args)
+    if args.threads is not None:
         import numba
 
         numba.set_num_threads(max(1, min(args.threads, numba.config.NUMBA_NUM_THREADS)))
@@ -165,6 +183,11 @@ def run(args: argparse.Namespace) -> int:
         raise CranberryError(f"--dt {args.dt} must be positive")
     if not (args.dt_scale > 0 and np.isfinite(args.dt_scale)):
         raise CranberryError(f"--dt-scale {args.dt_scale} must be positive and finite")
+    for name in ("observe_every", "save_every"):
+        every = getattr(args, name)
+        if every is not None and not (every >= 0 and np.isfinite(every)):
+            option = f"--{name.replace('_', '-')}"
+            raise CranberryError(f"{option} {every} must be finite and non-negative (0: only the start and the end)")
     if args.n is not None:
         _check_memory(args.n, 0)
     out = Path(args.out)
@@ -197,6 +220,16 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _check_counts(args) -> None:
+    """The integer options (--seed, --threads, --mpirun), each named in its own one-line error."""
+    if args.seed < 0:  # numpy's message would blame no option
+        raise CranberryError(f"--seed {args.seed} must be a non-negative integer")
+    if args.threads is not None and args.threads < 1:
+        raise CranberryError(f"--threads {args.threads} must be at least 1 (leave it out for all cores)")
+    if args.mpirun is not None and args.mpirun < 1:
+        raise CranberryError(f"--mpirun {args.mpirun} must be at least 1 (leave it out to run lmp directly)")
+
+
 def point_folder(A: float, bond: float) -> str:
     """The folder of one (A, Bo) point of a sweep: ``A<A>_Bo<Bo>`` (``%g``: A0.5335_Bo3)."""
     return f"A{A:g}_Bo{bond:g}"
@@ -211,16 +244,19 @@ def _time_step(args, model, x0) -> float | None:
     return args.dt_scale * (args.dt if args.dt is not None else model.stable_dt(closest_distance(x0)))
 
 
-def _check_memory(n: int, frames: int) -> None:
-    """Refuse a run whose berries (BYTES_PER_BERRY each) and saved frames (16 bytes a berry) exceed the memory."""
+def _check_memory(n: int, frames: int, rows: int = 0) -> None:
+    """Refuse a run whose berries (BYTES_PER_BERRY each), saved frames (16 bytes a berry) and observables rows
+    (BYTES_PER_ROW each) exceed the memory."""
     if n <= 0:
         raise CranberryError(f"--n {n} must be positive")
-    need = n * (BYTES_PER_BERRY + 16 * frames)
+    need = n * (BYTES_PER_BERRY + 16 * frames) + BYTES_PER_ROW * rows
     have = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
     if need > 0.8 * have:
+        held = f" and {frames} saved frames" if frames else ""
+        held += f" and {rows} observables rows" if rows else ""
         raise CranberryError(
-            f"{n} berries{f' and {frames} saved frames' if frames else ''} need about "
-            f"{need / 2**30:.3g} GiB, more than 80 % of this machine's {have / 2**30:.3g} GiB"
+            f"{n} berries{held} need about {need / 2**30:.3g} GiB, more than 80 % of this machine's "
+            f"{have / 2**30:.3g} GiB"
         )
 
 
@@ -244,7 +280,8 @@ def _warn_boom_drag(n: int, boom, model) -> None:
 
 
 def _check_work(args, x0, model, dt) -> None:
-    """Refuse a run of more than --max-work berry-steps (t_end / dt steps of N berries) before starting it."""
+    """Refuse a run of more than --max-work berry-steps (t_end / dt steps of N berries), or whose saved frames
+    and observables rows exceed the memory, before starting it."""
     import math
 
     from models.aggregation import closest_distance
@@ -252,20 +289,37 @@ def _check_work(args, x0, model, dt) -> None:
     dt = dt if dt is not None else model.stable_dt(closest_distance(x0))
     steps = args.t_end / dt if dt > 0 else math.inf
     work = len(x0) * steps
-    if args.integrator != "adaptive" and not work <= args.max_work:
+    adaptive = args.integrator == "adaptive"
+    if not adaptive and not work <= args.max_work:
         raise CranberryError(
             f"{len(x0)} berries for {args.t_end:g} tau at dt = {dt:.3g} are {work:.3g} berry-steps, "
             f"more than --max-work {args.max_work:.3g} (raise it to run this anyway)"
         )
-    if args.save_every:
-        _check_memory(len(x0), int(min(args.t_end / args.save_every, 1e12)) + 2)
+
+    def events(every):  # start, end and one an interval: at most one a step of a fixed-step run
+        if not every:
+            return 2
+        count = args.t_end / every if adaptive else min(args.t_end / every, steps)
+        return int(min(count, 1e12)) + 2
+
+    every = args.t_end / 100 if args.observe_every is None else args.observe_every
+    rows = events(every) if args.engine == "native" else 0  # a lammps run is observed at its saved frames
+    if adaptive and not len(x0) * rows <= args.max_work:  # each row ends a step, at least
+        raise CranberryError(
+            f"observables every {every:g} tau are {rows} rows, at least one step of {len(x0)} berries each: "
+            f"more than --max-work {args.max_work:.3g} berry-steps (a larger --observe-every, or raise --max-work)"
+        )
+    _check_memory(len(x0), events(args.save_every) if args.save_every else 0, rows)
 
 
 def _read_init(path: Path, n: int | None):
-    """Initial positions from a CSV with columns x, y; checked finite, distinct and matching --n."""
+    """Initial positions from a CSV with columns x, y; checked finite, within MAX_BOOM_RADIUS of the boom's
+    centre, distinct and matching --n."""
     import numpy as np
     import pandas as pd
     from scipy.spatial import cKDTree
+
+    from models.aggregation.potentials import MAX_BOOM_RADIUS
 
     try:
         table = pd.read_csv(path)
@@ -282,6 +336,14 @@ def _read_init(path: Path, n: int | None):
         raise CranberryError("no berries in the file", path=path)
     if not np.isfinite(x0).all():
         raise CranberryError(f"non-finite position in row {int(np.argmin(np.isfinite(x0).all(axis=1))) + 2}", path=path)
+    far = np.hypot(x0[:, 0], x0[:, 1]) > MAX_BOOM_RADIUS
+    if far.any():  # float64 cannot resolve a berry far out (and 1e300 overflows the distance checks)
+        row = int(np.argmax(far))
+        raise CranberryError(
+            f"row {row + 2}: position ({x0[row, 0]:g}, {x0[row, 1]:g}) is more than {MAX_BOOM_RADIUS:g} R "
+            "(the largest boom radius) from the boom's centre",
+            path=path,
+        )
     if n is not None and n != len(x0):
         raise CranberryError(f"--n {n} but the file has {len(x0)} berries", path=path)
     same = cKDTree(x0).query_pairs(1e-9, output_type="ndarray")
@@ -358,7 +420,7 @@ def _run_lammps(args, x0, model, boom, out: Path) -> int:
     dt = args.dt if args.dt is not None else model.stable_dt(closest_distance(x0))
     steps = max(1, int(np.ceil(args.t_end / dt - 1e-9)))
     dt = args.t_end / steps if args.t_end > 0 else dt
-    every = 0 if args.save_every is None else max(1, int(round(args.save_every / dt)))
+    every = min(steps, max(1, round(args.save_every / dt))) if args.save_every else 0  # 0: start and end
     spec = lammps.LammpsRun(
         positions=x0,
         t_end=args.t_end,
