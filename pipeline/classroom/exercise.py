@@ -11,12 +11,19 @@ defined the name, and compares with the reference value when they have.
 
 from __future__ import annotations
 
+import json
 import math
+import warnings
 from pathlib import Path
+
+from pipeline.core.errors import CranberryError
+from pipeline.core.yamlio import cut
 
 SOLUTION_TAG = "solution"
 GAP_CODE = "# (solution removed: write your code here)\n"
 GAP_MARKDOWN = "*Your answer here.* (solution removed)"
+#: the notebook format version read (Jupyter's since 2015; an older notebook is saved anew by Jupyter)
+FORMAT = 4
 
 
 def is_solution(cell) -> bool:
@@ -47,18 +54,66 @@ def student_version(nb):
     return student
 
 
+def read_notebook(path: Path):
+    """The Jupyter notebook ``path`` (format version 4); a one-line error naming it when it is unreadable or
+    not a notebook (not JSON, not a JSON object, another format version, against the schema). The raw JSON
+    is checked first: nbformat's reader fails on malformed input with any exception."""
+    import nbformat
+
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise CranberryError(f"unreadable notebook ({exc})", path) from exc
+    if problem := _notebook_problem(text):
+        raise CranberryError(f"not a Jupyter notebook ({problem})", path)
+    return nbformat.reads(text, as_version=4)
+
+
+def _notebook_problem(text: str) -> str | None:
+    """Why the JSON ``text`` is not a notebook of format version :data:`FORMAT` (None when it is one)."""
+    import nbformat
+
+    try:
+        data = json.loads(text)
+    except ValueError as exc:
+        return f"not valid JSON: {exc}"
+    if not isinstance(data, dict):
+        return f"a notebook is a JSON object, got {cut(text.strip())}"
+    major, minor, cells = data.get("nbformat"), data.get("nbformat_minor", 0), data.get("cells")
+    if not _is_int(major) or major != FORMAT:
+        found = f"'nbformat' is {cut(json.dumps(major))}" if "nbformat" in data else "no 'nbformat' key"
+        return f"{found}, not format version {FORMAT} (an older notebook: open and save it in Jupyter)"
+    if not _is_int(minor):
+        return f"'nbformat_minor' is {cut(json.dumps(minor))}, not an integer"
+    if not (isinstance(cells, list) and all(_is_cell(c) for c in cells)):
+        return "'cells' must be a list of cell objects, each with a 'cell_type'"  # what nbformat.validate assumes
+    with warnings.catch_warnings():  # nbformat.reads validates again, and warns then of what it would repair
+        warnings.simplefilter("ignore")
+        try:
+            nbformat.validate(data)
+        except nbformat.ValidationError as exc:
+            return str(exc).strip().splitlines()[0]
+    return None
+
+
+def _is_int(x) -> bool:
+    return isinstance(x, int) and not isinstance(x, bool)
+
+
+def _is_cell(x) -> bool:
+    """Whether ``x`` is a mapping with a string ``cell_type`` and, if any, ``id`` (nbformat's validator and its
+    repair of ids fail on anything else)."""
+    return isinstance(x, dict) and isinstance(x.get("cell_type"), str) and isinstance(x.get("id", ""), str)
+
+
 def write_student_version(notebook: str | Path, out: str | Path | None = None) -> tuple[Path, int]:
     """Write ``out`` (default ``<name>.student.ipynb`` beside it); return it and the number of gaps."""
     import nbformat
 
     from pipeline.core.atomic import atomic_path
-    from pipeline.core.errors import CranberryError
 
     notebook = Path(notebook)
-    try:
-        nb = nbformat.read(notebook, as_version=4)
-    except (OSError, ValueError, nbformat.reader.NotJSONError) as exc:
-        raise CranberryError(f"unreadable notebook ({exc})", notebook) from exc
+    nb = read_notebook(notebook)
     gaps = sum(is_solution(c) for c in nb.cells)
     if not gaps:
         raise CranberryError(f"no cells tagged {SOLUTION_TAG!r}: nothing to remove", notebook)

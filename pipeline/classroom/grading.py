@@ -16,9 +16,9 @@ and does not pass.
 A submissions table (``cranberry grade SUBMISSIONS.csv``) has one row per
 student, scene and quantity (columns ``student, scene, quantity, value``,
 optional ``uncertainty`` and ``unit``); every row is graded on its own, and a
-malformed row (unknown scene or quantity, non-numeric value, duplicate, wrong
-unit) gets a one-line message in its ``message`` column instead of stopping
-the rest.
+malformed row (unknown scene or quantity, non-numeric value or one beyond any
+measurement's magnitude, duplicate, wrong unit) gets a one-line message in its
+``message`` column instead of stopping the rest.
 """
 
 from __future__ import annotations
@@ -39,6 +39,9 @@ TOLERANCE_FILE = Path(__file__).with_name("tolerances.yaml")
 MAX_TOLERANCE_BYTES = 64 * 1024
 #: a value within this many combined standard uncertainties passes
 Z_PASS = 2.0
+#: no measurement (SI units, pixels) comes near this magnitude: a submitted value or uncertainty beyond it
+#: is a typo or a test of the grader, and is not graded (its differences and plots would overflow)
+MAX_MAGNITUDE = 1e100
 
 #: unit of a measurement key, from its suffix (docs/scenes.md: SI units, the unit in the key's name)
 _SUFFIX_UNITS = (("_m_s", "m/s"), ("_deg", "deg"), ("_px", "px"), ("_s", "s"), ("_m", "m"))
@@ -72,6 +75,9 @@ _UNIT_ALIASES = {
     "none": ("1", 1.0),
     "dimensionless": ("1", 1.0),
 }
+#: the columns of a submissions table that grading needs, and all that it reads
+REQUIRED_COLUMNS = ("student", "scene", "quantity", "value")
+SUBMISSION_COLUMNS = (*REQUIRED_COLUMNS, "uncertainty", "unit")
 GRADE_COLUMNS = [
     "student",
     "scene",
@@ -197,6 +203,14 @@ def _number(text) -> float | None:
     return x if math.isfinite(x) else None
 
 
+def _magnitude_problem(**cells: tuple[str, float | None]) -> str | None:
+    """Why one of ``cells`` (name -> (text, number)) is no measurement's number (None when none is)."""
+    for name, (text, x) in cells.items():
+        if x is not None and abs(x) > MAX_MAGNITUDE:
+            return f"{name} {text!r} is beyond any measurement's magnitude (|{name}| > {MAX_MAGNITUDE:g}): not graded"
+    return None
+
+
 def _unit_problem(key: str, unit: str, value: float) -> str | None:
     """Why ``unit`` is wrong for ``key`` (None when it is the key's unit)."""
     expected = unit_of(key)
@@ -227,10 +241,13 @@ def _scale_hint(key: str, value: float, reference: float) -> str:
 def read_submissions(path: str | Path) -> pd.DataFrame:
     """The submissions CSV as strings, one row per data line, with its file and line (``_file``, ``_line``).
 
-    Spreadsheet exports are forgiven what does not change a row's meaning: empty cells past the header's
-    columns (trailing commas) and empty header columns are dropped, a short row is padded. A row with
-    values beyond the header's columns is kept with ``_error`` saying so, and graded as an error on its
-    own line; only an unreadable file is a one-line error.
+    Only the columns grading reads (:data:`SUBMISSION_COLUMNS`) are kept, so a column of the file's own
+    (``email``, even one named ``_file``) cannot collide with the bookkeeping columns; a column grading reads
+    named twice in the header is a one-line error (which of the two is meant?). Spreadsheet exports are
+    forgiven what does not change a row's meaning: empty cells past the header's columns (trailing commas)
+    and empty header columns are dropped, a short row is padded. A row with values beyond the header's
+    columns is kept with ``_error`` saying so, and graded as an error on its own line; only an unreadable
+    file or header is a one-line error.
     """
     path = Path(path)
     try:
@@ -242,25 +259,40 @@ def read_submissions(path: str | Path) -> pd.DataFrame:
     records = [(n, row) for n, row in records if any(cell.strip() for cell in row)]
     if not records:
         raise CranberryError("the submissions table is empty", path)
-    header = [str(c).strip().lower() for c in records[0][1]]
+    (header_line, header_cells), data = records[0], records[1:]
+    header = [str(c).strip().lower() for c in header_cells]
     while header and not header[-1]:
         header.pop()  # a trailing comma on the header line
-    missing = [c for c in ("student", "scene", "quantity", "value") if c not in header]
+    columns = _column_indices(header, path, header_line)
+    rows = []
+    for line, cells in data:
+        cells = [c.strip() for c in cells] + [""] * (len(header) - len(cells))
+        row = {name: cells[i] for name, i in columns.items()}
+        row.update(_file=path.name, _line=line, _error="")
+        if any(cells[len(header) :]):
+            row["_error"] = f"{len(cells)} cells for the {len(header)} columns of the header (a shifted row?)"
+        rows.append(row)
+    return pd.DataFrame(rows, columns=[*columns, "_file", "_line", "_error"], dtype=object)
+
+
+def _column_indices(header: list[str], path: Path, line: int) -> dict[str, int]:
+    """Where each of :data:`SUBMISSION_COLUMNS` is in ``header``; a one-line error for a required column
+    missing or a column named twice."""
+    missing = [c for c in REQUIRED_COLUMNS if c not in header]
     if missing:
         raise CranberryError(
             f"submissions table lacks column(s) {', '.join(missing)} "
-            f"(need student, scene, quantity, value; optional uncertainty, unit)",
+            f"(need {', '.join(REQUIRED_COLUMNS)}; optional uncertainty, unit)",
             path,
         )
-    rows = []
-    for line, cells in records[1:]:
-        extra = [c for c in cells[len(header) :] if c.strip()]
-        row = dict(zip(header, [c.strip() for c in cells[: len(header)]] + [""] * (len(header) - len(cells))))
-        row.update(_file=path.name, _line=line, _error="")
-        if extra:
-            row["_error"] = f"{len(cells)} cells for the {len(header)} columns of the header (a shifted row?)"
-        rows.append(row)
-    return pd.DataFrame(rows, columns=[*header, "_file", "_line", "_error"], dtype=object)
+    repeated = [c for c in SUBMISSION_COLUMNS if header.count(c) > 1]
+    if repeated:
+        raise CranberryError(
+            f"line {line}: column {repeated[0]!r} appears {header.count(repeated[0])} times in the header "
+            "(which one is meant? rename or delete the others)",
+            path,
+        )
+    return {c: header.index(c) for c in SUBMISSION_COLUMNS if c in header}
 
 
 #: ``reference(scene) -> (kind, {quantity: (value, err)})`` or None for an unknown scene
@@ -331,6 +363,9 @@ def grade_rows(
         raw_err = str(row.get("uncertainty", "")).strip()
         if raw_err and raw_err.lower() != "nan" and (err is None or err < 0):
             fail(f"uncertainty {raw_err!r} is not a non-negative number")
+            continue
+        if problem := _magnitude_problem(value=(raw_value, value), uncertainty=(raw_err, err)):
+            fail(problem)
             continue
         if unit and (problem := _unit_problem(key, unit, value)):
             fail(problem)

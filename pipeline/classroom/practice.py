@@ -32,7 +32,24 @@ from pipeline.classroom.grading import grade_rows, read_submissions, unit_of
 from pipeline.classroom.html import safe_names
 from pipeline.core.atomic import atomic_path, write_csv, write_json
 from pipeline.core.errors import CranberryError
+from pipeline.core.yamlio import cut, show
 from pipeline.kinds import get_kind
+
+
+def read_object(path: Path) -> dict:
+    """The JSON object in ``path`` (hidden truth, practice settings); a one-line error naming the file when it
+    is unreadable, not valid JSON (a truncated copy) or not an object."""
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise CranberryError(f"unreadable ({exc})", path) from exc
+    try:
+        data = json.loads(text)
+    except ValueError as exc:
+        raise CranberryError(f"not valid JSON ({exc})", path) from exc
+    if not isinstance(data, dict):
+        raise CranberryError(f"must hold a JSON object, got {cut(text.strip())}", path)
+    return data
 
 
 def student_seed(student: str, kind: str, secret: str) -> int:
@@ -61,9 +78,19 @@ def _presets(kind: str) -> dict[str, str]:
 
 
 def make_practice_set(
-    kind: str, students: list[str], out_dir: str | Path, preset: str = "default", secret: str | None = None
+    kind: str,
+    students: list[str],
+    out_dir: str | Path,
+    preset: str = "default",
+    secret: str | None = None,
+    progress: bool = False,
 ) -> pd.DataFrame:
-    """Render one scene per student into ``out_dir`` (layout in the module docstring); return the roster."""
+    """Render one scene per student into ``out_dir`` (layout in the module docstring); return the roster.
+
+    With ``progress`` a bar on stderr counts the students rendered (seconds each).
+    """
+    from tqdm import tqdm
+
     out_dir = Path(out_dir)
     k = get_kind(kind)
     if preset not in _presets(kind):
@@ -77,18 +104,20 @@ def make_practice_set(
     hidden = out_dir / "hidden"
     settings_path = hidden / "practice.json"
     if secret is None and settings_path.is_file():
-        secret = json.loads(settings_path.read_text()).get("secret")
+        secret = read_object(settings_path).get("secret")
+        if not isinstance(secret, (str, type(None))):
+            raise CranberryError(f"'secret' must be a string, got {show(secret)}", settings_path)
     secret = secret or secrets.token_hex(16)
     rows, template = [], []
     names = scene_names(kind, students)
-    for student in students:
+    for student in tqdm(students, disable=not progress, desc=f"practice {kind}", unit="student"):
         name = names[student]
         folder = out_dir / "scenes" / name
         if folder.exists():
             shutil.rmtree(folder)
         k.stages().render(folder, student_seed(student, kind, secret), preset)
         truth_file = folder / "truth.json"
-        truth = json.loads(truth_file.read_text())
+        truth = read_object(truth_file)
         write_json(hidden / f"{name}.json", truth, private=True)
         truth_file.unlink()
         _anonymise(folder / "scene.yaml", name)
@@ -127,8 +156,11 @@ def truth_reference(practice_dir: str | Path):
             if "/" in scene or "\\" in scene or scene.startswith(".") or not path.is_file():
                 cache[scene] = None
             else:
-                truth = json.loads(path.read_text())
+                truth = read_object(path)
                 kind = truth.get("kind")
+                if not isinstance(kind, str):
+                    raise CranberryError(f"'kind' must name the scene kind, got {show(kind)}", path)
+                get_kind(kind, path)  # one naming the file for a kind not registered
                 cache[scene] = (kind, {q: (float(truth[q]), None) for q in gradable(kind, truth)})
         return cache[scene]
 

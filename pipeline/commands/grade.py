@@ -4,7 +4,8 @@ Without ``--practice`` the reference is each scene's ``RESULTS/<scene>/measureme
 and the ``student:`` entries of the scenes' ``scene.yaml`` are graded too; with
 ``--practice DIR`` it is the hidden truth of a practice set (``cranberry practice``).
 Writes ``OUT/grades.csv`` and one feedback page per student in ``OUT/feedback/``;
-rows that cannot be graded are kept with a message (exit status 0).
+rows that cannot be graded are kept with a message (exit status 0). Nothing is written
+until every row is graded and every page made: a failure leaves no partial output.
 """
 
 from __future__ import annotations
@@ -55,8 +56,8 @@ def run(args: argparse.Namespace) -> int:
     if rows.empty:
         raise CranberryError("nothing to grade: no submission rows (and no student: entries in the scenes)")
     grades = grade_rows(rows, reference, lambda kind: KINDS[kind].quantities, tolerance)
+    pages = write_feedback(grades, out / "feedback", results)  # first: grades.csv is there only when all is
     write_csv(out / "grades.csv", grades)
-    pages = write_feedback(grades, out / "feedback", results)
     errors = grades[grades["status"] == "error"]
     print(
         f"{out / 'grades.csv'}: {len(grades)} rows, {int(grades['pass'].sum())} pass, "

@@ -1,8 +1,9 @@
-"""``cranberry practice KIND --students ROSTER --out DIR [--preset P] [--secret S]``: a practice set.
+"""``cranberry practice KIND --students ROSTER --out DIR [--preset P] [--secret S] [--quiet]``: a practice set.
 
 One synthetic scene per student (different parameters, seeded by the student
 id and the instructor's secret) with the truth kept in ``DIR/hidden/``; grade
-the returned submissions with ``cranberry grade SUBMISSIONS.csv --practice DIR``.
+the returned submissions with ``cranberry grade SUBMISSIONS.csv --practice DIR``. A progress bar on
+stderr counts the students rendered (``--quiet``: none).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", type=Path, required=True, help="practice-set folder to write")
     p.add_argument("--preset", default="default", help="render preset (see `cranberry render KIND --list`)")
     p.add_argument("--secret", help="instructor secret mixed into the seeds (default: kept from DIR, else random)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
 def read_students(spec: str) -> list[str]:
@@ -77,7 +79,8 @@ def _student_column(text: str, path: Path) -> list[str]:
 def run(args: argparse.Namespace) -> int:
     from pipeline.classroom.practice import make_practice_set
 
-    roster = make_practice_set(args.kind, read_students(args.students), args.out, args.preset, args.secret)
+    students = read_students(args.students)
+    roster = make_practice_set(args.kind, students, args.out, args.preset, args.secret, progress=not args.quiet)
     print(
         f"{args.out}: {len(roster)} {args.kind} scenes in {args.out / 'scenes'}, "
         f"truth in {args.out / 'hidden'} (keep it), template {args.out / 'submission_template.csv'}"
