@@ -166,7 +166,7 @@ def analyze(
             detections = Detections.load(detections_csv, kind.detection_columns)
         fit_start = time.perf_counter()
         scene, detections = to_plane(scene, detections)
-        result = kind.stages().analyze(scene, detections, out_dir)
+        result = kind.stages().analyze(scene, detections, out_dir, progress=progress)
         write_outputs(out_dir, with_kept_frames(result.outputs, detections.kept_frames))  # no second decoding
         fit_s = time.perf_counter() - fit_start
         tracked_here = detections_csv is None

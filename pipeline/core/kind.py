@@ -13,8 +13,8 @@ Stage signatures
 detect(scene, progress: bool) -> pipeline.core.detections.Detections
     per-frame detections from the media (streamed), with any files the
     track step writes beside them in ``Detections.outputs``.
-analyze(scene, detections, results_dir: Path) -> Analysis
-    measure + fit; returns the kind's measurement.json fields and the
+analyze(scene, detections, results_dir: Path, progress: bool) -> Analysis
+    measure + fit (``progress``: a bar on stderr where the fit takes long); returns the kind's measurement.json fields and the
     tables and figures to write (without ``kind``, ``scene``,
     ``runtime_s``, ``warnings``, which the driver adds) and may append to
     ``detections.warnings``. ``results_dir`` is the scene's results folder,

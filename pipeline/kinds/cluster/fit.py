@@ -275,11 +275,11 @@ def sweep_grid(out_dir: Path) -> list[tuple[float, float, Path | None]]:
         ]
 
 
-def sweep_landscape(setup: SimSetup, video: np.ndarray, out_dir: Path) -> pd.DataFrame:
+def sweep_landscape(setup: SimSetup, video: np.ndarray, out_dir: Path, bar=None) -> pd.DataFrame:
     """Cost of every (A, Bo) point of :func:`sweep_grid`, minimised over tau: columns A, bond, tau_s, cost.
 
     A point's trajectory is read from its file when there is one, else it is simulated here (in
-    memory: ``out_dir`` is only read).
+    memory: ``out_dir`` is only read); ``bar`` (a tqdm bar, or None) counts the points.
     """
     rows = []
     t_end, every = setup.sweep_run()
@@ -298,11 +298,13 @@ def sweep_landscape(setup: SimSetup, video: np.ndarray, out_dir: Path) -> pd.Dat
         costs = [trajectory_cost(sim_t, sim_x, video, setup.t_s, tau) for tau in taus]
         k = int(np.argmin(costs))
         rows.append({"A": a, "bond": b, "tau_s": float(taus[k]), "cost": float(costs[k])})
+        if bar is not None:
+            bar.update()
     return pd.DataFrame(rows)
 
 
 def fit_parameters(
-    setup: SimSetup, video: np.ndarray, start: dict, boom_err: float = 0.0, unit_rel_err: float = 0.0
+    setup: SimSetup, video: np.ndarray, start: dict, boom_err: float = 0.0, unit_rel_err: float = 0.0, bar=None
 ) -> dict:
     """Robust least-squares A, Bo, tau from ``start`` (step 2 of the module docstring), in two stages.
 
@@ -330,10 +332,11 @@ def fit_parameters(
     The whole-video fit is repeated with the lengths divided by 1 +- e, and half the difference of the
     answers is ``<key>_scale_err``, added in quadrature.
 
-    ``simulations`` in the answer counts the model runs of the whole fit.
+    ``simulations`` in the answer counts the model runs of the whole fit; ``bar`` (a tqdm bar, or None)
+    is moved on by each.
     """
     m = max(5, int(round(SHORT_FRACTION * len(setup.t_s))))
-    tally = {"simulations": 0}
+    tally = {"simulations": 0, "bar": bar}
     full_problem = _Problem(setup, video, tally)
     if m >= len(setup.t_s):
         short = None
@@ -510,6 +513,8 @@ class _Problem:
 
     def residual(self, p) -> np.ndarray:
         self.tally["simulations"] += 1
+        if self.tally.get("bar") is not None:
+            self.tally["bar"].update()
         try:
             res = run_model(self.setup, float(p[0]), float(p[1]), float(p[2]))
         except SimulationError:
@@ -593,7 +598,7 @@ def frame_images(scene: Scene, frames) -> dict[int, np.ndarray]:
     return out
 
 
-def analyze(scene: Scene, detections: Detections, results_dir: Path) -> Analysis:
+def analyze(scene: Scene, detections: Detections, results_dir: Path, progress: bool = False) -> Analysis:
     """Measure the video, fit A, Bo and tau, and return the measurement fields and the files to write.
 
     ``results_dir`` is only read: the Snakemake sweep's trajectories
@@ -601,23 +606,28 @@ def analyze(scene: Scene, detections: Detections, results_dir: Path) -> Analysis
     memory. The outputs are the tables tracks, g_r, series, cluster_sizes,
     cost_landscape, sim_series, sim_g_r (CSV), ``fit.json``, the three
     figures of :mod:`pipeline.kinds.cluster.figures` (as callables) and the
-    annotated video (:mod:`pipeline.kinds.cluster.annotate`).
+    annotated video (:mod:`pipeline.kinds.cluster.annotate`). ``progress``: a bar on stderr counting the
+    model runs of the sweep and the fit (10-150 s on two cores).
     """
+    from tqdm import tqdm
+
     from pipeline.kinds.cluster import figures
 
     m = measure(scene, detections)
     setup = setup_from(scene, detections)
     video = video_positions(m, setup)
-    landscape = sweep_landscape(setup, video, Path(results_dir))
-    best = landscape.loc[landscape["cost"].idxmin()].to_dict()
     detected = detection_fields(scene, m)
-    fit = fit_parameters(
-        setup,
-        video,
-        best,
-        boom_err=detected["boom_radius_px_err"] / m.radius_px,
-        unit_rel_err=model_radius_rel_err(scene),
-    )
+    with tqdm(desc=f"fit {scene.name}", unit=" model runs", disable=not progress) as bar:
+        landscape = sweep_landscape(setup, video, Path(results_dir), bar)
+        best = landscape.loc[landscape["cost"].idxmin()].to_dict()
+        fit = fit_parameters(
+            setup,
+            video,
+            best,
+            boom_err=detected["boom_radius_px_err"] / m.radius_px,
+            unit_rel_err=model_radius_rel_err(scene),
+            bar=bar,
+        )
     window = np.arange(len(setup.t_s))
     sim_series, sim_g, sim_x = simulated_observables(setup, fit, window)
     frames = np.sort(m.tracks["frame"].unique())

@@ -163,7 +163,7 @@ def annotated_figure(scene: Scene, berries: list[dict]):
     return ax.figure
 
 
-def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
+def analyze(scene: Scene, detections: Detections, out_dir: Path, progress: bool = False) -> Analysis:
     berries = measure(scene, detections)
     warnings = detections.warnings
     ell_px = float(detections.meta.get("capillary_length_px", math.inf))

@@ -154,7 +154,7 @@ def settled_frames(angle: np.ndarray, height: np.ndarray) -> np.ndarray:
     return np.arange(k, angle.size)
 
 
-def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
+def analyze(scene: Scene, detections: Detections, out_dir: Path, progress: bool = False) -> Analysis:
     """The angles of every frame and the fit against the models (see the module docstring).
 
     Returns the measurement fields and the outputs: ``annotated.png`` (the

@@ -251,7 +251,7 @@ def fit_full(t: np.ndarray, z: np.ndarray) -> lmfit.model.ModelResult:
     return best
 
 
-def analyze(scene: Scene, detections: Detections, out_dir: Path) -> Analysis:
+def analyze(scene: Scene, detections: Detections, out_dir: Path, progress: bool = False) -> Analysis:
     """Measurement fields of the rise, with ``track.csv``, the ``fit.png`` of the fitted curve and the
     annotated video (:mod:`pipeline.kinds.rise.annotate`)."""
     track = measure(scene, detections)
