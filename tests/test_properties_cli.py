@@ -283,7 +283,11 @@ _simulate_args = st.fixed_dictionaries(
         "--integrator": st.sampled_from(["exp-verlet", "baoab", "adaptive"]),
         "--boom-final": _number(1e-3, 1e3, (2.0, 12.0)),
         "--shrink-time": _number(1e-300, 1e3, (0.1, 10.0)),
-        "--seed": st.integers(0, 2**31),
+        "--seed": st.one_of(st.integers(0, 2**31), st.integers(0, 2**31), st.sampled_from([-1, 2**70])),
+        "--save-every": _number(1e-300, 1e12, (0.0, 1.0)),
+        "--observe-every": _number(1e-300, 1e12, (0.0, 1.0)),
+        "--threads": st.one_of(st.integers(1, 4), st.sampled_from([0, -1, 10**6])),
+        "--dt-scale": _number(1e-300, 1e300, (0.5, 3.0)),
     },
 )
 
@@ -305,6 +309,8 @@ def _simulate_property(cranberry, tmp_path_factory, args: dict):
 @example(args={"--n": 5, "--boom-radius": 5.0, "--t-end": 1.0, "--skin": 1e300})  # OverflowError in the list
 @example(args={"--n": 5, "--boom-radius": 5.0, "--t-end": 1e9, "--integrator": "adaptive"})  # ran unbounded
 @example(args={"--n": 1, "--boom-radius": 4.0, "--t-end": 0.0, "--A": 1e224, "--bond": 1e169})  # overflow warnings
+@example(args={"--n": 20, "--boom-radius": 8.0, "--t-end": 1.0, "--save-every": math.nan})  # ValueError traceback
+@example(args={"--n": 5, "--boom-radius": 5.0, "--t-end": 1.0, "--threads": -1})  # ran, exit 0
 def test_simulate_exits_0_or_2_with_one_line(cranberry, tmp_path_factory, args):
     _simulate_property(cranberry, tmp_path_factory, args)
 
