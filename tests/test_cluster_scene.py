@@ -261,3 +261,7 @@ def test_boom_radius_from_scene_yaml_is_used_and_checked(scenes, tmp_path):
     assert np.allclose(m.boom["r_px"], given_m * data["px_per_m"])
     assert any("boom_radius_m" in w for w in det.warnings)
     det.warnings.clear()
+    data["boom_radius_m"] = 999.0  # a thousand times the ring: mistyped (was fitted, A and Bo far off)
+    (folder / "scene.yaml").write_text(yaml.safe_dump(data))
+    with pytest.raises(CranberryError, match=r"'boom_radius_m' 999 m is .* px .* but the ring found measures"):
+        measure(load_scene(folder), det)

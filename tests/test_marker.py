@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import yaml
 
-from pipeline._shared.lens import Lens, calibrate, load_lens
+from pipeline._shared.lens import Lens, calibrate, distinct_poses, load_lens
 from pipeline._shared.marker import MARKER_EDGE_PX, Plane, Target, find_plane
 from pipeline.core.analysis import find_target
 from pipeline.core.errors import CranberryError
@@ -186,6 +186,15 @@ def test_calibrated_lens_undistorts_points(tmp_path):
     assert again == lens
 
 
+def test_one_pose_held_still_is_no_calibration():
+    """60 frames of one pose gave a principal point far outside the picture at rms 0.04 px, written as a lens
+    file that every scene then refused; distinct_poses counts it as one."""
+    corners = np.stack(np.meshgrid(np.arange(9) * 30.0 + 100, np.arange(6) * 30.0 + 80), -1).reshape(-1, 1, 2)
+    still = [corners + np.random.default_rng(i).normal(0, 0.05, corners.shape) for i in range(60)]
+    assert distinct_poses(still) == 1
+    assert distinct_poses([corners + 10.0 * i for i in range(7)]) == 7
+
+
 def test_calibrate_needs_the_board(tmp_path):
     blank = [np.full((120, 160), 128, np.uint8)] * 2
     with pytest.raises(CranberryError, match=r"clip.mp4: the 7x5 checkerboard is found in 0 frames"):
@@ -201,7 +210,8 @@ def test_calibrate_needs_the_board(tmp_path):
         ({"width": 320.7}, "'width' must be a whole number"),  # cut to 320 before
         ({"width": 1e300}, "'width' must be a whole number 1-100000, got 1e+300"),  # echoed 300 digits before
         ({"views": -5}, "'views' must be a whole number"),
-        ({"rms_px": -1.0}, "rms_px not negative"),
+        ({"rms_px": -1.0}, "rms_px within [0, 50] px"),
+        ({"rms_px": 1e300}, "rms_px within [0, 50] px"),  # OverflowError in a target scene's errors before
         ({"cx": 1e300}, "principal point"),  # NaN radii and three stderr lines before
         ({"dist": [float("nan"), 0, 0, 0, 0]}, "'dist[0]' = nan is not finite"),
         ({"dist": "abcde"}, "'dist' must be a list of 4, 5 or 8"),
@@ -265,6 +275,14 @@ def _write(folder, **keys):
             "one printed target",
         ),
         ({"px_per_m": 2000, "camera": "phone.yaml"}, "lens file does not exist"),
+        (
+            {
+                "reference": {
+                    "charuco": {"dictionary": "DICT_4X4_50", "squares": [3, 4], "square_m": 1e-9, "marker_m": 5e-10}
+                }
+            },
+            "'reference.charuco.square_m' = 1e-09 is outside (0.0001, 10)",  # a scale 20 x past 1e9 px/m before
+        ),
         ({"px_per_m": 2000, "camera": "phone.txt"}, "'camera' must name a lens file"),
     ],
 )

@@ -184,3 +184,14 @@ def test_a_video_larger_than_the_pixel_budget_is_refused_from_its_header(tmp_pat
     monkeypatch.setattr(media, "MAX_IMAGE_PIXELS", 96 * 64 - 1)
     with pytest.raises(CranberryError, match=r"v.mp4: video frames are 96 x 64 = 0 megapixels, more than"):
         Media(path)
+
+
+def test_a_rotation_tag_that_is_no_quarter_turn_is_one_line():
+    """45 deg was ignored and 135 deg rounded to 180 (the picture upside down): a phone writes quarter turns."""
+    from pipeline.core.errors import CranberryError
+    from pipeline.core.media import quarter_turns
+
+    assert [quarter_turns(r, "v.mov") for r in (0, 90, -90, 180, 270, -270)] == [0, 1, 3, 2, 3, 1]
+    for rotation in (45, -135, 89.5):
+        with pytest.raises(CranberryError, match=r"v.mov: its rotation tag is .* deg, not a quarter turn"):
+            quarter_turns(rotation, "v.mov")

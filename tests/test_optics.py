@@ -91,6 +91,15 @@ def test_scene_scale_moves_to_the_berries_plane(tmp_path):
         ("optics: {camera_to_glass_m: -1, berry_depth_m: 0.01}\n", "camera_to_glass_m"),
         ("optics: {camera_to_glass_m: 0.6, berry_depth_m: 0.01, lens: wide}\n", "unknown key 'optics.lens'"),
         ("optics: [0.6, 0.05]\n", "optics"),
+        (
+            "optics: {camera_to_glass_m: 1.0e-300, berry_depth_m: 0.05}\n",
+            "camera_to_glass_m. = 1e-300 is outside",
+        ),  # 6e300 m berries
+        ("optics: {camera_to_glass_m: 0.6, berry_depth_m: 999.9}\n", "berry_depth_m"),
+        (
+            "optics: {camera_to_glass_m: 0.02, berry_depth_m: 0.05, distance_err_m: 0.5}\n",
+            "leaves the scale uncertain by",
+        ),
     ],
 )
 def test_bad_optics_is_a_one_line_error(tmp_path, text, match):

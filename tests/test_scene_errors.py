@@ -1,6 +1,7 @@
 """Bad input: every case is a one-line error naming the file, exit 2, no measurement.json."""
 
 import shutil
+from pathlib import Path
 
 import pytest
 from hypothesis import given, settings
@@ -191,6 +192,21 @@ def test_roi_restricts_the_search(scene, tmp_path):
     assert m["v_T_m_s"] == pytest.approx(truth["v_T_m_s"], rel=0.01)
 
 
+def test_a_folder_name_that_is_not_utf8_is_one_line(cranberry, scene, tmp_path):
+    """cv2.imread segfaulted on such a path (exit 139, no message); matplotlib's titles raised TypeError."""
+    import os
+
+    bad = Path(os.fsdecode(os.fsencode(tmp_path) + b"/bad\xffname"))
+    scene.rename(bad)
+    assert_cli_error(cranberry, bad, tmp_path, "not valid UTF-8 text: rename it")
+
+
+def test_a_media_name_in_another_unicode_form_gets_a_hint(cranberry, scene, tmp_path):
+    (scene / "rise.mp4").rename(scene / "cafe\u0301.mp4")  # NFD on disk
+    write_yaml(scene, "kind: rise\nmedia: caf\u00e9.mp4\npx_per_m: 2000\n")  # NFC typed
+    assert_cli_error(cranberry, scene, tmp_path, "does not exist (a file of that name in another Unicode form, NFD")
+
+
 def test_media_names_that_cannot_be_followed(cranberry, scene, tmp_path):
     """A NUL in the media's name, a symlink that loops, a name past the file system's limit: one line each."""
     write_yaml(scene, 'kind: rise\nmedia: "rise\\0.mp4"\npx_per_m: 2000\n')
@@ -207,6 +223,10 @@ def test_media_names_that_cannot_be_followed(cranberry, scene, tmp_path):
     [
         ("frame_rate: 1.0e-300", "'frame_rate' = 1e-300 is outside (0.001, "),
         ("cranberry: {radius_m: 1.0e-300}", "(0.0001, 1)"),
+        (
+            "water: {temperature_c: 100.0009}",
+            "'water.temperature_c' = 100.0009 is outside [0, 100]",
+        ),  # traceback before
     ],
 )
 def test_values_beyond_any_camera_or_berry_are_refused(cranberry, scene, tmp_path, line, needle):

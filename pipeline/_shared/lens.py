@@ -20,6 +20,9 @@ from pipeline.core.errors import CranberryError
 from pipeline.core.yamlio import number, read_yaml, show
 
 _KEYS = {"width", "height", "fx", "fy", "cx", "cy", "dist", "rms_px", "views"}
+#: the largest reprojection rms (px) of a lens file taken: a calibration this poor corrects nothing (a lens
+#: file's rms_px of 1e300 overflowed the target's error budget)
+MAX_RMS_PX = 50.0
 #: fewest board views that calibrate a lens
 MIN_VIEWS = 6
 #: largest picture side a lens file may give (px)
@@ -142,19 +145,27 @@ def grey_frames(path: Path, frame_rate: float | None, max_frames: int):
 def load_lens(path: Path) -> Lens:
     """Read a lens file written by ``cranberry calibrate-lens``; a one-line error naming it when it is not one."""
     if not path.is_file():
+        if path.exists():  # a folder, a device, a pipe named as the lens file
+            raise CranberryError("the lens file is not a regular file (a folder or a device?)", path)
         raise CranberryError("lens file does not exist (write it with 'cranberry calibrate-lens')", path)
     data = read_yaml(path, "lens file", 1 << 16)
     lens = data.get("lens") if isinstance(data, dict) else None
     if not isinstance(lens, dict) or set(lens) != _KEYS:
         raise CranberryError(f"not a lens file: need a 'lens' mapping of {', '.join(sorted(_KEYS))}", path)
+    return lens_from_mapping(lens, path)
+
+
+def lens_from_mapping(lens: dict, path: Path) -> Lens:
+    """The :class:`Lens` of a lens file's ``lens`` mapping, checked (every value in its range, the principal
+    point in the picture, the distortion invertible); a one-line error naming ``path`` otherwise."""
     dist = lens["dist"]
     if not isinstance(dist, list) or len(dist) not in (4, 5, 8):
         raise CranberryError(f"lens file: 'dist' must be a list of 4, 5 or 8 coefficients, got {show(dist)}", path)
     sizes = {k: _count(k, lens[k], 1, MAX_SIDE_PX, path) for k in ("width", "height")}
     views = _count("views", lens["views"], 0, 10**6, path)
     values = {k: _real(k, lens[k], path) for k in ("fx", "fy", "cx", "cy", "rms_px")}
-    if min(values["fx"], values["fy"]) <= 0 or values["rms_px"] < 0:
-        raise CranberryError("lens file: fx and fy must be positive, rms_px not negative", path)
+    if min(values["fx"], values["fy"]) <= 0 or not 0 <= values["rms_px"] <= MAX_RMS_PX:
+        raise CranberryError(f"lens file: fx and fy must be positive, rms_px within [0, {MAX_RMS_PX:g}] px", path)
     if not (0 <= values["cx"] <= sizes["width"] and 0 <= values["cy"] <= sizes["height"]):
         raise CranberryError("lens file: the principal point cx, cy must lie in the picture", path)
     out = Lens(
@@ -182,6 +193,22 @@ def _count(key: str, value, lo: int, hi: int, path: Path) -> int:
     return value
 
 
+#: a view counts as a pose of its own when its corners lie this far (px, mean) from every earlier pose's
+POSE_MOVE_PX = 5.0
+
+
+def distinct_poses(corners: list[np.ndarray]) -> int:
+    """How many of the views (each an (n, 1, 2) array of the board's corners) differ from every earlier
+    distinct one by more than :data:`POSE_MOVE_PX` on average: a board held still for 60 frames is one pose,
+    and one pose determines no lens (it gave a principal point far outside the picture at rms 0.04 px)."""
+    kept: list[np.ndarray] = []
+    for c in corners:
+        pts = c.reshape(-1, 2)
+        if all(np.mean(np.linalg.norm(pts - k, axis=1)) > POSE_MOVE_PX for k in kept):
+            kept.append(pts)
+    return len(kept)
+
+
 def calibrate(frames, cols: int, rows: int, square_m: float, where) -> Lens:
     """Calibrate from grey frames of a checkerboard with ``cols`` x ``rows`` inner corners (``square_m`` squares).
 
@@ -203,6 +230,13 @@ def calibrate(frames, cols: int, rows: int, square_m: float, where) -> Lens:
         raise CranberryError(
             f"the {cols}x{rows} checkerboard is found in {len(imgs)} frames (need {MIN_VIEWS}): check --board "
             "(inner corners) and that the whole board is in view",
+            where,
+        )
+    poses = distinct_poses(imgs)
+    if poses < MIN_VIEWS:
+        raise CranberryError(
+            f"the checkerboard is found in {len(imgs)} frames but in only {poses} distinct poses (need "
+            f"{MIN_VIEWS}, each moved by more than {POSE_MOVE_PX:g} px): move and tilt the board between views",
             where,
         )
     rms, k, dist, _, _ = cv2.calibrateCamera(objs, imgs, size, None, None, flags=cv2.CALIB_FIX_K3)

@@ -31,8 +31,8 @@ def _positive(text: str) -> float:
         x = float(text)
     except ValueError:
         x = float("nan")
-    if not 0 < x < 10:
-        raise argparse.ArgumentTypeError(f"--square-m must be a side in metres (0-10), got {text!r}")
+    if not 1e-4 <= x < 10:  # below 0.1 mm OpenCV's calibration fails (1e-300: cv2.error)
+        raise argparse.ArgumentTypeError(f"--square-m must be a side in metres (0.0001-10), got {text!r}")
     return x
 
 
@@ -44,13 +44,20 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from pipeline._shared.lens import calibrate, grey_frames
+    from pipeline._shared.lens import calibrate, grey_frames, lens_from_mapping
     from pipeline.core.errors import CranberryError
 
     if args.out.suffix.lower() not in (".yaml", ".yml"):
         raise CranberryError("the lens file must end in .yaml", args.out)
     lens = calibrate(grey_frames(args.clip, None, MAX_FRAMES), *args.board, args.square_m, args.clip)
-    lens.check_invertible(args.clip)  # never write a lens file that a scene would refuse
+    try:  # never write a lens file that a scene would refuse: the loader's own checks
+        lens_from_mapping(lens.facts(), args.clip)
+    except CranberryError as exc:
+        raise CranberryError(
+            f"the clip does not determine the lens ({str(exc).split(': ', 1)[-1]}): film the board in more "
+            "poses, tilted and across the picture",
+            args.clip,
+        ) from None
     lens.save(args.out)
     print(
         f"{args.out}: {lens.width}x{lens.height}, f {lens.fx:.1f} px, k1 {lens.dist[0]:+.4f}, "

@@ -8,7 +8,6 @@ figure (fig5b_raft.png) from a ``cranberry simulate`` folder's saved positions
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 from pipeline.kinds import KINDS
@@ -50,13 +49,9 @@ def read_measurement(path: Path, inputs: tuple[str, ...] = (), kind: str | None 
     :class:`~pipeline.core.errors.CranberryError` naming it.
     """
     from pipeline.core.errors import CranberryError
+    from pipeline.core.summary import read_measurement as read_json
 
-    try:
-        m = json.loads(path.read_text())
-    except (OSError, ValueError) as exc:
-        raise CranberryError(f"unreadable measurement ({exc})", path) from exc
-    if not isinstance(m, dict):
-        raise CranberryError("not a measurement (a JSON object is expected)", path)
+    m = read_json(path)
     files = {}
     for key in inputs if kind in (None, m.get("kind")) else ():
         if isinstance(m.get(key), str):

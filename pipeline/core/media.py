@@ -109,6 +109,17 @@ def _plane(plane) -> np.ndarray:
 MAX_IMAGE_PIXELS = 12_600_000
 
 
+def quarter_turns(rotation_deg: float, path) -> int:
+    """The display rotation a video's tag asks for, in quarter turns (0-3); a one-line error for a tag that is
+    no quarter turn (a phone writes 0, 90, 180 or 270: 45 deg was ignored, 135 deg turned the picture over)."""
+    turns = rotation_deg / 90.0
+    if abs(turns - round(turns)) > 1e-6:
+        raise CranberryError(
+            f"its rotation tag is {rotation_deg:g} deg, not a quarter turn: re-export the video upright", path
+        )
+    return int(round(turns)) % 4
+
+
 @dataclass(frozen=True)
 class MediaInfo:
     """What the container says about the media."""
@@ -238,7 +249,7 @@ class Media:
                             self.path,
                         )
                     self.timestamps.append(t)
-                    turns = int(round((vf.rotation or 0) / 90.0)) % 4
+                    turns = quarter_turns(vf.rotation or 0, self.path)
                     yield Frame(index, t, vf, turns)
         except CranberryError:
             raise

@@ -49,6 +49,9 @@ _CRANBERRY_KEYS = {"id", "radius_m", "density_ratio"}
 #: the slowest frame rate (frames per s) a scene may give: one frame in 1000 s, slower than any time-lapse
 #: of a raft (beyond it times overflow the fits: ``frame_rate: 1e-300``)
 MIN_FRAME_RATE = 1e-3
+#: the smallest printed target's square or marker side (m) taken: 0.1 mm, far below any printer's (OpenCV's
+#: board arithmetic fails near 1e-300; a 1e-9 m square gave a scale 20 times past px_per_m's range)
+MIN_TARGET_M = 1e-4
 #: the smallest ``cranberry.radius_m`` (m) taken: 0.1 mm, far below any berry (plausibility warns below 2 mm)
 MIN_RADIUS_M = 1e-4
 _WATER_KEYS = {"temperature_c"}
@@ -175,6 +178,14 @@ def read_truth(path: Path) -> dict[str, Any]:
     return {}
 
 
+def _closed(where: str, value: Any, lo: float, hi: float, path: Path) -> float:
+    """``value`` as a number within [lo, hi] (the water model's range: liquid water), else a one-line error."""
+    x = number(where, value, path)
+    if not math.isfinite(x) or not lo <= x <= hi:
+        raise CranberryError(f"'{where}' = {show(value)} is outside [{lo:g}, {hi:g}]", path)
+    return x
+
+
 def _number(where: str, value: Any, lo: float, hi: float, path: Path) -> float:
     x = number(where, value, path)
     if not math.isfinite(x) or not lo < x < hi:
@@ -231,6 +242,24 @@ def _why(exc: Exception) -> str:
     return exc.strerror if isinstance(exc, OSError) and exc.strerror else "a symbolic link loop"
 
 
+def _normalised_hint(folder: Path, value: str) -> str:
+    """Where ``value`` names a file of ``folder`` in another Unicode normalisation (an accented name typed on
+    one system, the file written by another: NFC against NFD), the hint that says so; else ''."""
+    import unicodedata
+
+    try:
+        names = {p.name for p in folder.iterdir()}
+    except OSError:
+        return ""
+    for form in ("NFC", "NFD"):
+        other = unicodedata.normalize(form, value)
+        if other != value and other in names:
+            return (
+                f" (a file of that name in another Unicode form, {form}, is there: retype the name or rename the file)"
+            )
+    return ""
+
+
 def media_path(folder: Path, value: Any, path: Path) -> Path:
     """The media file that the ``media`` value names in ``folder`` (``path``: the scene.yaml, for errors)."""
     if not isinstance(value, str) or not value.strip():
@@ -249,7 +278,8 @@ def media_path(folder: Path, value: Any, path: Path) -> Path:
     if not inside:
         raise CranberryError(f"'media' {show(value)} leaves the scene folder", path)
     if not exists:
-        raise CranberryError(f"media file {show(value)} does not exist", path)
+        raise CranberryError(f"media file {show(value)} does not exist{_normalised_hint(folder, value)}", path)
+    _check_utf8(media, f"media {show(value)}", path)
     suffix = media.suffix.lower()
     if suffix not in VIDEO_SUFFIXES | IMAGE_SUFFIXES:
         raise CranberryError(f"media {show(value)} has an unknown extension {suffix!r}", path)
@@ -285,7 +315,7 @@ def _target(ref: dict, path: Path) -> Target:
             "marker",
             dictionary,
             marker_id=ident,
-            side_m=_number("reference.marker.side_m", spec["side_m"], 0.0, 10.0, path),
+            side_m=_number("reference.marker.side_m", spec["side_m"], MIN_TARGET_M, 10.0, path),
         )
     sq = spec["squares"]
     if (
@@ -294,13 +324,15 @@ def _target(ref: dict, path: Path) -> Target:
         or not all(isinstance(n, int) and not isinstance(n, bool) and 2 <= n <= 100 for n in sq)
     ):
         raise CranberryError(f"'reference.charuco.squares' must be [across, down], 2-100 each, got {show(sq)}", path)
-    square = _number("reference.charuco.square_m", spec["square_m"], 0.0, 10.0, path)
-    marker = _number("reference.charuco.marker_m", spec["marker_m"], 0.0, 10.0, path)
+    square = _number("reference.charuco.square_m", spec["square_m"], MIN_TARGET_M, 10.0, path)
+    marker = _number("reference.charuco.marker_m", spec["marker_m"], MIN_TARGET_M / 2, 10.0, path)
     if marker >= square:
         raise CranberryError("'reference.charuco.marker_m' must be smaller than square_m", path)
     return Target("charuco", dictionary, squares=(sq[0], sq[1]), square_m=square, marker_m=marker)
 
 
+#: the largest relative uncertainty of the scale that ``optics`` may give (beyond it no length is measured)
+OPTICS_MAX_REL_ERR = 0.5
 #: the smallest scale accepted (px/m): one pixel over the longest reference length_m (1e4 m)
 MIN_PX_PER_M = 1e-4
 
@@ -360,12 +392,13 @@ def _optics(data: dict, path: Path) -> tuple[float, float]:
         if key not in o:
             raise CranberryError(f"'optics' lacks {key} (see docs/scenes.md)", path)
     geo = {
-        "camera_to_glass_m": _number("optics.camera_to_glass_m", o["camera_to_glass_m"], 0.0, 1e3, path),
-        "glass_thickness_m": _nonnegative("optics.glass_thickness_m", o.get("glass_thickness_m", 0.0), 1.0, path),
-        "berry_depth_m": _nonnegative("optics.berry_depth_m", o["berry_depth_m"], 1e3, path),
+        # a camera at least 1 cm from the glass, at most 1 km; walls under 20 cm; depths under 10 m: a tank
+        "camera_to_glass_m": _number("optics.camera_to_glass_m", o["camera_to_glass_m"], 0.01, 1e3, path),
+        "glass_thickness_m": _nonnegative("optics.glass_thickness_m", o.get("glass_thickness_m", 0.0), 0.2, path),
+        "berry_depth_m": _nonnegative("optics.berry_depth_m", o["berry_depth_m"], 10.0, path),
         "ruler_depth_m": None
         if o.get("ruler_depth_m") is None
-        else _nonnegative("optics.ruler_depth_m", o["ruler_depth_m"], 1e3, path),
+        else _nonnegative("optics.ruler_depth_m", o["ruler_depth_m"], 10.0, path),
     }
     err = _nonnegative("optics.distance_err_m", o.get("distance_err_m", OPTICS_DISTANCE_ERR_M), 1e3, path)
     ratio = float(optics.plane_scale_ratio(**geo))
@@ -378,7 +411,14 @@ def _optics(data: dict, path: Path) -> tuple[float, float]:
         hi = float(optics.plane_scale_ratio(**{**geo, key: geo[key] + step}))
         lo = float(optics.plane_scale_ratio(**{**geo, key: lo_x}))
         var += ((hi - lo) / (geo[key] + step - lo_x) * err) ** 2
-    return ratio, math.sqrt(var) / ratio
+    rel = math.sqrt(var) / ratio
+    if not rel < OPTICS_MAX_REL_ERR:
+        raise CranberryError(
+            f"'optics' leaves the scale uncertain by {100 * rel:.3g} % (distance_err_m = {err:g} m against the "
+            "distances given): give the distances more precisely, or a scale in the berries' plane",
+            path,
+        )
+    return ratio, rel
 
 
 def _camera(folder: Path, data: dict, path: Path) -> Lens | None:
@@ -398,7 +438,17 @@ def load_scene(folder: str | Path) -> Scene:
     folder = Path(folder)
     if not folder.is_dir():
         raise CranberryError("scene folder does not exist", folder)
+    _check_utf8(folder.absolute(), "the scene folder's path", folder)
     return _scene(folder, _read_yaml(folder / "scene.yaml"))
+
+
+def _check_utf8(path: Path, what: str, where: Path) -> None:
+    """A one-line error unless ``path`` is valid UTF-8: OpenCV's readers crash on a name that is not (a
+    segmentation fault in cv2.imread), and so do the figures' titles."""
+    try:
+        str(path).encode("utf-8")
+    except UnicodeEncodeError:
+        raise CranberryError(f"{what} is not valid UTF-8 text: rename it", where) from None
 
 
 def scene_from_text(folder: str | Path, text: str) -> Scene:
@@ -495,7 +545,7 @@ def _scene(folder: Path, data: dict) -> Scene:
     if "water" in data:
         w = _mapping("water", data["water"], _WATER_KEYS, path)
         if "temperature_c" in w:
-            temperature = _number("water.temperature_c", w["temperature_c"], -0.001, 100.001, path)
+            temperature = _closed("water.temperature_c", w["temperature_c"], 0.0, 100.0, path)
     boom = None
     if "boom_radius_m" in data:
         boom = _number("boom_radius_m", data["boom_radius_m"], 0.0, 1e3, path)

@@ -37,8 +37,9 @@ N_BOOT = 200
 PEAK_RANGE = (1.5, 3.0)  # where the first peak of g(r) is looked for (R)
 MIN_SHRINK = 0.01  # relative boom radius change that counts as shrinking
 LINK_MEMORY = 3  # frames a berry may be missed and keep its track
-#: most that a given radius (``cranberry.radius_m`` on the scale) may differ from the berries' measured one, as a
-#: factor: beyond it the scale or the radius is mistyped (the model's unit R would be wrong by as much)
+#: most that a given radius (``cranberry.radius_m`` or ``boom_radius_m`` on the scale) may differ from the berries'
+#: or the ring's measured one, as a factor: beyond it the scale or the radius is mistyped (the model's unit R, or
+#: its boom, would be wrong by as much)
 GIVEN_RADIUS_FACTOR = 2.0
 
 
@@ -164,13 +165,21 @@ def given_boom(scene: Scene, detections: Detections) -> pd.DataFrame:
     """The detections with the boom radius of scene.yaml (``boom_radius_m``) in place of the fitted one, if given.
 
     The fitted centre is kept. A fitted radius that differs from the given
-    one by more than 2 % adds a warning.
+    one by more than 2 % adds a warning; by more than :data:`GIVEN_RADIUS_FACTOR` it is a one-line error (a
+    mistyped radius or scale: 999 m for a ring of 162 px was fitted, A and Bo off by 4 and 3 times).
     """
     table = detections.table
     if scene.boom_radius_m is None:
         return table
     given = scene.boom_radius_m * scene.px_per_m
     fitted = float(table["boom_r_px"].median())
+    if not 1 / GIVEN_RADIUS_FACTOR <= given / fitted <= GIVEN_RADIUS_FACTOR:
+        raise CranberryError(
+            f"'boom_radius_m' {scene.boom_radius_m:g} m is {given:.3g} px on the scale {scene.px_per_m:.4g} px/m, "
+            f"but the ring found measures {fitted:.3g} px: check px_per_m (pixels per metre) and boom_radius_m "
+            "(metres)",
+            scene.yaml_path,
+        )
     if abs(fitted - given) > 0.02 * given:
         detections.warnings.append(
             f"the fitted boom radius {fitted:.1f} px differs from scene.yaml's boom_radius_m "
