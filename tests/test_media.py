@@ -1,5 +1,7 @@
 """Media: container timestamps, rotation metadata, HEVC, images."""
 
+from fractions import Fraction
+
 import numpy as np
 import pytest
 
@@ -195,3 +197,31 @@ def test_a_rotation_tag_that_is_no_quarter_turn_is_one_line():
     for rotation in (45, -135, 89.5):
         with pytest.raises(CranberryError, match=r"v.mov: its rotation tag is .* deg, not a quarter turn"):
             quarter_turns(rotation, "v.mov")
+
+
+def test_a_constant_rate_rounded_to_milliseconds_is_no_variable_rate(tmp_path):
+    """120 fps in Matroska: the intervals come out 8 and 9 ms (whole milliseconds) around 8.333: the container's
+    rounding, no variable frame rate; a real change of rate (here 1.3x for half the clip) is still named."""
+    import av
+
+    def clip(name, times):
+        path = tmp_path / name
+        with av.open(str(path), "w") as out:
+            s = out.add_stream("libx264", rate=120)
+            s.width, s.height, s.pix_fmt = 64, 48, "yuv420p"
+            s.codec_context.time_base = Fraction(1, 1000)
+            for t in times:
+                frame = av.VideoFrame.from_ndarray(_marker_frames()[:48, :64].copy(), format="bgr24")
+                frame.pts, frame.time_base = round(t * 1000), Fraction(1, 1000)
+                for packet in s.encode(frame):
+                    out.mux(packet)
+            for packet in s.encode():
+                out.mux(packet)
+        return Media(path)
+
+    steady = clip("steady.mkv", np.arange(40) / 120.0)
+    list(steady)
+    assert not any("variable frame rate" in m for m in steady.warnings), steady.warnings
+    changing = clip("changing.mkv", np.concatenate([np.arange(20) / 120.0, 19 / 120.0 + np.arange(1, 21) * 1.3 / 120]))
+    list(changing)
+    assert any("variable frame rate" in m for m in changing.warnings), changing.warnings

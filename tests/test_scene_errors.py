@@ -351,3 +351,11 @@ def test_a_rise_too_slow_to_tell_from_water_is_not_called_too_fast(tmp_path):
         assumed_drag_rise(1e-9, 1e-11, 0.005, 1e-4, True, 0.0, scene)
     with pytest.raises(CranberryError, match=r"is too fast for a berry of radius 5 mm .* \(density ratio <= 0\)"):
         assumed_drag_rise(10.0, 0.01, 0.005, 1e-4, True, 0.0, scene)
+
+
+def test_a_radius_no_cranberry_has_names_the_likely_slip():
+    from pipeline._shared.plausible import radius_warning
+
+    assert radius_warning(0.007) is None
+    assert "(pixels per cm typed as px_per_m?)" in radius_warning(0.7)
+    assert radius_warning(470.0, "the berries' median radius").startswith("the berries' median radius comes out")

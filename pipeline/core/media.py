@@ -269,7 +269,11 @@ class Media:
             return
         median_dt = float(np.median(np.diff(t)))
         nominal_dt = 1.0 / self.info.nominal_fps
-        if abs(median_dt - nominal_dt) > RATE_TOLERANCE * nominal_dt:
+        # intervals of at most three values (8 and 9 ms at 120 fps: Matroska keeps whole milliseconds) are the
+        # container's rounding of a constant rate, not a variable one: their spread is the timestamps' quantum
+        levels = np.unique(np.round(np.diff(t), 9))
+        quantum = float(levels[-1] - levels[0]) if levels.size <= 3 else 0.0
+        if abs(median_dt - nominal_dt) > max(RATE_TOLERANCE * nominal_dt, quantum):
             self.warn(
                 f"median frame interval {median_dt * 1e3:.3f} ms disagrees with the nominal "
                 f"{self.info.nominal_fps:.3f} fps ({nominal_dt * 1e3:.3f} ms): variable frame rate; "

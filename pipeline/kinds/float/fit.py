@@ -60,6 +60,7 @@ import pandas as pd
 
 from models import floating
 from models.constants import CONTACT_ANGLE_DEG, CONTACT_ANGLE_ERR_DEG
+from pipeline._shared.plausible import radius_warning
 from pipeline.core.detections import Detections
 from pipeline.core.kind import Analysis
 from pipeline.core.media import Media
@@ -265,6 +266,9 @@ def analyze(scene: Scene, detections: Detections, out_dir: Path, progress: bool 
                 "warnings": notes,
             }
         )
+    if out_berries:  # the scale is the scene's: one warning on the berries' median radius
+        slip = radius_warning(float(np.median([b["radius_m"] for b in out_berries])), "the berries' median radius")
+        warnings.extend([slip] if slip else [])
     band = float(detections.table["surface_band_px"].median()) if "surface_band_px" in detections.table else 0.0
     level_err = off_level_err_px(band, ell_px)
     if band > math.sqrt(2.0) * ell_px:

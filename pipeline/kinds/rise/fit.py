@@ -53,9 +53,9 @@ import numpy as np
 from numpy.polynomial import Polynomial
 
 from models import rise
-from models.constants import PLAUSIBLE_RADIUS_M
 from pipeline._shared.annotate import ANNOTATED
 from pipeline._shared.numerics import autocorrelation_inflation, block_jackknife
+from pipeline._shared.plausible import radius_warning
 from pipeline.core.detections import Detections
 from pipeline.core.errors import CranberryError
 from pipeline.core.kind import Analysis
@@ -87,14 +87,6 @@ EDGE_COMMON_SPREAD = 2.0
 LENS_WARN_SHARE = 0.7
 #: relative difference allowed between a berry's silhouette radius and its caliper radius (shape)
 RADIUS_SHAPE_REL = 0.03
-#: typing slips of the scale and their factors (the measured size is this many times too large)
-SCALE_SLIPS = {
-    "px_per_m 10 times too small (a digit dropped?)": 10.0,
-    "px_per_m 10 times too large (a digit added?)": 0.1,
-    "pixels per cm typed as px_per_m": 100.0,
-    "pixels per mm typed as px_per_m": 1000.0,
-    "px_per_m 100 times too large (per m typed as per cm?)": 0.01,
-}
 
 
 def z_model(t, z0, t0, v_T, tau):
@@ -181,16 +173,11 @@ def plausibility_warnings(v_t: float, radius_m: float, radius_given: bool) -> li
 
     The v_T bounds are :func:`models.rise.terminal_velocity` at the extremes
     of PLAUSIBLE_DENSITY_RATIO and PLAUSIBLE_CD. A radius a typing slip of
-    the scale explains (SCALE_SLIPS) names it.
+    the scale explains (:data:`pipeline._shared.plausible.SCALE_SLIPS`) names it.
     """
     out = []
-    lo, hi = PLAUSIBLE_RADIUS_M
-    if not radius_given and not lo <= radius_m <= hi:
-        slip = next((what for what, factor in SCALE_SLIPS.items() if lo <= radius_m / factor <= hi), None)
-        out.append(
-            f"the berry's radius comes out {radius_m * 1e3:.3g} mm, outside the {lo * 1e3:g}-{hi * 1e3:g} mm "
-            f"of a cranberry: check the scale" + (f" ({slip}?)" if slip else "")
-        )
+    if not radius_given and radius_warning(radius_m):
+        out.append(radius_warning(radius_m))
     v_lo = float(rise.terminal_velocity(radius_m, PLAUSIBLE_DENSITY_RATIO[1], PLAUSIBLE_CD[1]))
     v_hi = float(rise.terminal_velocity(radius_m, PLAUSIBLE_DENSITY_RATIO[0], PLAUSIBLE_CD[0]))
     if not v_lo <= v_t <= v_hi:
