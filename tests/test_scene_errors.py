@@ -359,3 +359,17 @@ def test_a_radius_no_cranberry_has_names_the_likely_slip():
     assert radius_warning(0.007) is None
     assert "(pixels per cm typed as px_per_m?)" in radius_warning(0.7)
     assert radius_warning(470.0, "the berries' median radius").startswith("the berries' median radius comes out")
+
+
+def test_a_photo_s_points_must_lie_in_the_photo_as_it_is(tmp_path):
+    """A photo's size is known as decoded: [10, 900] in a 960 x 400 picture is outside it, although it would
+    fit the picture turned (the either-orientation rule stays for videos, whose stored frame a tag may turn)."""
+    from pipeline.core.analysis import analyze
+    from pipeline.kinds.float.synth import FloatSpec, render_float
+
+    folder = render_float(tmp_path / "s", FloatSpec(seed=2))
+    text = (folder / "scene.yaml").read_text()
+    scale = next(ln for ln in text.splitlines() if ln.startswith("px_per_m:"))
+    (folder / "scene.yaml").write_text(text.replace(scale, "reference: {a: [10, 900], b: [10, 100], length_m: 0.1}"))
+    with pytest.raises(CranberryError, match=r"'reference.a' \[10, 900\] lies outside the 960x400 picture"):
+        analyze(folder, tmp_path / "out")

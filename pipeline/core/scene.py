@@ -110,12 +110,14 @@ class Scene:
     waterline: tuple[tuple[float, float], tuple[float, float]] | None = None
 
     def check_points_in(self, width: int, height: int) -> None:
-        """A one-line error when a ``reference`` or ``waterline`` point lies outside a width x height picture
-        (either orientation)."""
+        """A one-line error when a ``reference`` or ``waterline`` point lies outside a width x height picture:
+        a photo's as decoded (its EXIF turn applied), a video's in either orientation (its container's size
+        is the stored frame's, which a rotation tag may turn)."""
         points = {f"reference.{k}": p for k, p in zip("ab", self.reference_points)}
         points |= {f"waterline.{k}": p for k, p in zip("ab", self.waterline or ())}
         for key, (x, y) in points.items():
-            if not ((0 <= x <= width and 0 <= y <= height) or (0 <= x <= height and 0 <= y <= width)):
+            turned = not self.is_image and 0 <= x <= height and 0 <= y <= width
+            if not ((0 <= x <= width and 0 <= y <= height) or turned):
                 raise CranberryError(
                     f"'{key}' [{x:g}, {y:g}] lies outside the {width}x{height} picture: read both points "
                     "off a frame of this media (pixels from the top-left corner)",
