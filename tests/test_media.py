@@ -225,3 +225,14 @@ def test_a_constant_rate_rounded_to_milliseconds_is_no_variable_rate(tmp_path):
     changing = clip("changing.mkv", np.concatenate([np.arange(20) / 120.0, 19 / 120.0 + np.arange(1, 21) * 1.3 / 120]))
     list(changing)
     assert any("variable frame rate" in m for m in changing.warnings), changing.warnings
+
+
+def test_an_animated_picture_warns_that_only_its_first_frame_is_used(tmp_path):
+    from PIL import Image
+
+    frames = [Image.fromarray(np.full((40, 60, 3), 40 * i, np.uint8)) for i in range(3)]
+    frames[0].save(tmp_path / "anim.png", save_all=True, append_images=frames[1:])
+    media = Media(tmp_path / "anim.png")
+    assert media.warnings == ["a picture of 3 frames (animated, or pages): only its first is analysed"]
+    frames[0].save(tmp_path / "still.png")
+    assert Media(tmp_path / "still.png").warnings == []

@@ -172,6 +172,9 @@ class Media:
         if self.path.suffix.lower() in IMAGE_SUFFIXES:
             self._check_image_size()
             img = read_photo(self.path)
+            pages = image_frame_count(self.path)
+            if pages > 1:
+                self.warn(f"a picture of {pages} frames (animated, or pages): only its first is analysed")
             return MediaInfo(self.path, img.shape[1], img.shape[0], 1, None, "image", 0, True)
         import av
 
@@ -385,6 +388,18 @@ def image_header_size(path: Path) -> tuple[int, int] | None:
         ) from None
     except (UnidentifiedImageError, OSError, ValueError):
         return None
+
+
+def image_frame_count(path: Path) -> int:
+    """How many frames a picture file holds as its header says (an animated PNG, GIF or WebP, a multi-page
+    TIFF: more than 1); 1 where Pillow cannot tell."""
+    from PIL import Image
+
+    try:
+        with Image.open(path) as im:
+            return int(getattr(im, "n_frames", 1) or 1)
+    except Exception:  # noqa: BLE001 - a format Pillow does not read: OpenCV decoded it, as one frame
+        return 1
 
 
 def read_photo(path: Path) -> np.ndarray:
