@@ -167,6 +167,7 @@ def test_a_rise_analysis_decodes_its_video_once(rise_scenes, tmp_path, monkeypat
     assert len(passes) == 1 and len(_decoded(tmp_path / annotate.ANNOTATED)) == annotate.MAX_FRAMES
 
 
+@pytest.mark.slow
 def test_a_rise_analysis_tracks_with_prompt_thread_switches_and_restores_them(rise_scenes, tmp_path, monkeypatch):
     """While the analysis stage is imported in a second thread (GIL-bound), the decoding thread must get the GIL
     after each frame within SWITCH_INTERVAL_S, not the default 5 ms; the interpreter's setting is restored."""

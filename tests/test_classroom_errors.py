@@ -101,6 +101,7 @@ def test_a_failing_feedback_page_leaves_no_output(cranberry, tmp_path, results, 
     assert not (tmp_path / "g").exists()
 
 
+@pytest.mark.slow
 @settings(max_examples=300, deadline=None)
 @given(ref=FINITE, half=st.floats(min_value=0, allow_infinity=False), value=FINITE, err=st.floats(min_value=0))
 def test_the_feedback_axis_is_finite_and_wide_for_any_finite_numbers(ref, half, value, err):
@@ -109,6 +110,7 @@ def test_the_feedback_axis_is_finite_and_wide_for_any_finite_numbers(ref, half, 
     assert abs(hi - lo) >= 1e-9 * max(abs(lo), abs(hi))  # matplotlib can tell the limits apart
 
 
+@pytest.mark.slow
 def test_the_feedback_plot_draws_extreme_values_without_warning(tmp_path):
     big = 1.7976931348623157e308
     cases = [(30.0, 0.5, 1e308, 0.0), (30.0, None, -big, big), (-big, big, big, 1e-300), (0.0, 0.0, 5e-324, 0.0)]
@@ -149,6 +151,7 @@ def test_a_broken_practice_settings_file_is_an_error_naming_it(cranberry, tmp_pa
     assert not (tmp_path / "set" / "scenes").exists()  # refused before rendering anything
 
 
+@pytest.mark.slow
 def test_practice_shows_its_progress_per_student_unless_quiet(cranberry, tmp_path):
     proc = cranberry("practice", "pile", "--students", "ann,bob", "--out", tmp_path / "a", "--secret", "s")
     assert proc.returncode == 0, proc.stderr
