@@ -7,7 +7,7 @@ from pathlib import Path
 
 from pipeline.core.errors import CranberryError
 from pipeline.core.scenefiles import scene_files
-from pipeline.core.section import braces_problem, folder_name_problem, named_file_problem
+from pipeline.core.section import folder_name_problem, has_braces, named_file_problem
 from pipeline.core.yamlio import SCENE_YAML_BYTES, read_yaml
 from pipeline.simulation.figures import FIGURE_FILES
 from pipeline.kinds import KINDS
@@ -72,7 +72,7 @@ def scene_inputs(wildcards):
     """The scene folder's scene.yaml and every file beside it (media, truth), and the lens file its `camera` names;
     not a file whose name has braces (Snakemake would read them as wildcards and stop the workflow: a student's
     `notes{1}.txt` beside the media), which the analysis does not read (left_out refuses a braced media)."""
-    return [str(p) for p in scene_files(Path(SCENES_DIR) / wildcards.scene) if not braces_problem(p.name)]
+    return [str(p) for p in scene_files(Path(SCENES_DIR) / wildcards.scene) if not has_braces(p.name)]
 
 
 def measurements(kind=None):

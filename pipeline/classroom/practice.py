@@ -20,7 +20,6 @@ truth has no uncertainty, so ``z`` uses the student's own).
 from __future__ import annotations
 
 import hashlib
-import json
 import secrets
 import shutil
 from pathlib import Path
@@ -32,24 +31,9 @@ from pipeline.classroom.grading import grade_rows, read_submissions, unit_of
 from pipeline.classroom.html import safe_names
 from pipeline.core.atomic import atomic_path, write_csv, write_json
 from pipeline.core.errors import CranberryError
-from pipeline.core.yamlio import cut, show
+from pipeline.core.jsonio import read_json_object
+from pipeline.core.yamlio import show
 from pipeline.kinds import get_kind
-
-
-def read_object(path: Path) -> dict:
-    """The JSON object in ``path`` (hidden truth, practice settings); a one-line error naming the file when it
-    is unreadable, not valid JSON (a truncated copy) or not an object."""
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise CranberryError(f"unreadable ({exc})", path) from exc
-    try:
-        data = json.loads(text)
-    except ValueError as exc:
-        raise CranberryError(f"not valid JSON ({exc})", path) from exc
-    if not isinstance(data, dict):
-        raise CranberryError(f"must hold a JSON object, got {cut(text.strip())}", path)
-    return data
 
 
 def student_seed(student: str, kind: str, secret: str) -> int:
@@ -104,7 +88,7 @@ def make_practice_set(
     hidden = out_dir / "hidden"
     settings_path = hidden / "practice.json"
     if secret is None and settings_path.is_file():
-        secret = read_object(settings_path).get("secret")
+        secret = read_json_object(settings_path, "the practice settings").get("secret")
         if not isinstance(secret, (str, type(None))):
             raise CranberryError(f"'secret' must be a string, got {show(secret)}", settings_path)
     secret = secret or secrets.token_hex(16)
@@ -117,7 +101,7 @@ def make_practice_set(
             shutil.rmtree(folder)
         k.stages().render(folder, student_seed(student, kind, secret), preset)
         truth_file = folder / "truth.json"
-        truth = read_object(truth_file)
+        truth = read_json_object(truth_file, "a truth file")
         write_json(hidden / f"{name}.json", truth, private=True)
         truth_file.unlink()
         _anonymise(folder / "scene.yaml", name)
@@ -156,7 +140,7 @@ def truth_reference(practice_dir: str | Path):
             if "/" in scene or "\\" in scene or scene.startswith(".") or not path.is_file():
                 cache[scene] = None
             else:
-                truth = read_object(path)
+                truth = read_json_object(path, "a truth file")
                 kind = truth.get("kind")
                 if not isinstance(kind, str):
                     raise CranberryError(f"'kind' must name the scene kind, got {show(kind)}", path)

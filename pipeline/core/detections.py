@@ -112,8 +112,8 @@ def check_table(table, columns: tuple[str, ...], path: Path) -> None:
                 f"column {cut(str(name))} holds {cut(str(table[name].iloc[row]))} (row {row + 2}), not a finite number",
                 path,
             )
-    times = table.groupby("frame")["t_s"].first().to_numpy(dtype=float)
     if table[["frame", "t_s"]].isna().to_numpy().any():
         raise CranberryError("a row of the detections has no frame or t_s", path)
+    times = table.groupby("frame")["t_s"].first().to_numpy(dtype=float)
     if times.size > 1 and not (np.diff(times) > 0).all():
         raise CranberryError("the detections' t_s do not grow with the frame number (two frames at one time?)", path)

@@ -20,15 +20,6 @@ from pipeline.core.yamlio import SCENE_YAML_BYTES, read_yaml
 STAGES = ("track", "analyze")
 
 
-def last_line(log: Path) -> str:
-    """The last non-empty line of a log file ('' for an empty or missing one)."""
-    try:
-        lines = [ln for ln in log.read_text(errors="replace").splitlines() if ln.strip()]
-    except OSError:
-        return ""
-    return lines[-1].strip() if lines else ""
-
-
 #: the longest scene folder name (UTF-8 bytes) the workflow takes: its logs and benchmarks add ".log" and
 #: ".tsv" to it, and a file name has at most 255 bytes on common file systems
 MAX_NAME_BYTES = 251
@@ -37,27 +28,29 @@ MAX_NAME_BYTES = 251
 PERIODIC = re.compile(r"(?P<value>.+)(?P=value){19,99}$")
 
 
-def braces_problem(name: str) -> str | None:
-    """Why Snakemake cannot take a file or folder of this name as an input, or None: braces are its wildcards."""
-    return "braces in the name (Snakemake wildcards)" if "{" in name or "}" in name else None
+def has_braces(name: str) -> bool:
+    """Whether Snakemake would read this file or folder name as a pattern: braces are its wildcards."""
+    return "{" in name or "}" in name
 
 
 def failure_line(log: Path) -> str:
     """The failed step's reason in its log: the CLI's one-line error (the last line, holding "error:"), or for
     a step that crashed (a Python traceback: a bug, not the input) its last line so marked; '' otherwise."""
-    line = last_line(log)
-    if "error:" in line:
-        return line
     try:
-        crashed = "Traceback (most recent call last)" in log.read_text(errors="replace")
+        text = log.read_text(errors="replace")
     except OSError:
         return ""
+    lines = [ln.strip() for ln in text.splitlines() if ln.strip()]
+    line = lines[-1] if lines else ""
+    if "error:" in line:
+        return line
+    crashed = "Traceback (most recent call last)" in text
     return f"crashed ({line}): a bug in cranberry-bog, please report it with the log" if crashed else ""
 
 
 def folder_name_problem(name: str) -> str | None:
     """Why the workflow cannot run a scene folder of this name (the scene wildcard's value), or None."""
-    if braces_problem(name):
+    if has_braces(name):
         return "braces in the folder name (Snakemake wildcards): rename the folder"
     if len(name.encode("utf-8", "surrogateescape")) > MAX_NAME_BYTES:
         return f"a folder name longer than {MAX_NAME_BYTES} bytes (its log files would pass 255): shorten it"
@@ -74,7 +67,7 @@ def named_file_problem(folder: Path) -> str | None:
     except CranberryError:
         return None
     named = [data.get(key) for key in ("media", "camera")] if isinstance(data, dict) else []
-    braced = [name for name in named if isinstance(name, str) and braces_problem(name)]
+    braced = [name for name in named if isinstance(name, str) and has_braces(name)]
     return f"braces in the file name {braced[0]!r} (Snakemake wildcards): rename the file" if braced else None
 
 

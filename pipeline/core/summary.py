@@ -19,6 +19,7 @@ from pathlib import Path
 import pandas as pd
 
 from pipeline.core.errors import CranberryError
+from pipeline.core.jsonio import read_json_object
 from pipeline.core.scene import read_truth
 from pipeline.core.yamlio import cut
 from pipeline.kinds import get_kind
@@ -70,25 +71,10 @@ def summary_rows(measurement: dict, truth: dict) -> list[dict]:
     return rows
 
 
-#: the largest measurement.json read (a cluster scene's, with its g(r) and series, is well under 1 MB)
-MAX_MEASUREMENT_BYTES = 64 * 2**20
-
-
 def read_measurement(path: str | Path) -> dict:
     """The measurement.json ``path``: a JSON object with a scene name, a known kind and a ``sources`` mapping
     (a hand-edited file may lack them); a one-line error naming the file otherwise."""
-    try:
-        with open(path, "rb") as f:  # bounded: a device or a huge file named as a measurement is not read whole
-            if not Path(path).is_file():
-                raise CranberryError("not a measurement file (not a regular file)", path)
-            data = f.read(MAX_MEASUREMENT_BYTES + 1)
-        if len(data) > MAX_MEASUREMENT_BYTES:
-            raise CranberryError(f"larger than {MAX_MEASUREMENT_BYTES // 2**20} MB: not a measurement", path)
-        m = json.loads(data)
-    except (OSError, ValueError) as exc:
-        raise CranberryError(f"unreadable measurement ({exc})", path) from exc
-    if not isinstance(m, dict):
-        raise CranberryError(f"a measurement must be a JSON object, got {cut(json.dumps(m))}", path)
+    m = read_json_object(path, "a measurement")
     for key, wanted in (("scene", "the scene's name"), ("kind", "the scene kind")):
         if not isinstance(m.get(key), str) or not m[key]:
             got = f"got {cut(json.dumps(m[key]))}" if key in m else "missing"

@@ -161,6 +161,20 @@ def frame_observables(x: np.ndarray, boom_radius: float, delta: float = CONTACT_
     }
 
 
+def given_px(scene: Scene, key: str, value_m: float, fitted_px: float, found: str) -> float:
+    """scene.yaml's length ``key`` (``value_m``, m) on the scene's scale, px; a one-line error when it is more
+    than :data:`GIVEN_RADIUS_FACTOR` from what the video measures (``fitted_px``; ``found`` says what that is):
+    a mistyped scale or length."""
+    px = value_m * scene.px_per_m
+    if not 1 / GIVEN_RADIUS_FACTOR <= px / fitted_px <= GIVEN_RADIUS_FACTOR:
+        raise CranberryError(
+            f"'{key}' {value_m:g} m is {px:.3g} px on the scale {scene.px_per_m:.4g} px/m, but {found} "
+            f"{fitted_px:.3g} px: check px_per_m (pixels per metre, not per cm) and {key.split('.')[-1]} (metres)",
+            scene.yaml_path,
+        )
+    return px
+
+
 def given_boom(scene: Scene, detections: Detections) -> pd.DataFrame:
     """The detections with the boom radius of scene.yaml (``boom_radius_m``) in place of the fitted one, if given.
 
@@ -171,15 +185,8 @@ def given_boom(scene: Scene, detections: Detections) -> pd.DataFrame:
     table = detections.table
     if scene.boom_radius_m is None:
         return table
-    given = scene.boom_radius_m * scene.px_per_m
     fitted = float(table["boom_r_px"].median())
-    if not 1 / GIVEN_RADIUS_FACTOR <= given / fitted <= GIVEN_RADIUS_FACTOR:
-        raise CranberryError(
-            f"'boom_radius_m' {scene.boom_radius_m:g} m is {given:.3g} px on the scale {scene.px_per_m:.4g} px/m, "
-            f"but the ring found measures {fitted:.3g} px: check px_per_m (pixels per metre) and boom_radius_m "
-            "(metres)",
-            scene.yaml_path,
-        )
+    given = given_px(scene, "boom_radius_m", scene.boom_radius_m, fitted, "the ring found measures")
     if abs(fitted - given) > 0.02 * given:
         detections.warnings.append(
             f"the fitted boom radius {fitted:.1f} px differs from scene.yaml's boom_radius_m "
@@ -218,14 +225,7 @@ def model_radius_px(scene: Scene, table: pd.DataFrame) -> float:
     fitted_px = float(table["r_px"].median())
     radius_px = fitted_px
     if scene.cranberry.radius_m is not None:
-        radius_px = scene.cranberry.radius_m * scene.px_per_m
-        if not 1 / GIVEN_RADIUS_FACTOR <= radius_px / fitted_px <= GIVEN_RADIUS_FACTOR:
-            raise CranberryError(
-                f"'cranberry.radius_m' {scene.cranberry.radius_m:g} m is {radius_px:.3g} px on the scale "
-                f"{scene.px_per_m:.4g} px/m, but the berries measure {fitted_px:.3g} px: check px_per_m "
-                "(pixels per metre, not per cm) and radius_m (metres)",
-                scene.yaml_path,
-            )
+        radius_px = given_px(scene, "cranberry.radius_m", scene.cranberry.radius_m, fitted_px, "the berries measure")
     boom_px = float(table["boom_r_px"].min())
     if not boom_px > radius_px:  # the model's berries need a boom larger than one of them
         given = [
